@@ -1,0 +1,168 @@
+//! Contact laws between two discs, and between a disc and a rigid wall.
+//!
+//! # Frame and sign conventions (2D, z out of the plane)
+//! For a contact between body *i* (a disc) and body *j* (a disc or a wall), n is the unit vector
+//! from i's centre towards j, t = ẑ × n = (−n_y, n_x). The relative velocity of j with respect to i
+//! at the contact point is
+//!
+//! v_rel = v_j − v_i − (ω_i·r_i + ω_j·r_j)·t           (disc–disc; a wall has v_j = 0, r_j·ω_j = 0)
+//!
+//! with v_n = v_rel·n (> 0: separating) and v_t = v_rel·t. The laws return the scalar normal force
+//! f_n (> 0: repulsive) and tangential force f_t, and the force and torque on i are
+//!
+//! F_i = −f_n·n + f_t·t,   τ_i = r_i·f_t + M_r,
+//! F_j = −F_i,             τ_j = r_j·f_t − M_r,
+//!
+//! M_r being the rolling-resistance torque on i. Every law lives in its own file with its equations.
+
+pub mod coulomb_tangential;
+pub mod linear_spring_dashpot;
+pub mod oida_ohkubo_adhesive;
+pub mod rolling_resistance;
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::{ContactLaw, ContactParams};
+
+/// History that a disc–disc contact carries from step to step (and across neighbour-list rebuilds).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[repr(C)]
+pub struct PairHistory {
+    /// Tangential spring elongation ξ (m), along t.
+    pub xi_m: f64,
+    /// Smallest centre distance reached in this contact (m); 0 = no contact yet.
+    pub d_min_m: f64,
+    /// Modified law: signed extreme distance since the last reversal (m). Negative: compression
+    /// mode, |value| = smallest distance since entering it; positive: tension mode, value = largest
+    /// distance since entering it.
+    pub turn_m: f64,
+    /// Elastic–plastic rolling torque on i (N·m).
+    pub roll_nm: f64,
+}
+
+impl PairHistory {
+    /// History of a pair that is not in contact.
+    pub const EMPTY: PairHistory = PairHistory {
+        xi_m: 0.0,
+        d_min_m: 0.0,
+        turn_m: 0.0,
+        roll_nm: 0.0,
+    };
+
+    /// The contact's history with i and j swapped (used when a spatial sort reorders discs):
+    /// n and t both flip, so v_t and ξ keep their sign; the rolling torque on i becomes that on j.
+    pub fn swapped(self) -> PairHistory {
+        PairHistory {
+            roll_nm: -self.roll_nm,
+            ..self
+        }
+    }
+}
+
+/// The kinematics and constants of one disc–disc contact in overlap, as the pair kernel sees it.
+#[derive(Debug, Clone, Copy)]
+pub struct PairContact {
+    /// Centre distance d (m), 0 < d < r_i + r_j.
+    pub d_m: f64,
+    /// Sum of radii r_i + r_j (m).
+    pub r_sum_m: f64,
+    /// Effective radius r_i·r_j/(r_i + r_j) (m), for rolling resistance.
+    pub r_eff_m: f64,
+    /// Relative normal velocity v_n (m/s), > 0 separating.
+    pub vn_m_s: f64,
+    /// Relative tangential velocity v_t (m/s).
+    pub vt_m_s: f64,
+    /// Relative spin ω_i − ω_j (rad/s).
+    pub spin_rel_rad_s: f64,
+    /// Effective mass m_i·m_j/(m_i + m_j) (kg).
+    pub m_eff_kg: f64,
+    /// Compression stiffness of the pair (N/m).
+    pub kn_n_m: f64,
+}
+
+/// What a contact law returns.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ContactForce {
+    /// Normal force f_n (N), > 0 repulsive.
+    pub fn_n: f64,
+    /// Tangential force f_t on i along t (N).
+    pub ft_n: f64,
+    /// Rolling-resistance torque on i (N·m).
+    pub mr_nm: f64,
+}
+
+/// Evaluates one disc–disc contact in overlap and advances its history by `dt_s`.
+#[inline(always)]
+pub fn disc_disc(
+    p: &ContactParams,
+    c: &PairContact,
+    h: &mut PairHistory,
+    dt_s: f64,
+) -> ContactForce {
+    let fn_n = match p.law {
+        ContactLaw::Conventional => linear_spring_dashpot::normal(
+            c.kn_n_m,
+            c.r_sum_m - c.d_m,
+            c.vn_m_s,
+            c.m_eff_kg,
+            p.damping_ratio,
+        ),
+        ContactLaw::Modified => {
+            let tolerance_m = p.reversal_tolerance * 0.5 * c.r_sum_m;
+            oida_ohkubo_adhesive::normal(p, c, h, tolerance_m)
+        }
+    };
+    let ks = p.tangential_ratio * c.kn_n_m;
+    let ft_n = coulomb_tangential::force(
+        ks,
+        p.friction_disc,
+        fn_n,
+        c.vt_m_s,
+        c.m_eff_kg,
+        p.damping_ratio,
+        &mut h.xi_m,
+        dt_s,
+    );
+    let mr_nm = rolling_resistance::torque(&p.rolling, c, fn_n, &mut h.roll_nm, dt_s);
+    ContactForce { fn_n, ft_n, mr_nm }
+}
+
+/// Evaluates a disc–wall contact (conventional law, walls are rigid) and advances the tangential
+/// spring `xi_m`. `overlap_m` > 0; velocities as in the module docs with the wall at rest or moving.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn disc_wall(
+    p: &ContactParams,
+    friction: f64,
+    kn_n_m: f64,
+    m_kg: f64,
+    overlap_m: f64,
+    vn_m_s: f64,
+    vt_m_s: f64,
+    xi_m: &mut f64,
+    dt_s: f64,
+) -> ContactForce {
+    let fn_n = linear_spring_dashpot::normal(kn_n_m, overlap_m, vn_m_s, m_kg, p.damping_ratio);
+    let ks = p.tangential_ratio * kn_n_m;
+    let ft_n = coulomb_tangential::force(
+        ks,
+        friction,
+        fn_n,
+        vt_m_s,
+        m_kg,
+        p.damping_ratio,
+        xi_m,
+        dt_s,
+    );
+    ContactForce {
+        fn_n,
+        ft_n,
+        mr_nm: 0.0,
+    }
+}
+
+/// c = 2·ζ·sqrt(m·k): the viscous coefficient of a spring k acting on mass m.
+#[inline(always)]
+pub fn damping_coefficient(zeta: f64, m_kg: f64, k_n_m: f64) -> f64 {
+    2.0 * zeta * (m_kg * k_n_m).sqrt()
+}

@@ -1,0 +1,693 @@
+//! The DEM world: discs in a bin, stepped in time.
+//!
+//! # One step (semi-implicit Euler, dt fixed)
+//! 1. If any disc moved more than skin/2 since the last neighbour-list build, rebuild it (every
+//!    `sort_every` rebuilds, first reorder the discs by grid cell so that neighbours sit close in
+//!    memory).
+//! 2. Pair pass, in parallel over pairs: each listed pair in overlap gets its contact force once,
+//!    stored per pair ([`crate::contact`] gives the laws).
+//! 3. Disc pass, in parallel over discs: sum the forces of the disc's pairs in a fixed order (its own
+//!    row, then the reverse row), add the walls, the boundary (e.g. the wheel) and gravity, then
+//!
+//!    v ← v + dt·F/m,   ω ← ω + dt·τ/I,   x ← x + dt·v.
+//!
+//! Nothing is ever accumulated across threads, so 1 and 2 threads give bitwise identical states.
+//!
+//! # Stability
+//! The step must not exceed 0.2 of the critical step 2·sqrt(m/k), taken as the smallest
+//! 2·sqrt(m_i/kn_i) over the discs. In a uniform soil this is 2·sqrt(m_min/k_max); in the seed's
+//! graded soils ρ/kn is the same at every depth (4 s²/m³), so that a light surface disc never meets
+//! the stiffness of the floor, and the global m_min/k_max would refuse the seed's own 1e-4 s step.
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::boundary::{BodyHistory, Boundary, NoBoundary};
+use crate::contact::{disc_disc, PairContact};
+use crate::disc::{Disc, DiscInit};
+use crate::error::{non_negative, positive, DemError};
+use crate::neighbour::NeighbourList;
+use crate::parallel::det_sum;
+use crate::params::ContactParams;
+use crate::walls::{wall_forces, Bin};
+
+/// Pairs per parallel task in the pair pass.
+const PAIR_CHUNK: usize = 2048;
+/// Discs per parallel task in the disc pass.
+const DISC_CHUNK: usize = 512;
+
+/// Parameters of a world, apart from its discs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WorldParams {
+    /// The bin.
+    pub bin: Bin,
+    /// Out-of-plane thickness of every disc (m); seed: 0.01 m, the 1 cm deep bin.
+    pub thickness_m: f64,
+    /// Gravitational acceleration, pointing down (m/s²).
+    pub gravity_m_s2: f64,
+    /// Time step (s); default 1e-4, the seed's.
+    pub time_step_s: f64,
+    /// Contact laws and constants.
+    pub contact: ContactParams,
+    /// Verlet skin as a fraction of the smallest radius; default 0.25 (0.5 mm on a 2 mm disc).
+    pub skin_fraction: f64,
+    /// Reorder discs by grid cell every this many neighbour-list rebuilds (0 = never).
+    pub sort_every: u32,
+}
+
+impl Default for WorldParams {
+    fn default() -> Self {
+        WorldParams {
+            bin: Bin {
+                width_m: 1.0,
+                height_m: 1.0,
+            },
+            thickness_m: 0.01,
+            gravity_m_s2: 9.81,
+            time_step_s: 1e-4,
+            contact: ContactParams::default(),
+            skin_fraction: 0.25,
+            sort_every: 10,
+        }
+    }
+}
+
+impl WorldParams {
+    /// Checks every field, naming the first that is out of range.
+    pub fn validate(&self) -> Result<(), DemError> {
+        self.bin.validate()?;
+        positive("thickness_m", self.thickness_m)?;
+        non_negative("gravity_m_s2", self.gravity_m_s2)?;
+        positive("time_step_s", self.time_step_s)?;
+        positive("skin_fraction", self.skin_fraction)?;
+        if self.skin_fraction > 2.0 {
+            return Err(DemError::param("skin_fraction", "must be at most 2"));
+        }
+        self.contact.validate()
+    }
+}
+
+/// The force of one pair, as the pair pass leaves it for the disc pass.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C)]
+struct PairForce {
+    /// Force on i (N).
+    fx: f64,
+    fy: f64,
+    /// Tangential force f_t (N), for the torques r·f_t.
+    ft: f64,
+    /// Rolling torque on i (N·m).
+    mr: f64,
+}
+
+/// Wall reactions summed over the discs: what the bin feels.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct WallReactions {
+    /// Force of the discs on the floor, x and y (N); y < 0 is the bed pressing down.
+    pub floor_n: [f64; 2],
+    /// Force of the discs on both side walls together, x and y (N).
+    pub sides_n: [f64; 2],
+}
+
+/// Contact statistics of the current state.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ContactStats {
+    /// Disc–disc pairs in overlap.
+    pub contacts: usize,
+    /// Mean number of disc–disc contacts per disc.
+    pub coordination: f64,
+    /// Largest disc–disc overlap as a fraction of the smaller radius.
+    pub max_overlap_fraction: f64,
+    /// Largest disc–wall overlap as a fraction of the radius.
+    pub max_wall_overlap_fraction: f64,
+}
+
+/// The world. Build with [`World::new`], advance with [`World::step`], read with the accessors.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct World {
+    params: WorldParams,
+    discs: Vec<Disc>,
+    /// Stable id of the disc in each slot (its index in the list given to `new`).
+    ids: Vec<u32>,
+    wall_hist: Vec<[f64; 3]>,
+    body_hist: Vec<BodyHistory>,
+    #[serde(skip)]
+    wall_force: Vec<[f64; 4]>,
+    #[serde(skip)]
+    pair_force: Vec<PairForce>,
+    #[serde(with = "neighbour_serde")]
+    nl: NeighbourList,
+    time_s: f64,
+    steps: u64,
+    rebuilds: u64,
+    needs_rebuild: bool,
+}
+
+impl World {
+    /// A world of the given discs (ids = their indices in `discs`). Refuses bad parameters, discs
+    /// outside the bin, and a time step above 0.2 of the critical step.
+    pub fn new(params: WorldParams, discs: &[DiscInit]) -> Result<World, DemError> {
+        params.validate()?;
+        if discs.is_empty() {
+            return Err(DemError::param("discs", "at least one disc is needed"));
+        }
+        if discs.len() >= u32::MAX as usize {
+            return Err(DemError::param("discs", "too many discs"));
+        }
+        let mut out = Vec::with_capacity(discs.len());
+        for (i, d) in discs.iter().enumerate() {
+            let field = |f: &str| format!("discs[{i}].{f}");
+            positive(&field("radius_m"), d.radius_m)?;
+            positive(&field("density_kg_m3"), d.density_kg_m3)?;
+            positive(&field("kn_n_m"), d.kn_n_m)?;
+            for (name, v) in [
+                ("x_m", d.x_m),
+                ("y_m", d.y_m),
+                ("vx_m_s", d.vx_m_s),
+                ("vy_m_s", d.vy_m_s),
+                ("spin_rad_s", d.spin_rad_s),
+            ] {
+                if !v.is_finite() {
+                    return Err(DemError::param(field(name), "must be finite"));
+                }
+            }
+            if d.x_m < 0.0
+                || d.x_m > params.bin.width_m
+                || d.y_m < 0.0
+                || d.y_m > params.bin.height_m
+            {
+                return Err(DemError::param(
+                    field("x_m"),
+                    format!("disc centre ({}, {}) m lies outside the bin", d.x_m, d.y_m),
+                ));
+            }
+            let mass = d.density_kg_m3
+                * std::f64::consts::PI
+                * d.radius_m
+                * d.radius_m
+                * params.thickness_m;
+            out.push(Disc {
+                x: d.x_m,
+                y: d.y_m,
+                vx: d.vx_m_s,
+                vy: d.vy_m_s,
+                w: d.spin_rad_s,
+                r: d.radius_m,
+                inv_m: 1.0 / mass,
+                kn: d.kn_n_m,
+            });
+        }
+        let n = out.len();
+        let world = World {
+            params,
+            discs: out,
+            ids: (0..n as u32).collect(),
+            wall_hist: vec![[0.0; 3]; n],
+            body_hist: vec![BodyHistory::default(); n],
+            wall_force: vec![[0.0; 4]; n],
+            pair_force: Vec::new(),
+            nl: NeighbourList::default(),
+            time_s: 0.0,
+            steps: 0,
+            rebuilds: 0,
+            needs_rebuild: true,
+        };
+        world.check_time_step(params.time_step_s)?;
+        Ok(world)
+    }
+
+    /// The critical time step 2·min_i sqrt(m_i/kn_i) (s); see the module docs.
+    pub fn critical_time_step_s(&self) -> f64 {
+        let ratio = self
+            .discs
+            .iter()
+            .map(|d| 1.0 / (d.inv_m * d.kn))
+            .fold(f64::INFINITY, f64::min);
+        2.0 * ratio.sqrt()
+    }
+
+    fn check_time_step(&self, dt_s: f64) -> Result<(), DemError> {
+        let critical_s = self.critical_time_step_s();
+        if dt_s > 0.2 * critical_s {
+            return Err(DemError::TimeStepTooLarge {
+                dt_s,
+                critical_s,
+                allowed_s: 0.2 * critical_s,
+            });
+        }
+        Ok(())
+    }
+
+    /// Changes the time step (checked like in [`World::new`]).
+    pub fn set_time_step_s(&mut self, dt_s: f64) -> Result<(), DemError> {
+        positive("time_step_s", dt_s)?;
+        self.check_time_step(dt_s)?;
+        self.params.time_step_s = dt_s;
+        Ok(())
+    }
+
+    /// Changes the contact parameters (e.g. a settled bed run under another law).
+    pub fn set_contact(&mut self, contact: ContactParams) -> Result<(), DemError> {
+        contact.validate()?;
+        self.params.contact = contact;
+        Ok(())
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &WorldParams {
+        &self.params
+    }
+
+    /// The discs, in storage order (which changes when the world reorders them: use [`World::ids`]).
+    pub fn discs(&self) -> &[Disc] {
+        &self.discs
+    }
+
+    /// Mutable access to the discs in storage order, e.g. to change material by depth. Changing
+    /// positions by more than the skin between steps is not detected: call
+    /// [`World::invalidate_neighbours`] after moving discs.
+    pub fn discs_mut(&mut self) -> &mut [Disc] {
+        &mut self.discs
+    }
+
+    /// Forces a neighbour-list rebuild before the next step.
+    pub fn invalidate_neighbours(&mut self) {
+        self.needs_rebuild = true;
+    }
+
+    /// Stable id of the disc in each storage slot.
+    pub fn ids(&self) -> &[u32] {
+        &self.ids
+    }
+
+    /// The discs ordered by id.
+    pub fn discs_by_id(&self) -> Vec<Disc> {
+        let mut out = vec![Disc::default(); self.discs.len()];
+        for (slot, &id) in self.ids.iter().enumerate() {
+            out[id as usize] = self.discs[slot];
+        }
+        out
+    }
+
+    /// Simulated time (s).
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Neighbour-list rebuilds so far.
+    pub fn rebuilds(&self) -> u64 {
+        self.rebuilds
+    }
+
+    /// Listed neighbour pairs.
+    pub fn neighbour_pairs(&self) -> usize {
+        self.nl.len()
+    }
+
+    /// Total kinetic energy (J), deterministic.
+    pub fn kinetic_energy_j(&self) -> f64 {
+        det_sum(&self.discs, |d| [d.kinetic_energy_j()])[0]
+    }
+
+    /// Total weight m·g of the discs (N).
+    pub fn weight_n(&self) -> f64 {
+        det_sum(&self.discs, |d| [d.mass_kg()])[0] * self.params.gravity_m_s2
+    }
+
+    /// What the discs pushed on the floor and walls during the last step.
+    pub fn wall_reactions(&self) -> WallReactions {
+        let s = det_sum(&self.wall_force, |f| *f);
+        // the record holds the force on the discs; the walls feel the opposite
+        WallReactions {
+            floor_n: [-s[0], -s[1]],
+            sides_n: [-s[2], -s[3]],
+        }
+    }
+
+    /// Contact statistics of the current positions.
+    pub fn contact_stats(&self) -> ContactStats {
+        let mut contacts = 0usize;
+        let mut max_frac: f64 = 0.0;
+        for k in 0..self.nl.len() {
+            let (a, b) = (
+                &self.discs[self.nl.pi[k] as usize],
+                &self.discs[self.nl.pj[k] as usize],
+            );
+            let d = ((b.x - a.x).powi(2) + (b.y - a.y).powi(2)).sqrt();
+            let overlap = a.r + b.r - d;
+            if overlap > 0.0 {
+                contacts += 1;
+                max_frac = max_frac.max(overlap / a.r.min(b.r));
+            }
+        }
+        let w = self.params.bin.width_m;
+        let max_wall = self
+            .discs
+            .iter()
+            .map(|d| (d.r - d.x).max(d.r - (w - d.x)).max(d.r - d.y).max(0.0) / d.r)
+            .fold(0.0, f64::max);
+        ContactStats {
+            contacts,
+            coordination: 2.0 * contacts as f64 / self.discs.len() as f64,
+            max_overlap_fraction: max_frac,
+            max_wall_overlap_fraction: max_wall,
+        }
+    }
+
+    /// One step without a boundary.
+    pub fn step(&mut self) -> Result<(), DemError> {
+        // a Vec of () never allocates
+        let mut none: Vec<()> = Vec::new();
+        self.step_with(&NoBoundary, &mut none)
+    }
+
+    /// `n` steps without a boundary.
+    pub fn run(&mut self, n: u64) -> Result<(), DemError> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// One step with a rigid boundary. `out[slot]` receives the boundary's record for each disc
+    /// (resized to the disc count if needed), in the storage order of [`World::ids`] after the step.
+    pub fn step_with<B: Boundary>(
+        &mut self,
+        body: &B,
+        out: &mut Vec<B::Output>,
+    ) -> Result<(), DemError> {
+        if self.needs_rebuild {
+            self.rebuild();
+        }
+        if out.len() != self.discs.len() {
+            out.resize(self.discs.len(), B::Output::default());
+        }
+        self.pair_pass();
+        let (first_bad, max_disp2) = self.disc_pass(body, out);
+        self.time_s += self.params.time_step_s;
+        self.steps += 1;
+        if let Some(slot) = first_bad {
+            return Err(self.blow_up_error(slot));
+        }
+        let half_skin = 0.5 * self.skin_m();
+        if max_disp2 > half_skin * half_skin {
+            self.needs_rebuild = true;
+        }
+        Ok(())
+    }
+
+    fn skin_m(&self) -> f64 {
+        let r_min = self.discs.iter().map(|d| d.r).fold(f64::INFINITY, f64::min);
+        self.params.skin_fraction * r_min
+    }
+
+    fn blow_up_error(&self, slot: usize) -> DemError {
+        let d = &self.discs[slot];
+        let id = self.ids[slot];
+        let (time_s, step) = (self.time_s, self.steps);
+        let what = if !(d.x.is_finite() && d.y.is_finite()) {
+            Some("position")
+        } else if !(d.vx.is_finite() && d.vy.is_finite()) {
+            Some("velocity")
+        } else if !d.w.is_finite() {
+            Some("spin")
+        } else {
+            None
+        };
+        match what {
+            Some(what) => DemError::NonFinite {
+                id,
+                time_s,
+                step,
+                what,
+            },
+            None => DemError::LeftBin {
+                id,
+                time_s,
+                step,
+                x_m: d.x,
+                y_m: d.y,
+            },
+        }
+    }
+
+    fn rebuild(&mut self) {
+        let skin = self.skin_m();
+        let sort_every = self.params.sort_every as u64;
+        if self.rebuilds == 0 || (sort_every > 0 && self.rebuilds % sort_every == 0) {
+            self.sort_by_cell(skin);
+        }
+        self.nl = NeighbourList::build(&self.discs, skin, &self.nl);
+        self.pair_force.resize(self.nl.len(), PairForce::default());
+        self.rebuilds += 1;
+        self.needs_rebuild = false;
+    }
+
+    /// Reorders the discs (and everything indexed by slot) by grid cell.
+    fn sort_by_cell(&mut self, skin: f64) {
+        let r_max = self.discs.iter().map(|d| d.r).fold(0.0, f64::max);
+        let grid = crate::neighbour::CellGrid::new(&self.discs, 2.0 * r_max + skin);
+        let old_of_new: Vec<u32> = grid.items.clone();
+        if old_of_new.iter().enumerate().all(|(a, &b)| a as u32 == b) {
+            return;
+        }
+        let mut new_of_old = vec![0u32; old_of_new.len()];
+        for (new, &old) in old_of_new.iter().enumerate() {
+            new_of_old[old as usize] = new as u32;
+        }
+        fn permute<T: Copy>(v: &[T], old_of_new: &[u32]) -> Vec<T> {
+            old_of_new.iter().map(|&o| v[o as usize]).collect()
+        }
+        self.discs = permute(&self.discs, &old_of_new);
+        self.ids = permute(&self.ids, &old_of_new);
+        self.wall_hist = permute(&self.wall_hist, &old_of_new);
+        self.body_hist = permute(&self.body_hist, &old_of_new);
+        if !self.nl.is_empty() {
+            self.nl = self.nl.remapped(&new_of_old);
+        }
+    }
+
+    fn pair_pass(&mut self) {
+        let discs = &self.discs;
+        let (pi, pj) = (&self.nl.pi, &self.nl.pj);
+        let p = self.params.contact;
+        let dt = self.params.time_step_s;
+        self.pair_force
+            .par_chunks_mut(PAIR_CHUNK)
+            .zip(self.nl.hist.par_chunks_mut(PAIR_CHUNK))
+            .enumerate()
+            .for_each(|(c, (forces, hists))| {
+                let base = c * PAIR_CHUNK;
+                for (k, (f, h)) in forces.iter_mut().zip(hists.iter_mut()).enumerate() {
+                    let a = &discs[pi[base + k] as usize];
+                    let b = &discs[pj[base + k] as usize];
+                    let (dx, dy) = (b.x - a.x, b.y - a.y);
+                    let r_sum = a.r + b.r;
+                    let d2 = dx * dx + dy * dy;
+                    if d2 >= r_sum * r_sum {
+                        *f = PairForce::default();
+                        *h = crate::contact::PairHistory::EMPTY;
+                        continue;
+                    }
+                    let d = d2.sqrt();
+                    let (nx, ny) = if d > 1e-12 * r_sum {
+                        (dx / d, dy / d)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    let (tx, ty) = (-ny, nx);
+                    let spin = a.w * a.r + b.w * b.r;
+                    let rvx = b.vx - a.vx - spin * tx;
+                    let rvy = b.vy - a.vy - spin * ty;
+                    let contact = PairContact {
+                        d_m: d,
+                        r_sum_m: r_sum,
+                        r_eff_m: a.r * b.r / r_sum,
+                        vn_m_s: rvx * nx + rvy * ny,
+                        vt_m_s: rvx * tx + rvy * ty,
+                        spin_rel_rad_s: a.w - b.w,
+                        m_eff_kg: 1.0 / (a.inv_m + b.inv_m),
+                        kn_n_m: 2.0 * a.kn * b.kn / (a.kn + b.kn),
+                    };
+                    let cf = disc_disc(&p, &contact, h, dt);
+                    *f = PairForce {
+                        fx: -cf.fn_n * nx + cf.ft_n * tx,
+                        fy: -cf.fn_n * ny + cf.ft_n * ty,
+                        ft: cf.ft_n,
+                        mr: cf.mr_nm,
+                    };
+                }
+            });
+    }
+
+    /// Gathers, integrates, and returns (first slot that blew up, max squared displacement since
+    /// the last neighbour build).
+    fn disc_pass<B: Boundary>(&mut self, body: &B, out: &mut [B::Output]) -> (Option<usize>, f64) {
+        let nl = &self.nl;
+        let pf = &self.pair_force;
+        let params = &self.params;
+        let dt = params.time_step_s;
+        let g = params.gravity_m_s2;
+        let (width, height) = (params.bin.width_m, params.bin.height_m);
+        self.discs
+            .par_chunks_mut(DISC_CHUNK)
+            .zip(self.wall_hist.par_chunks_mut(DISC_CHUNK))
+            .zip(self.wall_force.par_chunks_mut(DISC_CHUNK))
+            .zip(self.body_hist.par_chunks_mut(DISC_CHUNK))
+            .zip(out.par_chunks_mut(DISC_CHUNK))
+            .enumerate()
+            .map(|(c, ((((discs, walls), wall_f), bodies), outs))| {
+                let base = c * DISC_CHUNK;
+                let mut bad: Option<usize> = None;
+                let mut max_disp2: f64 = 0.0;
+                for (k, d) in discs.iter_mut().enumerate() {
+                    let i = base + k;
+                    let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
+                    for f in &pf[nl.start[i] as usize..nl.start[i + 1] as usize] {
+                        fx += f.fx;
+                        fy += f.fy;
+                        tq += d.r * f.ft + f.mr;
+                    }
+                    for &kp in &nl.rev_pair[nl.rev_start[i] as usize..nl.rev_start[i + 1] as usize]
+                    {
+                        let f = &pf[kp as usize];
+                        fx -= f.fx;
+                        fy -= f.fy;
+                        tq += d.r * f.ft - f.mr;
+                    }
+                    let wf = wall_forces(&params.bin, &params.contact, d, &mut walls[k], dt);
+                    wall_f[k] = [wf[0], wf[1], wf[2], wf[3]];
+                    fx += wf[0] + wf[2];
+                    fy += wf[1] + wf[3];
+                    tq += wf[4];
+                    let (bf, rec) = body.disc_force(d, &mut bodies[k], dt);
+                    outs[k] = rec;
+                    fx += bf[0];
+                    fy += bf[1];
+                    tq += bf[2];
+
+                    d.vx += dt * fx * d.inv_m;
+                    d.vy += dt * (fy * d.inv_m - g);
+                    d.w += dt * tq * d.inv_inertia();
+                    d.x += dt * d.vx;
+                    d.y += dt * d.vy;
+
+                    let finite = d.x.is_finite()
+                        && d.y.is_finite()
+                        && d.vx.is_finite()
+                        && d.vy.is_finite()
+                        && d.w.is_finite();
+                    let inside = d.x > -d.r && d.x < width + d.r && d.y > -d.r && d.y < height;
+                    if (!finite || !inside) && bad.is_none() {
+                        bad = Some(i);
+                    }
+                    let [x0, y0] = nl.x_ref[i];
+                    max_disp2 = max_disp2.max((d.x - x0).powi(2) + (d.y - y0).powi(2));
+                }
+                (bad, max_disp2)
+            })
+            .reduce(
+                || (None, 0.0),
+                |a, b| {
+                    let bad = match (a.0, b.0) {
+                        (Some(x), Some(y)) => Some(x.min(y)),
+                        (x, None) => x,
+                        (None, y) => y,
+                    };
+                    (bad, a.1.max(b.1))
+                },
+            )
+    }
+
+    /// The world as bytes: a compact, versioned binary (see [`crate::snapshot`]).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        crate::snapshot::encode(self)
+    }
+
+    /// A world from [`World::to_bytes`].
+    pub fn from_bytes(bytes: &[u8]) -> Result<World, DemError> {
+        let mut w: World = crate::snapshot::decode(bytes)?;
+        let n = w.discs.len();
+        w.wall_force = vec![[0.0; 4]; n];
+        w.pair_force = vec![PairForce::default(); w.nl.len()];
+        let rows = w.nl.start.len();
+        if w.ids.len() != n
+            || w.wall_hist.len() != n
+            || w.body_hist.len() != n
+            || (rows != 0 && (rows != n + 1 || w.nl.x_ref.len() != n))
+            || w.ids.iter().any(|&id| id as usize >= n)
+        {
+            return Err(DemError::BadSnapshot("inconsistent array lengths".into()));
+        }
+        w.params.validate()?;
+        Ok(w)
+    }
+}
+
+/// The neighbour list is saved as its rows, history and reference positions; the reverse index is
+/// rebuilt on load exactly as a build makes it, so a loaded world steps bit for bit like the original.
+mod neighbour_serde {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use crate::contact::PairHistory;
+    use crate::neighbour::NeighbourList;
+
+    #[derive(Serialize, Deserialize)]
+    struct Saved {
+        start: Vec<u32>,
+        pj: Vec<u32>,
+        hist: Vec<PairHistory>,
+        x_ref: Vec<[f64; 2]>,
+    }
+
+    pub fn serialize<S: Serializer>(nl: &NeighbourList, s: S) -> Result<S::Ok, S::Error> {
+        Saved {
+            start: nl.start.clone(),
+            pj: nl.pj.clone(),
+            hist: nl.hist.clone(),
+            x_ref: nl.x_ref.clone(),
+        }
+        .serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<NeighbourList, D::Error> {
+        let saved = Saved::deserialize(d)?;
+        let n = saved.start.len().saturating_sub(1);
+        let rows_ok = saved.start.windows(2).all(|w| w[0] <= w[1])
+            && saved.start.first().is_none_or(|&s| s == 0)
+            && saved
+                .start
+                .last()
+                .is_none_or(|&s| s as usize == saved.pj.len());
+        if !rows_ok
+            || saved.pj.iter().any(|&j| j as usize >= n)
+            || saved.hist.len() != saved.pj.len()
+        {
+            return Err(serde::de::Error::custom(
+                "neighbour rows and pairs disagree",
+            ));
+        }
+        let mut pi = Vec::with_capacity(saved.pj.len());
+        for i in 0..n {
+            for _ in saved.start[i]..saved.start[i + 1] {
+                pi.push(i as u32);
+            }
+        }
+        let mut nl = NeighbourList {
+            start: saved.start,
+            pi,
+            pj: saved.pj,
+            hist: saved.hist,
+            x_ref: saved.x_ref,
+            ..NeighbourList::default()
+        };
+        nl.index_reverse();
+        Ok(nl)
+    }
+}
