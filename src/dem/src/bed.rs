@@ -11,6 +11,9 @@
 //!    `settle_ke_ratio`·m̄·g·r̄ (the energy of lifting a mean disc by its radius), checked every
 //!    `check_interval_s` after `min_time_s`, failing past `max_time_s`.
 //! 4. Graded soils only: assign the material again from the settled depth, and settle again.
+//!
+//! A bed whose law is the seed's literal `modified` law is settled under the conventional law and
+//! handed over with the literal law switched on: that law cannot bring a bed to rest.
 
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -19,6 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::disc::DiscInit;
 use crate::error::{non_negative, positive, DemError};
+use crate::params::ContactLaw;
 use crate::profile::DepthProfile;
 use crate::world::{World, WorldParams};
 
@@ -156,7 +160,13 @@ impl BedSpec {
         &self,
         progress: &mut dyn FnMut(f64),
     ) -> Result<(World, SettleReport), DemError> {
-        let mut world = World::new(self.world, &self.loose_fill()?)?;
+        // The seed's literal law cannot bring a bed to rest (see contact::oida_ohkubo_adhesive):
+        // such a bed is settled under the conventional law and handed over with the literal law on.
+        let mut settle_params = self.world;
+        if settle_params.contact.law == ContactLaw::Modified {
+            settle_params.contact.law = ContactLaw::Conventional;
+        }
+        let mut world = World::new(settle_params, &self.loose_fill()?)?;
         let mut settle_time = settle(&mut world, &self.settle, progress)?;
         let graded = !matches!(self.density_kg_m3, DepthProfile::Uniform { .. })
             || !matches!(self.kn_n_m, DepthProfile::Uniform { .. });
@@ -176,6 +186,7 @@ impl BedSpec {
             settle_time += settle(&mut world, &again, progress)?;
         }
         let report = SettleReport::measure(&world, settle_time);
+        world.set_contact(self.world.contact)?;
         Ok((world, report))
     }
 }

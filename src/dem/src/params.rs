@@ -22,17 +22,21 @@ use crate::error::{non_negative, positive, DemError};
 pub enum ContactLaw {
     /// Linear spring on the overlap, repulsive spring only, no force after separation.
     Conventional,
-    /// Oida & Ohkubo's law: compression spring while approaching, tension spring (natural length =
-    /// the smallest centre distance reached so far) while moving apart, during overlap only.
-    #[default]
+    /// Oida & Ohkubo's law to the letter: compression spring while approaching, tension spring
+    /// (natural length = the smallest centre distance reached so far) while moving apart, during
+    /// overlap only. Cannot hold a loaded bed at rest (see [`crate::contact::oida_ohkubo_adhesive`]).
     Modified,
+    /// The same compression and tension springs acting together, so that the force is continuous:
+    /// the presets' law.
+    #[default]
+    ModifiedContinuous,
 }
 
 /// Rolling resistance between discs: a torque that opposes their relative rotation.
 ///
 /// One of the effects that the baseline DEM leaves out; off by default.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case", tag = "model")]
+#[serde(rename_all = "snake_case")]
 pub enum RollingResistance {
     /// No rolling resistance.
     #[default]
@@ -65,7 +69,7 @@ impl RollingResistance {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ContactParams {
-    /// Normal law between discs. Default: `modified` (the seed's).
+    /// Normal law between discs. Default: `modified_continuous`.
     pub law: ContactLaw,
     /// kn_tension / kn (modified law). Default 0.2, the seed's calibration value.
     pub tension_ratio: f64,
@@ -79,25 +83,18 @@ pub struct ContactParams {
     pub friction_wall: f64,
     /// Rolling resistance between discs. Default off.
     pub rolling: RollingResistance,
-    /// Displacement, as a fraction of the pair's mean radius, by which a contact must move against
-    /// its current direction before the modified law switches between compression and tension.
-    /// 0 is the seed's law to the letter; a small dead band (default 1e-4, i.e. 0.2 µm on a 2 mm
-    /// disc) keeps resting contacts, whose relative velocity is round-off noise, from flipping
-    /// between full support and zero force every step.
-    pub reversal_tolerance: f64,
 }
 
 impl Default for ContactParams {
     fn default() -> Self {
         ContactParams {
-            law: ContactLaw::Modified,
+            law: ContactLaw::ModifiedContinuous,
             tension_ratio: 0.2,
             tangential_ratio: 0.25,
             damping_ratio: 1.0,
             friction_disc: 0.52,
             friction_wall: 0.52,
             rolling: RollingResistance::Off,
-            reversal_tolerance: 1e-4,
         }
     }
 }
@@ -114,13 +111,6 @@ impl ContactParams {
         non_negative("contact.friction_disc", self.friction_disc)?;
         non_negative("contact.friction_wall", self.friction_wall)?;
         non_negative("contact.rolling.mu_r", self.rolling.mu_r())?;
-        non_negative("contact.reversal_tolerance", self.reversal_tolerance)?;
-        if self.reversal_tolerance > 0.1 {
-            return Err(DemError::param(
-                "contact.reversal_tolerance",
-                "must be at most 0.1",
-            ));
-        }
         Ok(())
     }
 }

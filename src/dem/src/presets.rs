@@ -8,7 +8,9 @@
 //! | seed-linear | 8,379 | 1.00 m | 6,000→120,000 lin. | 1,500→30,000 lin. | 20% | 0.25 | 0.52 |
 //! | quick-* | 1,500 | 0.50 m | as above | as above | | | |
 //!
-//! All use discs of radius 2.0 and 2.5 mm in equal numbers, 1 cm thick, the modified (adhesive) law,
+//! All use discs of radius 2.0 and 2.5 mm in equal numbers, 1 cm thick, the continuous form of the
+//! seed's modified (adhesive) law (the literal form cannot hold a bed at rest: see
+//! [`crate::contact::oida_ohkubo_adhesive`]),
 //! damping ratio 1 (the seed's c = 2·sqrt(m·k)) and a 1e-4 s step.
 //!
 //! Choices where the seed is silent:
@@ -55,7 +57,7 @@ pub fn bed(name: &str) -> Option<BedSpec> {
         _ => return None,
     };
     let base_contact = ContactParams {
-        law: ContactLaw::Modified,
+        law: ContactLaw::ModifiedContinuous,
         tension_ratio: 0.2,
         tangential_ratio: 0.25,
         damping_ratio: 1.0,

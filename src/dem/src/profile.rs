@@ -15,7 +15,7 @@ use crate::error::{positive, DemError};
 
 /// A property that may vary with depth.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case", tag = "profile", deny_unknown_fields)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum DepthProfile {
     /// The same value everywhere.
     Uniform {

@@ -227,7 +227,6 @@ fn modified_law_cycle_pulls_with_kt_times_d_minus_dmin_and_dissipates_half_kn_pl
         law: ContactLaw::Modified,
         damping_ratio: 0.0,
         tension_ratio: 0.2,
-        reversal_tolerance: 0.0,
         ..ContactParams::default()
     };
     let kt = 0.2 * KN;
@@ -300,4 +299,44 @@ fn blow_up_is_reported_with_the_disc_and_the_time() {
     let msg = err.to_string();
     assert!(msg.contains("disc 1 left the bin"), "{msg}");
     assert!(msg.contains("t = "), "{msg}");
+}
+
+#[test]
+fn continuous_modified_law_cycle_adds_kt_times_d_minus_dmin_and_dissipates_half_kt_delta_squared() {
+    let p = ContactParams {
+        law: ContactLaw::ModifiedContinuous,
+        damping_ratio: 0.0,
+        tension_ratio: 0.2,
+        ..ContactParams::default()
+    };
+    let kt = 0.2 * KN;
+    let delta_max = 0.2 * R;
+    let n = 20_000;
+    let step = delta_max / n as f64;
+    let mut h = PairHistory::EMPTY;
+    let mut work_in = 0.0;
+    let mut d = 2.0 * R;
+    for _ in 0..n {
+        d -= step;
+        work_in += disc_disc(&p, &kernel_contact(d, -1.0), &mut h, 1e-6).fn_n * step;
+    }
+    let d_min = d;
+    let mut peak_pull: f64 = 0.0;
+    while d + step < 2.0 * R {
+        d += step;
+        let f = disc_disc(&p, &kernel_contact(d, 1.0), &mut h, 1e-6).fn_n;
+        let expected = KN * (2.0 * R - d) - kt * (d - d_min);
+        assert!((f - expected).abs() < 1e-9, "at d = {d}: {f} vs {expected}");
+        peak_pull = peak_pull.min(f);
+        work_in -= f * step;
+    }
+    assert!(
+        (peak_pull + kt * delta_max).abs() / (kt * delta_max) < 1e-3,
+        "pull before parting {peak_pull} vs kt·δmax"
+    );
+    let expected = 0.5 * kt * delta_max * delta_max;
+    assert!(
+        (work_in - expected).abs() / expected < 2e-3,
+        "dissipated {work_in} J vs ½·kt·δ² = {expected} J (0.2%)"
+    );
 }

@@ -32,10 +32,6 @@ pub struct PairHistory {
     pub xi_m: f64,
     /// Smallest centre distance reached in this contact (m); 0 = no contact yet.
     pub d_min_m: f64,
-    /// Modified law: signed extreme distance since the last reversal (m). Negative: compression
-    /// mode, |value| = smallest distance since entering it; positive: tension mode, value = largest
-    /// distance since entering it.
-    pub turn_m: f64,
     /// Elastic–plastic rolling torque on i (N·m).
     pub roll_nm: f64,
 }
@@ -45,7 +41,6 @@ impl PairHistory {
     pub const EMPTY: PairHistory = PairHistory {
         xi_m: 0.0,
         d_min_m: 0.0,
-        turn_m: 0.0,
         roll_nm: 0.0,
     };
 
@@ -107,10 +102,8 @@ pub fn disc_disc(
             c.m_eff_kg,
             p.damping_ratio,
         ),
-        ContactLaw::Modified => {
-            let tolerance_m = p.reversal_tolerance * 0.5 * c.r_sum_m;
-            oida_ohkubo_adhesive::normal(p, c, h, tolerance_m)
-        }
+        ContactLaw::Modified => oida_ohkubo_adhesive::normal(p, c, h),
+        ContactLaw::ModifiedContinuous => oida_ohkubo_adhesive::normal_continuous(p, c, h),
     };
     let ks = p.tangential_ratio * c.kn_n_m;
     let ft_n = coulomb_tangential::force(

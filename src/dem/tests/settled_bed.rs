@@ -1,0 +1,124 @@
+//! A settled bed: static equilibrium, packing, determinism across thread counts, saved beds.
+
+use lugdem_dem::{presets, BedSpec, ContactLaw, World};
+
+fn quick(name: &str) -> BedSpec {
+    presets::bed(name).unwrap()
+}
+
+fn run_on_threads(threads: usize, f: impl FnOnce() -> World + Send) -> World {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+fn assert_bitwise_equal(a: &World, b: &World) {
+    assert_eq!(a.ids(), b.ids());
+    for (s, (x, y)) in a.discs().iter().zip(b.discs()).enumerate() {
+        for (name, u, v) in [
+            ("x", x.x, y.x),
+            ("y", x.y, y.y),
+            ("vx", x.vx, y.vx),
+            ("vy", x.vy, y.vy),
+            ("w", x.w, y.w),
+        ] {
+            assert_eq!(u.to_bits(), v.to_bits(), "slot {s} {name}: {u} vs {v}");
+        }
+    }
+}
+
+#[test]
+fn settled_bed_reactions_balance_weight_within_one_percent_and_packing_is_a_2d_random_packing() {
+    for name in ["quick-standard", "quick-linear"] {
+        let (world, report) = quick(name).prepare().unwrap();
+        let r = world.wall_reactions();
+        let vertical = -(r.floor_n[1] + r.sides_n[1]);
+        let weight = world.weight_n();
+        assert!(
+            (vertical - weight).abs() / weight < 0.01,
+            "{name}: floor + walls carry {vertical} N of a {weight} N bed (1%)"
+        );
+        assert!(
+            (0.78..=0.86).contains(&report.packing_fraction),
+            "{name}: packing fraction {} outside 0.78–0.86",
+            report.packing_fraction
+        );
+        assert!(
+            report.coordination > 2.0,
+            "{name}: coordination {}",
+            report.coordination
+        );
+    }
+}
+
+#[test]
+fn one_and_two_threads_give_bitwise_equal_states_after_1000_steps() {
+    let spec = quick("quick-standard");
+    let fill = spec.loose_fill().unwrap();
+    let make = || {
+        let mut w = World::new(spec.world, &fill).unwrap();
+        w.run(1000).unwrap();
+        w
+    };
+    let one = run_on_threads(1, make);
+    let two = run_on_threads(2, make);
+    assert!(
+        one.rebuilds() > 1,
+        "the fill moved enough to rebuild and re-sort"
+    );
+    assert_bitwise_equal(&one, &two);
+
+    // and under the conventional law, which takes other branches
+    let mut conv = spec.world;
+    conv.contact.law = ContactLaw::Conventional;
+    let make = || {
+        let mut w = World::new(conv, &fill).unwrap();
+        w.run(1000).unwrap();
+        w
+    };
+    assert_bitwise_equal(&run_on_threads(1, make), &run_on_threads(2, make));
+}
+
+#[test]
+fn same_seed_same_bed_other_seed_other_bed() {
+    let a = quick("quick-standard").loose_fill().unwrap();
+    let b = quick("quick-standard").loose_fill().unwrap();
+    assert_eq!(a, b);
+    let mut other = quick("quick-standard");
+    other.seed = 2;
+    assert_ne!(a, other.loose_fill().unwrap());
+}
+
+#[test]
+fn saved_bed_loads_and_steps_bit_for_bit_like_the_original() {
+    let spec = quick("quick-preliminary");
+    let mut w = World::new(spec.world, &spec.loose_fill().unwrap()).unwrap();
+    w.run(700).unwrap();
+    let bytes = w.to_bytes();
+    let mut loaded = World::from_bytes(&bytes).unwrap();
+    w.run(500).unwrap();
+    loaded.run(500).unwrap();
+    assert_bitwise_equal(&w, &loaded);
+    assert_eq!(w.time_s().to_bits(), loaded.time_s().to_bits());
+}
+
+#[test]
+fn corrupt_or_foreign_bed_files_are_refused_not_misread() {
+    let spec = quick("quick-preliminary");
+    let w = World::new(spec.world, &spec.loose_fill().unwrap()).unwrap();
+    let bytes = w.to_bytes();
+    assert!(World::from_bytes(b"not a bed")
+        .unwrap_err()
+        .to_string()
+        .contains("bad magic"));
+    let mut other_version = bytes.clone();
+    other_version[8] = 99;
+    assert!(World::from_bytes(&other_version)
+        .unwrap_err()
+        .to_string()
+        .contains("version 99"));
+    let truncated = &bytes[..bytes.len() / 2];
+    assert!(World::from_bytes(truncated).is_err());
+}
