@@ -1,1 +1,7 @@
-fn main() {}
+//! The `lugdem` binary: parses the command line and turns errors into messages.
+
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    lugdem::cli::main()
+}

@@ -172,11 +172,15 @@ impl BedSpec {
             || !matches!(self.kn_n_m, DepthProfile::Uniform { .. });
         if graded {
             let surface = surface_height_m(&world);
-            for d in world.discs_mut() {
+            for slot in 0..world.discs().len() {
+                let d = world.discs()[slot];
                 let z_rel = (surface - d.y) / surface;
-                let rho = self.density_kg_m3.at(z_rel);
-                d.inv_m = 1.0 / (rho * std::f64::consts::PI * d.r * d.r * self.world.thickness_m);
-                d.kn = self.kn_n_m.at(z_rel);
+                let mass = self.density_kg_m3.at(z_rel)
+                    * std::f64::consts::PI
+                    * d.r
+                    * d.r
+                    * self.world.thickness_m;
+                world.set_material(slot, mass, self.kn_n_m.at(z_rel))?;
             }
             world.set_time_step_s(self.world.time_step_s)?;
             let again = SettleParams {

@@ -53,10 +53,12 @@ pub trait Boundary: Sync {
     /// What the body records per disc for its own reaction (e.g. force, moment, which lug).
     type Output: Copy + Default + Send + Sync;
 
-    /// The force (x, y) and torque on `disc` from this body, advancing the disc's history.
+    /// The force (x, y) and torque on `disc` (of compression stiffness `kn_n_m`) from this body,
+    /// advancing the disc's history.
     fn disc_force(
         &self,
         disc: &Disc,
+        kn_n_m: f64,
         history: &mut BodyHistory,
         dt_s: f64,
     ) -> ([f64; 3], Self::Output);
@@ -70,7 +72,13 @@ impl Boundary for NoBoundary {
     type Output = ();
 
     #[inline(always)]
-    fn disc_force(&self, _disc: &Disc, _history: &mut BodyHistory, _dt_s: f64) -> ([f64; 3], ()) {
+    fn disc_force(
+        &self,
+        _disc: &Disc,
+        _kn_n_m: f64,
+        _history: &mut BodyHistory,
+        _dt_s: f64,
+    ) -> ([f64; 3], ()) {
         ([0.0; 3], ())
     }
 }

@@ -3,10 +3,10 @@
 //! A disc of radius r, out-of-plane thickness t and density ρ has
 //! m = ρ·π·r²·t and I = ½·m·r² (a solid cylinder about its axis).
 //!
-//! The state the force loop touches (position, velocity, spin, radius, 1/m, stiffness) is packed
-//! into one 64-byte, cache-line-aligned record: the pair kernel reads every one of these fields of
-//! both discs, so one record is one cache-line load, where a struct of arrays would need eight.
-//! Everything else (stable id, density) lives in separate arrays of the world.
+//! The state the step touches (position, velocity, spin, radius, 1/m, 1/I) is packed into one
+//! 64-byte, cache-line-aligned record: the pair kernel reads most of these fields of both discs, so
+//! one record is one cache-line load, where a struct of arrays would need six. Everything else
+//! (stable id, stiffness, contact history) lives in separate arrays of the world.
 
 use serde::{Deserialize, Serialize};
 
@@ -28,8 +28,8 @@ pub struct Disc {
     pub r: f64,
     /// 1/mass (1/kg).
     pub inv_m: f64,
-    /// Normal compression stiffness of this disc (N/m).
-    pub kn: f64,
+    /// 1/I, I = ½·m·r² (1/(kg·m²)).
+    pub inv_i: f64,
 }
 
 impl Disc {
@@ -38,10 +38,22 @@ impl Disc {
         1.0 / self.inv_m
     }
 
-    /// 1/I with I = ½·m·r² (1/(kg·m²)).
-    #[inline(always)]
-    pub fn inv_inertia(&self) -> f64 {
-        2.0 * self.inv_m / (self.r * self.r)
+    /// A disc of radius `r` and mass `m` at (x, y), at rest.
+    pub fn new(x: f64, y: f64, r: f64, m: f64) -> Disc {
+        Disc {
+            x,
+            y,
+            r,
+            inv_m: 1.0 / m,
+            inv_i: 2.0 / (m * r * r),
+            ..Disc::default()
+        }
+    }
+
+    /// Sets the mass (kg), keeping 1/I consistent.
+    pub fn set_mass(&mut self, m: f64) {
+        self.inv_m = 1.0 / m;
+        self.inv_i = 2.0 / (m * self.r * self.r);
     }
 
     /// Kinetic energy, translation plus rotation (J).
@@ -101,11 +113,7 @@ mod tests {
 
     #[test]
     fn inertia_is_half_m_r_squared() {
-        let d = Disc {
-            r: 0.002,
-            inv_m: 1.0 / 0.5,
-            ..Disc::default()
-        };
-        assert!((1.0 / d.inv_inertia() - 0.5 * 0.5 * 0.002 * 0.002).abs() < 1e-18);
+        let d = Disc::new(0.0, 0.0, 0.002, 0.5);
+        assert!((1.0 / d.inv_i - 0.5 * 0.5 * 0.002 * 0.002).abs() < 1e-18);
     }
 }

@@ -306,14 +306,7 @@ mod tests {
     use super::*;
 
     fn disc(x: f64, y: f64, r: f64) -> Disc {
-        Disc {
-            x,
-            y,
-            r,
-            inv_m: 1.0,
-            kn: 1.0,
-            ..Disc::default()
-        }
+        Disc::new(x, y, r, 1.0)
     }
 
     fn brute_force(discs: &[Disc], skin: f64) -> Vec<(u32, u32)> {

@@ -10,7 +10,7 @@ use crate::world::World;
 /// First bytes of every saved world.
 pub const MAGIC: &[u8; 8] = b"LUGDEMBD";
 /// Current format version; bump on any change to the saved fields.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 
 pub(crate) fn encode(world: &World) -> Vec<u8> {
     let mut out = Vec::with_capacity(64 * world.discs().len() + 64 * world.neighbour_pairs() + 64);

@@ -45,11 +45,11 @@ pub fn wall_forces(
     bin: &Bin,
     p: &ContactParams,
     d: &Disc,
+    kn: f64,
     xi: &mut [f64; 3],
     dt_s: f64,
 ) -> [f64; 5] {
     let mut out = [0.0; 5];
-    let m = 1.0 / d.inv_m;
     // (wall, overlap, n)
     let walls = [
         (LEFT, d.r - d.x, [-1.0, 0.0]),
@@ -61,22 +61,13 @@ pub fn wall_forces(
             xi[w] = 0.0;
             continue;
         }
+        let m = 1.0 / d.inv_m;
         let t = [-n[1], n[0]];
         let cpx = d.vx + d.w * d.r * t[0];
         let cpy = d.vy + d.w * d.r * t[1];
         let vn = -(cpx * n[0] + cpy * n[1]);
         let vt = -(cpx * t[0] + cpy * t[1]);
-        let f = disc_wall(
-            p,
-            p.friction_wall,
-            d.kn,
-            m,
-            overlap,
-            vn,
-            vt,
-            &mut xi[w],
-            dt_s,
-        );
+        let f = disc_wall(p, p.friction_wall, kn, m, overlap, vn, vt, &mut xi[w], dt_s);
         let fx = -f.fn_n * n[0] + f.ft_n * t[0];
         let fy = -f.fn_n * n[1] + f.ft_n * t[1];
         let base = if w == FLOOR { 0 } else { 2 };

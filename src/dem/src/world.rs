@@ -23,7 +23,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::boundary::{BodyHistory, Boundary, NoBoundary};
-use crate::contact::{disc_disc, PairContact};
+use crate::contact::{damping_coefficient, disc_disc_for, law_code, LawFactors, PairContact};
 use crate::disc::{Disc, DiscInit};
 use crate::error::{non_negative, positive, DemError};
 use crate::neighbour::NeighbourList;
@@ -101,6 +101,15 @@ struct PairForce {
     mr: f64,
 }
 
+/// Constants of one listed pair, fixed between neighbour-list builds.
+#[derive(Debug, Clone, Copy, Default)]
+struct PairConst {
+    /// Compression stiffness 2·kn_i·kn_j/(kn_i + kn_j) (N/m).
+    kn: f64,
+    /// Normal damping coefficient 2·ζ·sqrt(m_eff·kn) (N·s/m).
+    cn: f64,
+}
+
 /// Wall reactions summed over the discs: what the bin feels.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct WallReactions {
@@ -130,12 +139,20 @@ pub struct World {
     discs: Vec<Disc>,
     /// Stable id of the disc in each slot (its index in the list given to `new`).
     ids: Vec<u32>,
+    /// Compression stiffness of the disc in each slot (N/m).
+    kn: Vec<f64>,
     wall_hist: Vec<[f64; 3]>,
     body_hist: Vec<BodyHistory>,
+    /// Wall forces on the discs (floor x, y, sides x, y) summed per chunk of the disc pass, in
+    /// chunk order, so that their total does not depend on the thread count.
     #[serde(skip)]
     wall_force: Vec<[f64; 4]>,
     #[serde(skip)]
     pair_force: Vec<PairForce>,
+    #[serde(skip)]
+    pair_const: Vec<PairConst>,
+    /// Verlet skin (m), from `skin_fraction` and the smallest radius.
+    skin_m: f64,
     #[serde(with = "neighbour_serde")]
     nl: NeighbourList,
     time_s: f64,
@@ -188,25 +205,25 @@ impl World {
                 * d.radius_m
                 * params.thickness_m;
             out.push(Disc {
-                x: d.x_m,
-                y: d.y_m,
                 vx: d.vx_m_s,
                 vy: d.vy_m_s,
                 w: d.spin_rad_s,
-                r: d.radius_m,
-                inv_m: 1.0 / mass,
-                kn: d.kn_n_m,
+                ..Disc::new(d.x_m, d.y_m, d.radius_m, mass)
             });
         }
         let n = out.len();
+        let r_min = out.iter().map(|d| d.r).fold(f64::INFINITY, f64::min);
         let world = World {
             params,
             discs: out,
             ids: (0..n as u32).collect(),
+            kn: discs.iter().map(|d| d.kn_n_m).collect(),
             wall_hist: vec![[0.0; 3]; n],
             body_hist: vec![BodyHistory::default(); n],
-            wall_force: vec![[0.0; 4]; n],
+            wall_force: Vec::new(),
             pair_force: Vec::new(),
+            pair_const: Vec::new(),
+            skin_m: params.skin_fraction * r_min,
             nl: NeighbourList::default(),
             time_s: 0.0,
             steps: 0,
@@ -222,7 +239,8 @@ impl World {
         let ratio = self
             .discs
             .iter()
-            .map(|d| 1.0 / (d.inv_m * d.kn))
+            .zip(&self.kn)
+            .map(|(d, &kn)| 1.0 / (d.inv_m * kn))
             .fold(f64::INFINITY, f64::min);
         2.0 * ratio.sqrt()
     }
@@ -251,6 +269,7 @@ impl World {
     pub fn set_contact(&mut self, contact: ContactParams) -> Result<(), DemError> {
         contact.validate()?;
         self.params.contact = contact;
+        self.compute_pair_const();
         Ok(())
     }
 
@@ -264,11 +283,27 @@ impl World {
         &self.discs
     }
 
-    /// Mutable access to the discs in storage order, e.g. to change material by depth. Changing
-    /// positions by more than the skin between steps is not detected: call
-    /// [`World::invalidate_neighbours`] after moving discs.
+    /// Mutable access to the discs in storage order, to set positions and velocities. Moves of
+    /// more than the skin between steps are not detected: call [`World::invalidate_neighbours`]
+    /// after moving discs. Change mass and stiffness with [`World::set_material`].
     pub fn discs_mut(&mut self) -> &mut [Disc] {
         &mut self.discs
+    }
+
+    /// Compression stiffness of the disc in each storage slot (N/m).
+    pub fn stiffness(&self) -> &[f64] {
+        &self.kn
+    }
+
+    /// Sets the mass (kg) and compression stiffness (N/m) of the disc in `slot`; takes effect at
+    /// the next step. The time step is not re-checked here: call [`World::set_time_step_s`].
+    pub fn set_material(&mut self, slot: usize, mass_kg: f64, kn_n_m: f64) -> Result<(), DemError> {
+        positive("mass_kg", mass_kg)?;
+        positive("kn_n_m", kn_n_m)?;
+        self.discs[slot].set_mass(mass_kg);
+        self.kn[slot] = kn_n_m;
+        self.needs_rebuild = true;
+        Ok(())
     }
 
     /// Forces a neighbour-list rebuild before the next step.
@@ -389,22 +424,16 @@ impl World {
             out.resize(self.discs.len(), B::Output::default());
         }
         self.pair_pass();
-        let (first_bad, max_disp2) = self.disc_pass(body, out);
+        let (first_bad, moved_far) = self.disc_pass(body, out);
         self.time_s += self.params.time_step_s;
         self.steps += 1;
         if let Some(slot) = first_bad {
             return Err(self.blow_up_error(slot));
         }
-        let half_skin = 0.5 * self.skin_m();
-        if max_disp2 > half_skin * half_skin {
+        if moved_far {
             self.needs_rebuild = true;
         }
         Ok(())
-    }
-
-    fn skin_m(&self) -> f64 {
-        let r_min = self.discs.iter().map(|d| d.r).fold(f64::INFINITY, f64::min);
-        self.params.skin_fraction * r_min
     }
 
     fn blow_up_error(&self, slot: usize) -> DemError {
@@ -438,15 +467,40 @@ impl World {
     }
 
     fn rebuild(&mut self) {
-        let skin = self.skin_m();
+        let skin = self.skin_m;
         let sort_every = self.params.sort_every as u64;
-        if self.rebuilds == 0 || (sort_every > 0 && self.rebuilds % sort_every == 0) {
+        if self.rebuilds == 0 || (sort_every > 0 && self.rebuilds.is_multiple_of(sort_every)) {
             self.sort_by_cell(skin);
         }
         self.nl = NeighbourList::build(&self.discs, skin, &self.nl);
         self.pair_force.resize(self.nl.len(), PairForce::default());
+        self.compute_pair_const();
         self.rebuilds += 1;
         self.needs_rebuild = false;
+    }
+
+    fn compute_pair_const(&mut self) {
+        let zeta = self.params.contact.damping_ratio;
+        let (discs, kn) = (&self.discs, &self.kn);
+        self.pair_const = self
+            .nl
+            .pi
+            .par_iter()
+            .zip(&self.nl.pj)
+            .map(|(&i, &j)| {
+                let (i, j) = (i as usize, j as usize);
+                let k = if kn[i] == kn[j] {
+                    kn[i]
+                } else {
+                    2.0 * kn[i] * kn[j] / (kn[i] + kn[j])
+                };
+                let m_eff = 1.0 / (discs[i].inv_m + discs[j].inv_m);
+                PairConst {
+                    kn: k,
+                    cn: damping_coefficient(zeta, m_eff, k),
+                }
+            })
+            .collect();
     }
 
     /// Reorders the discs (and everything indexed by slot) by grid cell.
@@ -466,6 +520,7 @@ impl World {
         }
         self.discs = permute(&self.discs, &old_of_new);
         self.ids = permute(&self.ids, &old_of_new);
+        self.kn = permute(&self.kn, &old_of_new);
         self.wall_hist = permute(&self.wall_hist, &old_of_new);
         self.body_hist = permute(&self.body_hist, &old_of_new);
         if !self.nl.is_empty() {
@@ -474,9 +529,27 @@ impl World {
     }
 
     fn pair_pass(&mut self) {
+        use crate::contact::law_code::*;
+        let rolling = !matches!(
+            self.params.contact.rolling,
+            crate::params::RollingResistance::Off
+        );
+        match (law_code::of(self.params.contact.law), rolling) {
+            (CONVENTIONAL, false) => self.pair_pass_for::<CONVENTIONAL, false>(),
+            (CONVENTIONAL, true) => self.pair_pass_for::<CONVENTIONAL, true>(),
+            (MODIFIED, false) => self.pair_pass_for::<MODIFIED, false>(),
+            (MODIFIED, true) => self.pair_pass_for::<MODIFIED, true>(),
+            (_, false) => self.pair_pass_for::<MODIFIED_CONTINUOUS, false>(),
+            (_, true) => self.pair_pass_for::<MODIFIED_CONTINUOUS, true>(),
+        }
+    }
+
+    /// The pair pass, compiled once per law and rolling model (see [`crate::contact::law_code`]).
+    fn pair_pass_for<const LAW: u8, const ROLLING: bool>(&mut self) {
         let discs = &self.discs;
         let (pi, pj) = (&self.nl.pi, &self.nl.pj);
-        let p = self.params.contact;
+        let consts = &self.pair_const;
+        let law = LawFactors::new(&self.params.contact);
         let dt = self.params.time_step_s;
         self.pair_force
             .par_chunks_mut(PAIR_CHUNK)
@@ -484,9 +557,16 @@ impl World {
             .enumerate()
             .for_each(|(c, (forces, hists))| {
                 let base = c * PAIR_CHUNK;
-                for (k, (f, h)) in forces.iter_mut().zip(hists.iter_mut()).enumerate() {
-                    let a = &discs[pi[base + k] as usize];
-                    let b = &discs[pj[base + k] as usize];
+                let n = forces.len();
+                let (pi, pj, consts) = (
+                    &pi[base..base + n],
+                    &pj[base..base + n],
+                    &consts[base..base + n],
+                );
+                for k in 0..n {
+                    let a = &discs[pi[k] as usize];
+                    let b = &discs[pj[k] as usize];
+                    let (f, h) = (&mut forces[k], &mut hists[k]);
                     let (dx, dy) = (b.x - a.x, b.y - a.y);
                     let r_sum = a.r + b.r;
                     let d2 = dx * dx + dy * dy;
@@ -497,7 +577,8 @@ impl World {
                     }
                     let d = d2.sqrt();
                     let (nx, ny) = if d > 1e-12 * r_sum {
-                        (dx / d, dy / d)
+                        let inv_d = 1.0 / d;
+                        (dx * inv_d, dy * inv_d)
                     } else {
                         (1.0, 0.0)
                     };
@@ -505,17 +586,18 @@ impl World {
                     let spin = a.w * a.r + b.w * b.r;
                     let rvx = b.vx - a.vx - spin * tx;
                     let rvy = b.vy - a.vy - spin * ty;
+                    let pc = consts[k];
                     let contact = PairContact {
                         d_m: d,
                         r_sum_m: r_sum,
-                        r_eff_m: a.r * b.r / r_sum,
+                        r_eff_m: if ROLLING { a.r * b.r / r_sum } else { 0.0 },
                         vn_m_s: rvx * nx + rvy * ny,
                         vt_m_s: rvx * tx + rvy * ty,
                         spin_rel_rad_s: a.w - b.w,
-                        m_eff_kg: 1.0 / (a.inv_m + b.inv_m),
-                        kn_n_m: 2.0 * a.kn * b.kn / (a.kn + b.kn),
+                        kn_n_m: pc.kn,
+                        cn_n_s_m: pc.cn,
                     };
-                    let cf = disc_disc(&p, &contact, h, dt);
+                    let cf = disc_disc_for::<LAW, ROLLING>(&law, &contact, h, dt);
                     *f = PairForce {
                         fx: -cf.fn_n * nx + cf.ft_n * tx,
                         fy: -cf.fn_n * ny + cf.ft_n * ty,
@@ -526,47 +608,60 @@ impl World {
             });
     }
 
-    /// Gathers, integrates, and returns (first slot that blew up, max squared displacement since
-    /// the last neighbour build).
-    fn disc_pass<B: Boundary>(&mut self, body: &B, out: &mut [B::Output]) -> (Option<usize>, f64) {
+    /// Gathers, integrates, and returns (first slot that blew up, whether any disc moved more than
+    /// skin/2 since the last neighbour build).
+    fn disc_pass<B: Boundary>(&mut self, body: &B, out: &mut [B::Output]) -> (Option<usize>, bool) {
+        let rebuild_disp2 = 0.25 * self.skin_m * self.skin_m;
         let nl = &self.nl;
         let pf = &self.pair_force;
+        let kn = &self.kn;
         let params = &self.params;
         let dt = params.time_step_s;
         let g = params.gravity_m_s2;
         let (width, height) = (params.bin.width_m, params.bin.height_m);
+        let n_chunks = self.discs.len().div_ceil(DISC_CHUNK);
+        self.wall_force.resize(n_chunks, [0.0; 4]);
         self.discs
             .par_chunks_mut(DISC_CHUNK)
             .zip(self.wall_hist.par_chunks_mut(DISC_CHUNK))
-            .zip(self.wall_force.par_chunks_mut(DISC_CHUNK))
+            .zip(self.wall_force.par_iter_mut())
             .zip(self.body_hist.par_chunks_mut(DISC_CHUNK))
             .zip(out.par_chunks_mut(DISC_CHUNK))
             .enumerate()
-            .map(|(c, ((((discs, walls), wall_f), bodies), outs))| {
+            .map(|(c, ((((discs, walls), wall_sum), bodies), outs))| {
                 let base = c * DISC_CHUNK;
                 let mut bad: Option<usize> = None;
-                let mut max_disp2: f64 = 0.0;
+                let mut moved_far = false;
+                let mut wall_acc = [0.0; 4];
+                let (start, rev_start) = (&nl.start[base..], &nl.rev_start[base..]);
+                let x_ref = &nl.x_ref[base..];
                 for (k, d) in discs.iter_mut().enumerate() {
-                    let i = base + k;
                     let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
-                    for f in &pf[nl.start[i] as usize..nl.start[i + 1] as usize] {
+                    for f in &pf[start[k] as usize..start[k + 1] as usize] {
                         fx += f.fx;
                         fy += f.fy;
                         tq += d.r * f.ft + f.mr;
                     }
-                    for &kp in &nl.rev_pair[nl.rev_start[i] as usize..nl.rev_start[i + 1] as usize]
-                    {
+                    for &kp in &nl.rev_pair[rev_start[k] as usize..rev_start[k + 1] as usize] {
                         let f = &pf[kp as usize];
                         fx -= f.fx;
                         fy -= f.fy;
                         tq += d.r * f.ft - f.mr;
                     }
-                    let wf = wall_forces(&params.bin, &params.contact, d, &mut walls[k], dt);
-                    wall_f[k] = [wf[0], wf[1], wf[2], wf[3]];
-                    fx += wf[0] + wf[2];
-                    fy += wf[1] + wf[3];
-                    tq += wf[4];
-                    let (bf, rec) = body.disc_force(d, &mut bodies[k], dt);
+                    let kn_i = kn[base + k];
+                    if d.x < d.r || d.x > width - d.r || d.y < d.r {
+                        let wf =
+                            wall_forces(&params.bin, &params.contact, d, kn_i, &mut walls[k], dt);
+                        for (acc, f) in wall_acc.iter_mut().zip(&wf[..4]) {
+                            *acc += f;
+                        }
+                        fx += wf[0] + wf[2];
+                        fy += wf[1] + wf[3];
+                        tq += wf[4];
+                    } else if walls[k] != [0.0; 3] {
+                        walls[k] = [0.0; 3];
+                    }
+                    let (bf, rec) = body.disc_force(d, kn_i, &mut bodies[k], dt);
                     outs[k] = rec;
                     fx += bf[0];
                     fy += bf[1];
@@ -574,33 +669,31 @@ impl World {
 
                     d.vx += dt * fx * d.inv_m;
                     d.vy += dt * (fy * d.inv_m - g);
-                    d.w += dt * tq * d.inv_inertia();
+                    d.w += dt * tq * d.inv_i;
                     d.x += dt * d.vx;
                     d.y += dt * d.vy;
 
-                    let finite = d.x.is_finite()
-                        && d.y.is_finite()
-                        && d.vx.is_finite()
-                        && d.vy.is_finite()
-                        && d.w.is_finite();
+                    // NaN fails every comparison, so this also catches a non-finite position (and a
+                    // non-finite velocity, which makes the position non-finite in the same step)
                     let inside = d.x > -d.r && d.x < width + d.r && d.y > -d.r && d.y < height;
-                    if (!finite || !inside) && bad.is_none() {
-                        bad = Some(i);
+                    if !inside && bad.is_none() {
+                        bad = Some(base + k);
                     }
-                    let [x0, y0] = nl.x_ref[i];
-                    max_disp2 = max_disp2.max((d.x - x0).powi(2) + (d.y - y0).powi(2));
+                    let [x0, y0] = x_ref[k];
+                    moved_far |= (d.x - x0) * (d.x - x0) + (d.y - y0) * (d.y - y0) > rebuild_disp2;
                 }
-                (bad, max_disp2)
+                *wall_sum = wall_acc;
+                (bad, moved_far)
             })
             .reduce(
-                || (None, 0.0),
+                || (None, false),
                 |a, b| {
                     let bad = match (a.0, b.0) {
                         (Some(x), Some(y)) => Some(x.min(y)),
                         (x, None) => x,
                         (None, y) => y,
                     };
-                    (bad, a.1.max(b.1))
+                    (bad, a.1 || b.1)
                 },
             )
     }
@@ -614,18 +707,19 @@ impl World {
     pub fn from_bytes(bytes: &[u8]) -> Result<World, DemError> {
         let mut w: World = crate::snapshot::decode(bytes)?;
         let n = w.discs.len();
-        w.wall_force = vec![[0.0; 4]; n];
         w.pair_force = vec![PairForce::default(); w.nl.len()];
         let rows = w.nl.start.len();
         if w.ids.len() != n
             || w.wall_hist.len() != n
             || w.body_hist.len() != n
             || (rows != 0 && (rows != n + 1 || w.nl.x_ref.len() != n))
+            || w.kn.len() != n
             || w.ids.iter().any(|&id| id as usize >= n)
         {
             return Err(DemError::BadSnapshot("inconsistent array lengths".into()));
         }
         w.params.validate()?;
+        w.compute_pair_const();
         Ok(w)
     }
 }

@@ -2,7 +2,7 @@
 //! discrete element modelling codes at particle impact level", and the seed's modified law.
 //! Every test states the law it checks and its tolerance.
 
-use lugdem_dem::contact::{disc_disc, PairContact, PairHistory};
+use lugdem_dem::contact::{disc_disc, LawFactors, PairContact, PairHistory};
 use lugdem_dem::{Bin, ContactLaw, ContactParams, DiscInit, World, WorldParams};
 
 const R: f64 = 0.002;
@@ -215,20 +215,20 @@ fn kernel_contact(d: f64, vn: f64) -> PairContact {
         vn_m_s: vn,
         vt_m_s: 0.0,
         spin_rel_rad_s: 0.0,
-        m_eff_kg: 0.5 * mass(),
         kn_n_m: KN,
+        cn_n_s_m: 0.0,
     }
 }
 
 #[test]
 fn modified_law_cycle_pulls_with_kt_times_d_minus_dmin_and_dissipates_half_kn_plus_kt_delta_squared(
 ) {
-    let p = ContactParams {
+    let p = LawFactors::new(&ContactParams {
         law: ContactLaw::Modified,
         damping_ratio: 0.0,
         tension_ratio: 0.2,
         ..ContactParams::default()
-    };
+    });
     let kt = 0.2 * KN;
     let delta_max = 0.2 * R;
     let n = 20_000;
@@ -303,12 +303,12 @@ fn blow_up_is_reported_with_the_disc_and_the_time() {
 
 #[test]
 fn continuous_modified_law_cycle_adds_kt_times_d_minus_dmin_and_dissipates_half_kt_delta_squared() {
-    let p = ContactParams {
+    let p = LawFactors::new(&ContactParams {
         law: ContactLaw::ModifiedContinuous,
         damping_ratio: 0.0,
         tension_ratio: 0.2,
         ..ContactParams::default()
-    };
+    });
     let kt = 0.2 * KN;
     let delta_max = 0.2 * R;
     let n = 20_000;

@@ -8,23 +8,10 @@
 //! proportion to its bond force. In 2D ξ is a scalar along t, so it follows the contact's rotation
 //! without the explicit rotation a 3D code needs.
 
-use super::damping_coefficient;
-
-/// Returns f_t on i along t and updates the spring elongation `xi_m`.
-#[allow(clippy::too_many_arguments)]
+/// Returns f_t on i along t (spring ks, damping coefficient c_t) and updates the spring elongation.
 #[inline(always)]
-pub fn force(
-    ks: f64,
-    mu: f64,
-    fn_n: f64,
-    vt_m_s: f64,
-    m_eff_kg: f64,
-    zeta: f64,
-    xi_m: &mut f64,
-    dt_s: f64,
-) -> f64 {
+pub fn force(ks: f64, mu: f64, fn_n: f64, vt_m_s: f64, ct: f64, xi_m: &mut f64, dt_s: f64) -> f64 {
     *xi_m += vt_m_s * dt_s;
-    let ct = damping_coefficient(zeta, m_eff_kg, ks);
     let trial = ks * *xi_m + ct * vt_m_s;
     let limit = mu * fn_n.abs();
     if trial.abs() <= limit {
@@ -43,7 +30,7 @@ mod tests {
     #[test]
     fn sticking_spring_force_is_ks_times_accumulated_slip() {
         let mut xi = 0.0;
-        let f = force(100.0, 1.0, 10.0, 0.01, 1.0, 0.0, &mut xi, 0.1);
+        let f = force(100.0, 1.0, 10.0, 0.01, 0.0, &mut xi, 0.1);
         assert!((xi - 1e-3).abs() < 1e-15);
         assert!((f - 0.1).abs() < 1e-12);
     }
@@ -51,7 +38,7 @@ mod tests {
     #[test]
     fn sliding_force_is_capped_at_mu_fn_and_spring_reset() {
         let mut xi = 0.0;
-        let f = force(100.0, 0.5, 0.1, 1.0, 1.0, 0.0, &mut xi, 0.1);
+        let f = force(100.0, 0.5, 0.1, 1.0, 0.0, &mut xi, 0.1);
         assert!((f - 0.05).abs() < 1e-15);
         assert!((xi - 5e-4).abs() < 1e-15);
     }

@@ -22,7 +22,7 @@ pub mod rolling_resistance;
 
 use serde::{Deserialize, Serialize};
 
-use crate::params::{ContactLaw, ContactParams};
+use crate::params::ContactParams;
 
 /// History that a disc–disc contact carries from step to step (and across neighbour-list rebuilds).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -54,6 +54,33 @@ impl PairHistory {
     }
 }
 
+/// Per-step constants of the contact law, derived once from [`ContactParams`] so that the pair
+/// kernel multiplies instead of taking square roots: every damping coefficient is the normal one,
+/// c_n = 2·ζ·sqrt(m_eff·kn), times sqrt(k/kn) for the spring k acting.
+#[derive(Debug, Clone, Copy)]
+pub struct LawFactors {
+    /// The parameters themselves.
+    pub p: ContactParams,
+    /// sqrt(ks/kn): tangential over normal damping.
+    pub ct_over_cn: f64,
+    /// sqrt(kt/kn): damping of the literal law's tension spring.
+    pub c_tension_over_cn: f64,
+    /// sqrt((kn + kt)/kn): damping of the continuous law behind the closest approach.
+    pub c_behind_over_cn: f64,
+}
+
+impl LawFactors {
+    /// The factors of `p`.
+    pub fn new(p: &ContactParams) -> LawFactors {
+        LawFactors {
+            p: *p,
+            ct_over_cn: p.tangential_ratio.sqrt(),
+            c_tension_over_cn: p.tension_ratio.sqrt(),
+            c_behind_over_cn: (1.0 + p.tension_ratio).sqrt(),
+        }
+    }
+}
+
 /// The kinematics and constants of one disc–disc contact in overlap, as the pair kernel sees it.
 #[derive(Debug, Clone, Copy)]
 pub struct PairContact {
@@ -69,10 +96,10 @@ pub struct PairContact {
     pub vt_m_s: f64,
     /// Relative spin ω_i − ω_j (rad/s).
     pub spin_rel_rad_s: f64,
-    /// Effective mass m_i·m_j/(m_i + m_j) (kg).
-    pub m_eff_kg: f64,
     /// Compression stiffness of the pair (N/m).
     pub kn_n_m: f64,
+    /// Normal damping coefficient c_n = 2·ζ·sqrt(m_eff·kn) (N·s/m).
+    pub cn_n_s_m: f64,
 }
 
 /// What a contact law returns.
@@ -86,37 +113,72 @@ pub struct ContactForce {
     pub mr_nm: f64,
 }
 
+/// Compile-time law codes for [`disc_disc_for`]: the world's pair loop is compiled once per law,
+/// so that the law's branch is decided outside the loop.
+pub mod law_code {
+    /// [`crate::ContactLaw::Conventional`].
+    pub const CONVENTIONAL: u8 = 0;
+    /// [`crate::ContactLaw::Modified`].
+    pub const MODIFIED: u8 = 1;
+    /// [`crate::ContactLaw::ModifiedContinuous`].
+    pub const MODIFIED_CONTINUOUS: u8 = 2;
+
+    /// The code of `law`.
+    pub fn of(law: crate::ContactLaw) -> u8 {
+        match law {
+            crate::ContactLaw::Conventional => CONVENTIONAL,
+            crate::ContactLaw::Modified => MODIFIED,
+            crate::ContactLaw::ModifiedContinuous => MODIFIED_CONTINUOUS,
+        }
+    }
+}
+
 /// Evaluates one disc–disc contact in overlap and advances its history by `dt_s`.
 #[inline(always)]
-pub fn disc_disc(
-    p: &ContactParams,
+pub fn disc_disc(f: &LawFactors, c: &PairContact, h: &mut PairHistory, dt_s: f64) -> ContactForce {
+    use law_code::*;
+    let rolling = !matches!(f.p.rolling, crate::params::RollingResistance::Off);
+    match (law_code::of(f.p.law), rolling) {
+        (CONVENTIONAL, false) => disc_disc_for::<CONVENTIONAL, false>(f, c, h, dt_s),
+        (CONVENTIONAL, true) => disc_disc_for::<CONVENTIONAL, true>(f, c, h, dt_s),
+        (MODIFIED, false) => disc_disc_for::<MODIFIED, false>(f, c, h, dt_s),
+        (MODIFIED, true) => disc_disc_for::<MODIFIED, true>(f, c, h, dt_s),
+        (_, false) => disc_disc_for::<MODIFIED_CONTINUOUS, false>(f, c, h, dt_s),
+        (_, true) => disc_disc_for::<MODIFIED_CONTINUOUS, true>(f, c, h, dt_s),
+    }
+}
+
+/// [`disc_disc`] for a law (and rolling resistance on or off) fixed at compile time; `f.p.law`
+/// must be the law of `LAW`.
+#[inline(always)]
+pub fn disc_disc_for<const LAW: u8, const ROLLING: bool>(
+    f: &LawFactors,
     c: &PairContact,
     h: &mut PairHistory,
     dt_s: f64,
 ) -> ContactForce {
-    let fn_n = match p.law {
-        ContactLaw::Conventional => linear_spring_dashpot::normal(
-            c.kn_n_m,
-            c.r_sum_m - c.d_m,
-            c.vn_m_s,
-            c.m_eff_kg,
-            p.damping_ratio,
-        ),
-        ContactLaw::Modified => oida_ohkubo_adhesive::normal(p, c, h),
-        ContactLaw::ModifiedContinuous => oida_ohkubo_adhesive::normal_continuous(p, c, h),
+    let p = &f.p;
+    let fn_n = match LAW {
+        law_code::CONVENTIONAL => {
+            linear_spring_dashpot::normal(c.kn_n_m, c.r_sum_m - c.d_m, c.vn_m_s, c.cn_n_s_m)
+        }
+        law_code::MODIFIED => oida_ohkubo_adhesive::normal(f, c, h),
+        _ => oida_ohkubo_adhesive::normal_continuous(f, c, h),
     };
-    let ks = p.tangential_ratio * c.kn_n_m;
     let ft_n = coulomb_tangential::force(
-        ks,
+        p.tangential_ratio * c.kn_n_m,
         p.friction_disc,
         fn_n,
         c.vt_m_s,
-        c.m_eff_kg,
-        p.damping_ratio,
+        f.ct_over_cn * c.cn_n_s_m,
         &mut h.xi_m,
         dt_s,
     );
-    let mr_nm = rolling_resistance::torque(&p.rolling, c, fn_n, &mut h.roll_nm, dt_s);
+    let mr_nm = if ROLLING {
+        rolling_resistance::torque(&p.rolling, c, fn_n, &mut h.roll_nm, dt_s)
+    } else {
+        0.0
+    };
     ContactForce { fn_n, ft_n, mr_nm }
 }
 
@@ -135,15 +197,15 @@ pub fn disc_wall(
     xi_m: &mut f64,
     dt_s: f64,
 ) -> ContactForce {
-    let fn_n = linear_spring_dashpot::normal(kn_n_m, overlap_m, vn_m_s, m_kg, p.damping_ratio);
+    let cn = damping_coefficient(p.damping_ratio, m_kg, kn_n_m);
+    let fn_n = linear_spring_dashpot::normal(kn_n_m, overlap_m, vn_m_s, cn);
     let ks = p.tangential_ratio * kn_n_m;
     let ft_n = coulomb_tangential::force(
         ks,
         friction,
         fn_n,
         vt_m_s,
-        m_kg,
-        p.damping_ratio,
+        cn * p.tangential_ratio.sqrt(),
         xi_m,
         dt_s,
     );

@@ -35,50 +35,46 @@
 //! parts. The force is continuous, so resting contacts stay at rest. Undamped, a press to d_min
 //! followed by a pull apart dissipates ½·kt·(R − d_min)².
 
-use super::{damping_coefficient, PairContact, PairHistory};
-use crate::params::ContactParams;
+use super::{LawFactors, PairContact, PairHistory};
 
-/// Returns f_n and advances the contact's mode and d_min.
+/// The literal law: returns f_n and advances d_min.
 #[inline(always)]
-pub fn normal(p: &ContactParams, c: &PairContact, h: &mut PairHistory) -> f64 {
+pub fn normal(f: &LawFactors, c: &PairContact, h: &mut PairHistory) -> f64 {
     let d = c.d_m;
     if h.d_min_m == 0.0 || d < h.d_min_m {
         h.d_min_m = d;
     }
     let kn = c.kn_n_m;
-    let kt = p.tension_ratio * kn;
     if c.vn_m_s <= 0.0 {
-        kn * (c.r_sum_m - d) - damping_coefficient(p.damping_ratio, c.m_eff_kg, kn) * c.vn_m_s
+        kn * (c.r_sum_m - d) - c.cn_n_s_m * c.vn_m_s
     } else {
-        -kt * (d - h.d_min_m) - damping_coefficient(p.damping_ratio, c.m_eff_kg, kt) * c.vn_m_s
+        let kt = f.p.tension_ratio * kn;
+        -kt * (d - h.d_min_m) - f.c_tension_over_cn * c.cn_n_s_m * c.vn_m_s
     }
 }
 
 /// The continuous variant: f_n = kn·(R − d) − kt·(d − d_min) − c·v_n, with c = c(kn) at the loading
 /// front (d = d_min) and c(kn + kt) behind it.
 #[inline(always)]
-pub fn normal_continuous(p: &ContactParams, c: &PairContact, h: &mut PairHistory) -> f64 {
+pub fn normal_continuous(f: &LawFactors, c: &PairContact, h: &mut PairHistory) -> f64 {
     let d = c.d_m;
     if h.d_min_m == 0.0 || d < h.d_min_m {
         h.d_min_m = d;
     }
     let kn = c.kn_n_m;
     let stretch = d - h.d_min_m;
-    let (kt, k_acting) = if stretch > 0.0 {
-        let kt = p.tension_ratio * kn;
-        (kt, kn + kt)
+    let (kt, c_factor) = if stretch > 0.0 {
+        (f.p.tension_ratio * kn, f.c_behind_over_cn)
     } else {
-        (0.0, kn)
+        (0.0, 1.0)
     };
-    kn * (c.r_sum_m - d)
-        - kt * stretch
-        - damping_coefficient(p.damping_ratio, c.m_eff_kg, k_acting) * c.vn_m_s
+    kn * (c.r_sum_m - d) - kt * stretch - c_factor * c.cn_n_s_m * c.vn_m_s
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::ContactLaw;
+    use crate::params::{ContactLaw, ContactParams};
 
     fn contact(d: f64, vn: f64) -> PairContact {
         PairContact {
@@ -88,18 +84,18 @@ mod tests {
             vn_m_s: vn,
             vt_m_s: 0.0,
             spin_rel_rad_s: 0.0,
-            m_eff_kg: 1e-3,
             kn_n_m: 1000.0,
+            cn_n_s_m: 0.0,
         }
     }
 
-    fn params() -> ContactParams {
-        ContactParams {
+    fn params() -> LawFactors {
+        LawFactors::new(&ContactParams {
             law: ContactLaw::Modified,
             damping_ratio: 0.0,
             tension_ratio: 0.5,
             ..ContactParams::default()
-        }
+        })
     }
 
     #[test]

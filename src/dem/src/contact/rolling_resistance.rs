@@ -50,8 +50,8 @@ mod tests {
             vn_m_s: 0.0,
             vt_m_s: 0.0,
             spin_rel_rad_s: spin,
-            m_eff_kg: 1e-3,
             kn_n_m: 1000.0,
+            cn_n_s_m: 0.0,
         }
     }
 

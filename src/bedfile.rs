@@ -1,0 +1,56 @@
+//! Settled beds on disk: the core's versioned binary in a file, and a cache keyed by the bed's spec
+//! so that jobs do not pay for settling twice.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+
+use crate::dem::{BedSpec, SettleReport, World};
+use crate::progress;
+
+/// Writes `world` to `path` atomically (a temporary file renamed into place).
+pub fn save(world: &World, path: &Path) -> Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, world.to_bytes()).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("renaming into {}", path.display()))?;
+    Ok(())
+}
+
+/// Reads a world saved by [`save`].
+pub fn load(path: &Path) -> Result<World> {
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    World::from_bytes(&bytes).with_context(|| format!("loading bed {}", path.display()))
+}
+
+/// The cache file of a spec: a hash of its canonical JSON under `dir`.
+pub fn cache_path(dir: &Path, spec: &BedSpec) -> PathBuf {
+    use sha2::{Digest, Sha256};
+    let json = serde_json::to_vec(spec).expect("spec serialises");
+    let digest = Sha256::digest(&json);
+    let hex: String = digest[..12].iter().map(|b| format!("{b:02x}")).collect();
+    dir.join(format!("bed-{hex}.bed"))
+}
+
+/// Prepares the bed of `spec`, showing a progress bar over the settling time limit.
+pub fn prepare(spec: &BedSpec) -> Result<(World, SettleReport)> {
+    let pb = progress::bar((spec.settle.max_time_s * 1000.0) as u64, "settling");
+    let out = spec.prepare_with_progress(&mut |t| pb.set_position((t * 1000.0) as u64));
+    pb.finish_and_clear();
+    Ok(out?)
+}
+
+/// The settled bed of `spec` from the cache in `dir`, preparing and caching it if absent.
+pub fn cached(spec: &BedSpec, dir: &Path) -> Result<World> {
+    let path = cache_path(dir, spec);
+    if path.exists() {
+        if let Ok(world) = load(&path) {
+            return Ok(world);
+        }
+    }
+    let (world, _) = prepare(spec)?;
+    save(&world, &path)?;
+    Ok(world)
+}

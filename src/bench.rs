@@ -1,0 +1,106 @@
+//! `lugdem bench`: particle-steps per second of the DEM kernel, on 1 and 2 threads side by side.
+//!
+//! The workload is the one of the LIGGGHTS anchor input: the seed-size settled bed of the
+//! seed-standard soil under the conventional law, stepped `steps` times. Each repeat runs every
+//! thread count on a clone of the same settled world, interleaved, and the report gives the median
+//! of the repeats, so that a noisy neighbour on a shared machine shifts both alike.
+
+use std::time::Instant;
+
+use anyhow::Result;
+use serde::Serialize;
+
+use crate::dem::{presets, BedSpec, ContactLaw, World};
+
+/// One line of the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct KernelLine {
+    /// Discs stepped.
+    pub particles: usize,
+    /// Steps per repeat.
+    pub steps: u64,
+    /// Rayon threads.
+    pub threads: usize,
+    /// Median over repeats of particles·steps / wall time.
+    pub particle_steps_per_s: f64,
+    /// Median wall time of one repeat (s).
+    pub wall_s: f64,
+    /// Repeats behind the median.
+    pub repeats: usize,
+    /// Neighbour-list rebuilds during one repeat.
+    pub rebuilds: u64,
+}
+
+/// The bench bed: seed-standard, conventional law.
+pub fn kernel_bed_spec() -> BedSpec {
+    let mut spec = presets::bed("seed-standard").expect("preset exists");
+    spec.world.contact.law = ContactLaw::Conventional;
+    spec
+}
+
+/// Steps clones of `settled` on each thread count, `repeats` times interleaved.
+pub fn kernel(
+    settled: &World,
+    steps: u64,
+    threads: &[usize],
+    repeats: usize,
+) -> Result<Vec<KernelLine>> {
+    let pools: Vec<rayon::ThreadPool> = threads
+        .iter()
+        .map(|&n| rayon::ThreadPoolBuilder::new().num_threads(n).build())
+        .collect::<Result<_, _>>()?;
+    let mut walls: Vec<Vec<f64>> = vec![Vec::new(); threads.len()];
+    let mut rebuilds = vec![0u64; threads.len()];
+    for _ in 0..repeats.max(1) {
+        for (k, pool) in pools.iter().enumerate() {
+            let mut w = settled.clone();
+            let before = w.rebuilds();
+            let t0 = Instant::now();
+            pool.install(|| w.run(steps))?;
+            walls[k].push(t0.elapsed().as_secs_f64());
+            rebuilds[k] = w.rebuilds() - before;
+        }
+    }
+    let n = settled.discs().len();
+    Ok(threads
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            let wall = median(&mut walls[k]);
+            KernelLine {
+                particles: n,
+                steps,
+                threads: t,
+                particle_steps_per_s: n as f64 * steps as f64 / wall,
+                wall_s: wall,
+                repeats: walls[k].len(),
+                rebuilds: rebuilds[k],
+            }
+        })
+        .collect())
+}
+
+/// Median of `xs` (sorted in place).
+pub fn median(xs: &mut [f64]) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    let n = xs.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        xs[n / 2]
+    } else {
+        0.5 * (xs[n / 2 - 1] + xs[n / 2])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn median_of_odd_and_even_counts() {
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&mut [4.0, 1.0, 2.0, 3.0]), 2.5);
+        assert!(median(&mut []).is_nan());
+    }
+}

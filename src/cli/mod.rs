@@ -1,0 +1,53 @@
+//! The command line: `lugdem presets`, `lugdem bed`, `lugdem bench`.
+//!
+//! Errors are printed as one message with its causes ("error: loading bed x.bed: cannot read saved
+//! bed: …") and exit code 1; the process never panics on bad input.
+
+mod bed_cmd;
+mod bench_cmd;
+mod presets_cmd;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// lugdem: lug cross-section design exploration with a 2D DEM soil model.
+#[derive(Debug, Parser)]
+#[command(name = "lugdem", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// List the soil presets with their values (and, with --measure, their settled beds).
+    Presets(presets_cmd::Args),
+    /// Fill and settle a bed, and save it for later runs.
+    Bed(bed_cmd::Args),
+    /// Measure the DEM kernel's speed (JSON lines on standard output).
+    Bench(bench_cmd::Args),
+}
+
+/// Runs the command line and maps errors to an exit code.
+pub fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Presets(a) => presets_cmd::run(a),
+        Command::Bed(a) => bed_cmd::run(a),
+        Command::Bench(a) => bench_cmd::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
