@@ -16,15 +16,19 @@ pub enum DemError {
     },
     /// The time step exceeds the stability bound (see [`crate::World::critical_time_step_s`]).
     #[error(
-        "time step {dt_s:e} s is above 0.2 of the critical step {critical_s:e} s = 2·sqrt(m/k) \
-         (the largest allowed is {allowed_s:e} s); lower `time_step_s` or soften the soil"
+        "time step {dt_s:e} s is above the stable limit {allowed_s:e} s: 0.2 of the critical step \
+         2·sqrt(m/k) = {critical_s:e} s, and at most 0.1/ζ of it with damping ratio ζ = {zeta} \
+         (explicit viscous damping of a disc with several contacts turns unstable beyond); lower \
+         `time_step_s`, or make the discs heavier or the springs softer"
     )]
     TimeStepTooLarge {
         /// The requested step.
         dt_s: f64,
         /// The critical step 2·sqrt(m/k) of the stiffest, lightest disc.
         critical_s: f64,
-        /// 0.2 · critical.
+        /// The damping ratio ζ.
+        zeta: f64,
+        /// critical · min(0.2, 0.1/ζ).
         allowed_s: f64,
     },
     /// A disc's state became non-finite: the integration blew up.

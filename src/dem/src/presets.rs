@@ -2,7 +2,7 @@
 //!
 //! | preset | discs | width | density (kg/m³) | kn (N/m) | tension | ks/kn | μ disc / wall |
 //! |---|---|---|---|---|---|---|---|
-//! | seed-preliminary | 8,379 | 1.00 m | 2,650 (chosen) | 1,800 | 900 N/m (0.5) | 0.25 (450) | 2.0 / 1.8 |
+//! | seed-preliminary | 8,379 | 1.00 m | 7,200 (chosen) | 1,800 | 900 N/m (0.5) | 0.25 (450) | 2.0 / 1.8 |
 //! | seed-standard | 8,379 | 1.00 m | 50,000 | 12,500 | 20% | 0.25 | 0.52 / 0.52 |
 //! | seed-exponential | 8,379 | 1.00 m | 6,000→120,513 exp. | 1,500→30,128 exp. | 20% | 0.25 | 0.52 |
 //! | seed-linear | 8,379 | 1.00 m | 6,000→120,000 lin. | 1,500→30,000 lin. | 20% | 0.25 | 0.52 |
@@ -14,10 +14,12 @@
 //! damping ratio 1 (the seed's c = 2·sqrt(m·k)) and a 1e-4 s step.
 //!
 //! Choices where the seed is silent:
-//! * The preliminary run's disc density is not given. 2,650 kg/m³ (quartz, the grain density of a
-//!   silty sand) keeps the bed sane under the soft 1,800 N/m springs: the deepest overlap stays a few
-//!   per cent of a radius. The calibration soils' 4 s²/m³ density-to-stiffness ratio would give
-//!   7,200 kg/m³ and overlaps of about a third of a radius at the floor.
+//! * The preliminary run's disc density is not given. 7,200 kg/m³ gives it the calibration soils'
+//!   density-to-stiffness ratio of 4 s²/m³, with which the seed's 1e-4 s step and c = 2·sqrt(m·k)
+//!   are stable. A real grain density (2,650 kg/m³, quartz) would give overlaps of a few per cent
+//!   only, but at 1e-4 s the critically damped contacts of so light a disc overshoot (dt·Σc/m near 2)
+//!   and the bed never settles: the world refuses that combination (see [`crate::world`]). The price
+//!   is the calibration soils' deep overlap under the bed's own weight.
 //! * ks/kn of the calibration runs is not given; 0.25 is the preliminary run's 450/1,800.
 //! * The bin walls' friction is not given; they take the disc–wheel value.
 //!
@@ -67,7 +69,7 @@ pub fn bed(name: &str) -> Option<BedSpec> {
     };
     let (density, kn, contact) = match soil {
         "preliminary" => (
-            DepthProfile::Uniform { value: 2650.0 },
+            DepthProfile::Uniform { value: 7200.0 },
             DepthProfile::Uniform { value: 1800.0 },
             ContactParams {
                 tension_ratio: 0.5,

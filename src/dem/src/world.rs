@@ -15,7 +15,10 @@
 //!
 //! # Stability
 //! The step must not exceed 0.2 of the critical step 2·sqrt(m/k), taken as the smallest
-//! 2·sqrt(m_i/kn_i) over the discs. In a uniform soil this is 2·sqrt(m_min/k_max); in the seed's
+//! 2·sqrt(m_i/kn_i) over the discs, nor 0.1/ζ of it for a damping ratio ζ > 0.5: the dashpots of a
+//! disc's several contacts all act on its one velocity, and their explicit update overshoots once
+//! dt·Σc/m nears 2 (a 2,650 kg/m³ disc on 1,800 N/m springs at ζ = 1 and 1e-4 s keeps a bed
+//! boiling at ~1 m/s instead of settling). In a uniform soil this is 2·sqrt(m_min/k_max); in the seed's
 //! graded soils ρ/kn is the same at every depth (4 s²/m³), so that a light surface disc never meets
 //! the stiffness of the floor, and the global m_min/k_max would refuse the seed's own 1e-4 s step.
 
@@ -247,11 +250,14 @@ impl World {
 
     fn check_time_step(&self, dt_s: f64) -> Result<(), DemError> {
         let critical_s = self.critical_time_step_s();
-        if dt_s > 0.2 * critical_s {
+        let zeta = self.params.contact.damping_ratio;
+        let allowed_s = critical_s * if zeta > 0.5 { 0.1 / zeta } else { 0.2 };
+        if dt_s > allowed_s {
             return Err(DemError::TimeStepTooLarge {
                 dt_s,
                 critical_s,
-                allowed_s: 0.2 * critical_s,
+                zeta,
+                allowed_s,
             });
         }
         Ok(())

@@ -273,17 +273,27 @@ fn modified_law_cycle_pulls_with_kt_times_d_minus_dmin_and_dissipates_half_kn_pl
 }
 
 #[test]
-fn time_step_above_a_fifth_of_critical_is_refused_with_the_bound() {
-    let params = WorldParams {
-        time_step_s: 1e-3,
-        ..WorldParams::default()
-    };
-    let err = World::new(params, &[DiscInit::at_rest(0.5, 0.5, R, RHO, KN)]).unwrap_err();
-    let msg = err.to_string();
-    assert!(msg.contains("critical step"), "{msg}");
-    // 2·sqrt(m/k) for this disc
+fn time_step_above_a_fifth_of_critical_or_a_tenth_over_zeta_is_refused_with_the_bound() {
+    // 2·sqrt(m/k) for this disc: 1.418e-3 s
     let critical = 2.0 * (mass() / KN).sqrt();
+    let disc = [DiscInit::at_rest(0.5, 0.5, R, RHO, KN)];
+    let with = |dt: f64, zeta: f64| {
+        let mut params = WorldParams {
+            time_step_s: dt,
+            ..WorldParams::default()
+        };
+        params.contact.damping_ratio = zeta;
+        World::new(params, &disc)
+    };
+    // light damping: 0.2 of critical is the limit
+    assert!(with(0.19 * critical, 0.3).is_ok());
+    let msg = with(0.21 * critical, 0.3).unwrap_err().to_string();
+    assert!(msg.contains("critical step"), "{msg}");
     assert!(msg.contains(&format!("{:e}", 0.2 * critical)), "{msg}");
+    // ζ = 1: 0.1 of critical
+    assert!(with(0.09 * critical, 1.0).is_ok());
+    let msg = with(0.11 * critical, 1.0).unwrap_err().to_string();
+    assert!(msg.contains(&format!("{:e}", 0.1 * critical)), "{msg}");
 }
 
 #[test]
