@@ -10,3 +10,5 @@ pub mod bedfile;
 pub mod bench;
 pub mod cli;
 pub mod progress;
+pub mod report;
+pub mod wheel;

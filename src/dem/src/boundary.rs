@@ -48,20 +48,23 @@ impl BodyHistory {
     }
 }
 
-/// A rigid body interacting with the discs during a step.
+/// A rigid body interacting with the discs during a step. Its records come back from
+/// [`crate::World::step_with`] as (storage slot, record) for the discs that touched it, in slot
+/// order, so that summing them is deterministic.
 pub trait Boundary: Sync {
     /// What the body records per disc for its own reaction (e.g. force, moment, which lug).
     type Output: Copy + Default + Send + Sync;
 
-    /// The force (x, y) and torque on `disc` (of compression stiffness `kn_n_m`) from this body,
-    /// advancing the disc's history.
+    /// The force (x, y) and torque on `disc` (of compression stiffness `kn_n_m`) from this body and
+    /// the body's record of it, advancing the disc's history; `None` when the disc does not touch
+    /// the body (its history must then be cleared).
     fn disc_force(
         &self,
         disc: &Disc,
         kn_n_m: f64,
         history: &mut BodyHistory,
         dt_s: f64,
-    ) -> ([f64; 3], Self::Output);
+    ) -> Option<([f64; 3], Self::Output)>;
 }
 
 /// No boundary: the plain soil bin.
@@ -78,8 +81,8 @@ impl Boundary for NoBoundary {
         _kn_n_m: f64,
         _history: &mut BodyHistory,
         _dt_s: f64,
-    ) -> ([f64; 3], ()) {
-        ([0.0; 3], ())
+    ) -> Option<([f64; 3], ())> {
+        None
     }
 }
 

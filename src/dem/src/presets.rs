@@ -6,7 +6,7 @@
 //! | seed-standard | 8,379 | 1.00 m | 50,000 | 12,500 | 20% | 0.25 | 0.52 / 0.52 |
 //! | seed-exponential | 8,379 | 1.00 m | 6,000→120,513 exp. | 1,500→30,128 exp. | 20% | 0.25 | 0.52 |
 //! | seed-linear | 8,379 | 1.00 m | 6,000→120,000 lin. | 1,500→30,000 lin. | 20% | 0.25 | 0.52 |
-//! | quick-* | 1,500 | 0.50 m | as above | as above | | | |
+//! | quick-* | 1,500 | 0.60 m | as above | as above | | | |
 //!
 //! All use discs of radius 2.0 and 2.5 mm in equal numbers, 1 cm thick, the continuous form of the
 //! seed's modified (adhesive) law (the literal form cannot hold a bed at rest: see
@@ -55,7 +55,7 @@ pub fn bed(name: &str) -> Option<BedSpec> {
     let (scale, soil) = name.split_once('-')?;
     let (discs, width) = match scale {
         "seed" => (SEED_DISCS, 1.0),
-        "quick" => (QUICK_DISCS, 0.5),
+        "quick" => (QUICK_DISCS, 0.6),
         _ => return None,
     };
     let base_contact = ContactParams {

@@ -403,8 +403,7 @@ impl World {
 
     /// One step without a boundary.
     pub fn step(&mut self) -> Result<(), DemError> {
-        // a Vec of () never allocates
-        let mut none: Vec<()> = Vec::new();
+        let mut none: Vec<(u32, ())> = Vec::new();
         self.step_with(&NoBoundary, &mut none)
     }
 
@@ -416,19 +415,18 @@ impl World {
         Ok(())
     }
 
-    /// One step with a rigid boundary. `out[slot]` receives the boundary's record for each disc
-    /// (resized to the disc count if needed), in the storage order of [`World::ids`] after the step.
+    /// One step with a rigid boundary. `out` is cleared and receives (storage slot, record) for
+    /// every disc that touched the body during the step, in slot order; the slots are those of
+    /// [`World::ids`] after the step.
     pub fn step_with<B: Boundary>(
         &mut self,
         body: &B,
-        out: &mut Vec<B::Output>,
+        out: &mut Vec<(u32, B::Output)>,
     ) -> Result<(), DemError> {
         if self.needs_rebuild {
             self.rebuild();
         }
-        if out.len() != self.discs.len() {
-            out.resize(self.discs.len(), B::Output::default());
-        }
+        out.clear();
         self.pair_pass();
         let (first_bad, moved_far) = self.disc_pass(body, out);
         self.time_s += self.params.time_step_s;
@@ -616,7 +614,11 @@ impl World {
 
     /// Gathers, integrates, and returns (first slot that blew up, whether any disc moved more than
     /// skin/2 since the last neighbour build).
-    fn disc_pass<B: Boundary>(&mut self, body: &B, out: &mut [B::Output]) -> (Option<usize>, bool) {
+    fn disc_pass<B: Boundary>(
+        &mut self,
+        body: &B,
+        out: &mut Vec<(u32, B::Output)>,
+    ) -> (Option<usize>, bool) {
         let rebuild_disp2 = 0.25 * self.skin_m * self.skin_m;
         let nl = &self.nl;
         let pf = &self.pair_force;
@@ -632,9 +634,9 @@ impl World {
             .zip(self.wall_hist.par_chunks_mut(DISC_CHUNK))
             .zip(self.wall_force.par_iter_mut())
             .zip(self.body_hist.par_chunks_mut(DISC_CHUNK))
-            .zip(out.par_chunks_mut(DISC_CHUNK))
             .enumerate()
-            .map(|(c, ((((discs, walls), wall_sum), bodies), outs))| {
+            .map(|(c, (((discs, walls), wall_sum), bodies))| {
+                let mut records: Vec<(u32, B::Output)> = Vec::new();
                 let base = c * DISC_CHUNK;
                 let mut bad: Option<usize> = None;
                 let mut moved_far = false;
@@ -667,11 +669,12 @@ impl World {
                     } else if walls[k] != [0.0; 3] {
                         walls[k] = [0.0; 3];
                     }
-                    let (bf, rec) = body.disc_force(d, kn_i, &mut bodies[k], dt);
-                    outs[k] = rec;
-                    fx += bf[0];
-                    fy += bf[1];
-                    tq += bf[2];
+                    if let Some((bf, rec)) = body.disc_force(d, kn_i, &mut bodies[k], dt) {
+                        records.push(((base + k) as u32, rec));
+                        fx += bf[0];
+                        fy += bf[1];
+                        tq += bf[2];
+                    }
 
                     d.vx += dt * fx * d.inv_m;
                     d.vy += dt * (fy * d.inv_m - g);
@@ -689,19 +692,14 @@ impl World {
                     moved_far |= (d.x - x0) * (d.x - x0) + (d.y - y0) * (d.y - y0) > rebuild_disp2;
                 }
                 *wall_sum = wall_acc;
-                (bad, moved_far)
+                (bad, moved_far, records)
             })
-            .reduce(
-                || (None, false),
-                |a, b| {
-                    let bad = match (a.0, b.0) {
-                        (Some(x), Some(y)) => Some(x.min(y)),
-                        (x, None) => x,
-                        (None, y) => y,
-                    };
-                    (bad, a.1 || b.1)
-                },
-            )
+            .collect::<Vec<_>>()
+            .into_iter()
+            .fold((None, false), |(bad, moved), (b, m, records)| {
+                out.extend(records);
+                (bad.or(b), moved || m)
+            })
     }
 
     /// The world as bytes: a compact, versioned binary (see [`crate::snapshot`]).

@@ -1,0 +1,1 @@
+//! Reports: SVG plots, VTK snapshots and bed pictures (being written).

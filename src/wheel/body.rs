@@ -1,0 +1,297 @@
+//! The wheel as a rigid boundary of the DEM step: disc–rim and disc–lug contacts.
+//!
+//! For a disc of centre P and radius r:
+//! * rim: with D = |P − C|, overlap δ = R + r − D > 0, normal n = (C − P)/D (from the disc towards
+//!   the wheel), contact point Q = C + R·(P − C)/D;
+//! * lug edges: Q the closest point of the edge to P, δ = r − |P − Q| > 0, n = (Q − P)/|Q − P|. A
+//!   vertex shared by two edges is counted once (as the start of its second edge), so a convex
+//!   corner gives one contact and a concave notch two. A centre that has got inside a lug is pushed
+//!   out through the nearest edge: δ = r + |P − Q|, n = (P − Q)/|P − Q|.
+//!
+//! Each contact uses the conventional spring–dashpot law with Coulomb friction of the DEM core
+//! ([`crate::dem::contact::disc_wall`]) with the disc's stiffness and the wheel–soil friction
+//! coefficient (the seed's adhesion acts between soil elements, not on the wheel). The surface
+//! velocity of the wheel at Q is v_C + ω_z ẑ × (Q − C), ω_z = −ω (clockwise). Tangential springs are
+//! kept per (disc, feature): feature 0 is the rim, lug k edge e is 1 + 2·(k·64 + e), its start
+//! vertex one more.
+
+use crate::dem::contact::disc_wall;
+use crate::dem::{BodyHistory, Boundary, ContactParams, Disc};
+
+use super::geometry::WheelShape;
+use super::lug::MAX_VERTICES;
+use super::polygon::{closest_on_segment, contains, dot, sub, P2};
+
+/// What one disc did to the wheel during a step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct WheelRecord {
+    /// Force of the disc on the wheel (N), world x and y.
+    pub force_n: P2,
+    /// Moment of that force about the wheel centre (N·m, counter-clockwise positive).
+    pub moment_nm: f64,
+    /// Part of `force_n` that acted on the rim.
+    pub rim_force_n: P2,
+    /// Up to two lugs touched, `u32::MAX` for none, and the force on each.
+    pub lugs: [(u32, P2); 2],
+}
+
+/// No lug in a [`WheelRecord`] slot.
+pub const NO_LUG: u32 = u32::MAX;
+
+/// The wheel at one instant, as the DEM step sees it.
+pub struct WheelBody<'a> {
+    shape: &'a WheelShape,
+    contact: ContactParams,
+    friction: f64,
+    centre_m: P2,
+    velocity_m_s: P2,
+    /// ω_z (rad/s), counter-clockwise positive: a forward-driven wheel has ω_z < 0.
+    omega_z_rad_s: f64,
+    /// Lug vertices in world coordinates, and each lug's bounding circle (centre, radius).
+    lugs: Vec<(Vec<P2>, P2, f64)>,
+    outer_m: f64,
+}
+
+impl<'a> WheelBody<'a> {
+    /// The wheel of `shape` centred at `centre_m`, turned clockwise by `theta_rad`, moving at
+    /// `velocity_m_s` and turning clockwise at `omega_rad_s`.
+    pub fn new(
+        shape: &'a WheelShape,
+        contact: ContactParams,
+        friction: f64,
+        centre_m: P2,
+        velocity_m_s: P2,
+        theta_rad: f64,
+        omega_rad_s: f64,
+    ) -> WheelBody<'a> {
+        let lugs = (0..shape.lug_count)
+            .map(|k| {
+                let v = shape.lug_vertices(k, centre_m, theta_rad);
+                let n = v.len() as f64;
+                let c = [v.iter().map(|p| p[0]).sum::<f64>() / n, v.iter().map(|p| p[1]).sum::<f64>() / n];
+                let rad = v.iter().map(|p| (p[0] - c[0]).hypot(p[1] - c[1])).fold(0.0, f64::max);
+                (v, c, rad)
+            })
+            .collect();
+        WheelBody {
+            shape,
+            contact,
+            friction,
+            centre_m,
+            velocity_m_s,
+            omega_z_rad_s: -omega_rad_s,
+            lugs,
+            outer_m: shape.outer_radius_m(),
+        }
+    }
+
+    /// One contact: returns the force on the disc (x, y, torque) and on the wheel, with its moment.
+    #[allow(clippy::too_many_arguments)]
+    fn contact(
+        &self,
+        d: &Disc,
+        kn: f64,
+        xi: &mut f64,
+        overlap: f64,
+        n: P2,
+        q: P2,
+        dt: f64,
+    ) -> ([f64; 3], P2, f64) {
+        let t = [-n[1], n[0]];
+        let rq = sub(q, self.centre_m);
+        let surf = [
+            self.velocity_m_s[0] - self.omega_z_rad_s * rq[1],
+            self.velocity_m_s[1] + self.omega_z_rad_s * rq[0],
+        ];
+        let cp = [d.vx + d.w * d.r * t[0], d.vy + d.w * d.r * t[1]];
+        let rel = sub(surf, cp);
+        let f = disc_wall(
+            &self.contact,
+            self.friction,
+            kn,
+            1.0 / d.inv_m,
+            overlap,
+            dot(rel, n),
+            dot(rel, t),
+            xi,
+            dt,
+        );
+        let on_disc = [-f.fn_n * n[0] + f.ft_n * t[0], -f.fn_n * n[1] + f.ft_n * t[1]];
+        let on_wheel = [-on_disc[0], -on_disc[1]];
+        let moment = rq[0] * on_wheel[1] - rq[1] * on_wheel[0];
+        ([on_disc[0], on_disc[1], d.r * f.ft_n], on_wheel, moment)
+    }
+}
+
+impl Boundary for WheelBody<'_> {
+    type Output = WheelRecord;
+
+    fn disc_force(&self, d: &Disc, kn: f64, h: &mut BodyHistory, dt: f64) -> Option<([f64; 3], WheelRecord)> {
+        let p = [d.x, d.y];
+        let rc = sub(p, self.centre_m);
+        let reach = self.outer_m + d.r;
+        let dist2 = dot(rc, rc);
+        if dist2 >= reach * reach {
+            if h.key != [0; 4] {
+                *h = BodyHistory::default();
+            }
+            return None;
+        }
+        let mut total = [0.0; 3];
+        let mut rec = WheelRecord {
+            lugs: [(NO_LUG, [0.0; 2]); 2],
+            ..WheelRecord::default()
+        };
+        let mut touched = [u32::MAX; 8];
+        let mut n_touched = 0;
+        let mut add = |body: &Self, h: &mut BodyHistory, feature: u32, lug: u32, overlap: f64, n: P2, q: P2| {
+            let Some(xi) = h.slot(feature) else { return };
+            let (f, on_wheel, moment) = body.contact(d, kn, xi, overlap, n, q, dt);
+            if n_touched < touched.len() {
+                touched[n_touched] = feature;
+                n_touched += 1;
+            }
+            for i in 0..3 {
+                total[i] += f[i];
+            }
+            rec.force_n[0] += on_wheel[0];
+            rec.force_n[1] += on_wheel[1];
+            rec.moment_nm += moment;
+            if lug == NO_LUG {
+                rec.rim_force_n[0] += on_wheel[0];
+                rec.rim_force_n[1] += on_wheel[1];
+            } else if let Some(slot) = rec.lugs.iter_mut().find(|(l, _)| *l == lug || *l == NO_LUG) {
+                slot.0 = lug;
+                slot.1[0] += on_wheel[0];
+                slot.1[1] += on_wheel[1];
+            }
+        };
+
+        // rim
+        let dist = dist2.sqrt();
+        let r_rim = self.shape.rim_radius_m;
+        if dist < r_rim + d.r && dist > 0.0 {
+            let u = [rc[0] / dist, rc[1] / dist];
+            let q = [self.centre_m[0] + r_rim * u[0], self.centre_m[1] + r_rim * u[1]];
+            add(self, h, 0, NO_LUG, r_rim + d.r - dist, [-u[0], -u[1]], q);
+        }
+        // lugs
+        for (k, (v, c, rad)) in self.lugs.iter().enumerate() {
+            let to_c = sub(p, *c);
+            let reach = rad + d.r;
+            if dot(to_c, to_c) >= reach * reach {
+                continue;
+            }
+            let m = v.len();
+            let feature_base = 1 + 2 * (k * MAX_VERTICES) as u32;
+            if contains(v, p) {
+                // deep: out through the nearest edge
+                let (mut best, mut best_e, mut best_q) = (f64::INFINITY, 0, p);
+                for e in 0..m {
+                    let (_, q) = closest_on_segment(p, v[e], v[(e + 1) % m]);
+                    let dq = sub(q, p);
+                    let l = dot(dq, dq);
+                    if l < best {
+                        (best, best_e, best_q) = (l, e, q);
+                    }
+                }
+                let l = best.sqrt();
+                if l > 0.0 {
+                    let n = [(p[0] - best_q[0]) / l, (p[1] - best_q[1]) / l];
+                    add(self, h, feature_base + 2 * best_e as u32, k as u32, d.r + l, n, best_q);
+                }
+                continue;
+            }
+            for e in 0..m {
+                let (t, q) = closest_on_segment(p, v[e], v[(e + 1) % m]);
+                if t >= 1.0 {
+                    continue; // the end vertex is the next edge's start
+                }
+                let dq = sub(q, p);
+                let l2 = dot(dq, dq);
+                if l2 >= d.r * d.r || l2 == 0.0 {
+                    continue;
+                }
+                let l = l2.sqrt();
+                let feature = feature_base + 2 * e as u32 + u32::from(t <= 0.0);
+                add(self, h, feature, k as u32, d.r - l, [dq[0] / l, dq[1] / l], q);
+            }
+        }
+        let touched = &touched[..n_touched];
+        h.retain(|f| touched.contains(&f));
+        if n_touched == 0 {
+            None
+        } else {
+            Some((total, rec))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::wheel::lug::LugShape;
+
+    fn disc_at(x: f64, y: f64) -> Disc {
+        Disc::new(x, y, 0.002, 1e-3)
+    }
+
+    fn shape() -> WheelShape {
+        WheelShape::new(0.21, 20, LugShape::builtin("type-1").unwrap()).unwrap()
+    }
+
+    fn body(shape: &WheelShape) -> WheelBody<'_> {
+        let contact = ContactParams {
+            damping_ratio: 0.0,
+            ..ContactParams::default()
+        };
+        WheelBody::new(shape, contact, 0.5, [0.0, 0.0], [0.0, 0.0], 0.0, 0.0)
+    }
+
+    #[test]
+    fn disc_pressed_onto_the_rim_is_pushed_out_radially_with_kn_times_overlap() {
+        let s = shape();
+        let b = body(&s);
+        // between lugs 0 and 1, at angle −81° (lug 0 at −90°, lug 1 at −72°)
+        let a = (-81.0f64).to_radians();
+        let dist = 0.21 + 0.002 - 1e-4;
+        let d = disc_at(dist * a.cos(), dist * a.sin());
+        let mut h = BodyHistory::default();
+        let (f, rec) = b.disc_force(&d, 1000.0, &mut h, 1e-4).unwrap();
+        let expected = 1000.0 * 1e-4;
+        assert!((f[0].hypot(f[1]) - expected).abs() < 1e-9, "{f:?}");
+        assert!((f[0] * a.cos() + f[1] * a.sin() - expected).abs() < 1e-9, "radially outward");
+        assert_eq!(rec.lugs[0].0, NO_LUG);
+        assert!((rec.force_n[0] + f[0]).abs() < 1e-15, "the wheel feels the opposite");
+    }
+
+    #[test]
+    fn disc_against_the_leading_face_of_the_bottom_lug_is_pushed_backwards() {
+        let s = shape();
+        let b = body(&s);
+        // lug 0 at BDC spans world x ∈ [−5, 5] mm, y ∈ [−230, −210] mm; its leading face is x = −5 mm
+        let d = disc_at(-0.005 - 0.002 + 1e-4, -0.22);
+        let mut h = BodyHistory::default();
+        let (f, rec) = b.disc_force(&d, 1000.0, &mut h, 1e-4).unwrap();
+        assert!((f[0] + 0.1).abs() < 1e-9 && f[1].abs() < 1e-9, "{f:?}");
+        assert_eq!(rec.lugs[0].0, 0);
+        assert!((rec.lugs[0].1[0] - 0.1).abs() < 1e-9, "the lug is pushed forward: thrust");
+        // a disc far away does not touch and clears its history
+        let mut h2 = h;
+        assert!(b.disc_force(&disc_at(0.5, 0.5), 1000.0, &mut h2, 1e-4).is_none());
+        assert_eq!(h2, BodyHistory::default());
+    }
+
+    #[test]
+    fn a_convex_lug_corner_is_one_contact_not_two() {
+        let s = shape();
+        let b = body(&s);
+        // diagonally off the lug tip corner (−5 mm, −230 mm)
+        let off = (0.002 - 1e-4) / 2f64.sqrt();
+        let d = disc_at(-0.005 - off, -0.23 - off);
+        let mut h = BodyHistory::default();
+        let (f, _) = b.disc_force(&d, 1000.0, &mut h, 1e-4).unwrap();
+        assert!((f[0].hypot(f[1]) - 0.1).abs() < 1e-9, "one contact of 0.1 N: {f:?}");
+        assert_eq!(h.key.iter().filter(|&&k| k != 0).count(), 1);
+    }
+}

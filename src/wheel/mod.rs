@@ -1,0 +1,8 @@
+//! The lugged wheel on the soil bed: lug sections, the wheel as a DEM boundary, its dynamics, and
+//! what is measured (slip, sinkage, each lug's thrust, rolling resistance and tractive force).
+//! Pure: parameters in, results out; no files.
+
+pub mod body;
+pub mod geometry;
+pub mod lug;
+pub mod polygon;
