@@ -9,6 +9,7 @@ pub use lugdem_dem as dem;
 pub mod bedfile;
 pub mod bench;
 pub mod cli;
+pub mod output;
 pub mod progress;
 pub mod report;
 pub mod wheel;

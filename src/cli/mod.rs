@@ -6,6 +6,7 @@
 mod bed_cmd;
 mod bench_cmd;
 mod presets_cmd;
+mod run_cmd;
 
 use std::process::ExitCode;
 
@@ -27,6 +28,8 @@ enum Command {
     Bed(bed_cmd::Args),
     /// Measure the DEM kernel's speed (JSON lines on standard output).
     Bench(bench_cmd::Args),
+    /// Run one lugged wheel over a settled bed and write its results.
+    Run(run_cmd::Args),
 }
 
 /// Runs the command line and maps errors to an exit code.
@@ -42,6 +45,7 @@ pub fn main() -> ExitCode {
         Command::Presets(a) => presets_cmd::run(a),
         Command::Bed(a) => bed_cmd::run(a),
         Command::Bench(a) => bench_cmd::run(a),
+        Command::Run(a) => run_cmd::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -68,8 +68,14 @@ impl<'a> WheelBody<'a> {
             .map(|k| {
                 let v = shape.lug_vertices(k, centre_m, theta_rad);
                 let n = v.len() as f64;
-                let c = [v.iter().map(|p| p[0]).sum::<f64>() / n, v.iter().map(|p| p[1]).sum::<f64>() / n];
-                let rad = v.iter().map(|p| (p[0] - c[0]).hypot(p[1] - c[1])).fold(0.0, f64::max);
+                let c = [
+                    v.iter().map(|p| p[0]).sum::<f64>() / n,
+                    v.iter().map(|p| p[1]).sum::<f64>() / n,
+                ];
+                let rad = v
+                    .iter()
+                    .map(|p| (p[0] - c[0]).hypot(p[1] - c[1]))
+                    .fold(0.0, f64::max);
                 (v, c, rad)
             })
             .collect();
@@ -116,7 +122,10 @@ impl<'a> WheelBody<'a> {
             xi,
             dt,
         );
-        let on_disc = [-f.fn_n * n[0] + f.ft_n * t[0], -f.fn_n * n[1] + f.ft_n * t[1]];
+        let on_disc = [
+            -f.fn_n * n[0] + f.ft_n * t[0],
+            -f.fn_n * n[1] + f.ft_n * t[1],
+        ];
         let on_wheel = [-on_disc[0], -on_disc[1]];
         let moment = rq[0] * on_wheel[1] - rq[1] * on_wheel[0];
         ([on_disc[0], on_disc[1], d.r * f.ft_n], on_wheel, moment)
@@ -126,7 +135,13 @@ impl<'a> WheelBody<'a> {
 impl Boundary for WheelBody<'_> {
     type Output = WheelRecord;
 
-    fn disc_force(&self, d: &Disc, kn: f64, h: &mut BodyHistory, dt: f64) -> Option<([f64; 3], WheelRecord)> {
+    fn disc_force(
+        &self,
+        d: &Disc,
+        kn: f64,
+        h: &mut BodyHistory,
+        dt: f64,
+    ) -> Option<([f64; 3], WheelRecord)> {
         let p = [d.x, d.y];
         let rc = sub(p, self.centre_m);
         let reach = self.outer_m + d.r;
@@ -144,7 +159,13 @@ impl Boundary for WheelBody<'_> {
         };
         let mut touched = [u32::MAX; 8];
         let mut n_touched = 0;
-        let mut add = |body: &Self, h: &mut BodyHistory, feature: u32, lug: u32, overlap: f64, n: P2, q: P2| {
+        let mut add = |body: &Self,
+                       h: &mut BodyHistory,
+                       feature: u32,
+                       lug: u32,
+                       overlap: f64,
+                       n: P2,
+                       q: P2| {
             let Some(xi) = h.slot(feature) else { return };
             let (f, on_wheel, moment) = body.contact(d, kn, xi, overlap, n, q, dt);
             if n_touched < touched.len() {
@@ -160,7 +181,8 @@ impl Boundary for WheelBody<'_> {
             if lug == NO_LUG {
                 rec.rim_force_n[0] += on_wheel[0];
                 rec.rim_force_n[1] += on_wheel[1];
-            } else if let Some(slot) = rec.lugs.iter_mut().find(|(l, _)| *l == lug || *l == NO_LUG) {
+            } else if let Some(slot) = rec.lugs.iter_mut().find(|(l, _)| *l == lug || *l == NO_LUG)
+            {
                 slot.0 = lug;
                 slot.1[0] += on_wheel[0];
                 slot.1[1] += on_wheel[1];
@@ -172,7 +194,10 @@ impl Boundary for WheelBody<'_> {
         let r_rim = self.shape.rim_radius_m;
         if dist < r_rim + d.r && dist > 0.0 {
             let u = [rc[0] / dist, rc[1] / dist];
-            let q = [self.centre_m[0] + r_rim * u[0], self.centre_m[1] + r_rim * u[1]];
+            let q = [
+                self.centre_m[0] + r_rim * u[0],
+                self.centre_m[1] + r_rim * u[1],
+            ];
             add(self, h, 0, NO_LUG, r_rim + d.r - dist, [-u[0], -u[1]], q);
         }
         // lugs
@@ -198,7 +223,15 @@ impl Boundary for WheelBody<'_> {
                 let l = best.sqrt();
                 if l > 0.0 {
                     let n = [(p[0] - best_q[0]) / l, (p[1] - best_q[1]) / l];
-                    add(self, h, feature_base + 2 * best_e as u32, k as u32, d.r + l, n, best_q);
+                    add(
+                        self,
+                        h,
+                        feature_base + 2 * best_e as u32,
+                        k as u32,
+                        d.r + l,
+                        n,
+                        best_q,
+                    );
                 }
                 continue;
             }
@@ -214,7 +247,15 @@ impl Boundary for WheelBody<'_> {
                 }
                 let l = l2.sqrt();
                 let feature = feature_base + 2 * e as u32 + u32::from(t <= 0.0);
-                add(self, h, feature, k as u32, d.r - l, [dq[0] / l, dq[1] / l], q);
+                add(
+                    self,
+                    h,
+                    feature,
+                    k as u32,
+                    d.r - l,
+                    [dq[0] / l, dq[1] / l],
+                    q,
+                );
             }
         }
         let touched = &touched[..n_touched];
@@ -260,9 +301,15 @@ mod tests {
         let (f, rec) = b.disc_force(&d, 1000.0, &mut h, 1e-4).unwrap();
         let expected = 1000.0 * 1e-4;
         assert!((f[0].hypot(f[1]) - expected).abs() < 1e-9, "{f:?}");
-        assert!((f[0] * a.cos() + f[1] * a.sin() - expected).abs() < 1e-9, "radially outward");
+        assert!(
+            (f[0] * a.cos() + f[1] * a.sin() - expected).abs() < 1e-9,
+            "radially outward"
+        );
         assert_eq!(rec.lugs[0].0, NO_LUG);
-        assert!((rec.force_n[0] + f[0]).abs() < 1e-15, "the wheel feels the opposite");
+        assert!(
+            (rec.force_n[0] + f[0]).abs() < 1e-15,
+            "the wheel feels the opposite"
+        );
     }
 
     #[test]
@@ -275,10 +322,15 @@ mod tests {
         let (f, rec) = b.disc_force(&d, 1000.0, &mut h, 1e-4).unwrap();
         assert!((f[0] + 0.1).abs() < 1e-9 && f[1].abs() < 1e-9, "{f:?}");
         assert_eq!(rec.lugs[0].0, 0);
-        assert!((rec.lugs[0].1[0] - 0.1).abs() < 1e-9, "the lug is pushed forward: thrust");
+        assert!(
+            (rec.lugs[0].1[0] - 0.1).abs() < 1e-9,
+            "the lug is pushed forward: thrust"
+        );
         // a disc far away does not touch and clears its history
         let mut h2 = h;
-        assert!(b.disc_force(&disc_at(0.5, 0.5), 1000.0, &mut h2, 1e-4).is_none());
+        assert!(b
+            .disc_force(&disc_at(0.5, 0.5), 1000.0, &mut h2, 1e-4)
+            .is_none());
         assert_eq!(h2, BodyHistory::default());
     }
 
@@ -291,7 +343,10 @@ mod tests {
         let d = disc_at(-0.005 - off, -0.23 - off);
         let mut h = BodyHistory::default();
         let (f, _) = b.disc_force(&d, 1000.0, &mut h, 1e-4).unwrap();
-        assert!((f[0].hypot(f[1]) - 0.1).abs() < 1e-9, "one contact of 0.1 N: {f:?}");
+        assert!(
+            (f[0].hypot(f[1]) - 0.1).abs() < 1e-9,
+            "one contact of 0.1 N: {f:?}"
+        );
         assert_eq!(h.key.iter().filter(|&&k| k != 0).count(), 1);
     }
 }

@@ -73,7 +73,10 @@ impl WheelShape {
             .iter()
             .map(|&[x, y]| {
                 let rr = self.rim_radius_m + y;
-                [centre_m[0] + rr * er[0] + x * et[0], centre_m[1] + rr * er[1] + x * et[1]]
+                [
+                    centre_m[0] + rr * er[0] + x * et[0],
+                    centre_m[1] + rr * er[1] + x * et[1],
+                ]
             })
             .collect()
     }
@@ -144,7 +147,11 @@ mod tests {
 
     #[test]
     fn too_many_wide_lugs_overlap_their_neighbours() {
-        let wide = LugShape::new("wide", &[[-0.04, 0.0], [0.04, 0.0], [0.04, 0.02], [-0.04, 0.02]]).unwrap();
+        let wide = LugShape::new(
+            "wide",
+            &[[-0.04, 0.0], [0.04, 0.0], [0.04, 0.02], [-0.04, 0.02]],
+        )
+        .unwrap();
         assert!(matches!(
             WheelShape::new(0.21, 20, wide),
             Err(LugError::OverlapsNeighbour { lug_count: 20, .. })

@@ -59,7 +59,9 @@ pub enum LugError {
         second: usize,
     },
     /// Two non-adjacent edges cross or touch.
-    #[error("edge {first} (from vertex {first}) crosses edge {second}: the polygon intersects itself")]
+    #[error(
+        "edge {first} (from vertex {first}) crosses edge {second}: the polygon intersects itself"
+    )]
     SelfIntersection {
         /// First edge (from vertex i to i+1).
         first: usize,
@@ -70,7 +72,9 @@ pub enum LugError {
     #[error("the polygon has zero area")]
     ZeroArea,
     /// The lowest vertex is above the rim.
-    #[error("the lug does not reach the rim: its lowest point is at y = {lowest_y_m} m, it must be ≤ 0")]
+    #[error(
+        "the lug does not reach the rim: its lowest point is at y = {lowest_y_m} m, it must be ≤ 0"
+    )]
     DoesNotReachRim {
         /// The lowest y.
         lowest_y_m: f64,
@@ -84,7 +88,9 @@ pub enum LugError {
         y_m: f64,
     },
     /// A vertex reaches more than [`MAX_HEIGHT_M`] into the rim or along it.
-    #[error("vertex {vertex} lies {distance_m} m from the lug's origin, more than {MAX_HEIGHT_M} m")]
+    #[error(
+        "vertex {vertex} lies {distance_m} m from the lug's origin, more than {MAX_HEIGHT_M} m"
+    )]
     TooFar {
         /// Index of the vertex.
         vertex: usize,
@@ -108,9 +114,9 @@ impl LugError {
     /// The offending vertex or edge, for error reports (`vertices_m[i]`).
     pub fn vertex(&self) -> Option<usize> {
         match *self {
-            LugError::NonFinite { vertex } | LugError::TooTall { vertex, .. } | LugError::TooFar { vertex, .. } => {
-                Some(vertex)
-            }
+            LugError::NonFinite { vertex }
+            | LugError::TooTall { vertex, .. }
+            | LugError::TooFar { vertex, .. } => Some(vertex),
             LugError::RepeatedVertex { second, .. } => Some(second),
             LugError::SelfIntersection { first, .. } => Some(first),
             _ => None,
@@ -146,7 +152,10 @@ impl LugShape {
         for i in 0..n {
             for j in i + 1..n {
                 if vertices_m[i] == vertices_m[j] {
-                    return Err(LugError::RepeatedVertex { first: i, second: j });
+                    return Err(LugError::RepeatedVertex {
+                        first: i,
+                        second: j,
+                    });
                 }
             }
         }
@@ -159,26 +168,41 @@ impl LugShape {
                 let (a, b) = (vertices_m[i], vertices_m[(i + 1) % n]);
                 let (c, d) = (vertices_m[j], vertices_m[(j + 1) % n]);
                 if segments_intersect(a, b, c, d) {
-                    return Err(LugError::SelfIntersection { first: i, second: j });
+                    return Err(LugError::SelfIntersection {
+                        first: i,
+                        second: j,
+                    });
                 }
             }
         }
         let area = signed_area(vertices_m);
-        let scale = vertices_m.iter().map(|v| v[0].abs().max(v[1].abs())).fold(0.0, f64::max);
+        let scale = vertices_m
+            .iter()
+            .map(|v| v[0].abs().max(v[1].abs()))
+            .fold(0.0, f64::max);
         if area.abs() <= 1e-12 * scale * scale || area == 0.0 {
             return Err(LugError::ZeroArea);
         }
-        let lowest = vertices_m.iter().map(|v| v[1]).fold(f64::INFINITY, f64::min);
+        let lowest = vertices_m
+            .iter()
+            .map(|v| v[1])
+            .fold(f64::INFINITY, f64::min);
         if lowest > 0.0 {
             return Err(LugError::DoesNotReachRim { lowest_y_m: lowest });
         }
         for (i, v) in vertices_m.iter().enumerate() {
             if v[1] > MAX_HEIGHT_M {
-                return Err(LugError::TooTall { vertex: i, y_m: v[1] });
+                return Err(LugError::TooTall {
+                    vertex: i,
+                    y_m: v[1],
+                });
             }
             let r = v[0].hypot(v[1]);
             if r > 2.0 * MAX_HEIGHT_M {
-                return Err(LugError::TooFar { vertex: i, distance_m: r });
+                return Err(LugError::TooFar {
+                    vertex: i,
+                    distance_m: r,
+                });
             }
         }
         let mut v = vertices_m.to_vec();
@@ -242,34 +266,55 @@ mod tests {
 
     #[test]
     fn clockwise_input_is_stored_counter_clockwise() {
-        let lug = LugShape::new("cw", &[[0.0, 0.0], [0.0, 0.01], [0.01, 0.01], [0.01, 0.0]]).unwrap();
+        let lug =
+            LugShape::new("cw", &[[0.0, 0.0], [0.0, 0.01], [0.01, 0.01], [0.01, 0.0]]).unwrap();
         assert!(lug.area_m2() > 0.0);
     }
 
     #[test]
     fn each_bad_polygon_is_refused_with_its_fault_and_place() {
         let e = |v: &[P2]| LugShape::new("x", v).unwrap_err();
-        assert_eq!(e(&[[0.0, 0.0], [0.01, 0.0]]), LugError::TooFewVertices { count: 2 });
-        let many: Vec<P2> = (0..65).map(|i| [(i as f64 * 0.1).cos() * 0.01, (i as f64 * 0.1).sin() * 0.01]).collect();
+        assert_eq!(
+            e(&[[0.0, 0.0], [0.01, 0.0]]),
+            LugError::TooFewVertices { count: 2 }
+        );
+        let many: Vec<P2> = (0..65)
+            .map(|i| [(i as f64 * 0.1).cos() * 0.01, (i as f64 * 0.1).sin() * 0.01])
+            .collect();
         assert_eq!(e(&many), LugError::TooManyVertices { count: 65 });
-        assert_eq!(e(&[[0.0, 0.0], [f64::NAN, 0.0], [0.0, 0.01]]), LugError::NonFinite { vertex: 1 });
+        assert_eq!(
+            e(&[[0.0, 0.0], [f64::NAN, 0.0], [0.0, 0.01]]),
+            LugError::NonFinite { vertex: 1 }
+        );
         assert_eq!(
             e(&[[0.0, 0.0], [0.01, 0.0], [0.01, 0.01], [0.01, 0.0]]),
-            LugError::RepeatedVertex { first: 1, second: 3 }
+            LugError::RepeatedVertex {
+                first: 1,
+                second: 3
+            }
         );
         // a bow tie: edge 0 (0→1) crosses edge 2 (2→3)
         assert_eq!(
             e(&[[0.0, 0.0], [0.01, 0.01], [0.01, 0.0], [0.0, 0.01]]),
-            LugError::SelfIntersection { first: 0, second: 2 }
+            LugError::SelfIntersection {
+                first: 0,
+                second: 2
+            }
         );
-        assert_eq!(e(&[[0.0, 0.0], [0.01, 0.0], [0.02, 0.0]]), LugError::ZeroArea);
+        assert_eq!(
+            e(&[[0.0, 0.0], [0.01, 0.0], [0.02, 0.0]]),
+            LugError::ZeroArea
+        );
         assert_eq!(
             e(&[[0.0, 0.001], [0.01, 0.001], [0.0, 0.02]]),
             LugError::DoesNotReachRim { lowest_y_m: 0.001 }
         );
         assert_eq!(
             e(&[[0.0, 0.0], [0.01, 0.0], [0.0, 0.11]]),
-            LugError::TooTall { vertex: 2, y_m: 0.11 }
+            LugError::TooTall {
+                vertex: 2,
+                y_m: 0.11
+            }
         );
         let err = e(&[[0.0, 0.0], [0.01, 0.0], [0.0, 0.11]]);
         assert_eq!(err.vertex(), Some(2));

@@ -5,4 +5,7 @@
 pub mod body;
 pub mod geometry;
 pub mod lug;
+pub mod measure;
 pub mod polygon;
+pub mod run;
+pub mod spec;

@@ -32,7 +32,11 @@ pub fn signed_area(v: &[P2]) -> f64 {
 pub fn closest_on_segment(p: P2, a: P2, b: P2) -> (f64, P2) {
     let ab = sub(b, a);
     let len2 = dot(ab, ab);
-    let t = if len2 > 0.0 { (dot(sub(p, a), ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if len2 > 0.0 {
+        (dot(sub(p, a), ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     (t, [a[0] + t * ab[0], a[1] + t * ab[1]])
 }
 
@@ -42,11 +46,17 @@ pub fn segments_intersect(a: P2, b: P2, c: P2, d: P2) -> bool {
     let d2 = cross(sub(b, a), sub(d, a));
     let d3 = cross(sub(d, c), sub(a, c));
     let d4 = cross(sub(d, c), sub(b, c));
-    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    {
         return true;
     }
     let on = |p: P2, q: P2, r: P2, d: f64| {
-        d == 0.0 && r[0] >= p[0].min(q[0]) && r[0] <= p[0].max(q[0]) && r[1] >= p[1].min(q[1]) && r[1] <= p[1].max(q[1])
+        d == 0.0
+            && r[0] >= p[0].min(q[0])
+            && r[0] <= p[0].max(q[0])
+            && r[1] >= p[1].min(q[1])
+            && r[1] <= p[1].max(q[1])
     };
     on(a, b, c, d1) || on(a, b, d, d2) || on(c, d, a, d3) || on(c, d, b, d4)
 }
@@ -58,7 +68,9 @@ pub fn contains(v: &[P2], p: P2) -> bool {
     let mut j = n - 1;
     for i in 0..n {
         let (a, b) = (v[i], v[j]);
-        if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0] {
+        if (a[1] > p[1]) != (b[1] > p[1])
+            && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0]
+        {
             inside = !inside;
         }
         j = i;
@@ -95,16 +107,40 @@ mod tests {
 
     #[test]
     fn closest_point_clamps_to_the_segment_ends() {
-        assert_eq!(closest_on_segment([0.5, 1.0], [0.0, 0.0], [1.0, 0.0]), (0.5, [0.5, 0.0]));
-        assert_eq!(closest_on_segment([-1.0, 1.0], [0.0, 0.0], [1.0, 0.0]), (0.0, [0.0, 0.0]));
-        assert_eq!(closest_on_segment([3.0, 1.0], [0.0, 0.0], [1.0, 0.0]), (1.0, [1.0, 0.0]));
+        assert_eq!(
+            closest_on_segment([0.5, 1.0], [0.0, 0.0], [1.0, 0.0]),
+            (0.5, [0.5, 0.0])
+        );
+        assert_eq!(
+            closest_on_segment([-1.0, 1.0], [0.0, 0.0], [1.0, 0.0]),
+            (0.0, [0.0, 0.0])
+        );
+        assert_eq!(
+            closest_on_segment([3.0, 1.0], [0.0, 0.0], [1.0, 0.0]),
+            (1.0, [1.0, 0.0])
+        );
     }
 
     #[test]
     fn crossing_touching_and_parallel_segments() {
-        assert!(segments_intersect([0.0, 0.0], [1.0, 1.0], [0.0, 1.0], [1.0, 0.0]));
-        assert!(segments_intersect([0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [2.0, 1.0]));
-        assert!(!segments_intersect([0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]));
+        assert!(segments_intersect(
+            [0.0, 0.0],
+            [1.0, 1.0],
+            [0.0, 1.0],
+            [1.0, 0.0]
+        ));
+        assert!(segments_intersect(
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [1.0, 0.0],
+            [2.0, 1.0]
+        ));
+        assert!(!segments_intersect(
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [0.0, 1.0],
+            [1.0, 1.0]
+        ));
     }
 
     #[test]

@@ -1,0 +1,53 @@
+//! `lugdem run SPEC.json --out DIR`: one wheel pass, with its result files.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+
+use crate::bedfile;
+use crate::output;
+use crate::progress;
+use crate::wheel::{run, spec};
+
+/// Arguments of `lugdem run`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The spec (JSON): a preset and overrides, e.g. {"preset": "quick-linear", "wheel": {"pull_n": 7.4}}.
+    spec: PathBuf,
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+    /// Directory caching settled beds.
+    #[arg(long, env = "LUGDEM_CACHE_DIR", default_value = "target/lugdem-cache")]
+    cache: PathBuf,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let text = std::fs::read_to_string(&args.spec)
+        .with_context(|| format!("reading {}", args.spec.display()))?;
+    let scenario = spec::parse(&text).with_context(|| format!("in {}", args.spec.display()))?;
+    let settled = bedfile::cached(&scenario.bed_spec(), &args.cache)?;
+    let pb = progress::bar(1000, "wheel pass");
+    let out = run::run(&scenario, &settled, &mut |f| {
+        pb.set_position((f * 1000.0) as u64);
+        true
+    });
+    pb.finish_and_clear();
+    let out = out?;
+    output::write_run(&out, &args.out)?;
+    let r = &out.result;
+    println!(
+        "slip {:.3}  sinkage {:.4} m  lug: thrust {:.3} N, rolling resistance {:.3} N, tractive force {:.3} N ({:.0}%)  net traction {:.3} N  [{} discs, {} steps, {:.1} s]",
+        r.slip,
+        r.sinkage_m,
+        r.lug.thrust_n,
+        r.lug.rolling_resistance_n,
+        r.lug.tractive_force_n,
+        100.0 * r.lug.tractive_efficiency,
+        r.wheel.net_traction_n,
+        r.performance.particles,
+        r.performance.steps,
+        r.performance.wall_s
+    );
+    Ok(())
+}

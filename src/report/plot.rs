@@ -1,0 +1,532 @@
+//! SVG charts for run reports: a line chart (one line per series) and a
+//! grouped bar chart (one bar per group and category).
+//!
+//! Both are drawn with `plotters`' SVG backend into a `String` of fixed size
+//! 800 × 500 px. Text is emitted as SVG `<text>` (the viewer picks the font),
+//! so no font files are needed. Non-finite values are skipped rather than
+//! drawn; a chart with nothing finite to show is [`ReportError::NoData`].
+
+use std::ops::Range;
+
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+
+use super::ReportError;
+
+/// Picture size of every chart, in pixels.
+const SIZE_PX: (u32, u32) = (800, 500);
+
+/// Series colours (cycled when there are more series than colours).
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+/// One named line of a [`Chart`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Series {
+    /// Name shown in the legend.
+    pub name: String,
+    /// `(x, y)` points in drawing order; non-finite points are skipped.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// What a line chart shows: title, axis labels and the series.
+#[derive(Debug, Clone, Copy)]
+pub struct Chart<'a> {
+    /// Caption above the plot (may be empty).
+    pub title: &'a str,
+    /// Label of the horizontal axis, including its unit.
+    pub x_label: &'a str,
+    /// Label of the vertical axis, including its unit.
+    pub y_label: &'a str,
+    /// The lines to draw, one colour each.
+    pub series: &'a [Series],
+}
+
+/// Draws `chart` as an 800 × 500 px SVG line chart with point markers, axis
+/// labels, a mesh and a legend.
+///
+/// Axis ranges come from the finite points with 5 % padding on each side; a
+/// zero-width range is widened by ±10 % of its value (±1 around zero).
+///
+/// # Errors
+/// [`ReportError::NoData`] if no series has a finite point,
+/// [`ReportError::InvalidInput`] if the data range overflows `f64`,
+/// [`ReportError::Plot`] if the backend fails.
+pub fn line_chart_svg(chart: &Chart) -> Result<String, ReportError> {
+    let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let all = chart
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().filter(finite));
+    let xs = min_max(all.clone().map(|p| p.0));
+    let ys = min_max(all.map(|p| p.1));
+    let (Some(xs), Some(ys)) = (xs, ys) else {
+        return Err(ReportError::NoData(format!(
+            "line chart '{}' has no finite points in its {} series",
+            chart.title,
+            chart.series.len()
+        )));
+    };
+    let x_range = padded_range(xs, 0.0, "x")?;
+    let y_range = padded_range(ys, 0.0, "y")?;
+
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE_PX).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut builder = ChartBuilder::on(&root);
+        builder
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(80);
+        if !chart.title.is_empty() {
+            builder.caption(chart.title, ("sans-serif", 24));
+        }
+        let mut cc = builder
+            .build_cartesian_2d(x_range, y_range)
+            .map_err(plot_err)?;
+        cc.configure_mesh()
+            .x_desc(chart.x_label)
+            .y_desc(chart.y_label)
+            .draw()
+            .map_err(plot_err)?;
+        for (i, series) in chart.series.iter().enumerate() {
+            let colour = PALETTE[i % PALETTE.len()];
+            let points: Vec<(f64, f64)> = series.points.iter().filter(finite).copied().collect();
+            cc.draw_series(LineSeries::new(points, colour.stroke_width(2)).point_size(3))
+                .map_err(plot_err)?
+                .label(series.name.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+        }
+        cc.configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(plot_err)?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(svg)
+}
+
+/// Draws an 800 × 500 px SVG bar chart with one cluster of bars per category
+/// and one bar (and legend entry) per group, e.g. categories = lug types and
+/// groups = thrust, rolling resistance, tractive force.
+///
+/// `groups[g].1[c]` is the value of group `g` for `categories[c]`. Bars grow
+/// from a drawn zero line, so negative values point down. The value axis
+/// always includes zero and is padded by 5 %, plus headroom at the top for
+/// the legend. Non-finite values leave a gap.
+///
+/// # Errors
+/// [`ReportError::Mismatch`] if a group's length differs from the number of
+/// categories, [`ReportError::NoData`] if there are no categories, no groups
+/// or no finite values, [`ReportError::InvalidInput`] if the value range
+/// overflows `f64`, [`ReportError::Plot`] if the backend fails.
+pub fn grouped_bar_chart_svg(
+    title: &str,
+    y_label: &str,
+    categories: &[String],
+    groups: &[(String, Vec<f64>)],
+) -> Result<String, ReportError> {
+    if let Some((name, values)) = groups.iter().find(|g| g.1.len() != categories.len()) {
+        return Err(ReportError::Mismatch(format!(
+            "bar group '{name}' has {} values but there are {} categories",
+            values.len(),
+            categories.len()
+        )));
+    }
+    let values = groups.iter().flat_map(|g| g.1.iter().copied());
+    let Some((lo, hi)) = min_max(values.filter(|v| v.is_finite())) else {
+        return Err(ReportError::NoData(format!(
+            "bar chart '{title}' has no finite values ({} categories, {} groups)",
+            categories.len(),
+            groups.len()
+        )));
+    };
+    // Headroom for the legend box in the upper right, so it does not hide
+    // the tallest bars: about 20 px per entry of a ~400 px high plot area.
+    let legend_fraction = ((20.0 * groups.len() as f64 + 20.0) / 400.0).min(0.5);
+    let y_range = padded_range((lo.min(0.0), hi.max(0.0)), legend_fraction, "value")?;
+    let n = categories.len();
+    let x_range = CategoryAxis {
+        n,
+        inner: (-0.5..n as f64 - 0.5).into(),
+    };
+    let cluster_width = 0.8;
+    let bar_width = cluster_width / groups.len() as f64;
+
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE_PX).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut builder = ChartBuilder::on(&root);
+        builder
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(80);
+        if !title.is_empty() {
+            builder.caption(title, ("sans-serif", 24));
+        }
+        let mut cc = builder
+            .build_cartesian_2d(x_range, y_range)
+            .map_err(plot_err)?;
+        let category_name = |x: &f64| {
+            let c = x.round();
+            if c >= 0.0 && (c as usize) < n {
+                categories[c as usize].clone()
+            } else {
+                String::new()
+            }
+        };
+        cc.configure_mesh()
+            .disable_x_mesh()
+            .x_labels(n)
+            .x_label_formatter(&category_name)
+            .y_desc(y_label)
+            .draw()
+            .map_err(plot_err)?;
+        for (g, (name, values)) in groups.iter().enumerate() {
+            let colour = PALETTE[g % PALETTE.len()];
+            let bars = values
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| v.is_finite())
+                .map(|(c, &v)| {
+                    let left = c as f64 - cluster_width / 2.0 + g as f64 * bar_width;
+                    let (left, right) = (left + 0.05 * bar_width, left + 0.95 * bar_width);
+                    Rectangle::new([(left, v.max(0.0)), (right, v.min(0.0))], colour.filled())
+                });
+            cc.draw_series(bars)
+                .map_err(plot_err)?
+                .label(name.as_str())
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 14, y + 5)], colour.filled())
+                });
+        }
+        let zero_line = [(-0.5, 0.0), (n as f64 - 0.5, 0.0)];
+        cc.draw_series(LineSeries::new(zero_line, BLACK.stroke_width(1)))
+            .map_err(plot_err)?;
+        cc.configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(plot_err)?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(svg)
+}
+
+/// Horizontal axis of the bar chart: category `c` sits at `x = c`, the axis
+/// spans `-0.5..n - 0.5`, and the only tick marks are at the categories.
+struct CategoryAxis {
+    n: usize,
+    inner: RangedCoordf64,
+}
+
+impl Ranged for CategoryAxis {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            (0..self.n).map(|c| c as f64).collect()
+        }
+    }
+
+    fn range(&self) -> Range<f64> {
+        self.inner.range()
+    }
+}
+
+/// Smallest and largest value of a non-empty iterator of finite numbers.
+fn min_max(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    values.fold(None, |acc, v| match acc {
+        None => Some((v, v)),
+        Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
+    })
+}
+
+/// Axis range around finite data `[lo, hi]`: 5 % padding per side; a zero
+/// (or, relative to the magnitude, vanishing) width is widened to ±10 % of
+/// the value, or ±1 around zero (and around values below 1e-300). `plotters`' tick search needs a width that
+/// is finite and well above `f64` rounding, hence the relative floor.
+/// Finally the top is raised so that the fraction `headroom` (< 1) of the
+/// axis stays free above the padded data.
+fn padded_range(
+    (lo, hi): (f64, f64),
+    headroom: f64,
+    axis: &str,
+) -> Result<Range<f64>, ReportError> {
+    let magnitude = lo.abs().max(hi.abs());
+    // Below ~1e-300 a tenth of the value loses precision (subnormals), so such
+    // data is padded as if it were zero.
+    let half_width_floor = if magnitude > 1e-300 {
+        0.1 * magnitude
+    } else {
+        1.0
+    };
+    let pad = if hi - lo > 1e-6 * magnitude {
+        0.05 * (hi - lo)
+    } else {
+        half_width_floor
+    };
+    let start = lo - pad;
+    let range = (start, start + (hi + pad - start) / (1.0 - headroom));
+    let width = range.1 - range.0;
+    if !(width.is_finite() && width > 0.0 && width > 1e-9 * magnitude) {
+        return Err(ReportError::InvalidInput(format!(
+            "{axis} data range [{lo:e}, {hi:e}] cannot be drawn (width overflows or underflows f64)"
+        )));
+    }
+    Ok(range.0..range.1)
+}
+
+/// Turns any `plotters` error into [`ReportError::Plot`].
+fn plot_err(e: impl std::fmt::Display) -> ReportError {
+    ReportError::Plot(e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn series(name: &str, points: &[(f64, f64)]) -> Series {
+        Series {
+            name: name.to_string(),
+            points: points.to_vec(),
+        }
+    }
+
+    fn chart(series: &[Series]) -> Chart<'_> {
+        Chart {
+            title: "Drawbar pull",
+            x_label: "slip (-)",
+            y_label: "force (N)",
+            series,
+        }
+    }
+
+    fn well_formed(svg: &str) -> bool {
+        svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>")
+    }
+
+    #[test]
+    fn line_chart_of_two_series_is_svg_with_both_names_and_title() {
+        let s = [
+            series("flat lug", &[(0.0, 1.0), (0.1, 2.0), (0.2, 2.5)]),
+            series("chevron lug", &[(0.0, 0.5), (0.1, 2.5), (0.2, 3.5)]),
+        ];
+        let svg = line_chart_svg(&chart(&s)).unwrap();
+        assert!(well_formed(&svg), "{svg}");
+        assert!(svg.contains("flat lug"));
+        assert!(svg.contains("chevron lug"));
+        assert!(svg.contains("Drawbar pull"));
+        assert!(svg.contains("slip (-)"));
+        assert!(svg.contains("force (N)"));
+        assert!(svg.contains(r#"width="800" height="500""#));
+    }
+
+    #[test]
+    fn line_chart_draws_one_marker_per_finite_point() {
+        let s = [series(
+            "a",
+            &[
+                (0.0, 1.0),
+                (f64::NAN, 2.0),
+                (1.0, f64::INFINITY),
+                (2.0, 3.0),
+                (3.0, 1.0),
+            ],
+        )];
+        let svg = line_chart_svg(&chart(&s)).unwrap();
+        assert_eq!(svg.matches("<circle").count(), 3);
+    }
+
+    #[test]
+    fn line_chart_escapes_markup_in_names() {
+        let s = [series("F < 5 & \"x\"", &[(0.0, 1.0), (1.0, 2.0)])];
+        let svg = line_chart_svg(&chart(&s)).unwrap();
+        assert!(!svg.contains("F < 5"));
+        assert!(svg.contains("F &lt; 5 &amp;"));
+    }
+
+    #[test]
+    fn empty_line_chart_is_no_data() {
+        assert!(matches!(
+            line_chart_svg(&chart(&[])),
+            Err(ReportError::NoData(_))
+        ));
+        let s = [
+            series("empty", &[]),
+            series("nan", &[(f64::NAN, 1.0), (0.0, f64::NAN)]),
+        ];
+        assert!(matches!(
+            line_chart_svg(&chart(&s)),
+            Err(ReportError::NoData(_))
+        ));
+    }
+
+    #[test]
+    fn single_point_and_degenerate_ranges_still_draw() {
+        for p in [
+            (0.0, 0.0),
+            (5.0, -3.0),
+            (1e-300, 1e300),
+            (5e-324, -5e-324),
+            (1e15, 1e15),
+        ] {
+            let s = [series("one", &[p])];
+            let svg = line_chart_svg(&chart(&s)).unwrap();
+            assert!(well_formed(&svg));
+            assert_eq!(svg.matches("<circle").count(), 1, "{p:?}");
+        }
+        let awkward = [
+            (0.0, 1e-310),
+            (1e-300, 2e-300),
+            (1e10, 1e10 + 1e-5),
+            (-1e-20, 1e-20),
+            (1e200, 1e201),
+            (7.0, 7.0 + 1e-12),
+            (-8e307, 8e307),
+        ];
+        for (a, b) in awkward {
+            let s = [series("pair", &[(a, b), (b, a)])];
+            let svg = line_chart_svg(&chart(&s)).unwrap();
+            assert_eq!(svg.matches("<circle").count(), 2, "{a:e}..{b:e}");
+        }
+    }
+
+    #[test]
+    fn overflowing_range_is_invalid_input_not_panic() {
+        let s = [series("huge", &[(0.0, -1.7e308), (1.0, 1.7e308)])];
+        assert!(matches!(
+            line_chart_svg(&chart(&s)),
+            Err(ReportError::InvalidInput(_))
+        ));
+        let s = [series("max", &[(0.0, f64::MAX)])];
+        assert!(matches!(
+            line_chart_svg(&chart(&s)),
+            Err(ReportError::InvalidInput(_))
+        ));
+    }
+
+    #[test]
+    fn padded_range_adds_five_percent_or_ten_percent_of_value() {
+        assert_eq!(padded_range((0.0, 10.0), 0.0, "x").unwrap(), -0.5..10.5);
+        assert_eq!(padded_range((20.0, 20.0), 0.0, "x").unwrap(), 18.0..22.0);
+        assert_eq!(padded_range((0.0, 0.0), 0.0, "x").unwrap(), -1.0..1.0);
+    }
+
+    fn lugs() -> Vec<String> {
+        ["flat", "chevron", "curved", "spade"]
+            .map(String::from)
+            .to_vec()
+    }
+
+    #[test]
+    fn bar_chart_has_one_bar_per_value_legend_and_category_labels() {
+        let groups = vec![
+            ("thrust (N)".to_string(), vec![120.0, 150.0, 140.0, 160.0]),
+            (
+                "rolling resistance (N)".to_string(),
+                vec![40.0, 45.0, -5.0, 50.0],
+            ),
+            (
+                "tractive force (N)".to_string(),
+                vec![80.0, 105.0, 145.0, f64::NAN],
+            ),
+        ];
+        let svg = grouped_bar_chart_svg("Lug comparison", "force (N)", &lugs(), &groups).unwrap();
+        assert!(well_formed(&svg));
+        for text in [
+            "Lug comparison",
+            "force (N)",
+            "thrust (N)",
+            "rolling resistance (N)",
+        ] {
+            assert!(svg.contains(text), "missing {text}");
+        }
+        for lug in lugs() {
+            assert!(
+                svg.contains(&format!(">\n{lug}\n<")),
+                "missing category {lug}"
+            );
+        }
+        // 11 finite bars + 3 legend swatches, all filled with a palette colour.
+        let filled = |c: RGBColor| format!(r##"fill="#{:02X}{:02X}{:02X}""##, c.0, c.1, c.2);
+        let bars: usize = PALETTE[..3]
+            .iter()
+            .map(|&c| svg.matches(&filled(c)).count())
+            .sum();
+        assert_eq!(bars, 11 + 3);
+    }
+
+    #[test]
+    fn mismatched_bar_group_is_mismatch() {
+        let groups = vec![("thrust".to_string(), vec![1.0, 2.0, 3.0])];
+        let err = grouped_bar_chart_svg("t", "N", &lugs(), &groups).unwrap_err();
+        assert!(
+            matches!(err, ReportError::Mismatch(ref m) if m.contains("thrust")),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn bar_chart_without_values_is_no_data() {
+        assert!(matches!(
+            grouped_bar_chart_svg("t", "N", &[], &[]),
+            Err(ReportError::NoData(_))
+        ));
+        assert!(matches!(
+            grouped_bar_chart_svg("t", "N", &lugs(), &[]),
+            Err(ReportError::NoData(_))
+        ));
+        let groups = vec![("g".to_string(), vec![f64::NAN; 4])];
+        assert!(matches!(
+            grouped_bar_chart_svg("t", "N", &lugs(), &groups),
+            Err(ReportError::NoData(_))
+        ));
+    }
+
+    #[test]
+    fn padded_range_leaves_headroom_at_the_top() {
+        assert_eq!(padded_range((0.0, 10.0), 0.5, "y").unwrap(), -0.5..21.5);
+    }
+
+    #[test]
+    fn bar_chart_with_overflowing_range_is_invalid_input() {
+        let cats = vec!["a".to_string(), "b".to_string()];
+        let groups = vec![("g".to_string(), vec![-8e307, 8e307])];
+        let err = grouped_bar_chart_svg("t", "N", &cats, &groups).unwrap_err();
+        assert!(matches!(err, ReportError::InvalidInput(_)), "{err}");
+    }
+
+    #[test]
+    fn bar_chart_of_all_zero_or_negative_values_draws() {
+        let cats = vec!["only".to_string()];
+        for v in [0.0, -3.0] {
+            let groups = vec![("g".to_string(), vec![v])];
+            let svg = grouped_bar_chart_svg("", "", &cats, &groups).unwrap();
+            assert!(well_formed(&svg));
+        }
+    }
+}

@@ -1,0 +1,516 @@
+//! Run specs: a preset, overridden field by field from JSON.
+//!
+//! A spec names a preset and overrides any of its fields, e.g.
+//! `{"preset": "quick-linear", "lug": "type-1", "wheel": {"pull_n": 7.4}}`. The preset is expanded to
+//! a full [`Scenario`], the spec's objects are merged into it key by key (an enum such as a depth
+//! profile is replaced whole when the spec names another variant), and the result is read back with
+//! every unknown key refused by its dotted path (`wheel.pul_n`). `lug` is a built-in section's name
+//! or `{"name": …, "vertices_m": [[x, y], …]}`.
+
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+use thiserror::Error;
+
+use crate::dem::{presets, BedSpec, Bin, ContactParams, DepthProfile, SettleParams, WorldParams};
+
+use super::geometry::WheelShape;
+use super::lug::{LugError, LugShape};
+
+/// How the wheel is driven.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// A horizontal pull force resists travel; the travel speed (and so the slip) is free.
+    #[default]
+    Pull,
+    /// The travel speed is prescribed from the slip; the drawbar pull is measured.
+    Slip,
+}
+
+/// The soil bin and its discs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoilSpec {
+    /// Bin width (m).
+    pub width_m: f64,
+    /// Height of the bin walls (m); a disc above it has been thrown out.
+    pub bin_height_m: f64,
+    /// Disc thickness (m), the bin's depth.
+    pub thickness_m: f64,
+    /// Number of discs (ignored when `fill_height_m` is given).
+    pub disc_count: usize,
+    /// If given, the disc count that fills the bin to about this settled height (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fill_height_m: Option<f64>,
+    /// Disc radii (m), in equal numbers.
+    pub radii_m: Vec<f64>,
+    /// Density by depth (kg/m³).
+    pub density_kg_m3: DepthProfile,
+    /// Compression stiffness by depth (N/m).
+    pub kn_n_m: DepthProfile,
+    /// Contact law and constants (disc–disc and bin walls).
+    pub contact: ContactParams,
+    /// Gravity (m/s²).
+    pub gravity_m_s2: f64,
+    /// Settling criterion.
+    pub settle: SettleParams,
+}
+
+/// The wheel and how it is loaded.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WheelParams {
+    /// Rim radius (m); seed 0.21.
+    pub rim_radius_m: f64,
+    /// Mass (kg), for the wheel's inertia; seed 1.5.
+    pub mass_kg: f64,
+    /// Lugs on the rim; seed 20 (one every 18°).
+    pub lug_count: usize,
+    /// Prescribed angular velocity (°/s); seed 80.
+    pub angular_velocity_deg_s: f64,
+    /// Net vertical load on the wheel (N), its weight included (the test rig balances the rest
+    /// with a counterweight); seed 8 N in the preliminary run.
+    pub vertical_load_n: f64,
+    /// Horizontal pull resisting travel (N), mode `pull`; seed 6 N in the preliminary run.
+    pub pull_n: f64,
+    /// `pull` (default) or `slip`.
+    pub mode: Mode,
+    /// Prescribed slip, mode `slip`.
+    pub slip: f64,
+    /// Wheel–soil friction coefficient; seed 1.8 (preliminary), 0.52 (calibration).
+    pub friction: f64,
+    /// Initial x of the wheel centre (m).
+    pub start_x_m: f64,
+}
+
+/// The run itself.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunParams {
+    /// Simulated duration (s); seed 4.
+    pub duration_s: f64,
+    /// Time step (s); seed 1e-4.
+    pub time_step_s: f64,
+    /// Seed of the random bed fill.
+    pub seed: u64,
+    /// Start-up transient discarded from the averages (s); default a third of the duration.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transient_s: Option<f64>,
+    /// Interval of the time series (s).
+    pub sample_interval_s: f64,
+    /// Interval of disc snapshots for VTK output (s); 0 = none.
+    pub snapshot_interval_s: f64,
+}
+
+/// Where the lug section comes from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum LugSpec {
+    /// A built-in section, `type-1` … `type-4`.
+    Builtin(String),
+    /// A polygon of the caller's.
+    Polygon {
+        /// Name for reports.
+        name: String,
+        /// Vertices in the lug frame (m).
+        vertices_m: Vec<[f64; 2]>,
+    },
+}
+
+/// A complete, explicit run description.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Preset it was expanded from.
+    pub preset: String,
+    /// The lug section.
+    pub lug: LugSpec,
+    /// Soil bin.
+    pub soil: SoilSpec,
+    /// Wheel.
+    pub wheel: WheelParams,
+    /// Run.
+    pub run: RunParams,
+}
+
+/// What is wrong with a spec.
+#[derive(Debug, Error)]
+pub enum SpecError {
+    /// Not JSON, or not an object.
+    #[error("the spec is not a JSON object: {0}")]
+    NotAnObject(String),
+    /// No such preset.
+    #[error("unknown preset `{0}`; presets are: {list}", list = presets::NAMES.join(", "))]
+    UnknownPreset(String),
+    /// A key the scenario does not have, a wrong type, a bad value.
+    #[error("`{path}`: {message}")]
+    Field {
+        /// Dotted path of the field.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The lug polygon is not usable.
+    #[error("`lug`: {0}")]
+    Lug(#[from] LugError),
+}
+
+impl SpecError {
+    /// The dotted path of the offending field, if known.
+    pub fn field(&self) -> Option<String> {
+        match self {
+            SpecError::Field { path, .. } => Some(path.clone()),
+            SpecError::Lug(e) => Some(match e.vertex() {
+                Some(v) => format!("lug.vertices_m[{v}]"),
+                None => "lug.vertices_m".into(),
+            }),
+            SpecError::UnknownPreset(_) => Some("preset".into()),
+            SpecError::NotAnObject(_) => None,
+        }
+    }
+}
+
+fn field(path: &str, message: impl Into<String>) -> SpecError {
+    SpecError::Field {
+        path: path.into(),
+        message: message.into(),
+    }
+}
+
+/// The full scenario of preset `name`.
+pub fn preset(name: &str) -> Result<Scenario, SpecError> {
+    let bed = presets::bed(name).ok_or_else(|| SpecError::UnknownPreset(name.into()))?;
+    let quick = name.starts_with("quick-");
+    let preliminary = name.ends_with("-preliminary");
+    let soil = SoilSpec {
+        width_m: bed.world.bin.width_m,
+        bin_height_m: bed.world.bin.height_m,
+        thickness_m: bed.world.thickness_m,
+        disc_count: bed.disc_count,
+        fill_height_m: None,
+        radii_m: bed.radii_m.clone(),
+        density_kg_m3: bed.density_kg_m3,
+        kn_n_m: bed.kn_n_m,
+        contact: bed.world.contact,
+        gravity_m_s2: bed.world.gravity_m_s2,
+        settle: bed.settle,
+    };
+    let wheel = WheelParams {
+        rim_radius_m: 0.21,
+        mass_kg: 1.5,
+        lug_count: 20,
+        angular_velocity_deg_s: 80.0,
+        // The seed gives 8 N and 6 N for the preliminary run only. Its calibration pulls reach
+        // 23.3 N, which an 8 N wheel cannot develop; 40 N keeps them below 60% of the load.
+        vertical_load_n: if preliminary { 8.0 } else { 40.0 },
+        pull_n: if preliminary { 6.0 } else { 7.4 },
+        mode: Mode::Pull,
+        slip: 0.2,
+        friction: if preliminary { 1.8 } else { 0.52 },
+        start_x_m: 0.12,
+    };
+    let run = RunParams {
+        duration_s: if quick { 1.2 } else { 4.0 },
+        time_step_s: bed.world.time_step_s,
+        seed: bed.seed,
+        transient_s: None,
+        sample_interval_s: 0.005,
+        snapshot_interval_s: 0.0,
+    };
+    Ok(Scenario {
+        preset: name.into(),
+        lug: LugSpec::Builtin("type-1".into()),
+        soil,
+        wheel,
+        run,
+    })
+}
+
+/// Reads a spec: a preset (default `quick-standard`) with overrides.
+pub fn parse(json: &str) -> Result<Scenario, SpecError> {
+    let value: Value =
+        serde_json::from_str(json).map_err(|e| SpecError::NotAnObject(e.to_string()))?;
+    from_value(value)
+}
+
+/// As [`parse`], from a JSON value.
+pub fn from_value(value: Value) -> Result<Scenario, SpecError> {
+    let Value::Object(spec) = value else {
+        return Err(SpecError::NotAnObject("expected an object".into()));
+    };
+    let name = match spec.get("preset") {
+        None => "quick-standard".to_string(),
+        Some(Value::String(s)) => s.clone(),
+        Some(_) => return Err(field("preset", "must be a preset name (a string)")),
+    };
+    let base = preset(&name)?;
+    let mut merged = serde_json::to_value(&base).expect("scenario serialises");
+    merge(&mut merged, &Value::Object(spec), "")?;
+    let scenario: Scenario = serde_path_to_error::deserialize(merged).map_err(|e| {
+        let path = e.path().to_string();
+        field(&path, e.into_inner().to_string())
+    })?;
+    scenario.validate()?;
+    Ok(scenario)
+}
+
+/// Merges `patch` into `base`: objects key by key, anything else replaced. A key that `base`
+/// lacks is refused by its path, except inside a single-key object (an enum variant such as
+/// `{"linear": {…}}`), which a patch naming another variant replaces whole.
+fn merge(base: &mut Value, patch: &Value, path: &str) -> Result<(), SpecError> {
+    match (base, patch) {
+        (Value::Object(b), Value::Object(p)) => {
+            let variant_swap =
+                b.len() == 1 && p.len() == 1 && !b.contains_key(p.keys().next().expect("one key"));
+            if variant_swap {
+                *b = p.clone();
+                return Ok(());
+            }
+            for (k, v) in p {
+                let sub = if path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{path}.{k}")
+                };
+                match b.get_mut(k) {
+                    Some(existing) => merge(existing, v, &sub)?,
+                    None if is_optional(&sub) => {
+                        b.insert(k.clone(), v.clone());
+                    }
+                    None => return Err(field(&sub, "unknown key")),
+                }
+            }
+            Ok(())
+        }
+        (b, p) => {
+            *b = p.clone();
+            Ok(())
+        }
+    }
+}
+
+/// Keys that a scenario may leave out, so a preset's JSON does not show them.
+fn is_optional(path: &str) -> bool {
+    matches!(path, "soil.fill_height_m" | "run.transient_s")
+}
+
+/// Packing fraction assumed when a disc count is derived from a fill height.
+const FILL_PACKING: f64 = 0.84;
+
+impl Scenario {
+    /// Checks ranges, naming the first bad field.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        let positive = |path: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(field(path, format!("must be a finite number > 0, got {v}")))
+            }
+        };
+        let w = &self.wheel;
+        positive("wheel.rim_radius_m", w.rim_radius_m)?;
+        if w.rim_radius_m > 1.0 {
+            return Err(field("wheel.rim_radius_m", "at most 1 m"));
+        }
+        positive("wheel.mass_kg", w.mass_kg)?;
+        positive("wheel.angular_velocity_deg_s", w.angular_velocity_deg_s)?;
+        if w.angular_velocity_deg_s > 3600.0 {
+            return Err(field("wheel.angular_velocity_deg_s", "at most 3600 °/s"));
+        }
+        if !(w.vertical_load_n.is_finite() && (0.0..=10_000.0).contains(&w.vertical_load_n)) {
+            return Err(field(
+                "wheel.vertical_load_n",
+                "must be between 0 and 10000 N",
+            ));
+        }
+        if !(w.pull_n.is_finite() && w.pull_n.abs() <= 10_000.0) {
+            return Err(field("wheel.pull_n", "must be between −10000 and 10000 N"));
+        }
+        if !(w.slip.is_finite() && (-1.0..=1.0).contains(&w.slip)) {
+            return Err(field("wheel.slip", "must be between −1 and 1"));
+        }
+        if !(w.friction.is_finite() && (0.0..=10.0).contains(&w.friction)) {
+            return Err(field("wheel.friction", "must be between 0 and 10"));
+        }
+        if w.lug_count > 360 {
+            return Err(field("wheel.lug_count", "at most 360"));
+        }
+        if !(w.start_x_m.is_finite() && w.start_x_m > 0.0 && w.start_x_m < self.soil.width_m) {
+            return Err(field("wheel.start_x_m", "must lie inside the bin"));
+        }
+        let r = &self.run;
+        positive("run.duration_s", r.duration_s)?;
+        if r.duration_s > 60.0 {
+            return Err(field("run.duration_s", "at most 60 s"));
+        }
+        positive("run.time_step_s", r.time_step_s)?;
+        positive("run.sample_interval_s", r.sample_interval_s)?;
+        if !(r.snapshot_interval_s.is_finite() && r.snapshot_interval_s >= 0.0) {
+            return Err(field("run.snapshot_interval_s", "must be ≥ 0"));
+        }
+        if let Some(t) = r.transient_s {
+            if !(t.is_finite() && t >= 0.0 && t < r.duration_s) {
+                return Err(field(
+                    "run.transient_s",
+                    "must be ≥ 0 and shorter than the run",
+                ));
+            }
+        }
+        if let Some(h) = self.soil.fill_height_m {
+            positive("soil.fill_height_m", h)?;
+        }
+        self.wheel_shape()?;
+        self.bed_spec().validate().map_err(|e| match e {
+            crate::dem::DemError::InvalidParameter { field: f, reason } => {
+                field(&format!("soil.{f}"), reason)
+            }
+            other => field("soil", other.to_string()),
+        })
+    }
+
+    /// The lug section.
+    pub fn lug_shape(&self) -> Result<LugShape, SpecError> {
+        match &self.lug {
+            LugSpec::Builtin(name) => LugShape::builtin(name).ok_or_else(|| {
+                field(
+                    "lug",
+                    format!(
+                        "unknown built-in lug `{name}`; built-ins are: {}",
+                        super::lug::BUILTIN.join(", ")
+                    ),
+                )
+            }),
+            LugSpec::Polygon { name, vertices_m } => Ok(LugShape::new(name.clone(), vertices_m)?),
+        }
+    }
+
+    /// The wheel shape (lug section on the rim), checked for overlapping neighbours.
+    pub fn wheel_shape(&self) -> Result<WheelShape, SpecError> {
+        Ok(WheelShape::new(
+            self.wheel.rim_radius_m,
+            self.wheel.lug_count,
+            self.lug_shape()?,
+        )?)
+    }
+
+    /// The bed to prepare (or take from the cache).
+    pub fn bed_spec(&self) -> BedSpec {
+        let s = &self.soil;
+        let disc_count = match s.fill_height_m {
+            Some(h) => {
+                let mean_area = s
+                    .radii_m
+                    .iter()
+                    .map(|r| std::f64::consts::PI * r * r)
+                    .sum::<f64>()
+                    / s.radii_m.len().max(1) as f64;
+                ((s.width_m * h * FILL_PACKING / mean_area).round() as usize).max(1)
+            }
+            None => s.disc_count,
+        };
+        BedSpec {
+            world: WorldParams {
+                bin: Bin {
+                    width_m: s.width_m,
+                    height_m: s.bin_height_m,
+                },
+                thickness_m: s.thickness_m,
+                gravity_m_s2: s.gravity_m_s2,
+                time_step_s: self.run.time_step_s,
+                contact: s.contact,
+                ..WorldParams::default()
+            },
+            disc_count,
+            radii_m: s.radii_m.clone(),
+            density_kg_m3: s.density_kg_m3,
+            kn_n_m: s.kn_n_m,
+            seed: self.run.seed,
+            settle: s.settle,
+        }
+    }
+
+    /// The start-up transient (s).
+    pub fn transient_s(&self) -> f64 {
+        self.run.transient_s.unwrap_or(self.run.duration_s / 3.0)
+    }
+}
+
+/// Every preset as a scenario, for `lugdem presets`.
+pub fn all_presets() -> Vec<Scenario> {
+    presets::NAMES
+        .iter()
+        .map(|n| preset(n).expect("listed presets exist"))
+        .collect()
+}
+
+/// The JSON object of a scenario, for echoing inputs.
+pub fn to_json(s: &Scenario) -> Map<String, Value> {
+    match serde_json::to_value(s).expect("scenario serialises") {
+        Value::Object(m) => m,
+        _ => unreachable!("a struct serialises to an object"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn issue_example_spec_overrides_only_what_it_names() {
+        let s = parse(r#"{"preset": "quick-linear", "lug": "type-1", "wheel": {"pull_n": 7.4}}"#)
+            .unwrap();
+        assert_eq!(s.preset, "quick-linear");
+        assert_eq!(s.wheel.pull_n, 7.4);
+        assert_eq!(s.wheel.rim_radius_m, 0.21);
+        assert!(matches!(s.soil.kn_n_m, DepthProfile::Linear { .. }));
+    }
+
+    #[test]
+    fn unknown_keys_are_refused_by_their_dotted_path() {
+        let e = parse(r#"{"wheel": {"pul_n": 7.4}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("wheel.pul_n"));
+        let e = parse(r#"{"soil": {"contact": {"lawz": "conventional"}}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("soil.contact.lawz"));
+        let e = parse(r#"{"colour": 1}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("colour"));
+    }
+
+    #[test]
+    fn wrong_types_and_ranges_name_the_field() {
+        let e = parse(r#"{"wheel": {"pull_n": "seven"}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("wheel.pull_n"), "{e}");
+        let e = parse(r#"{"run": {"duration_s": -1}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("run.duration_s"), "{e}");
+        let e = parse(r#"{"preset": "seed-clay"}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("preset"));
+        assert!(parse("[1, 2]").is_err());
+    }
+
+    #[test]
+    fn a_depth_profile_can_switch_variant_and_a_custom_lug_is_checked() {
+        let s = parse(r#"{"soil": {"kn_n_m": {"linear": {"top": 1000, "bottom": 2000}}, "contact": {"law": "conventional"}}}"#)
+            .unwrap();
+        assert_eq!(
+            s.soil.kn_n_m,
+            DepthProfile::Linear {
+                top: 1000.0,
+                bottom: 2000.0
+            }
+        );
+        assert_eq!(s.soil.contact.law, crate::dem::ContactLaw::Conventional);
+        let e = parse(
+            r#"{"lug": {"name": "bow", "vertices_m": [[0,0],[0.01,0.01],[0.01,0],[0,0.01]]}}"#,
+        )
+        .unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("lug.vertices_m[0]"));
+        assert!(e.to_string().contains("crosses"), "{e}");
+    }
+
+    #[test]
+    fn fill_height_sets_the_disc_count() {
+        let s = parse(r#"{"soil": {"fill_height_m": 0.05}}"#).unwrap();
+        let n = s.bed_spec().disc_count;
+        // 0.6 m × 0.05 m × 0.84 / (π·(2² + 2.5²)/2 mm²) ≈ 1566
+        assert!((1500..1650).contains(&n), "{n}");
+    }
+}
