@@ -24,6 +24,11 @@ use super::geometry::WheelShape;
 use super::measure::{mean_std, LugForceBin, Steady};
 use super::spec::{Mode, Scenario, SpecError};
 
+/// Verlet skin during a wheel pass, as a fraction of the smallest radius (the bed settles with the
+/// core's default 0.25): measured on the seed-preliminary pass, 0.5 halves the rebuilds and saves 5%
+/// of the wall time.
+pub const WHEEL_SKIN_FRACTION: f64 = 0.5;
+
 /// Result schema version.
 pub const SCHEMA: &str = "lugdem.run/1";
 
@@ -137,6 +142,8 @@ pub struct Performance {
     pub steps: u64,
     /// Wall time of the pass, bed preparation excluded (s).
     pub wall_s: f64,
+    /// Neighbour-list rebuilds during the pass.
+    pub rebuilds: u64,
 }
 
 /// Disc states at one time, by disc id.
@@ -205,6 +212,8 @@ pub fn run(
     let mut world = settled.clone();
     world.set_contact(scenario.soil.contact)?;
     world.set_time_step_s(scenario.run.time_step_s)?;
+    // the discs the lugs throw about would force a rebuild every few steps with the bed's skin
+    world.set_skin_fraction(WHEEL_SKIN_FRACTION)?;
     let dt = scenario.run.time_step_s;
     let steps = (scenario.run.duration_s / dt).round() as u64;
     let omega = wp.angular_velocity_deg_s.to_radians();
@@ -270,6 +279,7 @@ pub fn run(
     let mut lug_force = vec![[0.0f64; 2]; shape.lug_count];
     let progress_every = (steps / 200).max(1);
     let t0 = Instant::now();
+    let rebuilds0 = world.rebuilds();
     let reach_end = width - shape.outer_radius_m() * 0.25;
     let mut ended_by = EndedBy::Duration;
     let mut ended_at = steps as f64 * dt;
@@ -433,6 +443,7 @@ pub fn run(
             particles: world.discs().len(),
             steps: steps_run,
             wall_s,
+            rebuilds: world.rebuilds() - rebuilds0,
         },
     };
     let last = Snapshot {

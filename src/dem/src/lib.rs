@@ -34,4 +34,4 @@ pub use error::DemError;
 pub use params::{ContactLaw, ContactParams, RollingResistance};
 pub use profile::DepthProfile;
 pub use walls::Bin;
-pub use world::{ContactStats, WallReactions, World, WorldParams};
+pub use world::{on_pool, ContactStats, WallReactions, World, WorldParams};

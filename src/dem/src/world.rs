@@ -39,6 +39,20 @@ const PAIR_CHUNK: usize = 2048;
 /// Discs per parallel task in the disc pass.
 const DISC_CHUNK: usize = 512;
 
+/// Runs `f` on a thread of the current rayon pool. A step issues two parallel loops; called from a
+/// thread outside the pool, each would first have to wake a pool thread and wait for it, which on
+/// this kind of machine costs more than the step's own work on small beds. Step loops should run
+/// inside this (it is a plain call when already on a pool thread).
+pub fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    if rayon::current_thread_index().is_some() {
+        f()
+    } else {
+        let mut out = None;
+        rayon::scope(|_| out = Some(f()));
+        out.expect("the scope ran the closure")
+    }
+}
+
 /// Parameters of a world, apart from its discs.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -271,6 +285,21 @@ impl World {
         Ok(())
     }
 
+    /// Changes the Verlet skin (fraction of the smallest radius); takes effect at a rebuild, which
+    /// this forces. A wide skin suits runs where some discs move fast (a wheel pass), a narrow one
+    /// a bed at rest.
+    pub fn set_skin_fraction(&mut self, skin_fraction: f64) -> Result<(), DemError> {
+        positive("skin_fraction", skin_fraction)?;
+        if skin_fraction > 2.0 {
+            return Err(DemError::param("skin_fraction", "must be at most 2"));
+        }
+        self.params.skin_fraction = skin_fraction;
+        let r_min = self.discs.iter().map(|d| d.r).fold(f64::INFINITY, f64::min);
+        self.skin_m = skin_fraction * r_min;
+        self.needs_rebuild = true;
+        Ok(())
+    }
+
     /// Changes the contact parameters (e.g. a settled bed run under another law).
     pub fn set_contact(&mut self, contact: ContactParams) -> Result<(), DemError> {
         contact.validate()?;
@@ -409,10 +438,12 @@ impl World {
 
     /// `n` steps without a boundary.
     pub fn run(&mut self, n: u64) -> Result<(), DemError> {
-        for _ in 0..n {
-            self.step()?;
-        }
-        Ok(())
+        on_pool(|| {
+            for _ in 0..n {
+                self.step()?;
+            }
+            Ok(())
+        })
     }
 
     /// One step with a rigid boundary. `out` is cleared and receives (storage slot, record) for
