@@ -26,7 +26,7 @@ done
 lig=$(python3 -c "import statistics,sys; print(statistics.median([float(x) for x in sys.argv[1:]]))" "${rates[@]}")
 echo "{\"code\":\"liggghts\",\"threads\":1,\"particle_steps_per_s\":$lig,\"repeats\":3}"
 cd "$here"
-out=$(cargo run --release -q -- bench)
+out=$(cargo run --release -q -- bench --repeats 5)
 echo "$out"
 python3 - "$lig" "$out" <<'PY'
 import json, sys

@@ -23,6 +23,8 @@ pub struct KernelLine {
     pub threads: usize,
     /// Median over repeats of particles·steps / wall time.
     pub particle_steps_per_s: f64,
+    /// Best repeat's particle-steps per second (the machine is shared: the spread is information).
+    pub best_particle_steps_per_s: f64,
     /// Median wall time of one repeat (s).
     pub wall_s: f64,
     /// Repeats behind the median.
@@ -54,6 +56,10 @@ pub fn kernel(
     for _ in 0..repeats.max(1) {
         for (k, pool) in pools.iter().enumerate() {
             let mut w = settled.clone();
+            // one untimed step: the loaded bed's first neighbour build and first touch of memory
+            pool.install(|| w.run(1))?;
+            // let the other pool's idle workers stop spinning before the clock starts
+            std::thread::sleep(std::time::Duration::from_millis(200));
             let before = w.rebuilds();
             let t0 = Instant::now();
             pool.install(|| w.run(steps))?;
@@ -67,11 +73,13 @@ pub fn kernel(
         .enumerate()
         .map(|(k, &t)| {
             let wall = median(&mut walls[k]);
+            let best = walls[k].iter().cloned().fold(f64::INFINITY, f64::min);
             KernelLine {
                 particles: n,
                 steps,
                 threads: t,
                 particle_steps_per_s: n as f64 * steps as f64 / wall,
+                best_particle_steps_per_s: n as f64 * steps as f64 / best,
                 wall_s: wall,
                 repeats: walls[k].len(),
                 rebuilds: rebuilds[k],

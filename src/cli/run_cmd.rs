@@ -12,8 +12,8 @@ use crate::wheel::{run, spec};
 /// Arguments of `lugdem run`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The spec (JSON): a preset and overrides, e.g. {"preset": "quick-linear", "wheel": {"pull_n": 7.4}}.
-    spec: PathBuf,
+    /// The spec: a JSON file, or the JSON itself, e.g. '{"preset": "quick-linear", "wheel": {"pull_n": 7.4}}'.
+    spec: String,
     /// Output directory.
     #[arg(long)]
     out: PathBuf,
@@ -22,10 +22,17 @@ pub struct Args {
     cache: PathBuf,
 }
 
+/// A spec from a file, or inline JSON (an argument starting with `{`).
+pub fn read_spec(arg: &str) -> Result<spec::Scenario> {
+    if arg.trim_start().starts_with('{') {
+        return spec::parse(arg).context("in the spec given on the command line");
+    }
+    let text = std::fs::read_to_string(arg).with_context(|| format!("reading {arg}"))?;
+    spec::parse(&text).with_context(|| format!("in {arg}"))
+}
+
 pub fn run(args: Args) -> Result<()> {
-    let text = std::fs::read_to_string(&args.spec)
-        .with_context(|| format!("reading {}", args.spec.display()))?;
-    let scenario = spec::parse(&text).with_context(|| format!("in {}", args.spec.display()))?;
+    let scenario = read_spec(&args.spec)?;
     let settled = bedfile::cached(&scenario.bed_spec(), &args.cache)?;
     let pb = progress::bar(1000, "wheel pass");
     let out = run::run(&scenario, &settled, &mut |f| {

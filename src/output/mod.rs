@@ -1,7 +1,17 @@
-//! Writing a run's results to a directory: result.json, lug_forces.csv, time_series.csv, and (once
-//! the report module lands) plots, the bed picture and VTK snapshots.
+//! Writing a run's results to a directory:
+//!
+//! * `result.json`: the numbers (schema `lugdem.run/1`), inputs echoed;
+//! * `lug_forces.csv`, `time_series.csv`;
+//! * `plots/*.svg`: lug forces against the angle from bottom dead centre (world and wheel frame,
+//!   thrust and rolling resistance), slip, sinkage and net traction against time;
+//! * `bed_after.svg`: the bed after the pass, discs coloured by displacement, the wheel outline;
+//! * `vtk/`: disc and wheel snapshots (.vtp) with `discs.pvd` and `wheel.pvd` time series for
+//!   ParaView: the bed before and after the pass, and every `run.snapshot_interval_s` between.
 
-use std::fmt::Write as _;
+pub mod csv;
+pub mod plots;
+pub mod snapshots;
+
 use std::path::Path;
 
 use anyhow::{Context, Result};
@@ -10,58 +20,23 @@ use crate::wheel::run::RunOutput;
 
 /// Writes every output file of `out` into `dir` (created if needed).
 pub fn write_run(out: &RunOutput, dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    std::fs::create_dir_all(dir.join("plots"))
+        .with_context(|| format!("creating {}", dir.display()))?;
+    std::fs::create_dir_all(dir.join("vtk"))
+        .with_context(|| format!("creating {}", dir.display()))?;
     let write = |name: &str, text: String| {
         let p = dir.join(name);
         std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))
     };
     write("result.json", serde_json::to_string_pretty(&out.result)?)?;
-    write("lug_forces.csv", lug_forces_csv(out))?;
-    write("time_series.csv", time_series_csv(out))?;
+    write("lug_forces.csv", csv::lug_forces_csv(out))?;
+    write("time_series.csv", csv::time_series_csv(out))?;
+    for (name, svg) in plots::run_plots(out)? {
+        write(&format!("plots/{name}.svg"), svg)?;
+    }
+    write("bed_after.svg", snapshots::bed_after_svg(out)?)?;
+    for (name, text) in snapshots::vtk_files(out) {
+        write(&format!("vtk/{name}"), text)?;
+    }
     Ok(())
-}
-
-/// The lug force distribution as CSV, one row per angle band.
-pub fn lug_forces_csv(out: &RunOutput) -> String {
-    let mut s = String::from(
-        "angle_deg,radial_n,tangential_n,horizontal_n,vertical_n,thrust_n,rolling_resistance_n,samples\n",
-    );
-    for b in &out.result.lug_forces {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{}",
-            b.angle_deg,
-            b.radial_n,
-            b.tangential_n,
-            b.horizontal_n,
-            b.vertical_n,
-            b.thrust_n,
-            b.rolling_resistance_n,
-            b.samples
-        );
-    }
-    s
-}
-
-/// The time series as CSV.
-pub fn time_series_csv(out: &RunOutput) -> String {
-    let mut s = String::from(
-        "time_s,x_m,y_m,speed_m_s,slip,sinkage_m,net_traction_n,vertical_n,drive_torque_nm\n",
-    );
-    for p in &out.result.time_series {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{}",
-            p.time_s,
-            p.x_m,
-            p.y_m,
-            p.speed_m_s,
-            p.slip,
-            p.sinkage_m,
-            p.net_traction_n,
-            p.vertical_n,
-            p.drive_torque_nm
-        );
-    }
-    s
 }
