@@ -88,6 +88,47 @@ pub fn kernel(
         .collect())
 }
 
+/// One line of the seed-scenario report.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScenarioLine {
+    /// Scenario measured.
+    pub scenario: String,
+    /// Discs.
+    pub particles: usize,
+    /// Steps run.
+    pub steps: u64,
+    /// Wall time of the pass, from the saved settled bed (s).
+    pub wall_s: f64,
+    /// Neighbour-list rebuilds during the pass.
+    pub rebuilds: u64,
+    /// particles·steps / wall_s.
+    pub particle_steps_per_s: f64,
+}
+
+/// The seed-scale run: the seed's preliminary simulation (8,379 discs, 4 s at 1e-4 s, lug type-1,
+/// 8 N load, 6 N pull), timed from a settled bed.
+pub fn seed_scenario() -> crate::wheel::spec::Scenario {
+    crate::wheel::spec::preset("seed-preliminary").expect("preset exists")
+}
+
+/// Times `scenario` on `settled`.
+pub fn scenario(
+    name: &str,
+    scenario: &crate::wheel::spec::Scenario,
+    settled: &World,
+) -> Result<ScenarioLine> {
+    let out = crate::wheel::run::run(scenario, settled, &mut |_| true)?;
+    let p = out.result.performance;
+    Ok(ScenarioLine {
+        scenario: name.into(),
+        particles: p.particles,
+        steps: p.steps,
+        wall_s: p.wall_s,
+        rebuilds: p.rebuilds,
+        particle_steps_per_s: p.particles as f64 * p.steps as f64 / p.wall_s,
+    })
+}
+
 /// Median of `xs` (sorted in place).
 pub fn median(xs: &mut [f64]) -> f64 {
     xs.sort_by(f64::total_cmp);

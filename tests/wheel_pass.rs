@@ -146,3 +146,32 @@ fn slip_and_sinkage_rise_with_pull_and_mean_net_traction_balances_the_pull_withi
         last = Some((r.slip, r.sinkage_m));
     }
 }
+
+#[test]
+fn slip_mode_holds_the_prescribed_slip_and_measures_a_drawbar_pull_that_grows_with_it() {
+    let mut pulls = Vec::new();
+    for slip in [0.1, 0.4] {
+        let out = pass(&format!(
+            r#"{{"preset": "quick-linear", "wheel": {{"mode": "slip", "slip": {slip}}}}}"#
+        ));
+        let r = &out.result;
+        assert!(
+            (r.slip - slip).abs() < 1e-9,
+            "slip {} prescribed {slip}",
+            r.slip
+        );
+        assert_eq!(
+            r.wheel.pull_n, r.wheel.net_traction_n,
+            "the drawbar pull is the measured net traction"
+        );
+        eprintln!(
+            "slip {slip}: drawbar pull {:.3} N, sinkage {:.4} m",
+            r.wheel.pull_n, r.sinkage_m
+        );
+        pulls.push(r.wheel.pull_n);
+    }
+    assert!(
+        pulls[1] > pulls[0],
+        "more slip, more drawbar pull: {pulls:?}"
+    );
+}

@@ -7,9 +7,21 @@ use anyhow::Result;
 use crate::bedfile;
 use crate::bench;
 
+/// What to measure.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum Scenario {
+    /// The DEM kernel on the seed-size settled bed (conventional law), 1 and 2 threads.
+    Kernel,
+    /// The seed-scale wheel pass (seed-preliminary, 4 s) from a saved settled bed.
+    Seed,
+}
+
 /// Arguments of `lugdem bench`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
+    /// What to measure.
+    #[arg(long, value_enum, default_value = "kernel")]
+    scenario: Scenario,
     /// Steps per measured run.
     #[arg(long, default_value_t = 2000)]
     steps: u64,
@@ -25,6 +37,13 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    if let Scenario::Seed = args.scenario {
+        let scenario = bench::seed_scenario();
+        let settled = bedfile::cached(&scenario.bed_spec(), &args.cache)?;
+        let line = bench::scenario("seed-preliminary", &scenario, &settled)?;
+        println!("{}", serde_json::to_string(&line)?);
+        return Ok(());
+    }
     let settled = bedfile::cached(&bench::kernel_bed_spec(), &args.cache)?;
     for line in bench::kernel(&settled, args.steps, &args.threads, args.repeats)? {
         println!("{}", serde_json::to_string(&line)?);

@@ -7,6 +7,7 @@ mod bed_cmd;
 mod bench_cmd;
 mod presets_cmd;
 mod run_cmd;
+mod sweep_cmd;
 
 use std::process::ExitCode;
 
@@ -30,6 +31,8 @@ enum Command {
     Bench(bench_cmd::Args),
     /// Run one lugged wheel over a settled bed and write its results.
     Run(run_cmd::Args),
+    /// Run lug sections × pulls in parallel; pull–slip and sinkage–pull tables and plots.
+    Sweep(sweep_cmd::Args),
 }
 
 /// Runs the command line and maps errors to an exit code.
@@ -46,6 +49,7 @@ pub fn main() -> ExitCode {
         Command::Bed(a) => bed_cmd::run(a),
         Command::Bench(a) => bench_cmd::run(a),
         Command::Run(a) => run_cmd::run(a),
+        Command::Sweep(a) => sweep_cmd::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

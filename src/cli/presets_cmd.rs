@@ -1,11 +1,11 @@
-//! `lugdem presets`: the soil presets and their values; `--measure` settles each and reports the
-//! largest overlap under the bed's own weight.
-
-use anyhow::Result;
-use serde_json::json;
+//! `lugdem presets`: every preset as the full scenario it expands to (soil, wheel, run, lug), one JSON
+//! line each; `--measure` settles each bed and reports it, with the largest overlap under the bed's
+//! own weight.
 
 use crate::bedfile;
 use crate::dem::presets;
+use crate::wheel::spec;
+use anyhow::Result;
 
 /// Arguments of `lugdem presets`.
 #[derive(Debug, clap::Args)]
@@ -23,10 +23,10 @@ pub fn run(args: Args) -> Result<()> {
         if !args.only.is_empty() && !args.only.iter().any(|o| o == name) {
             continue;
         }
-        let spec = presets::bed(name).expect("listed preset exists");
-        let mut line = json!({ "preset": name, "bed": spec });
+        let scenario = spec::preset(name)?;
+        let mut line = serde_json::to_value(&scenario)?;
         if args.measure {
-            let (_, report) = bedfile::prepare(&spec)?;
+            let (_, report) = bedfile::prepare(&scenario.bed_spec())?;
             line["settled"] = serde_json::to_value(report)?;
         }
         println!("{line}");

@@ -11,6 +11,7 @@
 pub mod csv;
 pub mod plots;
 pub mod snapshots;
+pub mod sweep;
 
 use std::path::Path;
 

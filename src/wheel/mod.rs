@@ -9,3 +9,4 @@ pub mod measure;
 pub mod polygon;
 pub mod run;
 pub mod spec;
+pub mod sweep;

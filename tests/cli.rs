@@ -1,0 +1,123 @@
+//! The command line as a user meets it: listing presets, running a quick pass, and being told
+//! exactly what is wrong with a bad spec.
+
+use std::process::Command;
+
+fn lugdem(args: &[&str], cache: &std::path::Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_lugdem"))
+        .args(args)
+        .env("LUGDEM_CACHE_DIR", cache)
+        .env("CI", "1")
+        .output()
+        .expect("lugdem runs")
+}
+
+#[test]
+fn presets_lists_the_eight_named_presets_as_json_lines() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = lugdem(&["presets"], tmp.path());
+    assert!(out.status.success());
+    let names: Vec<String> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<serde_json::Value>(l).unwrap()["preset"]
+                .as_str()
+                .unwrap()
+                .to_string()
+        })
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "seed-preliminary",
+            "seed-standard",
+            "seed-exponential",
+            "seed-linear",
+            "quick-preliminary",
+            "quick-standard",
+            "quick-exponential",
+            "quick-linear"
+        ]
+    );
+}
+
+#[test]
+fn a_misspelt_key_is_refused_by_its_path_with_exit_code_1() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = lugdem(
+        &[
+            "run",
+            r#"{"wheel": {"pul_n": 7.4}}"#,
+            "--out",
+            tmp.path().to_str().unwrap(),
+        ],
+        tmp.path(),
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("`wheel.pul_n`: unknown key"), "{err}");
+}
+
+#[test]
+fn a_self_intersecting_lug_is_refused_naming_the_crossing_edges() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = r#"{"lug": {"name": "bow", "vertices_m": [[0,0],[0.01,0.01],[0.01,0],[0,0.01]]}}"#;
+    let out = lugdem(
+        &["run", spec, "--out", tmp.path().to_str().unwrap()],
+        tmp.path(),
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("edge 0") && err.contains("crosses edge 2"),
+        "{err}"
+    );
+    assert!(
+        !tmp.path().join("result.json").exists(),
+        "nothing written for a refused spec"
+    );
+}
+
+#[test]
+fn a_quick_run_writes_result_json_csv_plots_picture_and_vtk() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("out");
+    let spec =
+        r#"{"preset": "quick-standard", "run": {"duration_s": 0.6, "snapshot_interval_s": 0.2}}"#;
+    let out = lugdem(&["run", spec, "--out", dir.to_str().unwrap()], tmp.path());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let result: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("result.json")).unwrap()).unwrap();
+    assert_eq!(result["schema"], "lugdem.run/1");
+    for key in ["slip", "sinkage_m"] {
+        assert!(result[key].is_number(), "{key}");
+    }
+    for key in [
+        "thrust_n",
+        "rolling_resistance_n",
+        "tractive_force_n",
+        "tractive_efficiency",
+    ] {
+        assert!(result["lug"][key].is_number(), "lug.{key}");
+    }
+    assert!(result["wheel"]["net_traction_n"].is_number());
+    assert_eq!(result["inputs"]["preset"], "quick-standard");
+    assert!(result["time_series"].as_array().unwrap().len() > 100);
+    let csv = std::fs::read_to_string(dir.join("lug_forces.csv")).unwrap();
+    assert!(csv.starts_with("angle_deg,radial_n,tangential_n,horizontal_n,vertical_n"));
+    for f in [
+        "plots/lug_forces_world.svg",
+        "plots/slip.svg",
+        "bed_after.svg",
+        "vtk/discs.pvd",
+        "vtk/discs_0003.vtp",
+    ] {
+        let text = std::fs::read_to_string(dir.join(f)).unwrap_or_else(|_| panic!("{f} missing"));
+        assert!(text.len() > 200, "{f} is empty");
+    }
+}
