@@ -60,25 +60,31 @@ impl CellGrid {
     /// Bins the discs. The cell index runs along the bed's shorter side first, so that discs close in
     /// space stay close in memory once sorted by cell.
     pub fn new(discs: &[Disc], cell_m: f64) -> CellGrid {
+        let points: Vec<[f64; 2]> = discs.iter().map(|d| [d.x, d.y]).collect();
+        CellGrid::of_points(&points, cell_m)
+    }
+
+    /// Bins points (e.g. the discs' reference positions) as [`CellGrid::new`] bins discs.
+    pub fn of_points(points: &[[f64; 2]], cell_m: f64) -> CellGrid {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for d in discs {
-            lo[0] = lo[0].min(d.x);
-            lo[1] = lo[1].min(d.y);
-            hi[0] = hi[0].max(d.x);
-            hi[1] = hi[1].max(d.y);
+        for p in points {
+            lo[0] = lo[0].min(p[0]);
+            lo[1] = lo[1].min(p[1]);
+            hi[0] = hi[0].max(p[0]);
+            hi[1] = hi[1].max(p[1]);
         }
-        if discs.is_empty() {
+        if points.is_empty() {
             lo = [0.0; 2];
             hi = [0.0; 2];
         }
         let nx = (((hi[0] - lo[0]) / cell_m) as usize + 1).max(1);
         let ny = (((hi[1] - lo[1]) / cell_m) as usize + 1).max(1);
         let column_major = nx >= ny;
-        let cell_of: Vec<u32> = discs
+        let cell_of: Vec<u32> = points
             .iter()
-            .map(|d| {
-                let cx = (((d.x - lo[0]) / cell_m) as usize).min(nx - 1);
-                let cy = (((d.y - lo[1]) / cell_m) as usize).min(ny - 1);
+            .map(|p| {
+                let cx = (((p[0] - lo[0]) / cell_m) as usize).min(nx - 1);
+                let cy = (((p[1] - lo[1]) / cell_m) as usize).min(ny - 1);
                 if column_major {
                     (cx * ny + cy) as u32
                 } else {
@@ -95,7 +101,7 @@ impl CellGrid {
             cell_start[c + 1] += cell_start[c];
         }
         let mut fill = cell_start.clone();
-        let mut items = vec![0u32; discs.len()];
+        let mut items = vec![0u32; points.len()];
         for (i, &c) in cell_of.iter().enumerate() {
             items[fill[c as usize] as usize] = i as u32;
             fill[c as usize] += 1;
@@ -245,6 +251,98 @@ impl NeighbourList {
         nl
     }
 
+    /// The list after the discs flagged in `moved` got new reference positions (their current
+    /// ones) while every other disc keeps its own. The list holds exactly the pairs whose
+    /// *reference* positions are closer than r_i + r_j + skin, so a pair not listed cannot touch
+    /// while every disc stays within skin/2 of its reference: only the moved discs' pairs need a
+    /// new search. Histories of surviving pairs are carried over.
+    pub fn update_moved(&self, discs: &[Disc], skin_m: f64, moved: &[bool]) -> NeighbourList {
+        let n = discs.len();
+        let refs: Vec<[f64; 2]> = (0..n)
+            .map(|i| {
+                if moved[i] {
+                    [discs[i].x, discs[i].y]
+                } else {
+                    self.x_ref[i]
+                }
+            })
+            .collect();
+        let r_max = discs.iter().map(|d| d.r).fold(0.0, f64::max);
+        let grid = CellGrid::of_points(&refs, 2.0 * r_max + skin_m);
+        let movers: Vec<usize> = (0..n).filter(|&i| moved[i]).collect();
+        let found: Vec<Vec<(u32, u32)>> = movers
+            .par_chunks(64)
+            .map(|ms| {
+                let mut out = Vec::new();
+                for &m in ms {
+                    grid.for_each_near(m, |j| {
+                        if j == m {
+                            return;
+                        }
+                        let cut = discs[m].r + discs[j].r + skin_m;
+                        let (dx, dy) = (refs[j][0] - refs[m][0], refs[j][1] - refs[m][1]);
+                        if dx * dx + dy * dy < cut * cut {
+                            out.push((m.min(j) as u32, m.max(j) as u32));
+                        }
+                    });
+                }
+                out
+            })
+            .collect();
+        let mut new_pairs: Vec<(u32, u32)> = found.into_iter().flatten().collect();
+        new_pairs.sort_unstable();
+        new_pairs.dedup();
+
+        let mut start = Vec::with_capacity(n + 1);
+        let mut pi = Vec::with_capacity(self.len() + new_pairs.len());
+        let mut pj = Vec::with_capacity(self.len() + new_pairs.len());
+        let mut hist = Vec::with_capacity(self.len() + new_pairs.len());
+        start.push(0u32);
+        let mut next = 0; // cursor into new_pairs
+        let mut row: Vec<(u32, PairHistory)> = Vec::with_capacity(32);
+        for i in 0..n {
+            row.clear();
+            let (k0, k1) = (self.start[i] as usize, self.start[i + 1] as usize);
+            let old_row = &self.pj[k0..k1];
+            let old_hist = |j: u32| match old_row.binary_search(&j) {
+                Ok(p) => self.hist[k0 + p],
+                Err(_) => PairHistory::EMPTY,
+            };
+            if !moved[i] {
+                for (k, &j) in old_row.iter().enumerate() {
+                    if !moved[j as usize] {
+                        row.push((j, self.hist[k0 + k]));
+                    }
+                }
+            }
+            while next < new_pairs.len() && new_pairs[next].0 as usize == i {
+                let j = new_pairs[next].1;
+                if moved[i] || moved[j as usize] {
+                    row.push((j, old_hist(j)));
+                }
+                next += 1;
+            }
+            row.sort_unstable_by_key(|e| e.0);
+            for &(j, h) in &row {
+                pi.push(i as u32);
+                pj.push(j);
+                hist.push(h);
+            }
+            start.push(pj.len() as u32);
+        }
+        let mut nl = NeighbourList {
+            start,
+            pi,
+            pj,
+            hist,
+            rev_start: Vec::new(),
+            rev_pair: Vec::new(),
+            x_ref: refs,
+        };
+        nl.index_reverse();
+        nl
+    }
+
     /// Builds the reverse index from the rows (a counting sort, so pairs stay in increasing order).
     pub fn index_reverse(&mut self) {
         let n = self.start.len().saturating_sub(1);
@@ -350,6 +448,54 @@ mod tests {
             }
         }
         assert_eq!(nl.rev_pair.len(), nl.len());
+    }
+
+    #[test]
+    fn partial_update_lists_exactly_the_pairs_within_cutoff_of_the_reference_positions() {
+        let mut discs = scattered(1500);
+        let skin = 0.0005;
+        let mut nl = NeighbourList::build(&discs, skin, &NeighbourList::default());
+        for (k, h) in nl.hist.iter_mut().enumerate() {
+            h.xi_m = k as f64 + 1.0;
+        }
+        let before: Vec<(u32, u32, f64)> = (0..nl.len())
+            .map(|k| (nl.pi[k], nl.pj[k], nl.hist[k].xi_m))
+            .collect();
+        // move every seventh disc by 0.4 mm, the others by 0.1 mm
+        let mut moved = vec![false; discs.len()];
+        for (i, d) in discs.iter_mut().enumerate() {
+            let step = if i % 7 == 0 { 4e-4 } else { 1e-4 };
+            d.x += step;
+            d.y -= step * 0.5;
+            moved[i] = i % 7 == 0;
+        }
+        let up = nl.update_moved(&discs, skin, &moved);
+        // the expected list: brute force over the reference positions
+        let refs: Vec<Disc> = discs
+            .iter()
+            .enumerate()
+            .map(|(i, d)| {
+                if moved[i] {
+                    *d
+                } else {
+                    Disc {
+                        x: nl.x_ref[i][0],
+                        y: nl.x_ref[i][1],
+                        ..*d
+                    }
+                }
+            })
+            .collect();
+        let got: Vec<(u32, u32)> = up.pi.iter().zip(&up.pj).map(|(&a, &b)| (a, b)).collect();
+        assert_eq!(got, brute_force(&refs, skin));
+        // surviving pairs keep their history
+        for (i, j, xi) in before {
+            let row = &up.pj[up.start[i as usize] as usize..up.start[i as usize + 1] as usize];
+            if let Ok(p) = row.binary_search(&j) {
+                assert_eq!(up.hist[up.start[i as usize] as usize + p].xi_m, xi);
+            }
+        }
+        assert_eq!(up.rev_pair.len(), up.len());
     }
 
     #[test]

@@ -1,9 +1,10 @@
 //! The DEM world: discs in a bin, stepped in time.
 //!
 //! # One step (semi-implicit Euler, dt fixed)
-//! 1. If any disc moved more than skin/2 since the last neighbour-list build, rebuild it (every
-//!    `sort_every` rebuilds, first reorder the discs by grid cell so that neighbours sit close in
-//!    memory).
+//! 1. If any disc moved more than skin/2 from its reference position, update the neighbour list:
+//!    when few discs moved, only their pairs are searched again (and only they get new reference
+//!    positions); otherwise the whole list is rebuilt, every `sort_every` full builds after
+//!    reordering the discs by grid cell so that neighbours sit close in memory.
 //! 2. Pair pass, in parallel over pairs: each listed pair in overlap gets its contact force once,
 //!    stored per pair ([`crate::contact`] gives the laws).
 //! 3. Disc pass, in parallel over discs: sum the forces of the disc's pairs in a fixed order (its own
@@ -36,6 +37,12 @@ use crate::walls::{wall_forces, Bin};
 
 /// Pairs per parallel task in the pair pass.
 const PAIR_CHUNK: usize = 2048;
+/// A rebuild updates the list partially when fewer than 1/PARTIAL_BELOW of the discs moved beyond
+/// skin/2 (see [`NeighbourList::update_moved`]).
+const PARTIAL_BELOW: usize = 8;
+/// Partial updates before a full build (stale reference positions slowly lengthen the list).
+const MAX_PARTIAL: u64 = 50;
+
 /// Discs per parallel task in the disc pass.
 const DISC_CHUNK: usize = 512;
 
@@ -175,6 +182,10 @@ pub struct World {
     time_s: f64,
     steps: u64,
     rebuilds: u64,
+    /// Full neighbour-list builds (the others are partial updates).
+    full_rebuilds: u64,
+    /// Partial updates since the last full build.
+    partial_since_full: u64,
     needs_rebuild: bool,
 }
 
@@ -245,6 +256,8 @@ impl World {
             time_s: 0.0,
             steps: 0,
             rebuilds: 0,
+            full_rebuilds: 0,
+            partial_since_full: 0,
             needs_rebuild: true,
         };
         world.check_time_step(params.time_step_s)?;
@@ -503,8 +516,38 @@ impl World {
 
     fn rebuild(&mut self) {
         let skin = self.skin_m;
+        let n = self.discs.len();
+        // a partial update when few discs moved (a wheel pass): only their pairs are searched again
+        if self.nl.start.len() == n + 1
+            && self.nl.x_ref.len() == n
+            && self.partial_since_full < MAX_PARTIAL
+        {
+            // re-reference every disc past a quarter skin, not only those past half of it, or
+            // the next one to cross skin/2 triggers another update a step later
+            let quarter2 = 0.0625 * skin * skin;
+            let moved: Vec<bool> = self
+                .discs
+                .iter()
+                .zip(&self.nl.x_ref)
+                .map(|(d, r)| (d.x - r[0]) * (d.x - r[0]) + (d.y - r[1]) * (d.y - r[1]) > quarter2)
+                .collect();
+            let count = moved.iter().filter(|&&m| m).count();
+            if count * PARTIAL_BELOW <= n {
+                self.nl = self.nl.update_moved(&self.discs, skin, &moved);
+                self.partial_since_full += 1;
+                self.pair_force.resize(self.nl.len(), PairForce::default());
+                self.compute_pair_const();
+                self.rebuilds += 1;
+                self.needs_rebuild = false;
+                return;
+            }
+        }
+        self.partial_since_full = 0;
+        self.full_rebuilds += 1;
         let sort_every = self.params.sort_every as u64;
-        if self.rebuilds == 0 || (sort_every > 0 && self.rebuilds.is_multiple_of(sort_every)) {
+        if self.full_rebuilds == 1
+            || (sort_every > 0 && self.full_rebuilds.is_multiple_of(sort_every))
+        {
             self.sort_by_cell(skin);
         }
         self.nl = NeighbourList::build(&self.discs, skin, &self.nl);
