@@ -28,7 +28,7 @@
 //! set, kept as published; `lugdem presets` reports the measured overlap of each.
 
 use crate::bed::{BedSpec, SettleParams};
-use crate::params::{ContactLaw, ContactParams};
+use crate::params::ContactParams;
 use crate::profile::DepthProfile;
 use crate::walls::Bin;
 use crate::world::WorldParams;
@@ -58,15 +58,8 @@ pub fn bed(name: &str) -> Option<BedSpec> {
         "quick" => (QUICK_DISCS, 0.6),
         _ => return None,
     };
-    let base_contact = ContactParams {
-        law: ContactLaw::ModifiedContinuous,
-        tension_ratio: 0.2,
-        tangential_ratio: 0.25,
-        damping_ratio: 1.0,
-        friction_disc: 0.52,
-        friction_wall: 0.52,
-        ..ContactParams::default()
-    };
+    // the calibration runs' law: the core's defaults (tension 20%, ks/kn 0.25, ζ 1, μ 0.52)
+    let base_contact = ContactParams::default();
     let (density, kn, contact) = match soil {
         "preliminary" => (
             DepthProfile::Uniform { value: 7200.0 },
