@@ -12,4 +12,5 @@ pub mod cli;
 pub mod output;
 pub mod progress;
 pub mod report;
+pub mod store;
 pub mod wheel;
