@@ -6,11 +6,13 @@
 
 pub use lugdem_dem as dem;
 
+pub mod api;
 pub mod bedfile;
 pub mod bench;
 pub mod cli;
 pub mod output;
 pub mod progress;
+pub mod queue;
 pub mod report;
 pub mod store;
 pub mod wheel;

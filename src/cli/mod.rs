@@ -1,4 +1,4 @@
-//! The command line: `lugdem presets`, `lugdem bed`, `lugdem bench`.
+//! The command line: `lugdem serve`, `run`, `sweep`, `presets`, `bed`, `bench`.
 //!
 //! Errors are printed as one message with its causes ("error: loading bed x.bed: cannot read saved
 //! bed: …") and exit code 1; the process never panics on bad input.
@@ -7,6 +7,7 @@ mod bed_cmd;
 mod bench_cmd;
 mod presets_cmd;
 mod run_cmd;
+mod serve_cmd;
 mod sweep_cmd;
 
 use std::process::ExitCode;
@@ -33,6 +34,8 @@ enum Command {
     Run(run_cmd::Args),
     /// Run lug sections × pulls in parallel; pull–slip and sinkage–pull tables and plots.
     Sweep(sweep_cmd::Args),
+    /// Serve the HTTP API with its job workers (127.0.0.1:8080, ./lugdem.db).
+    Serve(serve_cmd::Args),
 }
 
 /// Runs the command line and maps errors to an exit code.
@@ -50,6 +53,7 @@ pub fn main() -> ExitCode {
         Command::Bench(a) => bench_cmd::run(a),
         Command::Run(a) => run_cmd::run(a),
         Command::Sweep(a) => sweep_cmd::run(a),
+        Command::Serve(a) => serve_cmd::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

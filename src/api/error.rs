@@ -1,0 +1,127 @@
+//! The API's one error type: every failure becomes `{"error": {"code", "message", "field"?}}` with a
+//! 4xx status; store and internal errors are logged and answered with a plain 500 that echoes
+//! nothing.
+
+use axum::extract::rejection::JsonRejection;
+use axum::http::StatusCode;
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use serde_json::json;
+
+use crate::store::StoreError;
+
+/// An error answer.
+#[derive(Debug)]
+pub struct ApiError {
+    status: StatusCode,
+    code: &'static str,
+    message: String,
+    field: Option<String>,
+}
+
+impl ApiError {
+    /// 400/422-style input error naming the field.
+    pub fn invalid(
+        code: &'static str,
+        message: impl Into<String>,
+        field: Option<String>,
+    ) -> ApiError {
+        ApiError {
+            status: StatusCode::UNPROCESSABLE_ENTITY,
+            code,
+            message: message.into(),
+            field,
+        }
+    }
+
+    /// 404.
+    pub fn not_found(what: &str) -> ApiError {
+        ApiError {
+            status: StatusCode::NOT_FOUND,
+            code: "not_found",
+            message: format!("{what} not found"),
+            field: None,
+        }
+    }
+
+    /// 429: the queue is full.
+    pub fn too_busy() -> ApiError {
+        ApiError {
+            status: StatusCode::TOO_MANY_REQUESTS,
+            code: "queue_full",
+            message: "the job queue is full; retry later".into(),
+            field: None,
+        }
+    }
+
+    /// 409.
+    pub fn conflict(message: impl Into<String>, field: Option<String>) -> ApiError {
+        ApiError {
+            status: StatusCode::CONFLICT,
+            code: "conflict",
+            message: message.into(),
+            field,
+        }
+    }
+}
+
+impl From<StoreError> for ApiError {
+    fn from(e: StoreError) -> ApiError {
+        match e {
+            StoreError::Conflict(what) => {
+                ApiError::conflict(format!("{what} already exists"), Some("name".into()))
+            }
+            other => {
+                tracing::error!("store: {other}");
+                ApiError {
+                    status: StatusCode::INTERNAL_SERVER_ERROR,
+                    code: "internal",
+                    message: "internal error".into(),
+                    field: None,
+                }
+            }
+        }
+    }
+}
+
+impl From<JsonRejection> for ApiError {
+    fn from(r: JsonRejection) -> ApiError {
+        let (status, code) = match &r {
+            JsonRejection::JsonDataError(_) => (StatusCode::UNPROCESSABLE_ENTITY, "invalid_field"),
+            JsonRejection::JsonSyntaxError(_) => (StatusCode::BAD_REQUEST, "malformed_json"),
+            JsonRejection::MissingJsonContentType(_) => {
+                (StatusCode::UNSUPPORTED_MEDIA_TYPE, "content_type")
+            }
+            JsonRejection::BytesRejection(_) => (StatusCode::PAYLOAD_TOO_LARGE, "body_too_large"),
+            _ => (StatusCode::BAD_REQUEST, "bad_request"),
+        };
+        let message = r.body_text();
+        let field = rejected_field(&message);
+        ApiError {
+            status,
+            code,
+            message,
+            field,
+        }
+    }
+}
+
+/// The field a serde message names: "unknown field `x`" or "…target type: path.to.x: …".
+fn rejected_field(message: &str) -> Option<String> {
+    if let Some(rest) = message.split("unknown field `").nth(1) {
+        return rest.split('`').next().map(str::to_string);
+    }
+    let rest = message.split("target type: ").nth(1)?;
+    let (path, _) = rest.split_once(": ")?;
+    (!path.is_empty() && !path.contains(' ')).then(|| path.to_string())
+}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        let mut err = json!({"code": self.code, "message": self.message});
+        if let Some(f) = self.field {
+            err["field"] = json!(f);
+        }
+        (self.status, Json(json!({ "error": err }))).into_response()
+    }
+}

@@ -1,0 +1,262 @@
+//! `/api/jobs`: DEM runs, queued in the store and run by the worker pool.
+
+use axum::extract::rejection::{JsonRejection, PathRejection, QueryRejection};
+use axum::extract::{Path, Query, State};
+use axum::http::{header, HeaderMap, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Map, Value};
+
+use super::error::ApiError;
+use super::AppState;
+use crate::store::jobs::{self, Job};
+use crate::store::lugs;
+use crate::wheel::spec;
+
+/// Longest run the service accepts (s).
+pub const MAX_DURATION_S: f64 = 10.0;
+/// Most discs the service accepts in one bed.
+pub const MAX_DISCS: usize = 20_000;
+
+/// Body of `POST /api/jobs`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NewJob {
+    /// The lug section to run.
+    pub lug_id: i64,
+    /// Preset (default `quick-standard`).
+    #[serde(default)]
+    pub preset: Option<String>,
+    /// Overrides of the wheel (`vertical_load_n`, `pull_n`, `angular_velocity_deg_s`, …).
+    #[serde(default)]
+    pub wheel: Option<Value>,
+    /// Overrides of the soil.
+    #[serde(default)]
+    pub soil: Option<Value>,
+    /// `conventional`, `modified` or `modified_continuous`.
+    #[serde(default)]
+    pub contact_model: Option<String>,
+    /// Simulated duration (s).
+    #[serde(default)]
+    pub duration_s: Option<f64>,
+    /// Seed of the bed fill.
+    #[serde(default)]
+    pub seed: Option<u64>,
+}
+
+/// A job with its result when done.
+#[derive(Debug, Serialize)]
+pub struct JobView {
+    /// The job.
+    #[serde(flatten)]
+    pub job: Job,
+    /// result.json, when done.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub result: Option<Value>,
+}
+
+fn job_id(p: Result<Path<i64>, PathRejection>) -> Result<i64, ApiError> {
+    p.map(|Path(id)| id).map_err(|_| ApiError::not_found("job"))
+}
+
+async fn view(s: &AppState, job: Job) -> Result<JobView, ApiError> {
+    let result = if job.status == "done" {
+        jobs::result(&s.store, job.id)
+            .await?
+            .and_then(|(r, _)| serde_json::from_str(&r).ok())
+    } else {
+        None
+    };
+    Ok(JobView { job, result })
+}
+
+/// `POST /api/jobs` → 202 {id, status: "queued", …}; an identical spec → 200 with the existing job.
+pub async fn create(
+    State(s): State<AppState>,
+    body: Result<Json<NewJob>, JsonRejection>,
+) -> Result<Response, ApiError> {
+    let Json(new) = body?;
+    let lug = lugs::get(&s.store, new.lug_id).await?.ok_or_else(|| {
+        ApiError::invalid(
+            "unknown_lug",
+            format!("no lug with id {}", new.lug_id),
+            Some("lug_id".into()),
+        )
+    })?;
+    let mut spec = Map::new();
+    spec.insert(
+        "preset".into(),
+        json!(new.preset.as_deref().unwrap_or("quick-standard")),
+    );
+    spec.insert(
+        "lug".into(),
+        json!({"name": lug.name, "vertices_m": lug.vertices_m}),
+    );
+    let mut soil = new.soil.unwrap_or_else(|| json!({}));
+    if let Some(model) = &new.contact_model {
+        if !soil.is_object() {
+            return Err(ApiError::invalid(
+                "invalid_field",
+                "soil must be an object",
+                Some("soil".into()),
+            ));
+        }
+        soil["contact"] = json!({"law": model});
+    }
+    spec.insert("soil".into(), soil);
+    if let Some(w) = new.wheel {
+        spec.insert("wheel".into(), w);
+    }
+    let mut run = Map::new();
+    if let Some(d) = new.duration_s {
+        run.insert("duration_s".into(), json!(d));
+    }
+    if let Some(seed) = new.seed {
+        run.insert("seed".into(), json!(seed));
+    }
+    spec.insert("run".into(), Value::Object(run));
+    let scenario = spec::from_value(Value::Object(spec)).map_err(|e| {
+        let field = e.field().map(|f| match f.as_str() {
+            "soil.contact.law" => "contact_model".to_string(),
+            "run.duration_s" => "duration_s".to_string(),
+            "run.seed" => "seed".to_string(),
+            _ => f,
+        });
+        ApiError::invalid("invalid_spec", e.to_string(), field)
+    })?;
+    if scenario.run.duration_s > MAX_DURATION_S {
+        return Err(ApiError::invalid(
+            "out_of_range",
+            format!("duration_s is at most {MAX_DURATION_S} s in the service"),
+            Some("duration_s".into()),
+        ));
+    }
+    if scenario.bed_spec().disc_count > MAX_DISCS {
+        return Err(ApiError::invalid(
+            "out_of_range",
+            format!("a bed may have at most {MAX_DISCS} discs in the service"),
+            Some("soil.disc_count".into()),
+        ));
+    }
+    if jobs::queued_count(&s.store).await? >= s.queue_capacity {
+        let mut r = ApiError::too_busy().into_response();
+        r.headers_mut()
+            .insert(header::RETRY_AFTER, "30".parse().expect("valid header"));
+        return Ok(r);
+    }
+    let (job, created) = jobs::submit(&s.store, &scenario, lug.id).await?;
+    if created {
+        s.wake.notify_waiters();
+    }
+    let status = if created {
+        StatusCode::ACCEPTED
+    } else {
+        StatusCode::OK
+    };
+    Ok((status, Json(view(&s, job).await?)).into_response())
+}
+
+/// Query of `GET /api/jobs`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ListQuery {
+    /// Only this status.
+    pub status: Option<String>,
+    /// Only this lug.
+    pub lug_id: Option<i64>,
+}
+
+/// `GET /api/jobs?status=&lug_id=`.
+pub async fn list(
+    State(s): State<AppState>,
+    q: Result<Query<ListQuery>, QueryRejection>,
+) -> Result<Json<Vec<Job>>, ApiError> {
+    let Query(q) = q.map_err(|e| ApiError::invalid("invalid_query", e.body_text(), None))?;
+    if let Some(st) = &q.status {
+        if !["queued", "running", "done", "failed", "cancelled"].contains(&st.as_str()) {
+            return Err(ApiError::invalid(
+                "invalid_query",
+                format!("unknown status `{st}`"),
+                Some("status".into()),
+            ));
+        }
+    }
+    Ok(Json(
+        jobs::list(&s.store, q.status.as_deref(), q.lug_id).await?,
+    ))
+}
+
+/// `GET /api/jobs/{id}`.
+pub async fn get_one(
+    State(s): State<AppState>,
+    p: Result<Path<i64>, PathRejection>,
+) -> Result<Json<JobView>, ApiError> {
+    let id = job_id(p)?;
+    let job = jobs::get(&s.store, id)
+        .await?
+        .ok_or_else(|| ApiError::not_found("job"))?;
+    Ok(Json(view(&s, job).await?))
+}
+
+/// `DELETE /api/jobs/{id}`: cancels a queued or running job.
+pub async fn cancel(
+    State(s): State<AppState>,
+    p: Result<Path<i64>, PathRejection>,
+) -> Result<Json<JobView>, ApiError> {
+    let id = job_id(p)?;
+    let job = jobs::get(&s.store, id)
+        .await?
+        .ok_or_else(|| ApiError::not_found("job"))?;
+    if !jobs::cancel(&s.store, id).await? {
+        return Err(ApiError::conflict(
+            format!("job {id} has already ended ({})", job.status),
+            None,
+        ));
+    }
+    let job = jobs::get(&s.store, id)
+        .await?
+        .ok_or_else(|| ApiError::not_found("job"))?;
+    Ok(Json(view(&s, job).await?))
+}
+
+async fn stored(
+    s: &AppState,
+    p: Result<Path<i64>, PathRejection>,
+) -> Result<(String, String), ApiError> {
+    let id = job_id(p)?;
+    jobs::get(&s.store, id)
+        .await?
+        .ok_or_else(|| ApiError::not_found("job"))?;
+    jobs::result(&s.store, id)
+        .await?
+        .ok_or_else(|| ApiError::not_found("result (the job is not done)"))
+}
+
+/// `GET /api/jobs/{id}/result`: result.json.
+pub async fn result(
+    State(s): State<AppState>,
+    p: Result<Path<i64>, PathRejection>,
+) -> Result<Response, ApiError> {
+    let (json, _) = stored(&s, p).await?;
+    let mut h = HeaderMap::new();
+    h.insert(
+        header::CONTENT_TYPE,
+        "application/json".parse().expect("valid header"),
+    );
+    Ok((h, json).into_response())
+}
+
+/// `GET /api/jobs/{id}/lug_forces.csv`.
+pub async fn lug_forces_csv(
+    State(s): State<AppState>,
+    p: Result<Path<i64>, PathRejection>,
+) -> Result<Response, ApiError> {
+    let (_, csv) = stored(&s, p).await?;
+    let mut h = HeaderMap::new();
+    h.insert(
+        header::CONTENT_TYPE,
+        "text/csv".parse().expect("valid header"),
+    );
+    Ok((h, csv).into_response())
+}

@@ -1,0 +1,74 @@
+//! `/api/lugs`: lug sections, validated by [`LugShape::new`] before anything is stored.
+
+use axum::extract::rejection::{JsonRejection, PathRejection};
+use axum::extract::{Path, State};
+use axum::http::StatusCode;
+use axum::Json;
+use serde::Deserialize;
+
+use super::error::ApiError;
+use super::AppState;
+use crate::store::lugs::{self, Lug};
+use crate::wheel::lug::LugShape;
+
+/// Body of `POST /api/lugs`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NewLug {
+    /// Unique name, 1 to 64 characters.
+    pub name: String,
+    /// Vertices in the lug frame (m).
+    pub vertices_m: Vec<[f64; 2]>,
+    /// Free text, up to 1,000 characters.
+    #[serde(default)]
+    pub description: String,
+}
+
+/// `POST /api/lugs` → 201 with the stored lug.
+pub async fn create(
+    State(s): State<AppState>,
+    body: Result<Json<NewLug>, JsonRejection>,
+) -> Result<(StatusCode, Json<Lug>), ApiError> {
+    let Json(new) = body?;
+    let name = new.name.trim();
+    if name.is_empty() || name.chars().count() > 64 {
+        return Err(ApiError::invalid(
+            "invalid_field",
+            "name must have 1 to 64 characters",
+            Some("name".into()),
+        ));
+    }
+    if new.description.chars().count() > 1000 {
+        return Err(ApiError::invalid(
+            "invalid_field",
+            "description is longer than 1000 characters",
+            Some("description".into()),
+        ));
+    }
+    let shape = LugShape::new(name, &new.vertices_m).map_err(|e| {
+        let field = match e.vertex() {
+            Some(v) => format!("vertices_m[{v}]"),
+            None => "vertices_m".into(),
+        };
+        ApiError::invalid("invalid_lug", e.to_string(), Some(field))
+    })?;
+    let lug = lugs::insert(&s.store, &shape, &new.description).await?;
+    Ok((StatusCode::CREATED, Json(lug)))
+}
+
+/// `GET /api/lugs`.
+pub async fn list(State(s): State<AppState>) -> Result<Json<Vec<Lug>>, ApiError> {
+    Ok(Json(lugs::list(&s.store).await?))
+}
+
+/// `GET /api/lugs/{id}`.
+pub async fn get_one(
+    State(s): State<AppState>,
+    p: Result<Path<i64>, PathRejection>,
+) -> Result<Json<Lug>, ApiError> {
+    let Path(id) = p.map_err(|_| ApiError::not_found("lug"))?;
+    lugs::get(&s.store, id)
+        .await?
+        .map(Json)
+        .ok_or_else(|| ApiError::not_found("lug"))
+}

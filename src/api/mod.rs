@@ -1,0 +1,51 @@
+//! The HTTP API (axum): JSON in and out, SI units in the field names.
+//!
+//! * `GET /healthz`
+//! * `GET /api/lugs`, `POST /api/lugs` {name, vertices_m, description?}, `GET /api/lugs/{id}`
+//! * `POST /api/jobs` {lug_id, preset?, wheel?, soil?, contact_model?, duration_s?, seed?} → 202;
+//!   `GET /api/jobs?status=&lug_id=`, `GET /api/jobs/{id}`, `DELETE /api/jobs/{id}`,
+//!   `GET /api/jobs/{id}/result`, `GET /api/jobs/{id}/lug_forces.csv`
+//!
+//! Bodies are limited to 64 KiB; bad input is a 4xx with `{"error": {"code", "message", "field"}}`.
+
+pub mod error;
+pub mod jobs;
+pub mod lugs;
+
+use std::sync::Arc;
+
+use axum::extract::DefaultBodyLimit;
+use axum::routing::get;
+use axum::{Json, Router};
+use serde_json::json;
+use tokio::sync::Notify;
+
+use crate::store::Store;
+
+/// Largest request body (bytes).
+pub const BODY_LIMIT: usize = 64 * 1024;
+
+/// What the handlers share.
+#[derive(Clone)]
+pub struct AppState {
+    /// The store.
+    pub store: Store,
+    /// Woken when a job is queued.
+    pub wake: Arc<Notify>,
+    /// Most jobs that may wait in the queue before submissions get 429.
+    pub queue_capacity: i64,
+}
+
+/// The router.
+pub fn app(state: AppState) -> Router {
+    Router::new()
+        .route("/healthz", get(|| async { Json(json!({"status": "ok"})) }))
+        .route("/api/lugs", get(lugs::list).post(lugs::create))
+        .route("/api/lugs/{id}", get(lugs::get_one))
+        .route("/api/jobs", get(jobs::list).post(jobs::create))
+        .route("/api/jobs/{id}", get(jobs::get_one).delete(jobs::cancel))
+        .route("/api/jobs/{id}/result", get(jobs::result))
+        .route("/api/jobs/{id}/lug_forces.csv", get(jobs::lug_forces_csv))
+        .layer(DefaultBodyLimit::max(BODY_LIMIT))
+        .with_state(state)
+}

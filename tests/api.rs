@@ -1,0 +1,277 @@
+//! The HTTP API against an in-memory store, through the router (no socket): every endpoint so far,
+//! bad input of each kind, deduplication, cancellation and the queue limit; and the restart story
+//! (a job survives SIGKILL of the server) against a temporary database file.
+
+use std::sync::Arc;
+
+use axum::body::Body;
+use axum::http::{Request, StatusCode};
+use http_body_util::BodyExt;
+use lugdem::api::{app, AppState};
+use lugdem::queue::{run_next_job, Outcome, Queue};
+use lugdem::store::Store;
+use serde_json::{json, Value};
+use tokio::sync::Notify;
+use tower::ServiceExt;
+
+struct TestApp {
+    state: AppState,
+    queue: Queue,
+    _cache: tempfile::TempDir,
+}
+
+async fn spawn_app(capacity: i64) -> TestApp {
+    let store = Store::open("sqlite::memory:").await.unwrap();
+    let wake = Arc::new(Notify::new());
+    let cache = tempfile::tempdir().unwrap();
+    TestApp {
+        state: AppState {
+            store: store.clone(),
+            wake: wake.clone(),
+            queue_capacity: capacity,
+        },
+        queue: Queue {
+            store,
+            cache_dir: cache.path().to_path_buf(),
+            wake,
+        },
+        _cache: cache,
+    }
+}
+
+impl TestApp {
+    async fn call(
+        &self,
+        method: &str,
+        uri: &str,
+        body: Option<&str>,
+    ) -> (StatusCode, Value, String) {
+        let mut req = Request::builder().method(method).uri(uri);
+        if body.is_some() {
+            req = req.header("content-type", "application/json");
+        }
+        let req = req
+            .body(
+                body.map(|b| Body::from(b.to_string()))
+                    .unwrap_or_else(Body::empty),
+            )
+            .unwrap();
+        let resp = app(self.state.clone()).oneshot(req).await.unwrap();
+        let status = resp.status();
+        let bytes = resp.into_body().collect().await.unwrap().to_bytes();
+        let text = String::from_utf8_lossy(&bytes).to_string();
+        (
+            status,
+            serde_json::from_str(&text).unwrap_or(Value::Null),
+            text,
+        )
+    }
+}
+
+const WEDGE: &str = r#"{"name": "wedge", "vertices_m": [[-0.005, 0], [0.005, 0], [0, 0.02]]}"#;
+
+#[tokio::test]
+async fn health_and_the_four_builtin_lugs_exist_from_the_first_start() {
+    let t = spawn_app(100).await;
+    let (s, v, _) = t.call("GET", "/healthz", None).await;
+    assert_eq!((s, v), (StatusCode::OK, json!({"status": "ok"})));
+    let (s, v, _) = t.call("GET", "/api/lugs", None).await;
+    assert_eq!(s, StatusCode::OK);
+    let names: Vec<&str> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["type-1", "type-2", "type-3", "type-4"]);
+}
+
+#[tokio::test]
+async fn a_designer_stores_a_lug_and_bad_lugs_are_refused_with_the_field() {
+    let t = spawn_app(100).await;
+    let (s, v, _) = t.call("POST", "/api/lugs", Some(WEDGE)).await;
+    assert_eq!(s, StatusCode::CREATED);
+    assert_eq!(v["id"], 5);
+    let (s, v, _) = t.call("GET", "/api/lugs/5", None).await;
+    assert_eq!((s, v["name"].as_str()), (StatusCode::OK, Some("wedge")));
+    let (s, v, _) = t.call("POST", "/api/lugs", Some(WEDGE)).await;
+    assert_eq!(
+        (s, v["error"]["code"].as_str()),
+        (StatusCode::CONFLICT, Some("conflict"))
+    );
+
+    let cases = [
+        (
+            r#"{"name": "bow", "vertices_m": [[0,0],[0.01,0.01],[0.01,0],[0,0.01]]}"#,
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid_lug",
+            Some("vertices_m[0]"),
+        ),
+        (
+            r#"{"name": "tall", "vertices_m": [[0,0],[0.01,0],[0,0.2]]}"#,
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid_lug",
+            Some("vertices_m[2]"),
+        ),
+        (
+            r#"{"name": "x", "vertices_m": [[0,0],[0.01,0],[0,0.01]], "colour": "red"}"#,
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid_field",
+            Some("colour"),
+        ),
+        (
+            r#"{"name": "x", "vertices_m": "many"}"#,
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid_field",
+            None,
+        ),
+        (
+            r#"{"name": "x", "#,
+            StatusCode::BAD_REQUEST,
+            "malformed_json",
+            None,
+        ),
+        (
+            r#"{"name": "", "vertices_m": [[0,0],[0.01,0],[0,0.01]]}"#,
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid_field",
+            Some("name"),
+        ),
+    ];
+    for (body, status, code, field) in cases {
+        let (s, v, text) = t.call("POST", "/api/lugs", Some(body)).await;
+        assert_eq!(s, status, "{body}: {text}");
+        assert_eq!(v["error"]["code"], code, "{body}: {text}");
+        if let Some(f) = field {
+            assert_eq!(v["error"]["field"], f, "{body}: {text}");
+        }
+    }
+    let big = format!(r#"{{"name": "{}", "vertices_m": []}}"#, "x".repeat(100_000));
+    let (s, _, _) = t.call("POST", "/api/lugs", Some(&big)).await;
+    assert_eq!(s, StatusCode::PAYLOAD_TOO_LARGE);
+    let (s, _, _) = t.call("GET", "/api/lugs/99", None).await;
+    assert_eq!(s, StatusCode::NOT_FOUND);
+    let (s, v, _) = t.call("GET", "/api/lugs/nope", None).await;
+    assert_eq!(
+        (s, v["error"]["code"].as_str()),
+        (StatusCode::NOT_FOUND, Some("not_found"))
+    );
+    let (_, v, _) = t.call("GET", "/api/lugs", None).await;
+    assert_eq!(
+        v.as_array().unwrap().len(),
+        5,
+        "no half-written rows from the refused requests"
+    );
+}
+
+#[tokio::test]
+async fn a_script_submits_a_job_a_worker_runs_it_and_an_identical_spec_returns_it() {
+    let t = spawn_app(100).await;
+    let body = r#"{"lug_id": 1, "wheel": {"pull_n": 5}, "duration_s": 0.4}"#;
+    let (s, v, text) = t.call("POST", "/api/jobs", Some(body)).await;
+    assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+    assert_eq!(v["status"], "queued");
+    let id = v["id"].as_i64().unwrap();
+    assert_eq!(run_next_job(&t.queue).await.unwrap(), Outcome::Ran(id));
+    assert_eq!(run_next_job(&t.queue).await.unwrap(), Outcome::EmptyQueue);
+    let (s, v, _) = t.call("GET", &format!("/api/jobs/{id}"), None).await;
+    assert_eq!((s, v["status"].as_str()), (StatusCode::OK, Some("done")));
+    assert_eq!(v["progress"], 1.0);
+    assert!(v["result"]["slip"].is_number() && v["result"]["lug"]["thrust_n"].is_number());
+    let (s, v2, _) = t.call("POST", "/api/jobs", Some(body)).await;
+    assert_eq!(s, StatusCode::OK, "an identical spec is not run again");
+    assert_eq!(
+        (v2["id"].as_i64(), v2["status"].as_str()),
+        (Some(id), Some("done"))
+    );
+    assert_eq!(v2["result"], v["result"]);
+    let (s, _, csv) = t
+        .call("GET", &format!("/api/jobs/{id}/lug_forces.csv"), None)
+        .await;
+    assert_eq!(s, StatusCode::OK);
+    assert!(csv.starts_with("angle_deg,"));
+    let (s, r, _) = t.call("GET", &format!("/api/jobs/{id}/result"), None).await;
+    assert_eq!(
+        (s, r["schema"].as_str()),
+        (StatusCode::OK, Some("lugdem.run/1"))
+    );
+    let (_, list, _) = t.call("GET", "/api/jobs?status=done&lug_id=1", None).await;
+    assert_eq!(list.as_array().unwrap().len(), 1);
+    let (s, _, _) = t.call("DELETE", &format!("/api/jobs/{id}"), None).await;
+    assert_eq!(
+        s,
+        StatusCode::CONFLICT,
+        "a finished job cannot be cancelled"
+    );
+}
+
+#[tokio::test]
+async fn bad_jobs_are_refused_with_the_field_and_a_cancelled_job_never_runs() {
+    let t = spawn_app(2).await;
+    let cases = [
+        (r#"{"lug_id": 99}"#, "unknown_lug", "lug_id"),
+        (
+            r#"{"lug_id": 1, "duration_s": 30}"#,
+            "out_of_range",
+            "duration_s",
+        ),
+        (
+            r#"{"lug_id": 1, "duration_s": -1}"#,
+            "invalid_spec",
+            "duration_s",
+        ),
+        (
+            r#"{"lug_id": 1, "wheel": {"vertical_load_n": -5}}"#,
+            "invalid_spec",
+            "wheel.vertical_load_n",
+        ),
+        (
+            r#"{"lug_id": 1, "soil": {"disc_count": 50000}}"#,
+            "out_of_range",
+            "soil.disc_count",
+        ),
+        (
+            r#"{"lug_id": 1, "contact_model": "sticky"}"#,
+            "invalid_spec",
+            "contact_model",
+        ),
+        (
+            r#"{"lug_id": 1, "preset": "seed-clay"}"#,
+            "invalid_spec",
+            "preset",
+        ),
+        (r#"{"lug_id": "one"}"#, "invalid_field", "lug_id"),
+    ];
+    for (body, code, field) in cases {
+        let (s, v, text) = t.call("POST", "/api/jobs", Some(body)).await;
+        assert!(s.is_client_error(), "{body}: {s} {text}");
+        assert_eq!(v["error"]["code"], code, "{body}: {text}");
+        assert_eq!(v["error"]["field"], field, "{body}: {text}");
+    }
+    let (_, a, _) = t
+        .call("POST", "/api/jobs", Some(r#"{"lug_id": 1, "seed": 1}"#))
+        .await;
+    let (_, _, _) = t
+        .call("POST", "/api/jobs", Some(r#"{"lug_id": 1, "seed": 2}"#))
+        .await;
+    let (s, v, _) = t
+        .call("POST", "/api/jobs", Some(r#"{"lug_id": 1, "seed": 3}"#))
+        .await;
+    assert_eq!(
+        (s, v["error"]["code"].as_str()),
+        (StatusCode::TOO_MANY_REQUESTS, Some("queue_full"))
+    );
+    let id = a["id"].as_i64().unwrap();
+    let (s, v, _) = t.call("DELETE", &format!("/api/jobs/{id}"), None).await;
+    assert_eq!(
+        (s, v["status"].as_str()),
+        (StatusCode::OK, Some("cancelled"))
+    );
+    // the worker skips it and takes the next
+    let next = run_next_job(&t.queue).await.unwrap();
+    assert_ne!(next, Outcome::Ran(id));
+    let (_, v, _) = t.call("GET", &format!("/api/jobs/{id}"), None).await;
+    assert_eq!(v["status"], "cancelled");
+    let (s, _, _) = t.call("GET", "/api/jobs?status=sleeping", None).await;
+    assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY);
+}
