@@ -233,18 +233,21 @@ async fn stored(
         .ok_or_else(|| ApiError::not_found("result (the job is not done)"))
 }
 
+fn typed(content_type: &'static str, text: String) -> Response {
+    let mut h = HeaderMap::new();
+    h.insert(
+        header::CONTENT_TYPE,
+        content_type.parse().expect("valid header"),
+    );
+    (h, text).into_response()
+}
+
 /// `GET /api/jobs/{id}/result`: result.json.
 pub async fn result(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,
 ) -> Result<Response, ApiError> {
-    let (json, _) = stored(&s, p).await?;
-    let mut h = HeaderMap::new();
-    h.insert(
-        header::CONTENT_TYPE,
-        "application/json".parse().expect("valid header"),
-    );
-    Ok((h, json).into_response())
+    Ok(typed("application/json", stored(&s, p).await?.0))
 }
 
 /// `GET /api/jobs/{id}/lug_forces.csv`.
@@ -252,11 +255,5 @@ pub async fn lug_forces_csv(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,
 ) -> Result<Response, ApiError> {
-    let (_, csv) = stored(&s, p).await?;
-    let mut h = HeaderMap::new();
-    h.insert(
-        header::CONTENT_TYPE,
-        "text/csv".parse().expect("valid header"),
-    );
-    Ok((h, csv).into_response())
+    Ok(typed("text/csv", stored(&s, p).await?.1))
 }
