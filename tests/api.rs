@@ -21,6 +21,10 @@ struct TestApp {
 }
 
 async fn spawn_app(capacity: i64) -> TestApp {
+    spawn_app_with_token(capacity, None).await
+}
+
+async fn spawn_app_with_token(capacity: i64, token: Option<&str>) -> TestApp {
     let store = Store::open("sqlite::memory:").await.unwrap();
     let wake = Arc::new(Notify::new());
     let cache = tempfile::tempdir().unwrap();
@@ -29,6 +33,7 @@ async fn spawn_app(capacity: i64) -> TestApp {
             store: store.clone(),
             wake: wake.clone(),
             queue_capacity: capacity,
+            api_token: token.map(str::to_string),
         },
         queue: Queue {
             store,
@@ -46,7 +51,20 @@ impl TestApp {
         uri: &str,
         body: Option<&str>,
     ) -> (StatusCode, Value, String) {
+        self.call_with(method, uri, body, None).await
+    }
+
+    async fn call_with(
+        &self,
+        method: &str,
+        uri: &str,
+        body: Option<&str>,
+        auth: Option<&str>,
+    ) -> (StatusCode, Value, String) {
         let mut req = Request::builder().method(method).uri(uri);
+        if let Some(a) = auth {
+            req = req.header("authorization", a);
+        }
         if body.is_some() {
             req = req.header("content-type", "application/json");
         }
@@ -274,4 +292,36 @@ async fn bad_jobs_are_refused_with_the_field_and_a_cancelled_job_never_runs() {
     assert_eq!(v["status"], "cancelled");
     let (s, _, _) = t.call("GET", "/api/jobs?status=sleeping", None).await;
     assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY);
+}
+
+#[tokio::test]
+async fn with_a_token_set_writes_need_it_and_reads_stay_open() {
+    let t = spawn_app_with_token(100, Some("s3cret")).await;
+    let (s, v, _) = t.call("POST", "/api/lugs", Some(WEDGE)).await;
+    assert_eq!(
+        (s, v["error"]["code"].as_str()),
+        (StatusCode::UNAUTHORIZED, Some("unauthorized"))
+    );
+    let (s, _, _) = t
+        .call_with("POST", "/api/lugs", Some(WEDGE), Some("Bearer wrong"))
+        .await;
+    assert_eq!(s, StatusCode::UNAUTHORIZED);
+    let (s, _, _) = t
+        .call_with("POST", "/api/lugs", Some(WEDGE), Some("Bearer s3cret"))
+        .await;
+    assert_eq!(s, StatusCode::CREATED);
+    let (s, _, _) = t.call("GET", "/api/lugs", None).await;
+    assert_eq!(s, StatusCode::OK);
+    let (s, _, _) = t.call("DELETE", "/api/jobs/1", None).await;
+    assert_eq!(s, StatusCode::UNAUTHORIZED);
+}
+
+#[tokio::test]
+async fn a_lug_preview_is_an_svg_of_the_section_on_the_rim() {
+    let t = spawn_app(100).await;
+    let (s, _, svg) = t.call("GET", "/api/lugs/1/preview.svg", None).await;
+    assert_eq!(s, StatusCode::OK);
+    assert!(svg.starts_with("<svg") && svg.contains("type-1"));
+    let (s, _, _) = t.call("GET", "/api/lugs/42/preview.svg", None).await;
+    assert_eq!(s, StatusCode::NOT_FOUND);
 }

@@ -44,6 +44,16 @@ impl ApiError {
         }
     }
 
+    /// 401: a write without the API token.
+    pub fn unauthorized() -> ApiError {
+        ApiError {
+            status: StatusCode::UNAUTHORIZED,
+            code: "unauthorized",
+            message: "this server needs `Authorization: Bearer <token>` for writes".into(),
+            field: None,
+        }
+    }
+
     /// 429: the queue is full.
     pub fn too_busy() -> ApiError {
         ApiError {

@@ -72,3 +72,17 @@ pub async fn get_one(
         .map(Json)
         .ok_or_else(|| ApiError::not_found("lug"))
 }
+
+/// `GET /api/lugs/{id}/preview.svg`: the section on a piece of the seed's 0.21 m rim.
+pub async fn preview(
+    State(s): State<AppState>,
+    p: Result<Path<i64>, PathRejection>,
+) -> Result<axum::response::Response, ApiError> {
+    use axum::response::IntoResponse;
+    let Path(id) = p.map_err(|_| ApiError::not_found("lug"))?;
+    let lug = lugs::get(&s.store, id)
+        .await?
+        .ok_or_else(|| ApiError::not_found("lug"))?;
+    let svg = crate::report::lug_preview::lug_preview_svg(&lug.name, &lug.vertices_m, 0.21);
+    Ok(([(axum::http::header::CONTENT_TYPE, "image/svg+xml")], svg).into_response())
+}

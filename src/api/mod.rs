@@ -1,13 +1,16 @@
 //! The HTTP API (axum): JSON in and out, SI units in the field names.
 //!
 //! * `GET /healthz`
-//! * `GET /api/lugs`, `POST /api/lugs` {name, vertices_m, description?}, `GET /api/lugs/{id}`
+//! * `GET /api/lugs`, `POST /api/lugs` {name, vertices_m, description?}, `GET /api/lugs/{id}`,
+//!   `GET /api/lugs/{id}/preview.svg`
 //! * `POST /api/jobs` {lug_id, preset?, wheel?, soil?, contact_model?, duration_s?, seed?} → 202;
 //!   `GET /api/jobs?status=&lug_id=`, `GET /api/jobs/{id}`, `DELETE /api/jobs/{id}`,
 //!   `GET /api/jobs/{id}/result`, `GET /api/jobs/{id}/lug_forces.csv`
 //!
 //! Bodies are limited to 64 KiB; bad input is a 4xx with `{"error": {"code", "message", "field"}}`.
+//! With `LUGDEM_API_TOKEN` set, writes need `Authorization: Bearer <token>`.
 
+pub mod auth;
 pub mod error;
 pub mod jobs;
 pub mod lugs;
@@ -34,6 +37,8 @@ pub struct AppState {
     pub wake: Arc<Notify>,
     /// Most jobs that may wait in the queue before submissions get 429.
     pub queue_capacity: i64,
+    /// When set, writes need `Authorization: Bearer <token>`.
+    pub api_token: Option<String>,
 }
 
 /// The router.
@@ -42,10 +47,15 @@ pub fn app(state: AppState) -> Router {
         .route("/healthz", get(|| async { Json(json!({"status": "ok"})) }))
         .route("/api/lugs", get(lugs::list).post(lugs::create))
         .route("/api/lugs/{id}", get(lugs::get_one))
+        .route("/api/lugs/{id}/preview.svg", get(lugs::preview))
         .route("/api/jobs", get(jobs::list).post(jobs::create))
         .route("/api/jobs/{id}", get(jobs::get_one).delete(jobs::cancel))
         .route("/api/jobs/{id}/result", get(jobs::result))
         .route("/api/jobs/{id}/lug_forces.csv", get(jobs::lug_forces_csv))
         .layer(DefaultBodyLimit::max(BODY_LIMIT))
+        .layer(axum::middleware::from_fn_with_state(
+            state.clone(),
+            auth::require_token,
+        ))
         .with_state(state)
 }

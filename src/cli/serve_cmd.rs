@@ -28,6 +28,9 @@ pub struct Args {
     /// Directory caching settled beds.
     #[arg(long, env = "LUGDEM_CACHE_DIR", default_value = "target/lugdem-cache")]
     cache: PathBuf,
+    /// When set, every POST and DELETE needs `Authorization: Bearer <token>`.
+    #[arg(long, env = "LUGDEM_API_TOKEN", hide_env_values = true)]
+    api_token: Option<String>,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -63,6 +66,7 @@ async fn serve(args: Args) -> Result<()> {
         store,
         wake,
         queue_capacity: args.queue_capacity,
+        api_token: args.api_token.clone().filter(|t| !t.is_empty()),
     };
     let listener = tokio::net::TcpListener::bind(&args.addr)
         .await

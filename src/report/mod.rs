@@ -17,6 +17,7 @@
 //! instead of panicking.
 
 pub mod bed_picture;
+pub mod lug_preview;
 pub mod plot;
 pub mod vtk;
 
