@@ -325,3 +325,52 @@ async fn a_lug_preview_is_an_svg_of_the_section_on_the_rim() {
     let (s, _, _) = t.call("GET", "/api/lugs/42/preview.svg", None).await;
     assert_eq!(s, StatusCode::NOT_FOUND);
 }
+
+#[tokio::test]
+async fn the_comparison_ranks_lugs_by_tractive_efficiency_under_one_condition_as_json_csv_and_html()
+{
+    let t = spawn_app(100).await;
+    for lug in [1, 3] {
+        let body = format!(r#"{{"lug_id": {lug}, "wheel": {{"pull_n": 5}}, "duration_s": 0.4}}"#);
+        let (s, _, text) = t.call("POST", "/api/jobs", Some(&body)).await;
+        assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+    }
+    // another condition, which must not appear
+    t.call(
+        "POST",
+        "/api/jobs",
+        Some(r#"{"lug_id": 2, "wheel": {"pull_n": 3}, "duration_s": 0.4}"#),
+    )
+    .await;
+    while run_next_job(&t.queue).await.unwrap() != Outcome::EmptyQueue {}
+    let (s, v, text) = t
+        .call(
+            "GET",
+            "/api/comparison?preset=quick-standard&pull_n=5",
+            None,
+        )
+        .await;
+    assert_eq!(s, StatusCode::OK, "{text}");
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    assert!(rows[0]["tractive_efficiency"].as_f64() >= rows[1]["tractive_efficiency"].as_f64());
+    assert_eq!(
+        (rows[0]["rank"].as_i64(), rows[1]["rank"].as_i64()),
+        (Some(1), Some(2))
+    );
+    let lugs: Vec<&str> = rows.iter().map(|r| r["lug"].as_str().unwrap()).collect();
+    assert!(lugs.contains(&"type-1") && lugs.contains(&"type-3"));
+    let (s, _, csv) = t
+        .call("GET", "/api/comparison?pull_n=5&format=csv", None)
+        .await;
+    assert_eq!(s, StatusCode::OK);
+    assert_eq!(csv.lines().count(), 3);
+    assert!(csv.starts_with("rank,lug_id,lug,job_id,thrust_n"));
+    let (s, _, html) = t
+        .call("GET", "/api/comparison?pull_n=5&format=html", None)
+        .await;
+    assert_eq!(s, StatusCode::OK);
+    assert_eq!(html.matches("preview.svg").count(), 2);
+    let (s, _, _) = t.call("GET", "/api/comparison?format=pdf", None).await;
+    assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY);
+}

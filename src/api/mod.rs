@@ -6,11 +6,13 @@
 //! * `POST /api/jobs` {lug_id, preset?, wheel?, soil?, contact_model?, duration_s?, seed?} → 202;
 //!   `GET /api/jobs?status=&lug_id=`, `GET /api/jobs/{id}`, `DELETE /api/jobs/{id}`,
 //!   `GET /api/jobs/{id}/result`, `GET /api/jobs/{id}/lug_forces.csv`
+//! * `GET /api/comparison?preset=&vertical_load_n=&pull_n=` as JSON, CSV or HTML
 //!
 //! Bodies are limited to 64 KiB; bad input is a 4xx with `{"error": {"code", "message", "field"}}`.
 //! With `LUGDEM_API_TOKEN` set, writes need `Authorization: Bearer <token>`.
 
 pub mod auth;
+pub mod comparison;
 pub mod error;
 pub mod jobs;
 pub mod lugs;
@@ -52,6 +54,7 @@ pub fn app(state: AppState) -> Router {
         .route("/api/jobs/{id}", get(jobs::get_one).delete(jobs::cancel))
         .route("/api/jobs/{id}/result", get(jobs::result))
         .route("/api/jobs/{id}/lug_forces.csv", get(jobs::lug_forces_csv))
+        .route("/api/comparison", get(comparison::comparison))
         .layer(DefaultBodyLimit::max(BODY_LIMIT))
         .layer(axum::middleware::from_fn_with_state(
             state.clone(),

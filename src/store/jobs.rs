@@ -305,3 +305,39 @@ mod tests {
         assert_eq!(get(&store, j.id).await.unwrap().unwrap().status, "queued");
     }
 }
+
+/// A finished job with its result, for comparisons.
+#[derive(Debug, Clone)]
+pub struct DoneJob {
+    /// Job id.
+    pub id: i64,
+    /// Lug id.
+    pub lug_id: i64,
+    /// The scenario.
+    pub scenario: Value,
+    /// result.json.
+    pub result: Value,
+}
+
+/// Every done job with its result, oldest first.
+pub async fn done_with_results(store: &Store) -> Result<Vec<DoneJob>, StoreError> {
+    let rows: Vec<(i64, i64, String, String)> = sqlx::query_as(
+        "SELECT j.id, j.lug_id, j.scenario, r.result FROM jobs j JOIN results r ON r.job_id = j.id
+         WHERE j.status = 'done' ORDER BY j.id",
+    )
+    .fetch_all(store.pool())
+    .await?;
+    rows.into_iter()
+        .map(|(id, lug_id, s, r)| {
+            let parse = |t: &str| {
+                serde_json::from_str(t).map_err(|e| StoreError::Corrupt(format!("job {id}: {e}")))
+            };
+            Ok(DoneJob {
+                id,
+                lug_id,
+                scenario: parse(&s)?,
+                result: parse(&r)?,
+            })
+        })
+        .collect()
+}
