@@ -374,3 +374,51 @@ async fn the_comparison_ranks_lugs_by_tractive_efficiency_under_one_condition_as
     let (s, _, _) = t.call("GET", "/api/comparison?format=pdf", None).await;
     assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY);
 }
+
+#[tokio::test]
+async fn a_sweep_queues_lugs_times_pulls_and_reports_the_pull_slip_curves_as_jobs_finish() {
+    let t = spawn_app(100).await;
+    let body = r#"{"lug_ids": [1, 2], "pulls_n": [2, 6], "duration_s": 0.3}"#;
+    let (s, v, text) = t.call("POST", "/api/sweeps", Some(body)).await;
+    assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+    let id = v["id"].as_i64().unwrap();
+    assert_eq!(v["job_ids"].as_array().unwrap().len(), 4);
+    let (_, v, _) = t.call("GET", &format!("/api/sweeps/{id}"), None).await;
+    assert_eq!(
+        (v["done"].as_i64(), v["total"].as_i64()),
+        (Some(0), Some(4))
+    );
+    while run_next_job(&t.queue).await.unwrap() != Outcome::EmptyQueue {}
+    let (_, v, _) = t.call("GET", &format!("/api/sweeps/{id}"), None).await;
+    assert_eq!(v["done"], 4);
+    let curves = v["curves"].as_array().unwrap();
+    assert_eq!(curves.len(), 2);
+    let pulls: Vec<f64> = curves[0]["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["pull_n"].as_f64().unwrap())
+        .collect();
+    assert_eq!(pulls, [2.0, 6.0]);
+    // bad sweeps leave nothing behind
+    for (body, field) in [
+        (r#"{"lug_ids": [1, 99], "pulls_n": [2]}"#, "lug_ids[1]"),
+        (r#"{"lug_ids": [], "pulls_n": [2]}"#, "lug_ids"),
+        (
+            r#"{"lug_ids": [1], "pulls_n": [2], "wheel": {"pul": 1}}"#,
+            "wheel.pul",
+        ),
+    ] {
+        let (s, v, text) = t.call("POST", "/api/sweeps", Some(body)).await;
+        assert!(s.is_client_error(), "{body}: {text}");
+        assert_eq!(v["error"]["field"], field, "{body}: {text}");
+    }
+    let (_, all, _) = t.call("GET", "/api/jobs", None).await;
+    assert_eq!(
+        all.as_array().unwrap().len(),
+        4,
+        "no job from the refused sweeps"
+    );
+    let (s, _, _) = t.call("GET", "/api/sweeps/77", None).await;
+    assert_eq!(s, StatusCode::NOT_FOUND);
+}

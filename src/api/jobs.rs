@@ -60,7 +60,7 @@ fn job_id(p: Result<Path<i64>, PathRejection>) -> Result<i64, ApiError> {
     p.map(|Path(id)| id).map_err(|_| ApiError::not_found("job"))
 }
 
-async fn view(s: &AppState, job: Job) -> Result<JobView, ApiError> {
+pub(crate) async fn view(s: &AppState, job: Job) -> Result<JobView, ApiError> {
     let result = if job.status == "done" {
         jobs::result(&s.store, job.id)
             .await?
@@ -71,30 +71,40 @@ async fn view(s: &AppState, job: Job) -> Result<JobView, ApiError> {
     Ok(JobView { job, result })
 }
 
-/// `POST /api/jobs` → 202 {id, status: "queued", …}; an identical spec → 200 with the existing job.
-pub async fn create(
-    State(s): State<AppState>,
-    body: Result<Json<NewJob>, JsonRejection>,
-) -> Result<Response, ApiError> {
-    let Json(new) = body?;
-    let lug = lugs::get(&s.store, new.lug_id).await?.ok_or_else(|| {
+/// The run options shared by jobs and sweeps.
+pub(crate) struct RunFields<'a> {
+    pub preset: Option<&'a str>,
+    pub wheel: Option<&'a Value>,
+    pub soil: Option<&'a Value>,
+    pub contact_model: Option<&'a str>,
+    pub duration_s: Option<f64>,
+    pub seed: Option<u64>,
+    /// A sweep's pull, set after the overrides.
+    pub pull_n: Option<f64>,
+}
+
+/// The scenario of a lug and the run options, checked against the service's limits.
+pub(crate) async fn scenario_for(
+    s: &AppState,
+    lug_id: i64,
+    f: &RunFields<'_>,
+    lug_field: &str,
+) -> Result<spec::Scenario, ApiError> {
+    let lug = lugs::get(&s.store, lug_id).await?.ok_or_else(|| {
         ApiError::invalid(
             "unknown_lug",
-            format!("no lug with id {}", new.lug_id),
-            Some("lug_id".into()),
+            format!("no lug with id {lug_id}"),
+            Some(lug_field.into()),
         )
     })?;
     let mut spec = Map::new();
-    spec.insert(
-        "preset".into(),
-        json!(new.preset.as_deref().unwrap_or("quick-standard")),
-    );
+    spec.insert("preset".into(), json!(f.preset.unwrap_or("quick-standard")));
     spec.insert(
         "lug".into(),
         json!({"name": lug.name, "vertices_m": lug.vertices_m}),
     );
-    let mut soil = new.soil.unwrap_or_else(|| json!({}));
-    if let Some(model) = &new.contact_model {
+    let mut soil = f.soil.cloned().unwrap_or_else(|| json!({}));
+    if let Some(model) = f.contact_model {
         if !soil.is_object() {
             return Err(ApiError::invalid(
                 "invalid_field",
@@ -105,14 +115,23 @@ pub async fn create(
         soil["contact"] = json!({"law": model});
     }
     spec.insert("soil".into(), soil);
-    if let Some(w) = new.wheel {
-        spec.insert("wheel".into(), w);
+    let mut wheel = f.wheel.cloned().unwrap_or_else(|| json!({}));
+    if let Some(p) = f.pull_n {
+        if !wheel.is_object() {
+            return Err(ApiError::invalid(
+                "invalid_field",
+                "wheel must be an object",
+                Some("wheel".into()),
+            ));
+        }
+        wheel["pull_n"] = json!(p);
     }
+    spec.insert("wheel".into(), wheel);
     let mut run = Map::new();
-    if let Some(d) = new.duration_s {
+    if let Some(d) = f.duration_s {
         run.insert("duration_s".into(), json!(d));
     }
-    if let Some(seed) = new.seed {
+    if let Some(seed) = f.seed {
         run.insert("seed".into(), json!(seed));
     }
     spec.insert("run".into(), Value::Object(run));
@@ -139,13 +158,41 @@ pub async fn create(
             Some("soil.disc_count".into()),
         ));
     }
-    if jobs::queued_count(&s.store).await? >= s.queue_capacity {
+    Ok(scenario)
+}
+
+/// 429 with `Retry-After` when `adding` more jobs would overfill the queue.
+pub(crate) async fn queue_full(s: &AppState, adding: i64) -> Result<Option<Response>, ApiError> {
+    if jobs::queued_count(&s.store).await? + adding > s.queue_capacity {
         let mut r = ApiError::too_busy().into_response();
         r.headers_mut()
             .insert(header::RETRY_AFTER, "30".parse().expect("valid header"));
+        return Ok(Some(r));
+    }
+    Ok(None)
+}
+
+/// `POST /api/jobs` → 202 {id, status: "queued", …}; an identical spec → 200 with the existing job.
+pub async fn create(
+    State(s): State<AppState>,
+    body: Result<Json<NewJob>, JsonRejection>,
+) -> Result<Response, ApiError> {
+    let Json(new) = body?;
+    let fields = RunFields {
+        preset: new.preset.as_deref(),
+        wheel: new.wheel.as_ref(),
+        soil: new.soil.as_ref(),
+        contact_model: new.contact_model.as_deref(),
+        duration_s: new.duration_s,
+        seed: new.seed,
+        pull_n: None,
+    };
+    let scenario = scenario_for(&s, new.lug_id, &fields, "lug_id").await?;
+    let lug_id = new.lug_id;
+    if let Some(r) = queue_full(&s, 1).await? {
         return Ok(r);
     }
-    let (job, created) = jobs::submit(&s.store, &scenario, lug.id).await?;
+    let (job, created) = jobs::submit(&s.store, &scenario, lug_id).await?;
     if created {
         s.wake.notify_waiters();
     }

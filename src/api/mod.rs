@@ -7,6 +7,7 @@
 //!   `GET /api/jobs?status=&lug_id=`, `GET /api/jobs/{id}`, `DELETE /api/jobs/{id}`,
 //!   `GET /api/jobs/{id}/result`, `GET /api/jobs/{id}/lug_forces.csv`
 //! * `GET /api/comparison?preset=&vertical_load_n=&pull_n=` as JSON, CSV or HTML
+//! * `POST /api/sweeps` {lug_ids, pulls_n, …} → 202 {id, job_ids}; `GET /api/sweeps/{id}`
 //!
 //! Bodies are limited to 64 KiB; bad input is a 4xx with `{"error": {"code", "message", "field"}}`.
 //! With `LUGDEM_API_TOKEN` set, writes need `Authorization: Bearer <token>`.
@@ -16,6 +17,7 @@ pub mod comparison;
 pub mod error;
 pub mod jobs;
 pub mod lugs;
+pub mod sweeps;
 
 use std::sync::Arc;
 
@@ -55,6 +57,8 @@ pub fn app(state: AppState) -> Router {
         .route("/api/jobs/{id}/result", get(jobs::result))
         .route("/api/jobs/{id}/lug_forces.csv", get(jobs::lug_forces_csv))
         .route("/api/comparison", get(comparison::comparison))
+        .route("/api/sweeps", axum::routing::post(sweeps::create))
+        .route("/api/sweeps/{id}", get(sweeps::get_one))
         .layer(DefaultBodyLimit::max(BODY_LIMIT))
         .layer(axum::middleware::from_fn_with_state(
             state.clone(),

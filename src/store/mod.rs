@@ -5,6 +5,7 @@
 
 pub mod jobs;
 pub mod lugs;
+pub mod sweeps;
 
 use std::str::FromStr;
 use std::time::Duration;

@@ -1,0 +1,157 @@
+//! `/api/sweeps`: lug sections × pulls as one request; its jobs run on the same queue, and the
+//! sweep reports each job's status and, as they finish, the pull–slip and sinkage–pull curves.
+
+use axum::extract::rejection::{JsonRejection, PathRejection};
+use axum::extract::{Path, State};
+use axum::http::StatusCode;
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Value};
+
+use super::error::ApiError;
+use super::jobs::{queue_full, scenario_for, RunFields};
+use super::AppState;
+use crate::store::{jobs, sweeps};
+
+/// Most jobs one sweep may create.
+pub const MAX_SWEEP_JOBS: usize = 100;
+
+/// Body of `POST /api/sweeps`.
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct NewSweep {
+    /// Lug sections.
+    pub lug_ids: Vec<i64>,
+    /// Pulls (N).
+    pub pulls_n: Vec<f64>,
+    /// As for a job.
+    #[serde(default)]
+    pub preset: Option<String>,
+    /// As for a job.
+    #[serde(default)]
+    pub wheel: Option<Value>,
+    /// As for a job.
+    #[serde(default)]
+    pub soil: Option<Value>,
+    /// As for a job.
+    #[serde(default)]
+    pub contact_model: Option<String>,
+    /// As for a job.
+    #[serde(default)]
+    pub duration_s: Option<f64>,
+    /// As for a job.
+    #[serde(default)]
+    pub seed: Option<u64>,
+}
+
+/// `POST /api/sweeps` → 202 {id, job_ids}.
+pub async fn create(
+    State(s): State<AppState>,
+    body: Result<Json<NewSweep>, JsonRejection>,
+) -> Result<Response, ApiError> {
+    let Json(new) = body?;
+    if new.lug_ids.is_empty() {
+        return Err(ApiError::invalid(
+            "invalid_field",
+            "give at least one lug",
+            Some("lug_ids".into()),
+        ));
+    }
+    if new.pulls_n.is_empty() {
+        return Err(ApiError::invalid(
+            "invalid_field",
+            "give at least one pull",
+            Some("pulls_n".into()),
+        ));
+    }
+    let count = new.lug_ids.len() * new.pulls_n.len();
+    if count > MAX_SWEEP_JOBS {
+        return Err(ApiError::invalid(
+            "out_of_range",
+            format!("a sweep may have at most {MAX_SWEEP_JOBS} jobs, this one has {count}"),
+            Some("pulls_n".into()),
+        ));
+    }
+    let mut items = Vec::with_capacity(count);
+    for (li, &lug_id) in new.lug_ids.iter().enumerate() {
+        for &pull in &new.pulls_n {
+            let fields = RunFields {
+                preset: new.preset.as_deref(),
+                wheel: new.wheel.as_ref(),
+                soil: new.soil.as_ref(),
+                contact_model: new.contact_model.as_deref(),
+                duration_s: new.duration_s,
+                seed: new.seed,
+                pull_n: Some(pull),
+            };
+            let scenario = scenario_for(&s, lug_id, &fields, &format!("lug_ids[{li}]")).await?;
+            items.push((scenario, lug_id));
+        }
+    }
+    if let Some(r) = queue_full(&s, count as i64).await? {
+        return Ok(r);
+    }
+    let request = serde_json::to_value(&new).expect("request serialises");
+    let (id, job_ids, created) = sweeps::create(&s.store, &request, &items).await?;
+    if created > 0 {
+        s.wake.notify_waiters();
+    }
+    Ok((
+        StatusCode::ACCEPTED,
+        Json(json!({"id": id, "job_ids": job_ids})),
+    )
+        .into_response())
+}
+
+/// One point of a curve.
+#[derive(Debug, Serialize)]
+struct CurvePoint {
+    pull_n: f64,
+    slip: f64,
+    sinkage_m: f64,
+    job_id: i64,
+}
+
+/// `GET /api/sweeps/{id}`: each job's status, and per lug the pull–slip and sinkage–pull points of
+/// the finished ones (sorted by pull).
+pub async fn get_one(
+    State(s): State<AppState>,
+    p: Result<Path<i64>, PathRejection>,
+) -> Result<Json<Value>, ApiError> {
+    let Path(id) = p.map_err(|_| ApiError::not_found("sweep"))?;
+    let ids = sweeps::jobs_of(&s.store, id)
+        .await?
+        .ok_or_else(|| ApiError::not_found("sweep"))?;
+    let mut list = Vec::new();
+    let mut curves: std::collections::BTreeMap<i64, Vec<CurvePoint>> = Default::default();
+    for jid in &ids {
+        let Some(job) = jobs::get(&s.store, *jid).await? else {
+            continue;
+        };
+        let pull = job.scenario["wheel"]["pull_n"].as_f64().unwrap_or(f64::NAN);
+        list.push(json!({"id": job.id, "lug_id": job.lug_id, "pull_n": pull, "status": job.status, "progress": job.progress, "error": job.error}));
+        if job.status == "done" {
+            if let Some((r, _)) = jobs::result(&s.store, job.id).await? {
+                let r: Value = serde_json::from_str(&r).unwrap_or(Value::Null);
+                curves.entry(job.lug_id).or_default().push(CurvePoint {
+                    pull_n: pull,
+                    slip: r["slip"].as_f64().unwrap_or(f64::NAN),
+                    sinkage_m: r["sinkage_m"].as_f64().unwrap_or(f64::NAN),
+                    job_id: job.id,
+                });
+            }
+        }
+    }
+    let done = list.iter().filter(|j| j["status"] == "done").count();
+    let curves: Vec<Value> = curves
+        .into_iter()
+        .map(|(lug_id, mut pts)| {
+            pts.sort_by(|a, b| a.pull_n.total_cmp(&b.pull_n));
+            json!({"lug_id": lug_id, "points": pts})
+        })
+        .collect();
+    Ok(Json(
+        json!({"id": id, "jobs": list, "done": done, "total": ids.len(), "curves": curves}),
+    ))
+}
