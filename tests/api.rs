@@ -208,6 +208,19 @@ async fn a_script_submits_a_job_a_worker_runs_it_and_an_identical_spec_returns_i
         .await;
     assert_eq!(s, StatusCode::OK);
     assert!(csv.starts_with("angle_deg,"));
+    let (s, _, svg) = t
+        .call(
+            "GET",
+            &format!("/api/jobs/{id}/plots/lug_forces_world.svg"),
+            None,
+        )
+        .await;
+    assert_eq!(s, StatusCode::OK);
+    assert!(svg.starts_with("<svg"), "{}", &svg[..svg.len().min(200)]);
+    let (s, _, _) = t
+        .call("GET", &format!("/api/jobs/{id}/plots/nonsense.svg"), None)
+        .await;
+    assert_eq!(s, StatusCode::NOT_FOUND);
     let (s, r, _) = t.call("GET", &format!("/api/jobs/{id}/result"), None).await;
     assert_eq!(
         (s, r["schema"].as_str()),

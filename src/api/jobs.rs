@@ -304,3 +304,37 @@ pub async fn lug_forces_csv(
 ) -> Result<Response, ApiError> {
     Ok(typed("text/csv", stored(&s, p).await?.1))
 }
+
+/// `GET /api/jobs/{id}/plots/{name}.svg`: a plot of a done job (`lug_forces_world`,
+/// `lug_forces_wheel`, `lug_thrust`, `slip`, `sinkage`, `forces`).
+pub async fn plot(
+    State(s): State<AppState>,
+    p: Result<Path<(i64, String)>, PathRejection>,
+) -> Result<Response, ApiError> {
+    let Path((id, file)) = p.map_err(|_| ApiError::not_found("plot"))?;
+    let name = file
+        .strip_suffix(".svg")
+        .ok_or_else(|| ApiError::not_found("plot"))?;
+    let job = jobs::get(&s.store, id)
+        .await?
+        .ok_or_else(|| ApiError::not_found("job"))?;
+    let (json, _) = jobs::result(&s.store, id)
+        .await?
+        .ok_or_else(|| ApiError::not_found("result (the job is not done)"))?;
+    let result: crate::wheel::run::RunResult = serde_json::from_str(&json)
+        .map_err(|e| ApiError::from(crate::store::StoreError::Corrupt(format!("job {id}: {e}"))))?;
+    let lug = job.scenario["lug"]["name"]
+        .as_str()
+        .unwrap_or("?")
+        .to_string();
+    let plots = crate::output::plots::result_plots(&result, &lug).map_err(|e| {
+        tracing::error!("plotting job {id}: {e:#}");
+        ApiError::from(crate::store::StoreError::Corrupt("plot failed".into()))
+    })?;
+    let svg = plots
+        .into_iter()
+        .find(|(stem, _)| stem == name)
+        .map(|(_, svg)| svg)
+        .ok_or_else(|| ApiError::not_found("plot"))?;
+    Ok(typed("image/svg+xml", svg))
+}

@@ -5,7 +5,8 @@
 //!   `GET /api/lugs/{id}/preview.svg`
 //! * `POST /api/jobs` {lug_id, preset?, wheel?, soil?, contact_model?, duration_s?, seed?} → 202;
 //!   `GET /api/jobs?status=&lug_id=`, `GET /api/jobs/{id}`, `DELETE /api/jobs/{id}`,
-//!   `GET /api/jobs/{id}/result`, `GET /api/jobs/{id}/lug_forces.csv`
+//!   `GET /api/jobs/{id}/result`, `GET /api/jobs/{id}/lug_forces.csv`,
+//!   `GET /api/jobs/{id}/plots/{name}.svg`
 //! * `GET /api/comparison?preset=&vertical_load_n=&pull_n=` as JSON, CSV or HTML
 //! * `POST /api/sweeps` {lug_ids, pulls_n, …} → 202 {id, job_ids}; `GET /api/sweeps/{id}`
 //!
@@ -56,10 +57,12 @@ pub fn app(state: AppState) -> Router {
         .route("/api/jobs/{id}", get(jobs::get_one).delete(jobs::cancel))
         .route("/api/jobs/{id}/result", get(jobs::result))
         .route("/api/jobs/{id}/lug_forces.csv", get(jobs::lug_forces_csv))
+        .route("/api/jobs/{id}/plots/{file}", get(jobs::plot))
         .route("/api/comparison", get(comparison::comparison))
         .route("/api/sweeps", axum::routing::post(sweeps::create))
         .route("/api/sweeps/{id}", get(sweeps::get_one))
         .layer(DefaultBodyLimit::max(BODY_LIMIT))
+        .layer(tower_http::trace::TraceLayer::new_for_http())
         .layer(axum::middleware::from_fn_with_state(
             state.clone(),
             auth::require_token,

@@ -3,7 +3,7 @@
 use anyhow::Result;
 
 use crate::report::{line_chart_svg, Chart, Series};
-use crate::wheel::run::RunOutput;
+use crate::wheel::run::{RunOutput, RunResult};
 
 fn series(name: &str, points: Vec<(f64, f64)>) -> Series {
     Series {
@@ -14,7 +14,11 @@ fn series(name: &str, points: Vec<(f64, f64)>) -> Series {
 
 /// (file stem, SVG) for every plot of a run.
 pub fn run_plots(out: &RunOutput) -> Result<Vec<(String, String)>> {
-    let r = &out.result;
+    result_plots(&out.result, out.shape.lug.name())
+}
+
+/// The plots of a stored result (they need nothing but the numbers).
+pub fn result_plots(r: &RunResult, lug: &str) -> Result<Vec<(String, String)>> {
     let bins = &r.lug_forces;
     let by_angle = |f: &dyn Fn(&crate::wheel::measure::LugForceBin) -> f64| -> Vec<(f64, f64)> {
         bins.iter()
@@ -26,7 +30,7 @@ pub fn run_plots(out: &RunOutput) -> Result<Vec<(String, String)>> {
     let by_time = |f: &dyn Fn(&crate::wheel::run::Sample) -> f64| -> Vec<(f64, f64)> {
         ts.iter().map(|s| (s.time_s, f(s))).collect()
     };
-    let title = |what: &str| format!("{what} — lug {}, {}", lug_name(out), r.inputs.preset);
+    let title = |what: &str| format!("{what} — lug {lug}, {}", r.inputs.preset);
     let mut plots = Vec::new();
     let mut chart = |stem: &str, t: String, x: &str, y: &str, s: Vec<Series>| -> Result<()> {
         let svg = line_chart_svg(&Chart {
@@ -102,9 +106,4 @@ pub fn run_plots(out: &RunOutput) -> Result<Vec<(String, String)>> {
         ],
     )?;
     Ok(plots)
-}
-
-/// The lug's name.
-pub fn lug_name(out: &RunOutput) -> &str {
-    out.shape.lug.name()
 }
