@@ -435,3 +435,33 @@ async fn a_sweep_queues_lugs_times_pulls_and_reports_the_pull_slip_curves_as_job
     let (s, _, _) = t.call("GET", "/api/sweeps/77", None).await;
     assert_eq!(s, StatusCode::NOT_FOUND);
 }
+
+#[tokio::test]
+async fn the_openapi_document_describes_every_endpoint_and_the_docs_page_is_served() {
+    let t = spawn_app(100).await;
+    let (s, v, _) = t.call("GET", "/api/openapi.json", None).await;
+    assert_eq!(s, StatusCode::OK);
+    let paths = v["paths"].as_object().unwrap();
+    for p in [
+        "/api/lugs",
+        "/api/lugs/{id}",
+        "/api/lugs/{id}/preview.svg",
+        "/api/jobs",
+        "/api/jobs/{id}",
+        "/api/jobs/{id}/result",
+        "/api/jobs/{id}/lug_forces.csv",
+        "/api/jobs/{id}/plots/{file}",
+        "/api/sweeps",
+        "/api/sweeps/{id}",
+        "/api/comparison",
+    ] {
+        assert!(
+            paths.contains_key(p),
+            "{p} missing from the OpenAPI document"
+        );
+    }
+    assert!(v["components"]["schemas"]["ErrorBody"].is_object());
+    let (s, _, html) = t.call("GET", "/api/docs/", None).await;
+    assert_eq!(s, StatusCode::OK);
+    assert!(html.to_lowercase().contains("swagger"));
+}

@@ -16,7 +16,7 @@ use super::AppState;
 use crate::store::{jobs, lugs};
 
 /// The condition compared.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
 #[serde(deny_unknown_fields)]
 pub struct ComparisonQuery {
     /// Preset of the jobs (default: any).
@@ -30,7 +30,7 @@ pub struct ComparisonQuery {
 }
 
 /// One lug's line.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 pub struct ComparisonRow {
     /// Rank by tractive efficiency, 1 = best.
     pub rank: usize,
@@ -63,6 +63,7 @@ fn close(a: Option<f64>, b: Option<f64>) -> bool {
 }
 
 /// The handler.
+#[utoipa::path(get, path = "/api/comparison", tag = "comparison", params(ComparisonQuery), responses((status = 200, description = "JSON rows ranked by tractive efficiency; CSV or HTML by format or Accept", body = [ComparisonRow]), (status = 422, body = super::error::ErrorBody)))]
 pub async fn comparison(
     State(s): State<AppState>,
     headers: HeaderMap,

@@ -10,6 +10,26 @@ use serde_json::json;
 
 use crate::store::StoreError;
 
+/// The documented shape of every error answer.
+#[derive(utoipa::ToSchema)]
+#[allow(dead_code)]
+pub struct ErrorBody {
+    /// The error.
+    error: ErrorDetail,
+}
+
+/// See [`ErrorBody`].
+#[derive(utoipa::ToSchema)]
+#[allow(dead_code)]
+pub struct ErrorDetail {
+    /// Machine-readable code, e.g. `invalid_lug`, `unknown_lug`, `queue_full`.
+    code: String,
+    /// What was wrong, for people.
+    message: String,
+    /// The offending field, dotted (`wheel.pull_n`, `vertices_m[2]`), when there is one.
+    field: Option<String>,
+}
+
 /// An error answer.
 #[derive(Debug)]
 pub struct ApiError {

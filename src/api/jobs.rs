@@ -20,7 +20,7 @@ pub const MAX_DURATION_S: f64 = 10.0;
 pub const MAX_DISCS: usize = 20_000;
 
 /// Body of `POST /api/jobs`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NewJob {
     /// The lug section to run.
@@ -30,9 +30,11 @@ pub struct NewJob {
     pub preset: Option<String>,
     /// Overrides of the wheel (`vertical_load_n`, `pull_n`, `angular_velocity_deg_s`, …).
     #[serde(default)]
+    #[schema(value_type = Option<Object>)]
     pub wheel: Option<Value>,
     /// Overrides of the soil.
     #[serde(default)]
+    #[schema(value_type = Option<Object>)]
     pub soil: Option<Value>,
     /// `conventional`, `modified` or `modified_continuous`.
     #[serde(default)]
@@ -46,13 +48,14 @@ pub struct NewJob {
 }
 
 /// A job with its result when done.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, utoipa::ToSchema)]
 pub struct JobView {
     /// The job.
     #[serde(flatten)]
     pub job: Job,
     /// result.json, when done.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<Object>)]
     pub result: Option<Value>,
 }
 
@@ -173,6 +176,8 @@ pub(crate) async fn queue_full(s: &AppState, adding: i64) -> Result<Option<Respo
 }
 
 /// `POST /api/jobs` → 202 {id, status: "queued", …}; an identical spec → 200 with the existing job.
+#[utoipa::path(post, path = "/api/jobs", request_body = NewJob, tag = "jobs",
+    responses((status = 202, body = JobView), (status = 200, description = "an identical spec: the existing job", body = JobView), (status = 422, body = super::error::ErrorBody), (status = 429, body = super::error::ErrorBody)))]
 pub async fn create(
     State(s): State<AppState>,
     body: Result<Json<NewJob>, JsonRejection>,
@@ -205,7 +210,7 @@ pub async fn create(
 }
 
 /// Query of `GET /api/jobs`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
 #[serde(deny_unknown_fields)]
 pub struct ListQuery {
     /// Only this status.
@@ -215,6 +220,7 @@ pub struct ListQuery {
 }
 
 /// `GET /api/jobs?status=&lug_id=`.
+#[utoipa::path(get, path = "/api/jobs", tag = "jobs", params(ListQuery), responses((status = 200, body = [Job]), (status = 422, body = super::error::ErrorBody)))]
 pub async fn list(
     State(s): State<AppState>,
     q: Result<Query<ListQuery>, QueryRejection>,
@@ -235,6 +241,7 @@ pub async fn list(
 }
 
 /// `GET /api/jobs/{id}`.
+#[utoipa::path(get, path = "/api/jobs/{id}", tag = "jobs", params(("id" = i64, Path)), responses((status = 200, body = JobView), (status = 404, body = super::error::ErrorBody)))]
 pub async fn get_one(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,
@@ -247,6 +254,7 @@ pub async fn get_one(
 }
 
 /// `DELETE /api/jobs/{id}`: cancels a queued or running job.
+#[utoipa::path(delete, path = "/api/jobs/{id}", tag = "jobs", params(("id" = i64, Path)), responses((status = 200, body = JobView), (status = 404, body = super::error::ErrorBody), (status = 409, body = super::error::ErrorBody)))]
 pub async fn cancel(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,
@@ -290,6 +298,7 @@ fn typed(content_type: &'static str, text: String) -> Response {
 }
 
 /// `GET /api/jobs/{id}/result`: result.json.
+#[utoipa::path(get, path = "/api/jobs/{id}/result", tag = "jobs", params(("id" = i64, Path)), responses((status = 200, description = "result.json (schema lugdem.run/1)", body = Object), (status = 404, body = super::error::ErrorBody)))]
 pub async fn result(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,
@@ -298,6 +307,7 @@ pub async fn result(
 }
 
 /// `GET /api/jobs/{id}/lug_forces.csv`.
+#[utoipa::path(get, path = "/api/jobs/{id}/lug_forces.csv", tag = "jobs", params(("id" = i64, Path)), responses((status = 200, content_type = "text/csv", body = String), (status = 404, body = super::error::ErrorBody)))]
 pub async fn lug_forces_csv(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,
@@ -307,6 +317,7 @@ pub async fn lug_forces_csv(
 
 /// `GET /api/jobs/{id}/plots/{name}.svg`: a plot of a done job (`lug_forces_world`,
 /// `lug_forces_wheel`, `lug_thrust`, `slip`, `sinkage`, `forces`).
+#[utoipa::path(get, path = "/api/jobs/{id}/plots/{file}", tag = "jobs", params(("id" = i64, Path), ("file" = String, Path, description = "e.g. lug_forces_world.svg")), responses((status = 200, content_type = "image/svg+xml", body = String), (status = 404, body = super::error::ErrorBody)))]
 pub async fn plot(
     State(s): State<AppState>,
     p: Result<Path<(i64, String)>, PathRejection>,

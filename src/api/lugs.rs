@@ -12,7 +12,7 @@ use crate::store::lugs::{self, Lug};
 use crate::wheel::lug::LugShape;
 
 /// Body of `POST /api/lugs`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NewLug {
     /// Unique name, 1 to 64 characters.
@@ -25,6 +25,8 @@ pub struct NewLug {
 }
 
 /// `POST /api/lugs` → 201 with the stored lug.
+#[utoipa::path(post, path = "/api/lugs", request_body = NewLug, tag = "lugs",
+    responses((status = 201, body = Lug), (status = 409, body = super::error::ErrorBody), (status = 422, body = super::error::ErrorBody)))]
 pub async fn create(
     State(s): State<AppState>,
     body: Result<Json<NewLug>, JsonRejection>,
@@ -57,11 +59,14 @@ pub async fn create(
 }
 
 /// `GET /api/lugs`.
+#[utoipa::path(get, path = "/api/lugs", tag = "lugs", responses((status = 200, body = [Lug])))]
 pub async fn list(State(s): State<AppState>) -> Result<Json<Vec<Lug>>, ApiError> {
     Ok(Json(lugs::list(&s.store).await?))
 }
 
 /// `GET /api/lugs/{id}`.
+#[utoipa::path(get, path = "/api/lugs/{id}", tag = "lugs", params(("id" = i64, Path)),
+    responses((status = 200, body = Lug), (status = 404, body = super::error::ErrorBody)))]
 pub async fn get_one(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,
@@ -74,6 +79,8 @@ pub async fn get_one(
 }
 
 /// `GET /api/lugs/{id}/preview.svg`: the section on a piece of the seed's 0.21 m rim.
+#[utoipa::path(get, path = "/api/lugs/{id}/preview.svg", tag = "lugs", params(("id" = i64, Path)),
+    responses((status = 200, content_type = "image/svg+xml", body = String), (status = 404, body = super::error::ErrorBody)))]
 pub async fn preview(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,

@@ -18,6 +18,7 @@ pub mod comparison;
 pub mod error;
 pub mod jobs;
 pub mod lugs;
+pub mod openapi;
 pub mod sweeps;
 
 use std::sync::Arc;
@@ -61,6 +62,7 @@ pub fn app(state: AppState) -> Router {
         .route("/api/comparison", get(comparison::comparison))
         .route("/api/sweeps", axum::routing::post(sweeps::create))
         .route("/api/sweeps/{id}", get(sweeps::get_one))
+        .merge(openapi::routes())
         .layer(DefaultBodyLimit::max(BODY_LIMIT))
         .layer(tower_http::trace::TraceLayer::new_for_http())
         .layer(axum::middleware::from_fn_with_state(

@@ -18,7 +18,7 @@ use crate::store::{jobs, sweeps};
 pub const MAX_SWEEP_JOBS: usize = 100;
 
 /// Body of `POST /api/sweeps`.
-#[derive(Debug, Deserialize, Serialize)]
+#[derive(Debug, Deserialize, Serialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NewSweep {
     /// Lug sections.
@@ -30,9 +30,11 @@ pub struct NewSweep {
     pub preset: Option<String>,
     /// As for a job.
     #[serde(default)]
+    #[schema(value_type = Option<Object>)]
     pub wheel: Option<Value>,
     /// As for a job.
     #[serde(default)]
+    #[schema(value_type = Option<Object>)]
     pub soil: Option<Value>,
     /// As for a job.
     #[serde(default)]
@@ -46,6 +48,7 @@ pub struct NewSweep {
 }
 
 /// `POST /api/sweeps` → 202 {id, job_ids}.
+#[utoipa::path(post, path = "/api/sweeps", request_body = NewSweep, tag = "sweeps", responses((status = 202, description = "{id, job_ids}", body = Object), (status = 422, body = super::error::ErrorBody), (status = 429, body = super::error::ErrorBody)))]
 pub async fn create(
     State(s): State<AppState>,
     body: Result<Json<NewSweep>, JsonRejection>,
@@ -115,6 +118,7 @@ struct CurvePoint {
 
 /// `GET /api/sweeps/{id}`: each job's status, and per lug the pull–slip and sinkage–pull points of
 /// the finished ones (sorted by pull).
+#[utoipa::path(get, path = "/api/sweeps/{id}", tag = "sweeps", params(("id" = i64, Path)), responses((status = 200, description = "jobs, done, total, curves", body = Object), (status = 404, body = super::error::ErrorBody)))]
 pub async fn get_one(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,

@@ -14,7 +14,7 @@ use super::{Store, StoreError};
 use crate::wheel::spec::Scenario;
 
 /// A job as the API shows it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct Job {
     /// Row id.
     pub id: i64,
@@ -28,6 +28,7 @@ pub struct Job {
     /// The lug section.
     pub lug_id: i64,
     /// The full scenario.
+    #[schema(value_type = Object)]
     pub scenario: Value,
     /// Times (UTC, ISO 8601).
     pub created_at: String,

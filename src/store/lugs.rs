@@ -7,7 +7,7 @@ use super::{Store, StoreError};
 use crate::wheel::lug::{LugShape, BUILTIN};
 
 /// A stored lug section.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct Lug {
     /// Row id.
     pub id: i64,

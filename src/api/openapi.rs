@@ -1,0 +1,50 @@
+//! The OpenAPI document, at `/api/openapi.json`, and a Swagger UI (vendored, works offline) at
+//! `/api/docs`.
+
+use axum::Router;
+use utoipa::OpenApi;
+use utoipa_swagger_ui::SwaggerUi;
+
+use super::AppState;
+
+/// The API description.
+#[derive(OpenApi)]
+#[openapi(
+    info(
+        title = "lugdem",
+        description = "Lug cross-section design exploration with a 2D DEM soil model"
+    ),
+    paths(
+        super::lugs::list,
+        super::lugs::create,
+        super::lugs::get_one,
+        super::lugs::preview,
+        super::jobs::create,
+        super::jobs::list,
+        super::jobs::get_one,
+        super::jobs::cancel,
+        super::jobs::result,
+        super::jobs::lug_forces_csv,
+        super::jobs::plot,
+        super::sweeps::create,
+        super::sweeps::get_one,
+        super::comparison::comparison,
+    ),
+    components(schemas(
+        crate::store::lugs::Lug,
+        crate::store::jobs::Job,
+        super::lugs::NewLug,
+        super::jobs::NewJob,
+        super::jobs::JobView,
+        super::sweeps::NewSweep,
+        super::comparison::ComparisonRow,
+        super::error::ErrorBody,
+        super::error::ErrorDetail,
+    ))
+)]
+pub struct ApiDoc;
+
+/// `/api/openapi.json` and `/api/docs`.
+pub fn routes() -> Router<AppState> {
+    Router::new().merge(SwaggerUi::new("/api/docs").url("/api/openapi.json", ApiDoc::openapi()))
+}
