@@ -465,3 +465,23 @@ async fn the_openapi_document_describes_every_endpoint_and_the_docs_page_is_serv
     assert_eq!(s, StatusCode::OK);
     assert!(html.to_lowercase().contains("swagger"));
 }
+
+#[tokio::test]
+async fn the_browser_form_is_served_and_nothing_outside_static_is() {
+    let t = spawn_app(100).await;
+    let (s, _, html) = t.call("GET", "/", None).await;
+    assert_eq!(s, StatusCode::OK);
+    assert!(html.contains("<canvas id=\"canvas\"") && html.contains("/static/app.js"));
+    let (s, _, js) = t.call("GET", "/static/app.js", None).await;
+    assert_eq!(s, StatusCode::OK);
+    assert!(js.contains("function validate"));
+    for path in [
+        "/static/../Cargo.toml",
+        "/static/%2e%2e/Cargo.toml",
+        "/static/secret",
+        "/Cargo.toml",
+    ] {
+        let (s, _, _) = t.call("GET", path, None).await;
+        assert_eq!(s, StatusCode::NOT_FOUND, "{path}");
+    }
+}

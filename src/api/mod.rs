@@ -9,6 +9,7 @@
 //!   `GET /api/jobs/{id}/plots/{name}.svg`
 //! * `GET /api/comparison?preset=&vertical_load_n=&pull_n=` as JSON, CSV or HTML
 //! * `POST /api/sweeps` {lug_ids, pulls_n, …} → 202 {id, job_ids}; `GET /api/sweeps/{id}`
+//! * `/` the browser form (`static/`, compiled in)
 //!
 //! Bodies are limited to 64 KiB; bad input is a 4xx with `{"error": {"code", "message", "field"}}`.
 //! With `LUGDEM_API_TOKEN` set, writes need `Authorization: Bearer <token>`.
@@ -19,6 +20,7 @@ pub mod error;
 pub mod jobs;
 pub mod lugs;
 pub mod openapi;
+pub mod static_files;
 pub mod sweeps;
 
 use std::sync::Arc;
@@ -63,6 +65,7 @@ pub fn app(state: AppState) -> Router {
         .route("/api/sweeps", axum::routing::post(sweeps::create))
         .route("/api/sweeps/{id}", get(sweeps::get_one))
         .merge(openapi::routes())
+        .merge(static_files::routes())
         .layer(DefaultBodyLimit::max(BODY_LIMIT))
         .layer(tower_http::trace::TraceLayer::new_for_http())
         .layer(axum::middleware::from_fn_with_state(
