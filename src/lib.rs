@@ -9,6 +9,7 @@ pub use lugdem_dem as dem;
 pub mod api;
 pub mod bedfile;
 pub mod bench;
+pub mod bench_api;
 pub mod cli;
 pub mod output;
 pub mod progress;

@@ -14,6 +14,8 @@ pub enum Scenario {
     Kernel,
     /// The seed-scale wheel pass (seed-preliminary, 4 s) from a saved settled bed.
     Seed,
+    /// Latency of GET /api/comparison on loopback while two jobs run.
+    Api,
 }
 
 /// Arguments of `lugdem bench`.
@@ -37,6 +39,14 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    if let Scenario::Api = args.scenario {
+        let rt = tokio::runtime::Builder::new_multi_thread()
+            .enable_all()
+            .build()?;
+        let line = rt.block_on(crate::bench_api::api_load(2000, args.cache.clone()))?;
+        println!("{}", serde_json::to_string(&line)?);
+        return Ok(());
+    }
     if let Scenario::Seed = args.scenario {
         let scenario = bench::seed_scenario();
         let settled = bedfile::cached(&scenario.bed_spec(), &args.cache)?;

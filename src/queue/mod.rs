@@ -5,6 +5,7 @@
 //! tests drain the queue by calling the step.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -46,25 +47,42 @@ pub async fn run_next_job(q: &Queue) -> Result<Outcome, StoreError> {
             return Ok(Outcome::Ran(id));
         }
     };
-    let store = q.store.clone();
+    // Progress flows from the simulation thread through a watch channel to an async task that
+    // writes it and learns of cancellation; no blocking call into the runtime from the simulation.
+    let (progress_tx, mut progress_rx) = tokio::sync::watch::channel(0.0f64);
+    let stop = Arc::new(AtomicBool::new(false));
+    let writer = {
+        let (store, stop) = (q.store.clone(), stop.clone());
+        tokio::spawn(async move {
+            while progress_rx.changed().await.is_ok() {
+                let f = *progress_rx.borrow_and_update();
+                match jobs::set_progress(&store, id, f).await {
+                    Ok(true) => {}
+                    Ok(false) => stop.store(true, Ordering::Relaxed),
+                    Err(e) => tracing::warn!(job = id, "writing progress: {e}"),
+                }
+            }
+        })
+    };
     let cache = q.cache_dir.clone();
-    let handle = tokio::runtime::Handle::current();
+    let sim_stop = stop.clone();
     let outcome = tokio::task::spawn_blocking(move || {
         let settled = crate::bedfile::cached(&scenario.bed_spec(), &cache)?;
         let mut last = 0.0;
         let out = crate::wheel::run::run(&scenario, &settled, &mut |f| {
-            if f - last < 0.02 && f < 1.0 {
-                return true;
+            if f - last >= 0.02 || f >= 1.0 {
+                last = f;
+                if progress_tx.send(f).is_err() {
+                    return false; // the server is shutting down
+                }
             }
-            last = f;
-            handle
-                .block_on(jobs::set_progress(&store, id, f))
-                .unwrap_or(false)
+            !sim_stop.load(Ordering::Relaxed)
         })?;
         let json = serde_json::to_string(&out.result)?;
         Ok::<_, anyhow::Error>((json, crate::output::csv::lug_forces_csv(&out)))
     })
     .await;
+    let _ = writer.await;
     match outcome {
         Ok(Ok((json, csv))) => {
             jobs::finish(&q.store, id, &json, &csv).await?;
