@@ -485,3 +485,33 @@ async fn the_browser_form_is_served_and_nothing_outside_static_is() {
         assert_eq!(s, StatusCode::NOT_FOUND, "{path}");
     }
 }
+
+#[tokio::test]
+async fn a_job_whose_simulation_fails_is_marked_failed_with_its_message_and_the_worker_goes_on() {
+    let t = spawn_app(100).await;
+    // valid as a spec, refused by the DEM core: ζ = 9 needs a step below 1e-4 s for this soil
+    let bad = r#"{"lug_id": 1, "soil": {"contact": {"damping_ratio": 9}}, "duration_s": 0.3}"#;
+    let (s, v, text) = t.call("POST", "/api/jobs", Some(bad)).await;
+    assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+    let bad_id = v["id"].as_i64().unwrap();
+    let (_, v, _) = t
+        .call(
+            "POST",
+            "/api/jobs",
+            Some(r#"{"lug_id": 2, "duration_s": 0.3}"#),
+        )
+        .await;
+    let good_id = v["id"].as_i64().unwrap();
+    assert_eq!(run_next_job(&t.queue).await.unwrap(), Outcome::Ran(bad_id));
+    assert_eq!(run_next_job(&t.queue).await.unwrap(), Outcome::Ran(good_id));
+    let (_, v, _) = t.call("GET", &format!("/api/jobs/{bad_id}"), None).await;
+    assert_eq!(v["status"], "failed");
+    assert!(
+        v["error"].as_str().unwrap().contains("time step"),
+        "{}",
+        v["error"]
+    );
+    assert!(v.get("result").is_none());
+    let (_, v, _) = t.call("GET", &format!("/api/jobs/{good_id}"), None).await;
+    assert_eq!(v["status"], "done");
+}
