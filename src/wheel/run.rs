@@ -194,6 +194,12 @@ pub enum RunError {
         /// Wheel centre x.
         x_m: f64,
     },
+    /// The wheel's state became non-finite.
+    #[error("the wheel's motion blew up at t = {time_s:.4} s (non-finite position or velocity): lower the time step or the loads")]
+    WheelBlowUp {
+        /// Time.
+        time_s: f64,
+    },
     /// Cancelled by the caller.
     #[error("cancelled")]
     Cancelled,
@@ -369,6 +375,9 @@ pub fn run(
                 wheel_centre_m: c,
                 wheel_theta_rad: theta,
             });
+        }
+        if !(c[0].is_finite() && c[1].is_finite() && v[0].is_finite() && v[1].is_finite()) {
+            return Err(RunError::WheelBlowUp { time_s: t });
         }
         if c[0] > reach_end || c[0] < 0.0 {
             if t <= transient + scenario.run.duration_s.min(transient) * 0.5 || c[0] < 0.0 {

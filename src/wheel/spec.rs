@@ -313,6 +313,9 @@ impl Scenario {
             return Err(field("wheel.rim_radius_m", "at most 1 m"));
         }
         positive("wheel.mass_kg", w.mass_kg)?;
+        if !(0.01..=1000.0).contains(&w.mass_kg) {
+            return Err(field("wheel.mass_kg", "must be between 0.01 and 1000 kg"));
+        }
         positive("wheel.angular_velocity_deg_s", w.angular_velocity_deg_s)?;
         if w.angular_velocity_deg_s > 3600.0 {
             return Err(field("wheel.angular_velocity_deg_s", "at most 3600 °/s"));
@@ -345,8 +348,20 @@ impl Scenario {
         }
         positive("run.time_step_s", r.time_step_s)?;
         positive("run.sample_interval_s", r.sample_interval_s)?;
+        if r.sample_interval_s < r.time_step_s || r.duration_s / r.sample_interval_s > 100_000.0 {
+            return Err(field(
+                "run.sample_interval_s",
+                "must be at least one time step, and give at most 100000 samples",
+            ));
+        }
         if !(r.snapshot_interval_s.is_finite() && r.snapshot_interval_s >= 0.0) {
             return Err(field("run.snapshot_interval_s", "must be ≥ 0"));
+        }
+        if r.snapshot_interval_s > 0.0 && r.duration_s / r.snapshot_interval_s > 1000.0 {
+            return Err(field(
+                "run.snapshot_interval_s",
+                "would take more than 1000 snapshots",
+            ));
         }
         if let Some(t) = r.transient_s {
             if !(t.is_finite() && t >= 0.0 && t < r.duration_s) {
@@ -504,6 +519,16 @@ mod tests {
         .unwrap_err();
         assert_eq!(e.field().as_deref(), Some("lug.vertices_m[0]"));
         assert!(e.to_string().contains("crosses"), "{e}");
+    }
+
+    #[test]
+    fn runaway_output_settings_and_a_featherweight_wheel_are_refused() {
+        let e = parse(r#"{"run": {"snapshot_interval_s": 1e-4}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("run.snapshot_interval_s"));
+        let e = parse(r#"{"run": {"sample_interval_s": 1e-6}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("run.sample_interval_s"));
+        let e = parse(r#"{"wheel": {"mass_kg": 1e-6}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("wheel.mass_kg"));
     }
 
     #[test]
