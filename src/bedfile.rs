@@ -8,12 +8,20 @@ use anyhow::{Context, Result};
 use crate::dem::{BedSpec, SettleReport, World};
 use crate::progress;
 
-/// Writes `world` to `path` atomically (a temporary file renamed into place).
+/// Writes `world` to `path` atomically: a temporary file of this process and thread, renamed into
+/// place, so that two workers preparing the same bed never write into each other's file.
 pub fn save(world: &World, path: &Path) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    let tmp = path.with_extension("tmp");
+    let tmp = path.with_extension(
+        format!(
+            "tmp-{}-{:?}",
+            std::process::id(),
+            std::thread::current().id()
+        )
+        .replace(['(', ')'], ""),
+    );
     std::fs::write(&tmp, world.to_bytes()).with_context(|| format!("writing {}", tmp.display()))?;
     std::fs::rename(&tmp, path).with_context(|| format!("renaming into {}", path.display()))?;
     Ok(())
@@ -53,4 +61,29 @@ pub fn cached(spec: &BedSpec, dir: &Path) -> Result<World> {
     let (world, _) = prepare(spec)?;
     save(&world, &path)?;
     Ok(world)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_threads_saving_the_same_bed_both_succeed_and_leave_a_loadable_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let spec = crate::dem::presets::bed("quick-standard").unwrap();
+        let world = World::new(spec.world, &spec.loose_fill().unwrap()).unwrap();
+        let path = dir.path().join("bed.bed");
+        std::thread::scope(|s| {
+            for _ in 0..2 {
+                s.spawn(|| {
+                    for _ in 0..5 {
+                        save(&world, &path).unwrap();
+                    }
+                });
+            }
+        });
+        assert_eq!(load(&path).unwrap().discs(), world.discs());
+        let leftovers = std::fs::read_dir(dir.path()).unwrap().count();
+        assert_eq!(leftovers, 1, "no temporary files left behind");
+    }
 }
