@@ -63,6 +63,13 @@ fn job_id(p: Result<Path<i64>, PathRejection>) -> Result<i64, ApiError> {
     p.map(|Path(id)| id).map_err(|_| ApiError::not_found("job"))
 }
 
+/// The job of `id`, or 404.
+async fn find_job(s: &AppState, id: i64) -> Result<Job, ApiError> {
+    jobs::get(&s.store, id)
+        .await?
+        .ok_or_else(|| ApiError::not_found("job"))
+}
+
 pub(crate) async fn view(s: &AppState, job: Job) -> Result<JobView, ApiError> {
     let result = if job.status == "done" {
         jobs::result(&s.store, job.id)
@@ -247,9 +254,7 @@ pub async fn get_one(
     p: Result<Path<i64>, PathRejection>,
 ) -> Result<Json<JobView>, ApiError> {
     let id = job_id(p)?;
-    let job = jobs::get(&s.store, id)
-        .await?
-        .ok_or_else(|| ApiError::not_found("job"))?;
+    let job = find_job(&s, id).await?;
     Ok(Json(view(&s, job).await?))
 }
 
@@ -260,18 +265,14 @@ pub async fn cancel(
     p: Result<Path<i64>, PathRejection>,
 ) -> Result<Json<JobView>, ApiError> {
     let id = job_id(p)?;
-    let job = jobs::get(&s.store, id)
-        .await?
-        .ok_or_else(|| ApiError::not_found("job"))?;
+    let job = find_job(&s, id).await?;
     if !jobs::cancel(&s.store, id).await? {
         return Err(ApiError::conflict(
             format!("job {id} has already ended ({})", job.status),
             None,
         ));
     }
-    let job = jobs::get(&s.store, id)
-        .await?
-        .ok_or_else(|| ApiError::not_found("job"))?;
+    let job = find_job(&s, id).await?;
     Ok(Json(view(&s, job).await?))
 }
 
@@ -280,9 +281,7 @@ async fn stored(
     p: Result<Path<i64>, PathRejection>,
 ) -> Result<(String, String), ApiError> {
     let id = job_id(p)?;
-    jobs::get(&s.store, id)
-        .await?
-        .ok_or_else(|| ApiError::not_found("job"))?;
+    find_job(s, id).await?;
     jobs::result(&s.store, id)
         .await?
         .ok_or_else(|| ApiError::not_found("result (the job is not done)"))
@@ -326,9 +325,7 @@ pub async fn plot(
     let name = file
         .strip_suffix(".svg")
         .ok_or_else(|| ApiError::not_found("plot"))?;
-    let job = jobs::get(&s.store, id)
-        .await?
-        .ok_or_else(|| ApiError::not_found("job"))?;
+    let job = find_job(&s, id).await?;
     let (json, _) = jobs::result(&s.store, id)
         .await?
         .ok_or_else(|| ApiError::not_found("result (the job is not done)"))?;

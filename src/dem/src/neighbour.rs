@@ -238,6 +238,23 @@ impl NeighbourList {
             hist.extend_from_slice(&hs);
         }
 
+        NeighbourList::indexed(
+            start,
+            pi,
+            pj,
+            hist,
+            discs.iter().map(|d| [d.x, d.y]).collect(),
+        )
+    }
+
+    /// A list of these rows with its reverse index built.
+    fn indexed(
+        start: Vec<u32>,
+        pi: Vec<u32>,
+        pj: Vec<u32>,
+        hist: Vec<PairHistory>,
+        x_ref: Vec<[f64; 2]>,
+    ) -> NeighbourList {
         let mut nl = NeighbourList {
             start,
             pi,
@@ -245,7 +262,7 @@ impl NeighbourList {
             hist,
             rev_start: Vec::new(),
             rev_pair: Vec::new(),
-            x_ref: discs.iter().map(|d| [d.x, d.y]).collect(),
+            x_ref,
         };
         nl.index_reverse();
         nl
@@ -330,17 +347,7 @@ impl NeighbourList {
             }
             start.push(pj.len() as u32);
         }
-        let mut nl = NeighbourList {
-            start,
-            pi,
-            pj,
-            hist,
-            rev_start: Vec::new(),
-            rev_pair: Vec::new(),
-            x_ref: refs,
-        };
-        nl.index_reverse();
-        nl
+        NeighbourList::indexed(start, pi, pj, hist, refs)
     }
 
     /// Builds the reverse index from the rows (a counting sort, so pairs stay in increasing order).
