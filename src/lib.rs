@@ -11,6 +11,7 @@ pub mod bedfile;
 pub mod bench;
 pub mod bench_api;
 pub mod cli;
+pub mod diagnosis;
 pub mod output;
 pub mod progress;
 pub mod queue;

@@ -1,0 +1,286 @@
+//! The candidate effects: model extensions that a baseline may leave out, each with one or two
+//! bounded parameters, applied to a full [`Scenario`].
+//!
+//! | effect | parameter (bounds) | what it does to the scenario |
+//! |---|---|---|
+//! | `adhesion` | `tension_ratio` (0–1) | the seed's tension spring: law `modified_continuous`, kt = ratio·kn |
+//! | `depth_profile` | `ratio` (1–30) | density and kn graded with depth, bottom = ratio·top, the bed's mean of each kept (linear, or exponential with `form`) |
+//! | `rolling_resistance` | `mu_r` (0–0.3) | elastic–plastic rolling resistance between discs (Ai et al. 2011) |
+//! | `size_spread` | `ratio` (1.05–2.5) | two radii r_min and ratio·r_min in equal numbers, the disc count set so that the solid area (and so the bed depth) is kept |
+//! | `wheel_friction` | `mu` (0.05–1.5) | the wheel–soil friction coefficient, apart from the soil's |
+//!
+//! Keeping the mean density and the solid area fixed means each effect changes the soil's
+//! structure, not simply its amount. Density and stiffness are graded together so that ρ/kn, and
+//! with it the stable time step, stays that of the baseline.
+
+use serde::{Deserialize, Serialize};
+
+use crate::dem::{ContactLaw, DepthProfile, RollingResistance};
+use crate::wheel::spec::Scenario;
+
+use super::DiagnosisError;
+
+/// A named candidate effect.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Effect {
+    /// The seed's tension spring (soil adhesion).
+    Adhesion,
+    /// Density and stiffness graded with depth.
+    DepthProfile,
+    /// Rolling resistance between discs.
+    RollingResistance,
+    /// Particle size ratio (interlocking).
+    SizeSpread,
+    /// Wheel–soil friction apart from soil–soil friction.
+    WheelFriction,
+}
+
+/// Every effect, in report order.
+pub const ALL: [Effect; 5] = [
+    Effect::Adhesion,
+    Effect::DepthProfile,
+    Effect::RollingResistance,
+    Effect::SizeSpread,
+    Effect::WheelFriction,
+];
+
+/// A fitted parameter's name and bounds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParamDef {
+    /// Name in reports and truth files.
+    pub name: &'static str,
+    /// Lower bound.
+    pub lower: f64,
+    /// Upper bound.
+    pub upper: f64,
+    /// Where the search starts: a moderate value of the effect.
+    pub start: f64,
+}
+
+/// How a graded profile varies with depth.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ProfileForm {
+    /// Linear in depth.
+    #[default]
+    Linear,
+    /// Exponential in depth.
+    Exponential,
+}
+
+impl Effect {
+    /// The effect's name, as in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Effect::Adhesion => "adhesion",
+            Effect::DepthProfile => "depth_profile",
+            Effect::RollingResistance => "rolling_resistance",
+            Effect::SizeSpread => "size_spread",
+            Effect::WheelFriction => "wheel_friction",
+        }
+    }
+
+    /// The effect of a name.
+    pub fn from_name(name: &str) -> Option<Effect> {
+        ALL.into_iter().find(|e| e.name() == name)
+    }
+
+    /// The parameters fitted.
+    pub fn params(self) -> &'static [ParamDef] {
+        const ADHESION: [ParamDef; 1] = [ParamDef {
+            name: "tension_ratio",
+            lower: 0.0,
+            upper: 1.0,
+            start: 0.2,
+        }];
+        const DEPTH: [ParamDef; 1] = [ParamDef {
+            name: "ratio",
+            lower: 1.0,
+            upper: 30.0,
+            start: 5.0,
+        }];
+        const ROLLING: [ParamDef; 1] = [ParamDef {
+            name: "mu_r",
+            lower: 0.0,
+            upper: 0.3,
+            start: 0.05,
+        }];
+        const SIZE: [ParamDef; 1] = [ParamDef {
+            name: "ratio",
+            lower: 1.05,
+            upper: 2.5,
+            start: 1.5,
+        }];
+        const FRICTION: [ParamDef; 1] = [ParamDef {
+            name: "mu",
+            lower: 0.05,
+            upper: 1.5,
+            start: 0.8,
+        }];
+        match self {
+            Effect::Adhesion => &ADHESION,
+            Effect::DepthProfile => &DEPTH,
+            Effect::RollingResistance => &ROLLING,
+            Effect::SizeSpread => &SIZE,
+            Effect::WheelFriction => &FRICTION,
+        }
+    }
+
+    /// Applies the effect with parameters `p` (in the order of [`Effect::params`]) to `sc`.
+    pub fn apply(
+        self,
+        sc: &mut Scenario,
+        p: &[f64],
+        form: ProfileForm,
+    ) -> Result<(), DiagnosisError> {
+        let defs = self.params();
+        if p.len() != defs.len() {
+            return Err(DiagnosisError::Effect(format!(
+                "{} takes {} parameter(s), got {}",
+                self.name(),
+                defs.len(),
+                p.len()
+            )));
+        }
+        for (d, &v) in defs.iter().zip(p) {
+            if !(v.is_finite() && v >= d.lower && v <= d.upper) {
+                return Err(DiagnosisError::Effect(format!(
+                    "{}.{} must be within [{}, {}], got {v}",
+                    self.name(),
+                    d.name,
+                    d.lower,
+                    d.upper
+                )));
+            }
+        }
+        let soil = &mut sc.soil;
+        match self {
+            Effect::Adhesion => {
+                soil.contact.law = ContactLaw::ModifiedContinuous;
+                soil.contact.tension_ratio = p[0];
+            }
+            Effect::DepthProfile => {
+                soil.density_kg_m3 = graded(soil.density_kg_m3, p[0], form);
+                soil.kn_n_m = graded(soil.kn_n_m, p[0], form);
+            }
+            Effect::RollingResistance => {
+                soil.contact.rolling = RollingResistance::ElasticPlastic { mu_r: p[0] };
+            }
+            Effect::SizeSpread => {
+                let r_min = soil.radii_m.iter().copied().fold(f64::INFINITY, f64::min);
+                let area = |radii: &[f64]| {
+                    radii.iter().map(|r| r * r).sum::<f64>() / radii.len().max(1) as f64
+                };
+                let before = area(&soil.radii_m);
+                let radii = vec![r_min, r_min * p[0]];
+                let scale = before / area(&radii);
+                soil.disc_count = ((soil.disc_count as f64 * scale).round() as usize).max(1);
+                soil.radii_m = radii;
+            }
+            Effect::WheelFriction => sc.wheel.friction = p[0],
+        }
+        Ok(())
+    }
+}
+
+/// The mean of a profile over the bed's depth.
+fn mean(p: DepthProfile) -> f64 {
+    match p {
+        DepthProfile::Uniform { value } => value,
+        DepthProfile::Linear { top, bottom } => 0.5 * (top + bottom),
+        DepthProfile::Exponential { top, bottom } => {
+            let g = bottom / top;
+            if (g - 1.0).abs() < 1e-12 {
+                top
+            } else {
+                top * (g - 1.0) / g.ln()
+            }
+        }
+    }
+}
+
+/// A profile with the same depth mean as `p` and bottom/top = `ratio`.
+fn graded(p: DepthProfile, ratio: f64, form: ProfileForm) -> DepthProfile {
+    let m = mean(p);
+    if (ratio - 1.0).abs() < 1e-12 {
+        return DepthProfile::Uniform { value: m };
+    }
+    match form {
+        ProfileForm::Linear => {
+            let top = 2.0 * m / (1.0 + ratio);
+            DepthProfile::Linear {
+                top,
+                bottom: ratio * top,
+            }
+        }
+        ProfileForm::Exponential => {
+            let top = m * ratio.ln() / (ratio - 1.0);
+            DepthProfile::Exponential {
+                top,
+                bottom: ratio * top,
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::wheel::spec::preset;
+
+    #[test]
+    fn depth_profile_keeps_the_mean_density_and_the_density_to_stiffness_ratio() {
+        for form in [ProfileForm::Linear, ProfileForm::Exponential] {
+            let mut sc = preset("quick-standard").unwrap();
+            Effect::DepthProfile.apply(&mut sc, &[20.0], form).unwrap();
+            let rho = sc.soil.density_kg_m3;
+            let kn = sc.soil.kn_n_m;
+            // the mean by quadrature, 1e-6 relative
+            let n = 100_000;
+            let q: f64 = (0..n)
+                .map(|i| rho.at((i as f64 + 0.5) / n as f64))
+                .sum::<f64>()
+                / n as f64;
+            assert!((q / 50_000.0 - 1.0).abs() < 1e-6, "{form:?}: mean {q}");
+            assert!((rho.at(1.0) / rho.at(0.0) - 20.0).abs() < 1e-9);
+            for z in [0.0, 0.3, 1.0] {
+                assert!((rho.at(z) / kn.at(z) - 4.0).abs() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn size_spread_keeps_the_solid_area() {
+        let mut sc = preset("quick-standard").unwrap();
+        let area = |s: &Scenario| {
+            s.soil.disc_count as f64 * s.soil.radii_m.iter().map(|r| r * r).sum::<f64>()
+                / s.soil.radii_m.len() as f64
+        };
+        let before = area(&sc);
+        Effect::SizeSpread
+            .apply(&mut sc, &[2.0], ProfileForm::Linear)
+            .unwrap();
+        assert_eq!(sc.soil.radii_m, vec![0.002, 0.004]);
+        // within the rounding of one disc
+        assert!((area(&sc) / before - 1.0).abs() < 1.0 / sc.soil.disc_count as f64);
+    }
+
+    #[test]
+    fn parameters_outside_their_bounds_are_refused() {
+        let mut sc = preset("quick-standard").unwrap();
+        let e = Effect::Adhesion
+            .apply(&mut sc, &[1.5], ProfileForm::Linear)
+            .unwrap_err();
+        assert!(e.to_string().contains("tension_ratio"), "{e}");
+        assert!(Effect::WheelFriction
+            .apply(&mut sc, &[0.3, 0.1], ProfileForm::Linear)
+            .is_err());
+        for e in ALL {
+            assert_eq!(Effect::from_name(e.name()), Some(e));
+            for d in e.params() {
+                assert!(d.lower <= d.start && d.start <= d.upper);
+            }
+        }
+    }
+}

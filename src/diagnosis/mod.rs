@@ -1,0 +1,78 @@
+//! Sim-to-real gap diagnosis: where the simulation misses the measurements, which unmodelled effect
+//! causes it, and how far the gap shrinks once that effect is added, checked on points that the
+//! fit never saw.
+//!
+//! * [`data`]: the measured data set (`lugdem.measured/1`);
+//! * [`gap`]: residuals r = (m − μ)/σ_total, the gap sqrt(Σr²/N) and its breakdown by observable,
+//!   pull range and lug angle band;
+//! * [`effects`]: the candidate effects (`adhesion`, `depth_profile`, `rolling_resistance`,
+//!   `size_spread`, `wheel_friction`);
+//! * [`optimise`]: bounded compass search with parallel batches;
+//! * [`diagnose`](mod@diagnose): the three steps and the verdict, BIC-style scores
+//!   S = χ²_cal + k·ln N_cal;
+//! * [`synth`]: "measured" data from a reference model with an effect switched on, plus noise, for
+//!   blind tests;
+//! * [`observe`]: what a simulation shows of the observables, and the [`Simulator`] seam (the DEM,
+//!   or an analytic stand-in in tests).
+
+pub mod data;
+pub mod diagnose;
+pub mod effects;
+pub mod gap;
+pub mod observe;
+pub mod optimise;
+pub mod report;
+pub mod scenarios;
+pub mod synth;
+
+pub use data::MeasuredData;
+pub use diagnose::diagnose;
+pub use effects::Effect;
+pub use observe::{DemSimulator, SimObservables, Simulator};
+pub use report::{DiagnosisReport, Settings};
+
+use thiserror::Error;
+
+/// Why a diagnosis (or a synthesis) cannot go on.
+#[derive(Debug, Error)]
+pub enum DiagnosisError {
+    /// The data set is malformed or out of range.
+    #[error("`{field}`: {message}")]
+    Data {
+        /// Dotted path of the field.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A setting is out of range.
+    #[error("`settings.{field}`: {message}")]
+    Settings {
+        /// The setting.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// An effect's parameters are unusable.
+    #[error("effect: {0}")]
+    Effect(String),
+    /// A simulation failed.
+    #[error("simulation: {0}")]
+    Simulation(String),
+    /// The baseline itself cannot be simulated.
+    #[error("the baseline cannot be simulated: {0}")]
+    Baseline(String),
+    /// Stopped by the caller.
+    #[error("cancelled")]
+    Cancelled,
+}
+
+impl DiagnosisError {
+    /// The dotted path of the offending field, where there is one.
+    pub fn field(&self) -> Option<String> {
+        match self {
+            DiagnosisError::Data { field, .. } => Some(field.clone()),
+            DiagnosisError::Settings { field, .. } => Some(format!("settings.{field}")),
+            _ => None,
+        }
+    }
+}

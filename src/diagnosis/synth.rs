@@ -1,0 +1,336 @@
+//! Synthetic "measured" data for blind tests (`lugdem synth`): a reference model (the baseline with
+//! one effect switched on, or none for a control) simulated at each operating point, plus Gaussian
+//! measurement noise. The truth goes to its own file, which the diagnosis never reads.
+//!
+//! ```json
+//! {
+//!   "schema": "lugdem.synth/1",
+//!   "baseline": {"preset": "quick-standard", "soil": {"contact": {"law": "conventional"}}},
+//!   "truth": {"effect": "adhesion", "params": {"tension_ratio": 0.5}},
+//!   "points": [{"vertical_load_n": 40, "pull_n": 4}, {"vertical_load_n": 40, "pull_n": 8}],
+//!   "observe": {"slip": true, "sinkage": true, "lug_force_angles_deg": [-20, 0, 20],
+//!               "rut_x_m": [0.2, 0.25]},
+//!   "noise": {"slip": 0.02, "sinkage_m": 0.0005, "force_n": 0.3, "rut_m": 0.001},
+//!   "seed": 7,
+//!   "bed_seed": 1001
+//! }
+//! ```
+//!
+//! Each test is its own soil bed: point i is simulated once on bed seed `bed_seed + i` (default
+//! 1001 + i, seeds the diagnosis does not use by default), so the data carry bed-to-bed scatter as a
+//! real soil bin's do. The noise is drawn from ChaCha8 seeded with `seed`; the data set states the
+//! noise as its (instrument) uncertainty, `includes_bed_scatter: false`.
+
+use std::collections::BTreeMap;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use super::data::{
+    ForceSample, Measured, MeasuredData, OperatingPoint, RutSample, Split, Uncertainty,
+    MEASURED_SCHEMA,
+};
+use super::effects::{Effect, ProfileForm};
+use super::observe::Simulator;
+use super::scenarios::point_scenario;
+use super::DiagnosisError;
+
+/// The schema tag of a synthesis spec.
+pub const SYNTH_SCHEMA: &str = "lugdem.synth/1";
+/// The schema tag of a truth file.
+pub const TRUTH_SCHEMA: &str = "lugdem.truth/1";
+
+/// The effect switched on in the reference model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TruthEffect {
+    /// The effect.
+    pub effect: Effect,
+    /// Its parameters by name (all of them).
+    pub params: BTreeMap<String, f64>,
+    /// Profile form (depth_profile).
+    #[serde(default)]
+    pub form: ProfileForm,
+}
+
+/// A test to synthesise.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SynthPoint {
+    /// Id; default `p1`, `p2`, ….
+    #[serde(default)]
+    pub id: String,
+    /// Lug section; default the baseline's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lug: Option<Value>,
+    /// Vertical load (N).
+    pub vertical_load_n: f64,
+    /// Pull (N).
+    pub pull_n: f64,
+    /// Further overrides.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub conditions: Option<Value>,
+}
+
+/// What the synthetic rig measures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Observe {
+    /// Slip. Default true.
+    pub slip: bool,
+    /// Sinkage. Default true.
+    pub sinkage: bool,
+    /// Lug force angles (°). Default −30° to 30° every 10°.
+    pub lug_force_angles_deg: Vec<f64>,
+    /// Rut positions (m). Default none.
+    pub rut_x_m: Vec<f64>,
+}
+
+impl Default for Observe {
+    fn default() -> Self {
+        Observe {
+            slip: true,
+            sinkage: true,
+            lug_force_angles_deg: vec![-30.0, -20.0, -10.0, 0.0, 10.0, 20.0, 30.0],
+            rut_x_m: Vec::new(),
+        }
+    }
+}
+
+/// A synthesis spec.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SynthSpec {
+    /// `lugdem.synth/1`.
+    pub schema: String,
+    /// Free text, copied into the data set.
+    #[serde(default)]
+    pub description: String,
+    /// The baseline that the data set will ask to judge.
+    pub baseline: Value,
+    /// The effect in the reference model; null for a control.
+    pub truth: Option<TruthEffect>,
+    /// The tests.
+    pub points: Vec<SynthPoint>,
+    /// What is measured.
+    #[serde(default)]
+    pub observe: Observe,
+    /// Measurement noise (one standard deviation), stated as the data's uncertainty.
+    #[serde(default)]
+    pub noise: Uncertainty,
+    /// Seed of the noise.
+    #[serde(default)]
+    pub seed: u64,
+    /// Bed seed of the first point.
+    #[serde(default = "default_bed_seed")]
+    pub bed_seed: u64,
+    /// The data set's split.
+    #[serde(default)]
+    pub split: Split,
+}
+
+fn default_bed_seed() -> u64 {
+    1001
+}
+
+/// What `lugdem synth` writes besides the data: the hidden truth.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Truth {
+    /// `lugdem.truth/1`.
+    pub schema: String,
+    /// The effect, or null for a control.
+    pub effect: Option<Effect>,
+    /// Its parameters.
+    pub params: BTreeMap<String, f64>,
+    /// Its profile form, if depth_profile.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub form: Option<ProfileForm>,
+    /// Bed seeds of the points.
+    pub bed_seeds: Vec<u64>,
+    /// Seed of the noise.
+    pub noise_seed: u64,
+}
+
+fn invalid(field: impl Into<String>, message: impl Into<String>) -> DiagnosisError {
+    DiagnosisError::Data {
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+impl SynthSpec {
+    /// Reads a spec, refusing unknown keys by path.
+    pub fn parse(json: &str) -> Result<SynthSpec, DiagnosisError> {
+        let v: Value =
+            serde_json::from_str(json).map_err(|e| invalid("", format!("not JSON: {e}")))?;
+        let spec: SynthSpec = serde_path_to_error::deserialize(v).map_err(|e| {
+            let p = e.path().to_string();
+            invalid(
+                if p == "." { String::new() } else { p },
+                e.into_inner().to_string(),
+            )
+        })?;
+        if spec.schema != SYNTH_SCHEMA {
+            return Err(invalid(
+                "schema",
+                format!("must be \"{SYNTH_SCHEMA}\", got \"{}\"", spec.schema),
+            ));
+        }
+        if spec.points.is_empty() {
+            return Err(invalid("points", "give at least one operating point"));
+        }
+        Ok(spec)
+    }
+
+    /// The truth's parameter vector, in the effect's order.
+    fn truth_vector(&self) -> Result<Option<(Effect, Vec<f64>, ProfileForm)>, DiagnosisError> {
+        let Some(t) = &self.truth else {
+            return Ok(None);
+        };
+        let defs = t.effect.params();
+        let mut x = Vec::new();
+        for d in defs {
+            let v = t.params.get(d.name).ok_or_else(|| {
+                invalid(
+                    format!("truth.params.{}", d.name),
+                    format!("{} needs its parameter `{}`", t.effect.name(), d.name),
+                )
+            })?;
+            x.push(*v);
+        }
+        if let Some(k) = t.params.keys().find(|k| !defs.iter().any(|d| d.name == *k)) {
+            return Err(invalid(
+                format!("truth.params.{k}"),
+                format!("{} has no parameter `{k}`", t.effect.name()),
+            ));
+        }
+        Ok(Some((t.effect, x, t.form)))
+    }
+}
+
+/// Simulates the reference model at every point (in parallel) and writes noisy "measurements".
+pub fn synthesize(
+    spec: &SynthSpec,
+    sim: &dyn Simulator,
+    progress: &(dyn Fn(f64) + Sync),
+    cancelled: &(dyn Fn() -> bool + Sync),
+) -> Result<(MeasuredData, Truth), DiagnosisError> {
+    let truth = spec.truth_vector()?;
+    let bed_seeds: Vec<u64> = (0..spec.points.len() as u64)
+        .map(|i| spec.bed_seed + i)
+        .collect();
+    let mut scenarios = Vec::new();
+    for (i, p) in spec.points.iter().enumerate() {
+        let mut sc = point_scenario(
+            &spec.baseline,
+            p.lug.as_ref(),
+            p.vertical_load_n,
+            p.pull_n,
+            p.conditions.as_ref(),
+            &format!("points[{i}]"),
+        )?;
+        sc.run.seed = bed_seeds[i];
+        if let Some((effect, x, form)) = &truth {
+            effect
+                .apply(&mut sc, x, *form)
+                .map_err(|e| invalid("truth.params", e.to_string()))?;
+        }
+        scenarios.push(sc);
+    }
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let sims: Vec<_> = scenarios
+        .par_iter()
+        .map(|sc| {
+            let r = sim.simulate(sc, cancelled);
+            let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(d as f64 / scenarios.len() as f64);
+            r
+        })
+        .collect::<Result<_, _>>()?;
+    let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
+    let n = &spec.noise;
+    let mut noisy = |v: f64, s: f64| v + Normal::new(0.0, s).expect("σ > 0").sample(&mut rng);
+    let mut points = Vec::new();
+    for (i, (p, o)) in spec.points.iter().zip(&sims).enumerate() {
+        let lug_forces = (!spec.observe.lug_force_angles_deg.is_empty()).then(|| {
+            spec.observe
+                .lug_force_angles_deg
+                .iter()
+                .map(|&a| {
+                    let (h, v) = o.force_at(a);
+                    ForceSample {
+                        angle_deg: a,
+                        horizontal_n: noisy(h, n.force_n),
+                        vertical_n: noisy(v, n.force_n),
+                        sigma_n: None,
+                    }
+                })
+                .collect()
+        });
+        let rut_profile = (!spec.observe.rut_x_m.is_empty()).then(|| {
+            spec.observe
+                .rut_x_m
+                .iter()
+                .map(|&x| RutSample {
+                    x_m: x,
+                    depth_m: noisy(o.rut_at(x), n.rut_m),
+                    sigma_m: None,
+                })
+                .collect()
+        });
+        points.push(OperatingPoint {
+            id: if p.id.is_empty() {
+                format!("p{}", i + 1)
+            } else {
+                p.id.clone()
+            },
+            lug: p.lug.clone(),
+            vertical_load_n: p.vertical_load_n,
+            pull_n: p.pull_n,
+            conditions: p.conditions.clone(),
+            slip: spec.observe.slip.then(|| Measured {
+                value: noisy(o.slip, n.slip),
+                sigma: None,
+            }),
+            sinkage_m: spec.observe.sinkage.then(|| Measured {
+                value: noisy(o.sinkage_m, n.sinkage_m),
+                sigma: None,
+            }),
+            lug_forces,
+            rut_profile,
+        });
+    }
+    let data = MeasuredData {
+        schema: MEASURED_SCHEMA.into(),
+        description: spec.description.clone(),
+        baseline: spec.baseline.clone(),
+        uncertainty: Uncertainty {
+            includes_bed_scatter: false,
+            ..spec.noise
+        },
+        split: spec.split.clone(),
+        points,
+    };
+    data.validate()?;
+    let truth_file = Truth {
+        schema: TRUTH_SCHEMA.into(),
+        effect: spec.truth.as_ref().map(|t| t.effect),
+        params: spec
+            .truth
+            .as_ref()
+            .map(|t| t.params.clone())
+            .unwrap_or_default(),
+        form: spec
+            .truth
+            .as_ref()
+            .filter(|t| t.effect == Effect::DepthProfile)
+            .map(|t| t.form),
+        bed_seeds,
+        noise_seed: spec.seed,
+    };
+    Ok((data, truth_file))
+}
