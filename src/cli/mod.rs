@@ -1,14 +1,17 @@
-//! The command line: `lugdem serve`, `run`, `sweep`, `presets`, `bed`, `bench`.
+//! The command line: `lugdem serve`, `run`, `sweep`, `synth`, `diagnose`, `presets`,
+//! `bed`, `bench`.
 //!
 //! Errors are printed as one message with its causes ("error: loading bed x.bed: cannot read saved
 //! bed: …") and exit code 1; the process never panics on bad input.
 
 mod bed_cmd;
 mod bench_cmd;
+mod diagnose_cmd;
 mod presets_cmd;
 mod run_cmd;
 mod serve_cmd;
 mod sweep_cmd;
+mod synth_cmd;
 
 use std::process::ExitCode;
 
@@ -34,6 +37,10 @@ enum Command {
     Run(run_cmd::Args),
     /// Run lug sections × pulls in parallel; pull–slip and sinkage–pull tables and plots.
     Sweep(sweep_cmd::Args),
+    /// Synthetic soil-bin data from a reference model with an effect switched on (blind tests).
+    Synth(synth_cmd::Args),
+    /// Sim-to-real gap diagnosis of a measured data set: where, why, and how far it shrinks.
+    Diagnose(diagnose_cmd::Args),
     /// Serve the HTTP API with its job workers (127.0.0.1:8080, ./lugdem.db).
     Serve(serve_cmd::Args),
 }
@@ -53,6 +60,8 @@ pub fn main() -> ExitCode {
         Command::Bench(a) => bench_cmd::run(a),
         Command::Run(a) => run_cmd::run(a),
         Command::Sweep(a) => sweep_cmd::run(a),
+        Command::Synth(a) => synth_cmd::run(a),
+        Command::Diagnose(a) => diagnose_cmd::run(a),
         Command::Serve(a) => serve_cmd::run(a),
     };
     match result {

@@ -9,6 +9,7 @@
 //!   ParaView: the bed before and after the pass, and every `run.snapshot_interval_s` between.
 
 pub mod csv;
+pub mod diagnosis;
 pub mod plots;
 pub mod snapshots;
 pub mod sweep;

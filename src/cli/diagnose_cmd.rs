@@ -1,0 +1,129 @@
+//! `lugdem diagnose MEASURED.json --out DIR`: the sim-to-real gap diagnosis of a measured data set.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+
+use crate::bedfile;
+use crate::diagnosis::report::CandidateSpec;
+use crate::diagnosis::{diagnose, DemSimulator, Effect, MeasuredData, Settings};
+use crate::output::diagnosis::write_diagnosis;
+use crate::progress;
+use crate::wheel::spec::Scenario;
+
+/// Arguments of `lugdem diagnose`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The measured data set (schema lugdem.measured/1).
+    measured: PathBuf,
+    /// Output directory: report.json, report.html, points.csv, plots/.
+    #[arg(long)]
+    out: PathBuf,
+    /// Candidate effects, comma-separated (default all: adhesion, depth_profile,
+    /// rolling_resistance, size_spread, wheel_friction).
+    #[arg(long, value_delimiter = ',')]
+    candidates: Option<Vec<String>>,
+    /// Parameter sets simulated per candidate.
+    #[arg(long, default_value_t = 10)]
+    evaluations: usize,
+    /// Bed seeds averaged per operating point (≥ 2 to estimate the simulation's scatter).
+    #[arg(long, default_value_t = 2)]
+    seeds: usize,
+    /// First bed seed (default the baseline's).
+    #[arg(long)]
+    first_seed: Option<u64>,
+    /// Directory caching settled beds.
+    #[arg(long, env = "LUGDEM_CACHE_DIR", default_value = "target/lugdem-cache")]
+    cache: PathBuf,
+}
+
+/// The candidate list of a comma-separated option.
+pub fn parse_candidates(names: Option<Vec<String>>) -> Result<Vec<CandidateSpec>> {
+    let Some(names) = names else {
+        return Ok(Settings::default().candidates);
+    };
+    names
+        .iter()
+        .map(|n| match Effect::from_name(n.trim()) {
+            Some(e) => Ok(CandidateSpec::Name(e)),
+            None => bail!(
+                "--candidates: unknown effect `{n}`; effects are adhesion, depth_profile, \
+                 rolling_resistance, size_spread, wheel_friction"
+            ),
+        })
+        .collect()
+}
+
+/// The DEM simulator on the settled-bed cache in `cache`.
+pub fn dem_simulator(
+    cache: &Path,
+) -> DemSimulator<impl Fn(&Scenario) -> Result<crate::dem::World, String> + Sync + '_> {
+    DemSimulator {
+        beds: move |sc: &Scenario| settled_bed(&sc.bed_spec(), cache).map_err(|e| format!("{e:#}")),
+    }
+}
+
+/// The settled bed of `spec` from the cache, settling it (without a progress bar of its own: the
+/// diagnosis shows one for the whole) when absent.
+fn settled_bed(spec: &crate::dem::BedSpec, dir: &Path) -> Result<crate::dem::World> {
+    let path = bedfile::cache_path(dir, spec);
+    if let Ok(world) = bedfile::load(&path) {
+        return Ok(world);
+    }
+    let (world, _) = spec.prepare()?;
+    bedfile::save(&world, &path)?;
+    Ok(world)
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let path = &args.measured;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let data = MeasuredData::parse(&text).with_context(|| format!("in {}", path.display()))?;
+    let settings = Settings {
+        candidates: parse_candidates(args.candidates)?,
+        evaluations: args.evaluations,
+        seeds: args.seeds,
+        first_seed: args.first_seed,
+        ..Settings::default()
+    };
+    let sim = dem_simulator(&args.cache);
+    let pb = progress::bar(1000, "diagnosis");
+    let report = diagnose(
+        &data,
+        &settings,
+        &sim,
+        &|f| pb.set_position((f * 1000.0) as u64),
+        &|| false,
+    );
+    pb.finish_and_clear();
+    let report = report?;
+    write_diagnosis(&report, &args.out)?;
+    let v = &report.verdict;
+    println!(
+        "baseline gap {:.2} (calibration {:.2}, withheld {:.2}; noise level {:.2})",
+        report.baseline_gap,
+        report.baseline_gap_calibration,
+        report.baseline_gap_withheld,
+        report.noise_gap
+    );
+    for c in &report.candidates {
+        let params: Vec<String> = c
+            .params
+            .iter()
+            .map(|(k, v)| format!("{k}={v:.3}"))
+            .collect();
+        println!(
+            "  {:<19} {:<22} gap cal {:.2} withheld {:.2}  score gain {:+.1}  {}",
+            c.effect.name(),
+            params.join(" "),
+            c.gap_calibration,
+            c.gap_withheld,
+            c.score_gain,
+            c.status
+        );
+    }
+    println!("verdict: {}", v.reason);
+    println!("report: {}", args.out.join("report.html").display());
+    Ok(())
+}

@@ -1,0 +1,369 @@
+//! A diagnosis as files: `report.json`, `report.html` (the page, plots inline), `points.csv` (every
+//! observation: measured, baseline, winner, residuals) and `plots/*.svg`:
+//!
+//! * `breakdown.svg`: share of the baseline's χ² by observable, range and band;
+//! * `candidates.svg`: each candidate's calibration and withheld gap next to the baseline's;
+//! * `slip.svg`, `sinkage.svg`: measured, baseline and winner against the pull;
+//! * `residuals.svg`: normalised residuals of baseline and winner against the pull;
+//! * `lug_forces_<id>.svg`: horizontal and vertical lug force against the angle, per point.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+
+use crate::diagnosis::report::{DiagnosisReport, PointReport};
+use crate::report::{grouped_bar_chart_svg, line_chart_svg, Chart, Series};
+
+/// Writes the report files into `dir` (created if needed).
+pub fn write_diagnosis(report: &DiagnosisReport, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir.join("plots"))
+        .with_context(|| format!("creating {}", dir.display()))?;
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))
+    };
+    write("report.json", &serde_json::to_string_pretty(report)?)?;
+    write("points.csv", &points_csv(report))?;
+    let plots = plots(report);
+    for (name, svg) in &plots {
+        write(&format!("plots/{name}.svg"), svg)?;
+    }
+    write("report.html", &html(report, &plots))?;
+    Ok(())
+}
+
+/// Every observation as CSV.
+pub fn points_csv(r: &DiagnosisReport) -> String {
+    let mut s = String::from(
+        "point,split,range,lug,vertical_load_n,pull_n,observable,at,measured,sigma,baseline,residual_baseline,winner,residual_winner\n",
+    );
+    let opt = |v: Option<f64>| v.map(|v| format!("{v}")).unwrap_or_default();
+    for p in &r.points {
+        for o in &p.observations {
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                p.id,
+                p.split,
+                p.range,
+                p.lug,
+                p.vertical_load_n,
+                p.pull_n,
+                o.observable,
+                opt(o.at),
+                o.measured,
+                o.sigma,
+                o.baseline,
+                o.residual_baseline,
+                opt(o.winner),
+                opt(o.residual_winner)
+            );
+        }
+    }
+    s
+}
+
+/// The value of `observable` at each point, as (pull, value) series.
+fn by_pull(
+    points: &[PointReport],
+    observable: &str,
+    pick: impl Fn(f64, f64, Option<f64>) -> Option<f64>,
+) -> Vec<(f64, f64)> {
+    let mut v: Vec<(f64, f64)> = points
+        .iter()
+        .flat_map(|p| {
+            p.observations
+                .iter()
+                .filter(|o| o.observable == observable)
+                .filter_map(|o| pick(o.measured, o.baseline, o.winner).map(|y| (p.pull_n, y)))
+        })
+        .collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    v
+}
+
+/// The plots, by file stem. A plot with nothing to draw is left out.
+pub fn plots(r: &DiagnosisReport) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    let cats: Vec<String> = r
+        .breakdown
+        .iter()
+        .map(|b| match &b.band {
+            Some(band) => format!("{} {} {band}", b.observable, b.range),
+            None => format!("{} {}", b.observable, b.range),
+        })
+        .collect();
+    if let Ok(svg) = grouped_bar_chart_svg(
+        "Where the baseline misses: share of χ²",
+        "share of χ²",
+        &cats,
+        &[(
+            "baseline".into(),
+            r.breakdown.iter().map(|b| b.share).collect(),
+        )],
+    ) {
+        out.push(("breakdown".into(), svg));
+    }
+    let mut names = vec!["baseline".to_string()];
+    let mut cal = vec![r.baseline_gap_calibration];
+    let mut wh = vec![r.baseline_gap_withheld];
+    for c in &r.candidates {
+        names.push(c.effect.name().into());
+        cal.push(c.gap_calibration);
+        wh.push(c.gap_withheld);
+    }
+    if let Ok(svg) = grouped_bar_chart_svg(
+        "Gap left by each candidate (normalised RMS)",
+        "gap",
+        &names,
+        &[("calibration".into(), cal), ("withheld".into(), wh)],
+    ) {
+        out.push(("candidates".into(), svg));
+    }
+    for (obs, label) in [("slip", "slip"), ("sinkage", "sinkage (m)")] {
+        let series = vec![
+            Series {
+                name: "measured".into(),
+                points: by_pull(&r.points, obs, |m, _, _| Some(m)),
+            },
+            Series {
+                name: "baseline".into(),
+                points: by_pull(&r.points, obs, |_, b, _| Some(b)),
+            },
+            Series {
+                name: "with the winning effect".into(),
+                points: by_pull(&r.points, obs, |_, _, w| w),
+            },
+        ];
+        let title = format!("{obs}: measured and simulated against the pull");
+        if let Ok(svg) = line_chart_svg(&Chart {
+            title: &title,
+            x_label: "pull (N)",
+            y_label: label,
+            series: &series,
+        }) {
+            out.push((obs.into(), svg));
+        }
+    }
+    let mut res = Vec::new();
+    for obs in ["slip", "sinkage"] {
+        let pick = |winner: bool| {
+            let mut v: Vec<(f64, f64)> = r
+                .points
+                .iter()
+                .flat_map(|p| {
+                    p.observations
+                        .iter()
+                        .filter(|o| o.observable == obs)
+                        .filter_map(move |o| {
+                            if winner {
+                                o.residual_winner.map(|w| (p.pull_n, w))
+                            } else {
+                                Some((p.pull_n, o.residual_baseline))
+                            }
+                        })
+                })
+                .collect();
+            v.sort_by(|a, b| a.0.total_cmp(&b.0));
+            v
+        };
+        res.push(Series {
+            name: format!("{obs}, baseline"),
+            points: pick(false),
+        });
+        res.push(Series {
+            name: format!("{obs}, winner"),
+            points: pick(true),
+        });
+    }
+    if let Ok(svg) = line_chart_svg(&Chart {
+        title: "Normalised residuals (measured − simulated)/σ",
+        x_label: "pull (N)",
+        y_label: "residual",
+        series: &res,
+    }) {
+        out.push(("residuals".into(), svg));
+    }
+    for p in &r.points {
+        let mut series = Vec::new();
+        for (obs, short) in [
+            ("lug_force_horizontal", "horizontal"),
+            ("lug_force_vertical", "vertical"),
+        ] {
+            let rows: Vec<_> = p
+                .observations
+                .iter()
+                .filter(|o| o.observable == obs)
+                .collect();
+            if rows.is_empty() {
+                continue;
+            }
+            let line = |f: &dyn Fn(&&crate::diagnosis::report::ObservationRow) -> Option<f64>| {
+                rows.iter()
+                    .filter_map(|o| Some((o.at?, f(o)?)))
+                    .collect::<Vec<_>>()
+            };
+            series.push(Series {
+                name: format!("{short} measured"),
+                points: line(&|o| Some(o.measured)),
+            });
+            series.push(Series {
+                name: format!("{short} baseline"),
+                points: line(&|o| Some(o.baseline)),
+            });
+            series.push(Series {
+                name: format!("{short} winner"),
+                points: line(&|o| o.winner),
+            });
+        }
+        if series.is_empty() {
+            continue;
+        }
+        let title = format!(
+            "Lug force, point {} ({}, pull {} N)",
+            p.id, p.split, p.pull_n
+        );
+        if let Ok(svg) = line_chart_svg(&Chart {
+            title: &title,
+            x_label: "angle from bottom dead centre (°), entry side positive",
+            y_label: "force on the lug (N)",
+            series: &series,
+        }) {
+            out.push((format!("lug_forces_{}", file_safe(&p.id)), svg));
+        }
+    }
+    out
+}
+
+fn file_safe(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// The report page: verdict, tables and the plots inline.
+pub fn html(r: &DiagnosisReport, plots: &[(String, String)]) -> String {
+    let mut h = String::new();
+    let v = &r.verdict;
+    let _ = write!(
+        h,
+        "<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>lugdem diagnosis</title>\
+         <style>body{{font-family:sans-serif;max-width:70em;margin:2em auto;padding:0 1em}}\
+         table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:.2em .5em;text-align:right}}\
+         th{{background:#eee}}td:first-child{{text-align:left}}.verdict{{font-size:1.2em;padding:1em;background:#f4f4f4}}\
+         svg{{max-width:100%;height:auto}}</style></head><body>\
+         <h1>Sim-to-real gap diagnosis</h1><p>{}</p>\
+         <p class=\"verdict\"><b>Verdict: {}</b><br>{}</p>",
+        esc(&r.description),
+        v.effect.map_or("no unmodelled effect found", |e| e.name()),
+        esc(&v.reason)
+    );
+    let _ = write!(
+        h,
+        "<table><tr><th></th><th>calibration</th><th>withheld</th><th>all</th></tr>\
+         <tr><td>baseline gap</td><td>{:.2}</td><td>{:.2}</td><td>{:.2}</td></tr>\
+         <tr><td>with the verdict's effect</td><td>{:.2}</td><td>{:.2}</td><td></td></tr>\
+         <tr><td>noise level (gap a model within the noise stays below)</td><td></td><td></td><td>{:.2}</td></tr></table>\
+         <p>Withheld-gap shrink: {:.0}%. {} residuals, {} simulations, {:.0} s.</p>",
+        v.gap_calibration_before,
+        v.gap_withheld_before,
+        r.baseline_gap,
+        v.gap_calibration_after,
+        v.gap_withheld_after,
+        r.noise_gap,
+        100.0 * v.shrink,
+        r.residual_count,
+        r.simulations,
+        r.wall_s
+    );
+    if let Some(p) = &v.pattern {
+        let _ = write!(
+            h,
+            "<p>Residual pattern: the baseline's largest group is <b>{}</b>; the winner removes {:.0}% of its χ² \
+             (cosine similarity of removed and baseline χ² by group {:.2}): {}.</p>",
+            esc(&p.top_group),
+            100.0 * p.top_group_removed,
+            p.similarity,
+            if p.matches {
+                "the winner removes the pattern the breakdown found"
+            } else {
+                "the winner does NOT remove the pattern the breakdown found"
+            }
+        );
+    }
+    h.push_str("<h2>Where the gap lies</h2><table><tr><th>observable</th><th>range</th><th>band</th><th>n</th><th>share of χ²</th><th>gap</th><th>mean residual</th></tr>");
+    for b in &r.breakdown {
+        let _ = write!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1}%</td><td>{:.2}</td><td>{:+.2}</td></tr>",
+            b.observable,
+            b.range,
+            b.band.as_deref().unwrap_or(""),
+            b.n,
+            100.0 * b.share,
+            b.gap,
+            b.mean_residual
+        );
+    }
+    h.push_str("</table><h2>Candidate effects</h2><table><tr><th>effect</th><th>parameters</th><th>gap calibration</th><th>gap withheld</th><th>score</th><th>gain over baseline</th><th>evaluations</th><th>status</th></tr>");
+    for c in &r.candidates {
+        let params: Vec<String> = c
+            .params
+            .iter()
+            .map(|(k, v)| format!("{k} = {v:.3}"))
+            .collect();
+        let _ = write!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:.1}</td><td>{:.1}</td><td>{}</td><td>{} {}</td></tr>",
+            c.effect.name(),
+            esc(&params.join(", ")),
+            c.gap_calibration,
+            c.gap_withheld,
+            c.score,
+            c.score_gain,
+            c.evaluations,
+            c.status,
+            esc(&c.note)
+        );
+    }
+    h.push_str("</table><h2>Plots</h2>");
+    for (name, svg) in plots {
+        let _ = write!(
+            h,
+            "<figure><figcaption>{}</figcaption>{}</figure>",
+            esc(name),
+            strip_xml_decl(svg)
+        );
+    }
+    h.push_str("<h2>Seed-to-seed scatter of the simulation</h2><table><tr><th>observable</th><th>σ</th><th>dof</th></tr>");
+    for (k, s) in &r.scatter.by_observable {
+        let _ = write!(
+            h,
+            "<tr><td>{k}</td><td>{s:.4}</td><td>{}</td></tr>",
+            r.scatter.dof.get(k).copied().unwrap_or(0)
+        );
+    }
+    h.push_str("</table></body></html>\n");
+    h
+}
+
+fn strip_xml_decl(svg: &str) -> &str {
+    match svg.find("<svg") {
+        Some(i) => &svg[i..],
+        None => svg,
+    }
+}
