@@ -10,6 +10,7 @@ pub mod api;
 pub mod bedfile;
 pub mod bench;
 pub mod bench_api;
+pub mod bench_diagnosis;
 pub mod cli;
 pub mod diagnosis;
 pub mod output;

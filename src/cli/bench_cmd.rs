@@ -16,6 +16,8 @@ pub enum Scenario {
     Seed,
     /// Latency of GET /api/comparison on loopback while two jobs run.
     Api,
+    /// The diagnosis's blind tests: one per candidate effect plus a control (hit rate, shrink).
+    Diagnosis,
 }
 
 /// Arguments of `lugdem bench`.
@@ -36,6 +38,12 @@ pub struct Args {
     /// Directory caching the settled bench bed.
     #[arg(long, default_value = "target/lugdem-cache")]
     cache: PathBuf,
+    /// Diagnosis: parameter sets per candidate.
+    #[arg(long, default_value_t = 10)]
+    evaluations: usize,
+    /// Diagnosis: where the blind cases' reports go.
+    #[arg(long, default_value = "out/blind")]
+    out: PathBuf,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -45,6 +53,27 @@ pub fn run(args: Args) -> Result<()> {
             .build()?;
         let line = rt.block_on(crate::bench_api::api_load(2000, args.cache.clone()))?;
         println!("{}", serde_json::to_string(&line)?);
+        return Ok(());
+    }
+    if let Scenario::Diagnosis = args.scenario {
+        let sim = super::diagnose_cmd::dem_simulator(&args.cache);
+        let settings = crate::diagnosis::Settings {
+            evaluations: args.evaluations,
+            ..Default::default()
+        };
+        let lines = crate::bench_diagnosis::run_blind(&sim, &settings, &args.out)?;
+        let hits = lines.iter().filter(|l| l.hit).count();
+        let shrinks: Vec<f64> = lines
+            .iter()
+            .filter(|l| l.truth.is_some() && l.hit)
+            .map(|l| l.shrink)
+            .collect();
+        println!(
+            "{}",
+            serde_json::json!({"scenario": "diagnosis", "cases": lines.len(), "hits": hits,
+                "hit_rate": hits as f64 / lines.len() as f64,
+                "shrink_of_hits": shrinks})
+        );
         return Ok(());
     }
     if let Scenario::Seed = args.scenario {

@@ -55,7 +55,7 @@ pub fn parse_candidates(names: Option<Vec<String>>) -> Result<Vec<CandidateSpec>
 }
 
 /// The DEM simulator on the settled-bed cache in `cache`.
-pub fn dem_simulator(
+pub(crate) fn dem_simulator(
     cache: &Path,
 ) -> DemSimulator<impl Fn(&Scenario) -> Result<crate::dem::World, String> + Sync + '_> {
     DemSimulator {

@@ -1,0 +1,129 @@
+//! `lugdem bench --scenario diagnosis`: the blind tests of the diagnosis, in full.
+//!
+//! For each candidate effect, "measured" data are made by [`synthesize`] from the baseline with that
+//! effect switched on (the parameters below), on bed seeds the diagnosis does not use, with
+//! measurement noise; then the baseline, which lacks the effect, is diagnosed against all five
+//! candidates. A control adds no effect. Each case reports whether the verdict names the true effect
+//! (the control: none), and the withheld-gap shrink.
+//!
+//! The baseline is `quick-standard` with the conventional contact law (no adhesion), uniform soil,
+//! no rolling resistance, radii 2.0 and 2.5 mm, and the wheel–soil friction equal to the soil's
+//! (0.52). Operating points: 40 N load, pulls 4, 8, 12 and 16 N; the lowest and highest are withheld.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use anyhow::Result;
+use serde::Serialize;
+use serde_json::json;
+
+use crate::diagnosis::effects::ProfileForm;
+use crate::diagnosis::synth::{synthesize, SynthPoint, SynthSpec, TruthEffect, SYNTH_SCHEMA};
+use crate::diagnosis::{diagnose, Effect, Settings, Simulator};
+
+/// The reference effects of the blind cases and their parameters.
+pub fn truths() -> Vec<Option<(Effect, &'static str, f64)>> {
+    vec![
+        Some((Effect::Adhesion, "tension_ratio", 0.5)),
+        Some((Effect::DepthProfile, "ratio", 20.0)),
+        Some((Effect::RollingResistance, "mu_r", 0.2)),
+        Some((Effect::SizeSpread, "ratio", 2.4)),
+        Some((Effect::WheelFriction, "mu", 0.1)),
+        None,
+    ]
+}
+
+/// The synthesis spec of one blind case; `noise_seed` varies the noise.
+pub fn blind_spec(truth: Option<(Effect, &str, f64)>, noise_seed: u64) -> SynthSpec {
+    SynthSpec {
+        schema: SYNTH_SCHEMA.into(),
+        description: match truth {
+            Some((e, _, _)) => format!("blind test: data made with {}", e.name()),
+            None => "blind test: control, no effect added".into(),
+        },
+        baseline: json!({"preset": "quick-standard", "soil": {"contact": {"law": "conventional"}}}),
+        truth: truth.map(|(effect, name, v)| TruthEffect {
+            effect,
+            params: [(name.to_string(), v)].into(),
+            form: ProfileForm::Linear,
+        }),
+        points: [4.0, 8.0, 12.0, 16.0]
+            .iter()
+            .map(|&pull| SynthPoint {
+                id: format!("pull-{pull}"),
+                lug: None,
+                vertical_load_n: 40.0,
+                pull_n: pull,
+                conditions: None,
+            })
+            .collect(),
+        observe: crate::diagnosis::synth::Observe {
+            rut_x_m: vec![0.2, 0.25, 0.3],
+            ..Default::default()
+        },
+        noise: Default::default(),
+        seed: noise_seed,
+        bed_seed: 1001,
+        split: Default::default(),
+    }
+}
+
+/// One case's line.
+#[derive(Debug, Serialize)]
+pub struct BlindLine {
+    /// The true effect (null: control).
+    pub truth: Option<Effect>,
+    /// Its parameters.
+    pub truth_params: BTreeMap<String, f64>,
+    /// The verdict's effect.
+    pub found: Option<Effect>,
+    /// Whether it is the truth.
+    pub hit: bool,
+    /// Its fitted parameters.
+    pub fitted: BTreeMap<String, f64>,
+    /// Baseline gap (all points).
+    pub baseline_gap: f64,
+    /// Withheld gap before and after, and the shrink.
+    pub gap_withheld_before: f64,
+    /// See `gap_withheld_before`.
+    pub gap_withheld_after: f64,
+    /// 1 − after/before.
+    pub shrink: f64,
+    /// Candidates by score: effect and withheld gap.
+    pub ranking: Vec<(Effect, f64)>,
+    /// Wall time of the diagnosis (s).
+    pub wall_s: f64,
+}
+
+/// Runs every blind case, writing each report under `out/<case>/` and returning the lines.
+pub fn run_blind(sim: &dyn Simulator, settings: &Settings, out: &Path) -> Result<Vec<BlindLine>> {
+    let mut lines = Vec::new();
+    for (k, truth) in truths().into_iter().enumerate() {
+        let spec = blind_spec(truth, 100 + k as u64);
+        let (data, _truth_file) = synthesize(&spec, sim, &|_| {}, &|| false)?;
+        let report = diagnose(&data, settings, sim, &|_| {}, &|| false)?;
+        let name = truth.map_or("control", |t| t.0.name());
+        crate::output::diagnosis::write_diagnosis(&report, &out.join(name))?;
+        let v = &report.verdict;
+        let line = BlindLine {
+            truth: truth.map(|t| t.0),
+            truth_params: spec.truth.map(|t| t.params).unwrap_or_default(),
+            found: v.effect,
+            hit: v.effect == truth.map(|t| t.0),
+            fitted: v.params.clone(),
+            baseline_gap: report.baseline_gap,
+            gap_withheld_before: v.gap_withheld_before,
+            gap_withheld_after: v.gap_withheld_after,
+            shrink: v.shrink,
+            ranking: report
+                .candidates
+                .iter()
+                .map(|c| (c.effect, c.gap_withheld))
+                .collect(),
+            wall_s: report.wall_s,
+        };
+        println!("{}", serde_json::to_string(&line)?);
+        lines.push(line);
+    }
+    Ok(lines)
+}
