@@ -8,7 +8,8 @@
 //!
 //! The baseline is `quick-standard` with the conventional contact law (no adhesion), uniform soil,
 //! no rolling resistance, radii 2.0 and 2.5 mm, and the wheel–soil friction equal to the soil's
-//! (0.52). Operating points: 40 N load, pulls 4, 8, 12 and 16 N; the lowest and highest are withheld.
+//! (0.52). Operating points: 40 N load, pulls 4, 8, 12 and 16 N, each the mean of `repeats` tests; the
+//! lowest and highest pulls are withheld.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -33,8 +34,9 @@ pub fn truths() -> Vec<Option<(Effect, &'static str, f64)>> {
     ]
 }
 
-/// The synthesis spec of one blind case; `noise_seed` varies the noise.
-pub fn blind_spec(truth: Option<(Effect, &str, f64)>, noise_seed: u64) -> SynthSpec {
+/// The synthesis spec of one blind case; `noise_seed` varies the noise, `repeats` is the number of
+/// tests (beds) averaged per point.
+pub fn blind_spec(truth: Option<(Effect, &str, f64)>, noise_seed: u64, repeats: u32) -> SynthSpec {
     SynthSpec {
         schema: SYNTH_SCHEMA.into(),
         description: match truth {
@@ -65,6 +67,7 @@ pub fn blind_spec(truth: Option<(Effect, &str, f64)>, noise_seed: u64) -> SynthS
         seed: noise_seed,
         bed_seed: 1001,
         split: Default::default(),
+        repeats,
     }
 }
 
@@ -96,10 +99,15 @@ pub struct BlindLine {
 }
 
 /// Runs every blind case, writing each report under `out/<case>/` and returning the lines.
-pub fn run_blind(sim: &dyn Simulator, settings: &Settings, out: &Path) -> Result<Vec<BlindLine>> {
+pub fn run_blind(
+    sim: &dyn Simulator,
+    settings: &Settings,
+    repeats: u32,
+    out: &Path,
+) -> Result<Vec<BlindLine>> {
     let mut lines = Vec::new();
     for (k, truth) in truths().into_iter().enumerate() {
-        let spec = blind_spec(truth, 100 + k as u64);
+        let spec = blind_spec(truth, 100 + k as u64, repeats);
         let (data, _truth_file) = synthesize(&spec, sim, &|_| {}, &|| false)?;
         let report = diagnose(&data, settings, sim, &|_| {}, &|| false)?;
         let name = truth.map_or("control", |t| t.0.name());

@@ -41,6 +41,9 @@ pub struct Args {
     /// Diagnosis: parameter sets per candidate.
     #[arg(long, default_value_t = 10)]
     evaluations: usize,
+    /// Diagnosis: tests (beds) averaged per measured point.
+    #[arg(long, default_value_t = 3)]
+    tests_per_point: u32,
     /// Diagnosis: where the blind cases' reports go.
     #[arg(long, default_value = "out/blind")]
     out: PathBuf,
@@ -61,7 +64,8 @@ pub fn run(args: Args) -> Result<()> {
             evaluations: args.evaluations,
             ..Default::default()
         };
-        let lines = crate::bench_diagnosis::run_blind(&sim, &settings, &args.out)?;
+        let lines =
+            crate::bench_diagnosis::run_blind(&sim, &settings, args.tests_per_point, &args.out)?;
         let hits = lines.iter().filter(|l| l.hit).count();
         let shrinks: Vec<f64> = lines
             .iter()

@@ -23,6 +23,7 @@
 //!   `{"preset": "quick-linear"}` or `{"wheel": {"rim_radius_m": 0.3}}`) merged on top, then its
 //!   `lug` (a built-in name or a polygon; default the baseline's), `vertical_load_n` and `pull_n`.
 //! * Any observable may be missing; a point needs at least one.
+//! * `repeats` (default 1): how many tests, each on a freshly prepared bed, the values average.
 //! * `sigma` defaults to the data set's `uncertainty`, whose defaults are
 //!   [`Uncertainty::default`]: slip 0.02, sinkage 0.5 mm, lug force 0.3 N, rut depth 1 mm.
 //! * `includes_bed_scatter`: whether the stated uncertainties already include the test-to-test
@@ -167,6 +168,9 @@ pub struct OperatingPoint {
     pub vertical_load_n: f64,
     /// Horizontal pull (N).
     pub pull_n: f64,
+    /// Tests, each on a freshly prepared bed, averaged in the measured values. Default 1.
+    #[serde(default = "one")]
+    pub repeats: u32,
     /// Further spec overrides for this test (e.g. another soil preset).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(value_type = Object)]
@@ -193,6 +197,10 @@ impl OperatingPoint {
             + 2 * self.lug_forces.as_ref().map_or(0, Vec::len)
             + self.rut_profile.as_ref().map_or(0, Vec::len)
     }
+}
+
+fn one() -> u32 {
+    1
 }
 
 fn invalid(field: impl Into<String>, message: impl Into<String>) -> DiagnosisError {
@@ -286,6 +294,9 @@ impl MeasuredData {
             }
             check_finite(at("vertical_load_n"), p.vertical_load_n)?;
             check_finite(at("pull_n"), p.pull_n)?;
+            if !(1..=100).contains(&p.repeats) {
+                return Err(invalid(at("repeats"), "must be between 1 and 100"));
+            }
             if p.observation_count() == 0 {
                 return Err(invalid(
                     format!("points[{i}]"),

@@ -581,6 +581,7 @@ mod tests {
             seed: 3,
             bed_seed: 1001,
             split: Default::default(),
+            repeats: 1,
         };
         synthesize(&spec, &Analytic, &|_| {}, &|| false).unwrap().0
     }

@@ -7,9 +7,9 @@
 //! r = (m − μ) / sqrt(σ_m² + σ_s²/n + b·σ_s²)
 //! ```
 //!
-//! with b = 1 when the data's uncertainties are an instrument's only (`includes_bed_scatter` false):
-//! one soil-bin test is one bed, and the simulation's own bed-to-bed scatter stands in for the
-//! rig's. σ_s is pooled per observable over the baseline's replicate runs (all points, all values of
+//! with b = 1/k when the data's uncertainties are an instrument's only (`includes_bed_scatter`
+//! false) and the value is the mean of k repeated tests (`repeats`, default 1): one soil-bin test is
+//! one bed, and the simulation's own bed-to-bed scatter stands in for the rig's; b = 0 otherwise. σ_s is pooled per observable over the baseline's replicate runs (all points, all values of
 //! that observable). The gap is the normalised RMS,
 //!
 //! ```text
@@ -107,6 +107,8 @@ pub struct Observation {
     pub measured: f64,
     /// Its uncertainty.
     pub sigma: f64,
+    /// Tests (beds) averaged in the measured value.
+    pub repeats: u32,
 }
 
 impl Observation {
@@ -147,12 +149,14 @@ fn push_point(
     p: &OperatingPoint,
     u: &super::data::Uncertainty,
 ) {
+    let repeats = p.repeats.max(1);
     let obs = |observable, at, measured, sigma| Observation {
         point,
         observable,
         at,
         measured,
         sigma,
+        repeats,
     };
     if let Some(m) = p.slip {
         out.push(obs(
@@ -266,7 +270,11 @@ pub fn residuals(
             let n = runs.len() as f64;
             let mu = runs.iter().map(|s| o.read(s)).sum::<f64>() / n;
             let ss = scatter.of(o.observable);
-            let b = if bed_scatter_in_data { 0.0 } else { 1.0 };
+            let b = if bed_scatter_in_data {
+                0.0
+            } else {
+                1.0 / o.repeats.max(1) as f64
+            };
             let var = o.sigma.powi(2) + ss * ss / n + b * ss * ss;
             let r = (o.measured - mu) / var.sqrt();
             Residual {
@@ -377,6 +385,7 @@ mod tests {
             at: None,
             measured: m,
             sigma: 0.03,
+            repeats: 1,
         }
     }
 

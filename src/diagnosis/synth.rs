@@ -16,9 +16,10 @@
 //! }
 //! ```
 //!
-//! Each test is its own soil bed: point i is simulated once on bed seed `bed_seed + i` (default
-//! 1001 + i, seeds the diagnosis does not use by default), so the data carry bed-to-bed scatter as a
-//! real soil bin's do. The noise is drawn from ChaCha8 seeded with `seed`; the data set states the
+//! Each test is its own soil bed: repeat j of point i is simulated on bed seed
+//! `bed_seed + i·repeats + j` (default bed_seed 1001, seeds the diagnosis does not use by default)
+//! and the point's values are the mean of its `repeats` tests (default 1), so the data carry
+//! bed-to-bed scatter as a real soil bin's do. The noise is drawn from ChaCha8 seeded with `seed`; the data set states the
 //! noise as its (instrument) uncertainty, `includes_bed_scatter: false`.
 
 use std::collections::BTreeMap;
@@ -35,7 +36,7 @@ use super::data::{
     MEASURED_SCHEMA,
 };
 use super::effects::{Effect, ProfileForm};
-use super::observe::Simulator;
+use super::observe::{SimObservables, Simulator};
 use super::scenarios::point_scenario;
 use super::DiagnosisError;
 
@@ -131,6 +132,13 @@ pub struct SynthSpec {
     /// The data set's split.
     #[serde(default)]
     pub split: Split,
+    /// Tests (beds) averaged per point. Default 1.
+    #[serde(default = "one")]
+    pub repeats: u32,
+}
+
+fn one() -> u32 {
+    1
 }
 
 fn default_bed_seed() -> u64 {
@@ -183,6 +191,9 @@ impl SynthSpec {
         if spec.points.is_empty() {
             return Err(invalid("points", "give at least one operating point"));
         }
+        if !(1..=100).contains(&spec.repeats) {
+            return Err(invalid("repeats", "must be between 1 and 100"));
+        }
         Ok(spec)
     }
 
@@ -212,6 +223,21 @@ impl SynthSpec {
     }
 }
 
+/// The mean of a point's repeated tests, read as one.
+struct Mean<'a>(&'a [SimObservables]);
+
+impl Mean<'_> {
+    fn avg(&self, f: impl Fn(&SimObservables) -> f64) -> f64 {
+        self.0.iter().map(f).sum::<f64>() / self.0.len() as f64
+    }
+    fn force_at(&self, a: f64) -> (f64, f64) {
+        (self.avg(|o| o.force_at(a).0), self.avg(|o| o.force_at(a).1))
+    }
+    fn rut_at(&self, x: f64) -> f64 {
+        self.avg(|o| o.rut_at(x))
+    }
+}
+
 /// Simulates the reference model at every point (in parallel) and writes noisy "measurements".
 pub fn synthesize(
     spec: &SynthSpec,
@@ -220,7 +246,8 @@ pub fn synthesize(
     cancelled: &(dyn Fn() -> bool + Sync),
 ) -> Result<(MeasuredData, Truth), DiagnosisError> {
     let truth = spec.truth_vector()?;
-    let bed_seeds: Vec<u64> = (0..spec.points.len() as u64)
+    let k = spec.repeats.max(1) as usize;
+    let bed_seeds: Vec<u64> = (0..(spec.points.len() * k) as u64)
         .map(|i| spec.bed_seed + i)
         .collect();
     let mut scenarios = Vec::new();
@@ -233,16 +260,19 @@ pub fn synthesize(
             p.conditions.as_ref(),
             &format!("points[{i}]"),
         )?;
-        sc.run.seed = bed_seeds[i];
         if let Some((effect, x, form)) = &truth {
             effect
                 .apply(&mut sc, x, *form)
                 .map_err(|e| invalid("truth.params", e.to_string()))?;
         }
-        scenarios.push(sc);
+        for j in 0..k {
+            let mut sc = sc.clone();
+            sc.run.seed = bed_seeds[i * k + j];
+            scenarios.push(sc);
+        }
     }
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let sims: Vec<_> = scenarios
+    let runs: Vec<SimObservables> = scenarios
         .par_iter()
         .map(|sc| {
             let r = sim.simulate(sc, cancelled);
@@ -251,6 +281,7 @@ pub fn synthesize(
             r
         })
         .collect::<Result<_, _>>()?;
+    let sims: Vec<Mean> = runs.chunks(k).map(Mean).collect();
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
     let n = &spec.noise;
     let mut noisy = |v: f64, s: f64| v + Normal::new(0.0, s).expect("σ > 0").sample(&mut rng);
@@ -291,13 +322,14 @@ pub fn synthesize(
             lug: p.lug.clone(),
             vertical_load_n: p.vertical_load_n,
             pull_n: p.pull_n,
+            repeats: spec.repeats,
             conditions: p.conditions.clone(),
             slip: spec.observe.slip.then(|| Measured {
-                value: noisy(o.slip, n.slip),
+                value: noisy(o.avg(|s| s.slip), n.slip),
                 sigma: None,
             }),
             sinkage_m: spec.observe.sinkage.then(|| Measured {
-                value: noisy(o.sinkage_m, n.sinkage_m),
+                value: noisy(o.avg(|s| s.sinkage_m), n.sinkage_m),
                 sigma: None,
             }),
             lug_forces,
