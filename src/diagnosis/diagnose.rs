@@ -1,7 +1,10 @@
 //! The diagnosis itself: gap, cause, shrink.
 //!
 //! 1. **Gap.** The baseline is simulated at every point with `seeds` bed seeds; the seed-to-seed
-//!    scatter is pooled ([`Scatter`]); residuals, gap and breakdown follow ([`super::gap`]).
+//!    scatter is pooled ([`Scatter`]), first over the baseline's runs (to weight the fits), and for
+//!    the reported figures over every run of the diagnosis (each parameter set runs on all seeds,
+//!    so the estimate gains degrees of freedom at no cost); residuals, gap and breakdown follow
+//!    ([`super::gap`]).
 //! 2. **Cause.** Each candidate effect's parameters are fitted to the calibration points by
 //!    [`compass_search`], minimising χ²_cal; every batch of parameter sets × points × seeds runs in
 //!    parallel. Its score is BIC-style, S = χ²_cal + k·ln N_cal (k parameters, N_cal residuals);
@@ -154,6 +157,80 @@ struct Fitted {
     sims: Option<PointSims>,
 }
 
+/// One candidate's fit: every parameter set tried with its simulations, and the best.
+struct Search {
+    effect: Effect,
+    form: ProfileForm,
+    /// (parameters, objective) in the order tried.
+    trace: Vec<(Vec<f64>, f64)>,
+    /// Simulations of every parameter set that ran.
+    kept: Vec<(Vec<f64>, PointSims)>,
+    /// The best parameters, if any simulation ran.
+    best: Option<Vec<f64>>,
+    /// The best parameters' simulations at the withheld points.
+    withheld: Option<PointSims>,
+    /// The first failure.
+    error: Option<String>,
+}
+
+/// Fits `effect` on the calibration points `cal` by compass search on `objective`.
+fn fit(
+    runner: &Runner,
+    effect: Effect,
+    form: ProfileForm,
+    settings: &Settings,
+    cal: &[usize],
+    objective: &dyn Fn(&PointSims) -> f64,
+) -> Result<Search, DiagnosisError> {
+    let defs = effect.params();
+    let bounds: Vec<(f64, f64)> = defs.iter().map(|d| (d.lower, d.upper)).collect();
+    let start: Vec<f64> = defs.iter().map(|d| d.start).collect();
+    let mut kept: Vec<(Vec<f64>, PointSims)> = Vec::new();
+    let mut error: Option<String> = None;
+    let mut cancelled = false;
+    let search = compass_search(&bounds, &start, settings.evaluations, &mut |xs| {
+        let models: Vec<Model> = xs
+            .iter()
+            .map(|x| Model {
+                effect: Some((effect, x.clone(), form)),
+            })
+            .collect();
+        match runner.run(&models, cal) {
+            Err(_) => {
+                cancelled = true;
+                vec![f64::INFINITY; xs.len()]
+            }
+            Ok(results) => xs
+                .iter()
+                .zip(results)
+                .map(|(x, r)| match r {
+                    Ok(sims) => {
+                        let f = objective(&sims);
+                        kept.push((x.clone(), sims));
+                        f
+                    }
+                    Err(e) => {
+                        error.get_or_insert(format!("some parameter sets failed: {e}"));
+                        f64::INFINITY
+                    }
+                })
+                .collect(),
+        }
+    });
+    if cancelled {
+        return Err(DiagnosisError::Cancelled);
+    }
+    Ok(Search {
+        effect,
+        form,
+        trace: search.trace.iter().map(|e| (e.x.clone(), e.f)).collect(),
+        best: search.best.f.is_finite().then(|| search.best.x.clone()),
+        kept,
+        withheld: None,
+        error,
+    })
+}
+
 /// Runs the diagnosis of `data` with `settings` on `sim`. `progress(f)` receives the fraction of
 /// the planned simulations done; `cancelled()` turning true stops it with
 /// [`DiagnosisError::Cancelled`].
@@ -205,119 +282,99 @@ pub fn diagnose(
     };
     let bed_in_data = data.uncertainty.includes_bed_scatter;
 
-    // 1. the gap
+    // 1. the gap (the baseline's runs give a first estimate of the seed-to-seed scatter, which
+    // weights the fits; the final figures use the scatter pooled over every run of the diagnosis)
     let all: Vec<usize> = (0..data.points.len()).collect();
     let base_sims = runner
         .run(&[Model { effect: None }], &all)?
         .pop()
         .expect("one model")
         .map_err(|e| DiagnosisError::Baseline(e.to_string()))?;
-    let scatter = Scatter::pooled(&obs, &base_sims);
+    let prelim = Scatter::pooled(&obs, &base_sims);
+
+    // 2. the candidates, fitted on the calibration points
+    let mut searches: Vec<Search> = Vec::new();
+    for cand in &settings.candidates {
+        searches.push(fit(&runner, cand.effect(), cand.form(), settings, &cal, &|sims| {
+            chi2(&residuals(&cal_obs, sims, &prelim, bed_in_data))
+        })?);
+        if cancelled() {
+            return Err(DiagnosisError::Cancelled);
+        }
+        let last = searches.last_mut().expect("just pushed");
+        if let Some(best) = &last.best {
+            let model = Model {
+                effect: Some((last.effect, best.clone(), last.form)),
+            };
+            match runner.run(&[model], &wh)?.pop().expect("one model") {
+                Ok(s) => last.withheld = Some(s),
+                Err(e) => last.error = Some(format!("failed at the withheld points: {e}")),
+            }
+        }
+    }
+
+    // the final scatter and the figures
+    let mut pool: Vec<&[Vec<SimObservables>]> = vec![&base_sims];
+    for s in &searches {
+        pool.extend(s.kept.iter().map(|(_, sims)| sims.as_slice()));
+        pool.extend(s.withheld.iter().map(|w| w.as_slice()));
+    }
+    let scatter = Scatter::pooled_many(&obs, &pool);
     let res_all = residuals(&obs, &base_sims, &scatter, bed_in_data);
     let res_cal = residuals(&cal_obs, &base_sims, &scatter, bed_in_data);
     let res_wh = residuals(&wh_obs, &base_sims, &scatter, bed_in_data);
     let baseline_gap = gap(&res_all);
     let base_score = chi2(&res_cal);
     let n_cal = res_cal.len().max(1) as f64;
-
-    // 2. the candidates
-    let mut fitted: Vec<Fitted> = Vec::new();
-    for cand in &settings.candidates {
-        let effect = cand.effect();
-        let form = cand.form();
-        let defs = effect.params();
-        let bounds: Vec<(f64, f64)> = defs.iter().map(|d| (d.lower, d.upper)).collect();
-        let start: Vec<f64> = defs.iter().map(|d| d.start).collect();
-        let mut kept: Vec<(Vec<f64>, PointSims)> = Vec::new();
-        let mut first_error: Option<String> = None;
-        let mut cancelled_err = false;
-        let search = compass_search(&bounds, &start, settings.evaluations, &mut |xs| {
-            let models: Vec<Model> = xs
+    let mut fitted: Vec<Fitted> = searches
+        .into_iter()
+        .map(|s| {
+            let chi2_cal = |sims: &PointSims| chi2(&residuals(&cal_obs, sims, &scatter, bed_in_data));
+            let k = s.effect.params().len() as f64;
+            let trace = s
+                .trace
                 .iter()
-                .map(|x| Model {
-                    effect: Some((effect, x.clone(), form)),
+                .map(|(x, f)| TraceRow {
+                    params: named(s.effect, x),
+                    gap_calibration: match s.kept.iter().find(|(y, _)| y == x) {
+                        Some((_, sims)) => (chi2_cal(sims) / n_cal).sqrt(),
+                        None => f.sqrt(),
+                    },
                 })
                 .collect();
-            match runner.run(&models, &cal) {
-                Err(_) => {
-                    cancelled_err = true;
-                    vec![f64::INFINITY; xs.len()]
-                }
-                Ok(results) => xs
-                    .iter()
-                    .zip(results)
-                    .map(|(x, r)| match r {
-                        Ok(sims) => {
-                            let c = chi2(&residuals(&cal_obs, &sims, &scatter, bed_in_data));
-                            kept.push((x.clone(), sims));
-                            c
-                        }
-                        Err(e) => {
-                            first_error.get_or_insert(e.to_string());
-                            f64::INFINITY
-                        }
-                    })
-                    .collect(),
-            }
-        });
-        if cancelled_err || cancelled() {
-            return Err(DiagnosisError::Cancelled);
-        }
-        let k = defs.len() as f64;
-        let trace = search
-            .trace
-            .iter()
-            .map(|e| TraceRow {
-                params: named(effect, &e.x),
-                gap_calibration: (e.f / n_cal).sqrt(),
-            })
-            .collect();
-        let mut result = CandidateResult {
-            effect,
-            form: (effect == Effect::DepthProfile).then_some(form),
-            params: named(effect, &search.best.x),
-            gap_calibration: (search.best.f / n_cal).sqrt(),
-            gap_withheld: f64::NAN,
-            score: search.best.f + k * n_cal.ln(),
-            score_gain: f64::NAN,
-            evaluations: search.trace.len(),
-            status: "fitted".into(),
-            note: first_error
-                .map(|e| format!("some parameter sets failed: {e}"))
-                .unwrap_or_default(),
-            trace,
-        };
-        result.score_gain = base_score - result.score;
-        let mut sims_all = None;
-        if !search.best.f.is_finite() {
-            result.status = "failed".into();
-            result.score = f64::INFINITY;
-            result.score_gain = f64::NEG_INFINITY;
-        } else {
-            let cal_sims = kept
-                .into_iter()
-                .find(|(x, _)| *x == search.best.x)
-                .map(|(_, s)| s)
-                .expect("the best point was simulated");
-            let model = Model {
-                effect: Some((effect, search.best.x.clone(), form)),
+            let best_sims = s
+                .best
+                .as_ref()
+                .and_then(|b| s.kept.iter().find(|(y, _)| y == b).map(|(_, sims)| sims));
+            let mut result = CandidateResult {
+                effect: s.effect,
+                form: (s.effect == Effect::DepthProfile).then_some(s.form),
+                params: s.best.as_ref().map(|b| named(s.effect, b)).unwrap_or_default(),
+                gap_calibration: f64::NAN,
+                gap_withheld: f64::NAN,
+                score: f64::INFINITY,
+                score_gain: f64::NEG_INFINITY,
+                evaluations: s.trace.len(),
+                status: "failed".into(),
+                note: s.error.clone().unwrap_or_default(),
+                trace,
             };
-            match runner.run(&[model], &wh)?.pop().expect("one model") {
-                Ok(wh_sims) => {
-                    result.gap_withheld = gap(&residuals(&wh_obs, &wh_sims, &scatter, bed_in_data));
-                    sims_all = Some(merged(&cal_sims, &wh_sims));
-                }
-                Err(e) => {
-                    result.status = "failed".into();
-                    result.note = format!("failed at the withheld points: {e}");
-                }
+            let mut sims_all = None;
+            if let (Some(cal_sims), Some(wh_sims)) = (best_sims, &s.withheld) {
+                let c = chi2_cal(cal_sims);
+                result.gap_calibration = (c / n_cal).sqrt();
+                result.gap_withheld = gap(&residuals(&wh_obs, wh_sims, &scatter, bed_in_data));
+                result.score = c + k * n_cal.ln();
+                result.score_gain = base_score - result.score;
+                result.status = "fitted".into();
+                sims_all = Some(merged(cal_sims, wh_sims));
             }
-        }
-        fitted.push(Fitted {
-            result,
-            sims: sims_all,
-        });
-    }
+            Fitted {
+                result,
+                sims: sims_all,
+            }
+        })
+        .collect();
     fitted.sort_by(|a, b| a.result.score.total_cmp(&b.result.score));
 
     // 3. the verdict

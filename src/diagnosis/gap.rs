@@ -9,8 +9,9 @@
 //!
 //! with b = 1/k when the data's uncertainties are an instrument's only (`includes_bed_scatter`
 //! false) and the value is the mean of k repeated tests (`repeats`, default 1): one soil-bin test is
-//! one bed, and the simulation's own bed-to-bed scatter stands in for the rig's; b = 0 otherwise. σ_s is pooled per observable over the baseline's replicate runs (all points, all values of
-//! that observable). The gap is the normalised RMS,
+//! one bed, and the simulation's own bed-to-bed scatter stands in for the rig's; b = 0 otherwise.
+//! σ_s is pooled per observable over the replicate runs (all points, all values of that observable)
+//! of every model simulated. The gap is the normalised RMS,
 //!
 //! ```text
 //! gap = sqrt(Σ r² / N),
@@ -212,18 +213,26 @@ impl Scatter {
     /// Pools the sample variances of each observation over its replicate simulations
     /// (`sims[point]` = one [`SimObservables`] per seed).
     pub fn pooled(obs: &[Observation], sims: &[Vec<SimObservables>]) -> Scatter {
+        Self::pooled_many(obs, &[sims])
+    }
+
+    /// As [`Scatter::pooled`], over the replicate runs of several models (each model's runs vary
+    /// about their own mean; the variances pool).
+    pub fn pooled_many(obs: &[Observation], models: &[&[Vec<SimObservables>]]) -> Scatter {
         let mut sum: BTreeMap<Observable, (f64, usize)> = BTreeMap::new();
-        for o in obs {
-            let runs = &sims[o.point];
-            let n = runs.len();
-            let e = sum.entry(o.observable).or_insert((0.0, 0));
-            if n < 2 {
-                continue;
+        for sims in models {
+            for o in obs {
+                let runs = &sims[o.point];
+                let n = runs.len();
+                let e = sum.entry(o.observable).or_insert((0.0, 0));
+                if n < 2 {
+                    continue;
+                }
+                let v: Vec<f64> = runs.iter().map(|s| o.read(s)).collect();
+                let mean = v.iter().sum::<f64>() / n as f64;
+                e.0 += v.iter().map(|x| (x - mean).powi(2)).sum::<f64>();
+                e.1 += n - 1;
             }
-            let v: Vec<f64> = runs.iter().map(|s| o.read(s)).collect();
-            let mean = v.iter().sum::<f64>() / n as f64;
-            e.0 += v.iter().map(|x| (x - mean).powi(2)).sum::<f64>();
-            e.1 += n - 1;
         }
         let mut s = Scatter::default();
         for (k, (ss, dof)) in sum {
