@@ -1,5 +1,6 @@
 //! Settled beds on disk: the core's versioned binary in a file, and a cache keyed by the bed's spec
-//! so that jobs do not pay for settling twice.
+//! so that jobs do not pay for settling twice. (The service also shares beds through the store:
+//! see `crate::queue::beds`.)
 
 use std::path::{Path, PathBuf};
 
@@ -33,13 +34,19 @@ pub fn load(path: &Path) -> Result<World> {
     World::from_bytes(&bytes).with_context(|| format!("loading bed {}", path.display()))
 }
 
-/// The cache file of a spec: a hash of its canonical JSON under `dir`.
-pub fn cache_path(dir: &Path, spec: &BedSpec) -> PathBuf {
+/// The key of a spec: SHA-256 (hex) of its canonical JSON. Beds are shared under it in the store.
+pub fn spec_key(spec: &BedSpec) -> String {
     use sha2::{Digest, Sha256};
     let json = serde_json::to_vec(spec).expect("spec serialises");
-    let digest = Sha256::digest(&json);
-    let hex: String = digest[..12].iter().map(|b| format!("{b:02x}")).collect();
-    dir.join(format!("bed-{hex}.bed"))
+    Sha256::digest(&json)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// The cache file of a spec: the first 24 hex digits of its key, under `dir`.
+pub fn cache_path(dir: &Path, spec: &BedSpec) -> PathBuf {
+    dir.join(format!("bed-{}.bed", &spec_key(spec)[..24]))
 }
 
 /// Prepares the bed of `spec`, showing a progress bar over the settling time limit.

@@ -59,13 +59,9 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 pub async fn api_load(requests: usize, cache_dir: std::path::PathBuf) -> Result<ApiLoadLine> {
     let store = Store::open("sqlite::memory:").await?;
     let wake = Arc::new(Notify::new());
-    let queue = Queue {
-        store: store.clone(),
-        cache_dir,
-        wake: wake.clone(),
-    };
+    let queue = Queue::new(store.clone(), cache_dir, wake.clone());
     let workers: Vec<_> = (0..2)
-        .map(|_| tokio::spawn(worker_loop(queue.clone())))
+        .map(|n| tokio::spawn(worker_loop(queue.worker(n))))
         .collect();
     let state = AppState {
         store: store.clone(),

@@ -1,6 +1,8 @@
-//! The HTTP API against an in-memory store, through the router (no socket): every endpoint so far,
-//! bad input of each kind, deduplication, cancellation and the queue limit; and the restart story
-//! (a job survives SIGKILL of the server) against a temporary database file.
+//! The HTTP API through the router (no socket), on each backend (in-memory SQLite, and a fresh
+//! PostgreSQL database when `LUGDEM_TEST_POSTGRES_URL` is set): every endpoint so far, bad input
+//! of each kind, deduplication, cancellation and the queue limit.
+
+mod common;
 
 use std::sync::Arc;
 
@@ -20,12 +22,14 @@ struct TestApp {
     _cache: tempfile::TempDir,
 }
 
-async fn spawn_app(capacity: i64) -> TestApp {
-    spawn_app_with_token(capacity, None).await
+async fn spawn_app(url: &str, capacity: i64) -> TestApp {
+    spawn_app_with_token(url, capacity, None).await
 }
 
-async fn spawn_app_with_token(capacity: i64, token: Option<&str>) -> TestApp {
-    let store = Store::open("sqlite::memory:").await.unwrap();
+async fn spawn_app_with_token(url: &str, capacity: i64, token: Option<&str>) -> TestApp {
+    let store = Store::open(url)
+        .await
+        .unwrap_or_else(|e| panic!("{url}: {e}"));
     let wake = Arc::new(Notify::new());
     let cache = tempfile::tempdir().unwrap();
     TestApp {
@@ -35,11 +39,7 @@ async fn spawn_app_with_token(capacity: i64, token: Option<&str>) -> TestApp {
             queue_capacity: capacity,
             api_token: token.map(str::to_string),
         },
-        queue: Queue {
-            store,
-            cache_dir: cache.path().to_path_buf(),
-            wake,
-        },
+        queue: Queue::new(store, cache.path().to_path_buf(), wake),
         _cache: cache,
     }
 }
@@ -90,7 +90,14 @@ const WEDGE: &str = r#"{"name": "wedge", "vertices_m": [[-0.005, 0], [0.005, 0],
 
 #[tokio::test]
 async fn health_and_the_four_builtin_lugs_exist_from_the_first_start() {
-    let t = spawn_app(100).await;
+    for url in common::backends("health_and_the_four_builtin_lugs_exist_from_the_first_start").await
+    {
+        health_and_the_four_builtin_lugs_exist_from_the_first_start_on(&url).await;
+    }
+}
+
+async fn health_and_the_four_builtin_lugs_exist_from_the_first_start_on(url: &str) {
+    let t = spawn_app(url, 100).await;
     let (s, v, _) = t.call("GET", "/healthz", None).await;
     assert_eq!((s, v), (StatusCode::OK, json!({"status": "ok"})));
     let (s, v, _) = t.call("GET", "/api/lugs", None).await;
@@ -106,7 +113,15 @@ async fn health_and_the_four_builtin_lugs_exist_from_the_first_start() {
 
 #[tokio::test]
 async fn a_designer_stores_a_lug_and_bad_lugs_are_refused_with_the_field() {
-    let t = spawn_app(100).await;
+    for url in
+        common::backends("a_designer_stores_a_lug_and_bad_lugs_are_refused_with_the_field").await
+    {
+        a_designer_stores_a_lug_and_bad_lugs_are_refused_with_the_field_on(&url).await;
+    }
+}
+
+async fn a_designer_stores_a_lug_and_bad_lugs_are_refused_with_the_field_on(url: &str) {
+    let t = spawn_app(url, 100).await;
     let (s, v, _) = t.call("POST", "/api/lugs", Some(WEDGE)).await;
     assert_eq!(s, StatusCode::CREATED);
     assert_eq!(v["id"], 5);
@@ -184,7 +199,16 @@ async fn a_designer_stores_a_lug_and_bad_lugs_are_refused_with_the_field() {
 
 #[tokio::test]
 async fn a_script_submits_a_job_a_worker_runs_it_and_an_identical_spec_returns_it() {
-    let t = spawn_app(100).await;
+    for url in
+        common::backends("a_script_submits_a_job_a_worker_runs_it_and_an_identical_spec_returns_it")
+            .await
+    {
+        a_script_submits_a_job_a_worker_runs_it_and_an_identical_spec_returns_it_on(&url).await;
+    }
+}
+
+async fn a_script_submits_a_job_a_worker_runs_it_and_an_identical_spec_returns_it_on(url: &str) {
+    let t = spawn_app(url, 100).await;
     let body = r#"{"lug_id": 1, "wheel": {"pull_n": 5}, "duration_s": 0.4}"#;
     let (s, v, text) = t.call("POST", "/api/jobs", Some(body)).await;
     assert_eq!(s, StatusCode::ACCEPTED, "{text}");
@@ -238,7 +262,15 @@ async fn a_script_submits_a_job_a_worker_runs_it_and_an_identical_spec_returns_i
 
 #[tokio::test]
 async fn bad_jobs_are_refused_with_the_field_and_a_cancelled_job_never_runs() {
-    let t = spawn_app(2).await;
+    for url in
+        common::backends("bad_jobs_are_refused_with_the_field_and_a_cancelled_job_never_runs").await
+    {
+        bad_jobs_are_refused_with_the_field_and_a_cancelled_job_never_runs_on(&url).await;
+    }
+}
+
+async fn bad_jobs_are_refused_with_the_field_and_a_cancelled_job_never_runs_on(url: &str) {
+    let t = spawn_app(url, 2).await;
     let cases = [
         (r#"{"lug_id": 99}"#, "unknown_lug", "lug_id"),
         (
@@ -309,7 +341,13 @@ async fn bad_jobs_are_refused_with_the_field_and_a_cancelled_job_never_runs() {
 
 #[tokio::test]
 async fn with_a_token_set_writes_need_it_and_reads_stay_open() {
-    let t = spawn_app_with_token(100, Some("s3cret")).await;
+    for url in common::backends("with_a_token_set_writes_need_it_and_reads_stay_open").await {
+        with_a_token_set_writes_need_it_and_reads_stay_open_on(&url).await;
+    }
+}
+
+async fn with_a_token_set_writes_need_it_and_reads_stay_open_on(url: &str) {
+    let t = spawn_app_with_token(url, 100, Some("s3cret")).await;
     let (s, v, _) = t.call("POST", "/api/lugs", Some(WEDGE)).await;
     assert_eq!(
         (s, v["error"]["code"].as_str()),
@@ -331,7 +369,13 @@ async fn with_a_token_set_writes_need_it_and_reads_stay_open() {
 
 #[tokio::test]
 async fn a_lug_preview_is_an_svg_of_the_section_on_the_rim() {
-    let t = spawn_app(100).await;
+    for url in common::backends("a_lug_preview_is_an_svg_of_the_section_on_the_rim").await {
+        a_lug_preview_is_an_svg_of_the_section_on_the_rim_on(&url).await;
+    }
+}
+
+async fn a_lug_preview_is_an_svg_of_the_section_on_the_rim_on(url: &str) {
+    let t = spawn_app(url, 100).await;
     let (s, _, svg) = t.call("GET", "/api/lugs/1/preview.svg", None).await;
     assert_eq!(s, StatusCode::OK);
     assert!(svg.starts_with("<svg") && svg.contains("type-1"));
@@ -342,7 +386,19 @@ async fn a_lug_preview_is_an_svg_of_the_section_on_the_rim() {
 #[tokio::test]
 async fn the_comparison_ranks_lugs_by_tractive_efficiency_under_one_condition_as_json_csv_and_html()
 {
-    let t = spawn_app(100).await;
+    for url in common::backends(
+        "the_comparison_ranks_lugs_by_tractive_efficiency_under_one_condition_as_json_csv_and_html",
+    )
+    .await
+    {
+        the_comparison_ranks_lugs_by_tractive_efficiency_under_one_condition_as_json_csv_and_html_on(&url).await;
+    }
+}
+
+async fn the_comparison_ranks_lugs_by_tractive_efficiency_under_one_condition_as_json_csv_and_html_on(
+    url: &str,
+) {
+    let t = spawn_app(url, 100).await;
     for lug in [1, 3] {
         let body = format!(r#"{{"lug_id": {lug}, "wheel": {{"pull_n": 5}}, "duration_s": 0.4}}"#);
         let (s, _, text) = t.call("POST", "/api/jobs", Some(&body)).await;
@@ -390,7 +446,20 @@ async fn the_comparison_ranks_lugs_by_tractive_efficiency_under_one_condition_as
 
 #[tokio::test]
 async fn a_sweep_queues_lugs_times_pulls_and_reports_the_pull_slip_curves_as_jobs_finish() {
-    let t = spawn_app(100).await;
+    for url in common::backends(
+        "a_sweep_queues_lugs_times_pulls_and_reports_the_pull_slip_curves_as_jobs_finish",
+    )
+    .await
+    {
+        a_sweep_queues_lugs_times_pulls_and_reports_the_pull_slip_curves_as_jobs_finish_on(&url)
+            .await;
+    }
+}
+
+async fn a_sweep_queues_lugs_times_pulls_and_reports_the_pull_slip_curves_as_jobs_finish_on(
+    url: &str,
+) {
+    let t = spawn_app(url, 100).await;
     let body = r#"{"lug_ids": [1, 2], "pulls_n": [2, 6], "duration_s": 0.3}"#;
     let (s, v, text) = t.call("POST", "/api/sweeps", Some(body)).await;
     assert_eq!(s, StatusCode::ACCEPTED, "{text}");
@@ -438,7 +507,17 @@ async fn a_sweep_queues_lugs_times_pulls_and_reports_the_pull_slip_curves_as_job
 
 #[tokio::test]
 async fn the_openapi_document_describes_every_endpoint_and_the_docs_page_is_served() {
-    let t = spawn_app(100).await;
+    for url in common::backends(
+        "the_openapi_document_describes_every_endpoint_and_the_docs_page_is_served",
+    )
+    .await
+    {
+        the_openapi_document_describes_every_endpoint_and_the_docs_page_is_served_on(&url).await;
+    }
+}
+
+async fn the_openapi_document_describes_every_endpoint_and_the_docs_page_is_served_on(url: &str) {
+    let t = spawn_app(url, 100).await;
     let (s, v, _) = t.call("GET", "/api/openapi.json", None).await;
     assert_eq!(s, StatusCode::OK);
     let paths = v["paths"].as_object().unwrap();
@@ -468,7 +547,13 @@ async fn the_openapi_document_describes_every_endpoint_and_the_docs_page_is_serv
 
 #[tokio::test]
 async fn the_browser_form_is_served_and_nothing_outside_static_is() {
-    let t = spawn_app(100).await;
+    for url in common::backends("the_browser_form_is_served_and_nothing_outside_static_is").await {
+        the_browser_form_is_served_and_nothing_outside_static_is_on(&url).await;
+    }
+}
+
+async fn the_browser_form_is_served_and_nothing_outside_static_is_on(url: &str) {
+    let t = spawn_app(url, 100).await;
     let (s, _, html) = t.call("GET", "/", None).await;
     assert_eq!(s, StatusCode::OK);
     assert!(html.contains("<canvas id=\"canvas\"") && html.contains("/static/app.js"));
@@ -488,7 +573,22 @@ async fn the_browser_form_is_served_and_nothing_outside_static_is() {
 
 #[tokio::test]
 async fn a_job_whose_simulation_fails_is_marked_failed_with_its_message_and_the_worker_goes_on() {
-    let t = spawn_app(100).await;
+    for url in common::backends(
+        "a_job_whose_simulation_fails_is_marked_failed_with_its_message_and_the_worker_goes_on",
+    )
+    .await
+    {
+        a_job_whose_simulation_fails_is_marked_failed_with_its_message_and_the_worker_goes_on_on(
+            &url,
+        )
+        .await;
+    }
+}
+
+async fn a_job_whose_simulation_fails_is_marked_failed_with_its_message_and_the_worker_goes_on_on(
+    url: &str,
+) {
+    let t = spawn_app(url, 100).await;
     // valid as a spec, refused by the DEM core: ζ = 9 needs a step below 1e-4 s for this soil
     let bad = r#"{"lug_id": 1, "soil": {"contact": {"damping_ratio": 9}}, "duration_s": 0.3}"#;
     let (s, v, text) = t.call("POST", "/api/jobs", Some(bad)).await;

@@ -1,4 +1,4 @@
-//! The command line: `lugdem serve`, `run`, `sweep`, `presets`, `bed`, `bench`.
+//! The command line: `lugdem serve`, `worker`, `run`, `sweep`, `presets`, `bed`, `bench`.
 //!
 //! Errors are printed as one message with its causes ("error: loading bed x.bed: cannot read saved
 //! bed: …") and exit code 1; the process never panics on bad input.
@@ -9,6 +9,7 @@ mod presets_cmd;
 mod run_cmd;
 mod serve_cmd;
 mod sweep_cmd;
+mod worker_cmd;
 
 use std::process::ExitCode;
 
@@ -36,6 +37,8 @@ enum Command {
     Sweep(sweep_cmd::Args),
     /// Serve the HTTP API with its job workers (127.0.0.1:8080, ./lugdem.db).
     Serve(serve_cmd::Args),
+    /// Run queued jobs from a shared database, with no HTTP (one of a cluster's workers).
+    Worker(worker_cmd::Args),
 }
 
 /// Runs the command line and maps errors to an exit code.
@@ -54,6 +57,7 @@ pub fn main() -> ExitCode {
         Command::Run(a) => run_cmd::run(a),
         Command::Sweep(a) => sweep_cmd::run(a),
         Command::Serve(a) => serve_cmd::run(a),
+        Command::Worker(a) => worker_cmd::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

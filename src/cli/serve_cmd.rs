@@ -1,14 +1,18 @@
-//! `lugdem serve`: the HTTP API with its worker pool, on the embedded SQLite store.
+//! `lugdem serve`: the HTTP API with its built-in workers (none with `--workers 0`, when separate
+//! `lugdem worker` processes run the jobs), on the embedded SQLite store or on PostgreSQL.
 
 use std::path::PathBuf;
+use std::sync::atomic::Ordering;
 use std::sync::Arc;
+use std::time::Duration;
 
 use anyhow::{Context, Result};
 use tokio::sync::Notify;
 
+use super::worker_cmd::{lease_duration, shutdown_signal};
 use crate::api::{app, AppState};
-use crate::queue::{worker_loop, Queue};
-use crate::store::{jobs, Store};
+use crate::queue::{wake, worker_loop, Queue};
+use crate::store::Store;
 
 /// Arguments of `lugdem serve`.
 #[derive(Debug, clap::Args)]
@@ -16,10 +20,12 @@ pub struct Args {
     /// Address to listen on (loopback by default).
     #[arg(long, env = "LUGDEM_ADDR", default_value = "127.0.0.1:8080")]
     addr: String,
-    /// Database URL: sqlite:FILE, or sqlite::memory: for a throwaway store.
+    /// Database URL: sqlite:FILE, sqlite::memory: for a throwaway store, or postgres://… for a
+    /// cluster's shared queue.
     #[arg(long, env = "LUGDEM_DATABASE", default_value = "sqlite:lugdem.db")]
     database: String,
-    /// Worker tasks running jobs (default: the number of cores).
+    /// Worker tasks running jobs in this process (default: the number of cores; 0 when separate
+    /// `lugdem worker` processes run them).
     #[arg(long, env = "LUGDEM_WORKERS")]
     workers: Option<usize>,
     /// Most queued jobs before submissions get 429.
@@ -31,6 +37,9 @@ pub struct Args {
     /// When set, every POST and DELETE needs `Authorization: Bearer <token>`.
     #[arg(long, env = "LUGDEM_API_TOKEN", hide_env_values = true)]
     api_token: Option<String>,
+    /// Lease of a running job (s): a job whose worker stops renewing it for this long runs again.
+    #[arg(long, env = "LUGDEM_LEASE_S", default_value_t = crate::queue::DEFAULT_LEASE_S)]
+    lease_s: f64,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -41,26 +50,24 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 async fn serve(args: Args) -> Result<()> {
+    let lease = lease_duration(args.lease_s)?;
     let store = Store::open(&args.database)
         .await
         .with_context(|| format!("opening {}", args.database))?;
-    let requeued = jobs::requeue_interrupted(&store).await?;
-    if requeued > 0 {
-        tracing::warn!("{requeued} job(s) interrupted by the last shutdown are queued again");
-    }
     let wake = Arc::new(Notify::new());
     let workers = args.workers.unwrap_or_else(|| {
         std::thread::available_parallelism()
             .map(|n| n.get())
             .unwrap_or(1)
     });
-    let queue = Queue {
-        store: store.clone(),
-        cache_dir: args.cache.clone(),
-        wake: wake.clone(),
-    };
-    for _ in 0..workers {
-        tokio::spawn(worker_loop(queue.clone()));
+    let mut queue = Queue::new(store.clone(), args.cache.clone(), wake.clone());
+    queue.lease.duration = lease;
+    let handles: Vec<_> = (0..workers)
+        .map(|n| tokio::spawn(worker_loop(queue.worker(n))))
+        .collect();
+    if workers > 0 {
+        // jobs queued through another API server of the cluster
+        wake::listen(&store, wake.clone());
     }
     let state = AppState {
         store,
@@ -75,12 +82,26 @@ async fn serve(args: Args) -> Result<()> {
         "lugdem listening on http://{} ({} workers, {})",
         listener.local_addr()?,
         workers,
-        args.database
+        redact(&args.database)
     );
     axum::serve(listener, app(state))
-        .with_graceful_shutdown(async {
-            let _ = tokio::signal::ctrl_c().await;
-        })
+        .with_graceful_shutdown(shutdown_signal())
         .await?;
+    // hand running jobs back rather than leave them to their leases
+    queue.shutdown.store(true, Ordering::Relaxed);
+    for h in handles {
+        let _ = tokio::time::timeout(Duration::from_secs(10), h).await;
+    }
     Ok(())
+}
+
+/// The database URL without its password, for logs.
+pub(crate) fn redact(url: &str) -> String {
+    match (url.find("://"), url.rfind('@')) {
+        (Some(s), Some(at)) if at > s => match url[s + 3..at].find(':') {
+            Some(c) => format!("{}:***{}", &url[..s + 3 + c], &url[at..]),
+            None => url.to_string(),
+        },
+        _ => url.to_string(),
+    }
 }

@@ -1,8 +1,19 @@
-//! The worker pool: jobs are claimed from the store one at a time per worker and run off the async
-//! runtime (a blocking thread, rayon inside), with progress written back while they run.
+//! The workers: jobs are claimed from the store under a lease one at a time per worker and run
+//! off the async runtime (a blocking thread, rayon inside), with progress written back and the
+//! lease renewed while they run. The same code runs inside `lugdem serve` (its built-in workers)
+//! and in `lugdem worker` (a process with no HTTP, on any machine that reaches the database).
 //!
 //! A worker is a single-step function, [`run_next_job`], with the loop on top ([`worker_loop`]);
 //! tests drain the queue by calling the step.
+//!
+//! A job's life in a worker: claim (attempt n, lease of `lease.duration`) → renew every quarter
+//! lease → bed from file, store or settling ([`beds`]) → run → finish with attempt n. If a renewal
+//! finds the job no longer this attempt's (cancelled, or the lease ran out and another worker
+//! took it) the simulation stops and nothing is written. A worker asked to shut down stops its
+//! simulation and hands the job back to the queue at once, instead of leaving it to its lease.
+
+pub mod beds;
+pub mod wake;
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -11,19 +22,24 @@ use std::time::Duration;
 
 use tokio::sync::Notify;
 
-use crate::store::{jobs, Store, StoreError};
+use crate::store::jobs::{self, Claim};
+use crate::store::lease::LeaseTerms;
+use crate::store::{Store, StoreError};
 use crate::wheel::spec::Scenario;
+
+/// The lease a worker asks for unless told otherwise (s).
+pub const DEFAULT_LEASE_S: f64 = 20.0;
 
 /// What one step of a worker did.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Outcome {
-    /// Ran (to done, failed or cancelled) the job of this id.
+    /// Ran (to done, failed or cancelled) the job of this id, or handed it back.
     Ran(i64),
     /// Nothing was queued.
     EmptyQueue,
 }
 
-/// Shared by the workers.
+/// Shared by the workers of a process.
 #[derive(Clone)]
 pub struct Queue {
     /// The store.
@@ -32,51 +48,157 @@ pub struct Queue {
     pub cache_dir: PathBuf,
     /// Woken when a job is queued.
     pub wake: Arc<Notify>,
+    /// Who this worker is and how long its leases last.
+    pub lease: LeaseTerms,
+    /// Set to stop: running jobs are handed back, no new job is claimed.
+    pub shutdown: Arc<AtomicBool>,
 }
 
-/// Claims the oldest queued job and runs it to its end.
+impl Queue {
+    /// A queue on `store` with the default lease, named after this process.
+    pub fn new(store: Store, cache_dir: PathBuf, wake: Arc<Notify>) -> Queue {
+        Queue {
+            store,
+            cache_dir,
+            wake,
+            lease: LeaseTerms::new(
+                crate::store::lease::process_name(),
+                Duration::from_secs_f64(DEFAULT_LEASE_S),
+            ),
+            shutdown: Arc::new(AtomicBool::new(false)),
+        }
+    }
+
+    /// The same queue for the `n`th worker of this process (its name gets `/n`).
+    pub fn worker(&self, n: usize) -> Queue {
+        let mut q = self.clone();
+        q.lease.holder = format!("{}/{n}", self.lease.holder);
+        q
+    }
+}
+
+/// Retries a store write while the database is unreachable (restarting, say), for up to a minute:
+/// a finished simulation's result is worth waiting for.
+async fn persist<T, F, Fut>(what: &str, mut write: F) -> Result<T, StoreError>
+where
+    F: FnMut() -> Fut,
+    Fut: std::future::Future<Output = Result<T, StoreError>>,
+{
+    let mut tries = 0;
+    loop {
+        match write().await {
+            Err(e) if e.is_unavailable() && tries < 30 => {
+                tries += 1;
+                tracing::warn!("{what}: {e}; retrying");
+                tokio::time::sleep(Duration::from_secs(2)).await;
+            }
+            other => return other,
+        }
+    }
+}
+
+/// Renews the lease of `claim` until aborted; sets `lost` when the job is no longer this
+/// attempt's.
+async fn keep_lease(store: Store, terms: LeaseTerms, id: i64, attempt: i64, lost: Arc<AtomicBool>) {
+    loop {
+        tokio::time::sleep(terms.renew_every()).await;
+        match jobs::renew(&store, id, attempt, &terms).await {
+            Ok(true) => {}
+            Ok(false) => {
+                tracing::warn!(job = id, attempt, "lease lost (cancelled or taken over)");
+                lost.store(true, Ordering::Relaxed);
+                return;
+            }
+            Err(e) => tracing::warn!(job = id, "renewing the lease: {e}"),
+        }
+    }
+}
+
+/// Claims the oldest claimable job and runs it to its end.
 pub async fn run_next_job(q: &Queue) -> Result<Outcome, StoreError> {
-    let Some(job) = jobs::claim_next(&q.store).await? else {
+    if q.shutdown.load(Ordering::Relaxed) {
+        return Ok(Outcome::EmptyQueue);
+    }
+    let Some(Claim { job, attempt }) = jobs::claim_next(&q.store, &q.lease).await? else {
         return Ok(Outcome::EmptyQueue);
     };
     let id = job.id;
-    let scenario: Scenario = match serde_json::from_value(job.scenario) {
+    let lost = Arc::new(AtomicBool::new(false));
+    let keeper = tokio::spawn(keep_lease(
+        q.store.clone(),
+        q.lease.clone(),
+        id,
+        attempt,
+        lost.clone(),
+    ));
+    let result = run_claimed(q, id, attempt, job.scenario, lost).await;
+    keeper.abort();
+    result.map(|()| Outcome::Ran(id))
+}
+
+/// Runs a claimed job and writes its end (fenced by `attempt`).
+async fn run_claimed(
+    q: &Queue,
+    id: i64,
+    attempt: i64,
+    scenario: serde_json::Value,
+    lost: Arc<AtomicBool>,
+) -> Result<(), StoreError> {
+    let store = &q.store;
+    let scenario: Scenario = match serde_json::from_value(scenario) {
         Ok(s) => s,
         Err(e) => {
-            jobs::fail(&q.store, id, &format!("stored scenario unreadable: {e}")).await?;
-            return Ok(Outcome::Ran(id));
+            jobs::fail(
+                store,
+                id,
+                attempt,
+                &format!("stored scenario unreadable: {e}"),
+            )
+            .await?;
+            return Ok(());
+        }
+    };
+    let settled = match beds::obtain(store, &q.cache_dir, &scenario.bed_spec()).await {
+        Ok((world, _)) => world,
+        Err(e) => {
+            let unavailable = e
+                .downcast_ref::<StoreError>()
+                .is_some_and(StoreError::is_unavailable);
+            if unavailable {
+                // not the job's fault: leave it to its lease, another attempt will run it
+                return Err(e.downcast::<StoreError>().expect("checked above"));
+            }
+            jobs::fail(store, id, attempt, &format!("preparing the bed: {e:#}")).await?;
+            return Ok(());
         }
     };
     // Progress flows from the simulation thread through a watch channel to an async task that
-    // writes it and learns of cancellation; no blocking call into the runtime from the simulation.
+    // writes it; no blocking call into the runtime from the simulation.
     let (progress_tx, mut progress_rx) = tokio::sync::watch::channel(0.0f64);
-    let stop = Arc::new(AtomicBool::new(false));
     let writer = {
-        let (store, stop) = (q.store.clone(), stop.clone());
+        let (store, lost) = (store.clone(), lost.clone());
         tokio::spawn(async move {
             while progress_rx.changed().await.is_ok() {
                 let f = *progress_rx.borrow_and_update();
-                match jobs::set_progress(&store, id, f).await {
+                match jobs::set_progress(&store, id, attempt, f).await {
                     Ok(true) => {}
-                    Ok(false) => stop.store(true, Ordering::Relaxed),
+                    Ok(false) => lost.store(true, Ordering::Relaxed),
                     Err(e) => tracing::warn!(job = id, "writing progress: {e}"),
                 }
             }
         })
     };
-    let cache = q.cache_dir.clone();
-    let sim_stop = stop.clone();
+    let (sim_lost, shutdown) = (lost.clone(), q.shutdown.clone());
     let outcome = tokio::task::spawn_blocking(move || {
-        let settled = crate::bedfile::cached(&scenario.bed_spec(), &cache)?;
         let mut last = 0.0;
         let out = crate::wheel::run::run(&scenario, &settled, &mut |f| {
             if f - last >= 0.02 || f >= 1.0 {
                 last = f;
                 if progress_tx.send(f).is_err() {
-                    return false; // the server is shutting down
+                    return false; // the process is shutting down
                 }
             }
-            !sim_stop.load(Ordering::Relaxed)
+            !sim_lost.load(Ordering::Relaxed) && !shutdown.load(Ordering::Relaxed)
         })?;
         let json = serde_json::to_string(&out.result)?;
         Ok::<_, anyhow::Error>((json, crate::output::csv::lug_forces_csv(&out)))
@@ -85,35 +207,52 @@ pub async fn run_next_job(q: &Queue) -> Result<Outcome, StoreError> {
     let _ = writer.await;
     match outcome {
         Ok(Ok((json, csv))) => {
-            jobs::finish(&q.store, id, &json, &csv).await?;
+            let written = persist("writing the result", || {
+                jobs::finish(store, id, attempt, &json, &csv)
+            })
+            .await?;
+            if !written {
+                tracing::warn!(
+                    job = id,
+                    attempt,
+                    "result not written: the job is no longer this attempt's"
+                );
+            }
         }
         Ok(Err(e)) => {
-            let cancelled = matches!(
+            let stopped = matches!(
                 e.downcast_ref::<crate::wheel::run::RunError>(),
                 Some(crate::wheel::run::RunError::Cancelled)
             );
-            if !cancelled {
-                jobs::fail(&q.store, id, &format!("{e:#}")).await?;
+            if stopped && !lost.load(Ordering::Relaxed) {
+                // stopped by the shutdown: hand the job back for another worker
+                jobs::release(store, id, attempt).await?;
+            } else if !stopped {
+                let message = format!("{e:#}");
+                persist("writing the failure", || {
+                    jobs::fail(store, id, attempt, &message)
+                })
+                .await?;
             }
         }
         Err(join) => {
             tracing::error!(job = id, "simulation thread panicked: {join}");
-            jobs::fail(&q.store, id, "internal error while simulating").await?;
+            jobs::fail(store, id, attempt, "internal error while simulating").await?;
         }
     }
-    Ok(Outcome::Ran(id))
+    Ok(())
 }
 
-/// Runs jobs until the process ends, sleeping on `wake` (or 1 s) when the queue is empty.
+/// Runs jobs until shut down, sleeping on `wake` (or [`wake::IDLE_POLL`]) when the queue is empty.
 pub async fn worker_loop(q: Queue) {
-    loop {
+    while !q.shutdown.load(Ordering::Relaxed) {
         match run_next_job(&q).await {
             Ok(Outcome::Ran(id)) => tracing::info!(job = id, "job ended"),
             Ok(Outcome::EmptyQueue) => {
-                let _ = tokio::time::timeout(Duration::from_secs(1), q.wake.notified()).await;
+                let _ = tokio::time::timeout(wake::IDLE_POLL, q.wake.notified()).await;
             }
             Err(e) => {
-                tracing::error!("worker: {e}");
+                tracing::error!("worker {}: {e}", q.lease.holder);
                 tokio::time::sleep(Duration::from_secs(1)).await;
             }
         }

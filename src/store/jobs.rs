@@ -1,16 +1,24 @@
-//! Jobs: DEM runs queued in the database and claimed atomically by the workers.
+//! Jobs: DEM runs queued in the database and claimed by the workers under a lease.
 //!
-//! States: queued → running → done | failed, and queued | running → cancelled. A job's identity is
-//! the SHA-256 of its scenario's canonical JSON, so an identical spec is the same job. Jobs left
-//! `running` by a process that died go back to `queued` when the store's owner calls
-//! [`requeue_interrupted`] at start.
+//! States: queued → running → done | failed, and queued | running → cancelled; running → queued
+//! again when its lease runs out or its worker hands it back. A job's identity is the SHA-256 of
+//! its scenario's canonical JSON, so an identical spec is the same job. The claim, the lease and
+//! the fencing by attempt are described in [`super::lease`]; a result is written once: `finish`
+//! needs the current attempt of a running job, and `results` has `job_id` as its primary key.
+//!
+//! On PostgreSQL, queueing a job notifies [`super::JOBS_CHANNEL`] in the same transaction, so idle
+//! workers wake when it commits.
 
 use serde::Serialize;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 use sqlx::FromRow;
 
-use super::{Store, StoreError};
+use super::lease::{
+    abandon_sql, claim_sql, fail_sql, fenced, progress_sql, release_sql, renew_sql, Extra,
+    LeaseTerms,
+};
+use super::{on_backend, sql, Dialect, Sql, Store, StoreError};
 use crate::wheel::spec::Scenario;
 
 /// A job as the API shows it.
@@ -36,6 +44,12 @@ pub struct Job {
     pub started_at: Option<String>,
     /// See `created_at`.
     pub finished_at: Option<String>,
+    /// How many times a worker claimed it (more than 1: a worker died or shut down while running
+    /// it).
+    pub attempts: i64,
+    /// The worker (`host:pid/n`) that claimed it last.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub worker: Option<String>,
 }
 
 #[derive(FromRow)]
@@ -49,6 +63,8 @@ struct Row {
     created_at: String,
     started_at: Option<String>,
     finished_at: Option<String>,
+    attempt: i64,
+    claimed_by: Option<String>,
 }
 
 impl TryFrom<Row> for Job {
@@ -66,23 +82,35 @@ impl TryFrom<Row> for Job {
             created_at: r.created_at,
             started_at: r.started_at,
             finished_at: r.finished_at,
+            attempts: r.attempt,
+            worker: r.claimed_by,
         })
     }
+}
+
+/// A job claimed by a worker: the job, and the attempt that fences the worker's writes.
+#[derive(Debug, Clone)]
+pub struct Claim {
+    /// The job, now running.
+    pub job: Job,
+    /// The holder's token: its writes land only while this is the job's current attempt.
+    pub attempt: i64,
 }
 
 /// The columns of [`Row`].
 macro_rules! columns {
     () => {
-        "id, status, progress, error, lug_id, scenario, created_at, started_at, finished_at"
+        "id, status, progress, error, lug_id, scenario, created_at, started_at, finished_at, \
+         attempt, claimed_by"
     };
 }
 
-/// The current UTC time in SQL.
-macro_rules! now {
-    () => {
-        "strftime('%Y-%m-%dT%H:%M:%fZ', 'now')"
-    };
-}
+const CLAIM: Sql = claim_sql!("jobs", columns!());
+const ABANDON: Sql = abandon_sql!("jobs");
+const RENEW: Sql = renew_sql!("jobs");
+const RELEASE: Sql = release_sql!("jobs");
+const PROGRESS: Sql = progress_sql!("jobs");
+const FAIL: Sql = fail_sql!("jobs");
 
 /// SHA-256 (hex) of the scenario's canonical JSON: fields in declaration order, no whitespace.
 pub fn spec_hash(scenario: &Scenario) -> String {
@@ -93,6 +121,15 @@ pub fn spec_hash(scenario: &Scenario) -> String {
         .collect()
 }
 
+/// Inserts a job unless its spec (`$1`) exists: `$1` spec hash, `$2` scenario JSON, `$3` lug id.
+/// (`WHERE NOT EXISTS` first, so that a repeated spec does not use up an id of PostgreSQL's
+/// sequence; `ON CONFLICT` for two submitters racing.)
+pub(crate) const INSERT: &str = "INSERT INTO jobs (spec_hash, scenario, lug_id) \
+     SELECT $1, $2, $3 WHERE NOT EXISTS (SELECT 1 FROM jobs WHERE spec_hash = $1) \
+     ON CONFLICT DO NOTHING";
+/// Wakes the workers listening on PostgreSQL (delivered when the transaction commits).
+pub(crate) const NOTIFY: &str = "SELECT pg_notify('lugdem_jobs', '')";
+
 /// Queues `scenario` for `lug_id`, or returns the job that already has this spec; the flag says
 /// whether a new job was created.
 pub async fn submit(
@@ -102,31 +139,41 @@ pub async fn submit(
 ) -> Result<(Job, bool), StoreError> {
     let hash = spec_hash(scenario);
     let json = serde_json::to_string(scenario).expect("scenario serialises");
-    let res =
-        sqlx::query("INSERT OR IGNORE INTO jobs (spec_hash, scenario, lug_id) VALUES (?, ?, ?)")
+    let notify = store.dialect() == Dialect::Postgres;
+    let (row, created) = on_backend!(store, pool => {
+        let mut tx = pool.begin().await?;
+        let res = sqlx::query(INSERT)
             .bind(&hash)
             .bind(&json)
             .bind(lug_id)
-            .execute(store.pool())
+            .execute(&mut *tx)
             .await?;
-    let row: Row = sqlx::query_as(concat!(
-        "SELECT ",
-        columns!(),
-        " FROM jobs WHERE spec_hash = ?"
-    ))
-    .bind(&hash)
-    .fetch_one(store.pool())
-    .await?;
-    Ok((Job::try_from(row)?, res.rows_affected() == 1))
+        let created = res.rows_affected() == 1;
+        if created && notify {
+            sqlx::query(NOTIFY).execute(&mut *tx).await?;
+        }
+        let row: Row = sqlx::query_as(concat!(
+            "SELECT ",
+            columns!(),
+            " FROM jobs WHERE spec_hash = $1"
+        ))
+        .bind(&hash)
+        .fetch_one(&mut *tx)
+        .await?;
+        tx.commit().await?;
+        (row, created)
+    });
+    Ok((Job::try_from(row)?, created))
 }
 
 /// The job of `id`.
 pub async fn get(store: &Store, id: i64) -> Result<Option<Job>, StoreError> {
-    let row: Option<Row> =
-        sqlx::query_as(concat!("SELECT ", columns!(), " FROM jobs WHERE id = ?"))
+    let row: Option<Row> = on_backend!(store, pool => {
+        sqlx::query_as(concat!("SELECT ", columns!(), " FROM jobs WHERE id = $1"))
             .bind(id)
-            .fetch_optional(store.pool())
-            .await?;
+            .fetch_optional(pool)
+            .await?
+    });
     row.map(Job::try_from).transpose()
 }
 
@@ -136,175 +183,147 @@ pub async fn list(
     status: Option<&str>,
     lug_id: Option<i64>,
 ) -> Result<Vec<Job>, StoreError> {
-    let rows: Vec<Row> = sqlx::query_as(concat!("SELECT ", columns!(), " FROM jobs WHERE (?1 IS NULL OR status = ?1) AND (?2 IS NULL OR lug_id = ?2) ORDER BY id DESC"))
-    .bind(status)
-    .bind(lug_id)
-    .fetch_all(store.pool())
-    .await?;
+    let rows: Vec<Row> = on_backend!(store, pool => {
+        sqlx::query_as(concat!(
+            "SELECT ",
+            columns!(),
+            " FROM jobs WHERE ($1 IS NULL OR status = $1) AND ($2 IS NULL OR lug_id = $2) \
+             ORDER BY id DESC"
+        ))
+        .bind(status)
+        .bind(lug_id)
+        .fetch_all(pool)
+        .await?
+    });
     rows.into_iter().map(Job::try_from).collect()
 }
 
 /// Jobs waiting to run.
 pub async fn queued_count(store: &Store) -> Result<i64, StoreError> {
-    Ok(
+    Ok(on_backend!(store, pool => {
         sqlx::query_scalar("SELECT COUNT(*) FROM jobs WHERE status = 'queued'")
-            .fetch_one(store.pool())
-            .await?,
-    )
+            .fetch_one(pool)
+            .await?
+    }))
 }
 
-/// Claims the oldest queued job: one statement, so two workers never get the same job.
-pub async fn claim_next(store: &Store) -> Result<Option<Job>, StoreError> {
-    let row: Option<Row> = sqlx::query_as(concat!(
-        "UPDATE jobs SET status = 'running', progress = 0, started_at = ",
-        now!(),
-        "
-         WHERE id = (SELECT id FROM jobs WHERE status = 'queued' ORDER BY id LIMIT 1)
-         RETURNING ",
-        columns!()
-    ))
-    .fetch_optional(store.pool())
-    .await?;
-    row.map(Job::try_from).transpose()
+/// Claims the oldest claimable job (queued, or running with an expired lease) for `terms`; first
+/// fails the jobs abandoned [`super::lease::MAX_ATTEMPTS`] times.
+pub async fn claim_next(store: &Store, terms: &LeaseTerms) -> Result<Option<Claim>, StoreError> {
+    let row: Option<Row> = super::lease::claim(store, &ABANDON, &CLAIM, terms).await?;
+    row.map(|r| {
+        let attempt = r.attempt;
+        Ok(Claim {
+            job: Job::try_from(r)?,
+            attempt,
+        })
+    })
+    .transpose()
 }
 
-/// Records progress of a running job; returns false if the job is no longer running (cancelled).
-pub async fn set_progress(store: &Store, id: i64, progress: f64) -> Result<bool, StoreError> {
-    let r = sqlx::query("UPDATE jobs SET progress = ? WHERE id = ? AND status = 'running'")
-        .bind(progress.clamp(0.0, 1.0))
-        .bind(id)
-        .execute(store.pool())
-        .await?;
-    Ok(r.rows_affected() == 1)
+/// Extends the lease of `attempt` on job `id`; false if the job is no longer this attempt's
+/// (cancelled, or its lease ran out and another worker claimed it).
+pub async fn renew(
+    store: &Store,
+    id: i64,
+    attempt: i64,
+    terms: &LeaseTerms,
+) -> Result<bool, StoreError> {
+    fenced(store, &RENEW, id, attempt, Extra::Millis(terms.millis())).await
 }
 
-/// Stores the result and marks the job done, in one transaction; a job that is no longer running
-/// (cancelled meanwhile) keeps its state and gets no result.
+/// Records progress of a running job; false if the job is no longer this attempt's.
+pub async fn set_progress(
+    store: &Store,
+    id: i64,
+    attempt: i64,
+    progress: f64,
+) -> Result<bool, StoreError> {
+    let f = progress.clamp(0.0, 1.0);
+    fenced(store, &PROGRESS, id, attempt, Extra::Fraction(f)).await
+}
+
+/// Hands a running job back to the queue (its worker is shutting down); false if it was no longer
+/// this attempt's.
+pub async fn release(store: &Store, id: i64, attempt: i64) -> Result<bool, StoreError> {
+    fenced(store, &RELEASE, id, attempt, Extra::None).await
+}
+
+const FINISH: Sql = sql!(
+    "UPDATE jobs SET status = 'done', progress = 1, lease_expires_ms = NULL, finished_at = ",
+    now!(),
+    " WHERE id = $1 AND attempt = $2 AND status = 'running'"
+);
+
+/// Stores the result and marks the job done, in one transaction, if `attempt` still holds the
+/// job. Otherwise (cancelled meanwhile, or a slow worker whose lease was taken over; or the job
+/// is already done) nothing changes: the first result stays, and no second one is written.
 pub async fn finish(
     store: &Store,
     id: i64,
+    attempt: i64,
     result_json: &str,
     lug_forces_csv: &str,
 ) -> Result<bool, StoreError> {
-    let mut tx = store.pool().begin().await?;
-    let r = sqlx::query(concat!(
-        "UPDATE jobs SET status = 'done', progress = 1, finished_at = ",
-        now!(),
-        " WHERE id = ? AND status = 'running'"
-    ))
-    .bind(id)
-    .execute(&mut *tx)
-    .await?;
-    if r.rows_affected() != 1 {
-        tx.rollback().await?;
-        return Ok(false);
-    }
-    sqlx::query("INSERT INTO results (job_id, result, lug_forces_csv) VALUES (?, ?, ?)")
-        .bind(id)
-        .bind(result_json)
-        .bind(lug_forces_csv)
-        .execute(&mut *tx)
-        .await?;
-    tx.commit().await?;
-    Ok(true)
+    let finish = FINISH.pick(store);
+    Ok(on_backend!(store, pool => {
+        let mut tx = pool.begin().await?;
+        let r = sqlx::query(finish)
+            .bind(id)
+            .bind(attempt)
+            .execute(&mut *tx)
+            .await?;
+        if r.rows_affected() != 1 {
+            tx.rollback().await?;
+            false
+        } else {
+            let r = sqlx::query(
+                "INSERT INTO results (job_id, result, lug_forces_csv) VALUES ($1, $2, $3) \
+                 ON CONFLICT (job_id) DO NOTHING",
+            )
+            .bind(id)
+            .bind(result_json)
+            .bind(lug_forces_csv)
+            .execute(&mut *tx)
+            .await?;
+            if r.rows_affected() != 1 {
+                // a result row without a done job: only a foreign write makes one; keep it
+                tx.rollback().await?;
+                return Err(StoreError::Corrupt(format!("job {id} already has a result")));
+            }
+            tx.commit().await?;
+            true
+        }
+    }))
 }
 
-/// Marks a running job failed with `message`.
-pub async fn fail(store: &Store, id: i64, message: &str) -> Result<(), StoreError> {
-    sqlx::query(concat!(
-        "UPDATE jobs SET status = 'failed', error = ?, finished_at = ",
-        now!(),
-        " WHERE id = ? AND status = 'running'"
-    ))
-    .bind(message)
-    .bind(id)
-    .execute(store.pool())
-    .await?;
-    Ok(())
+/// Marks job `id` failed with `message`, if `attempt` still holds it.
+pub async fn fail(store: &Store, id: i64, attempt: i64, message: &str) -> Result<bool, StoreError> {
+    fenced(store, &FAIL, id, attempt, Extra::Text(message)).await
 }
+
+const CANCEL: Sql = sql!(
+    "UPDATE jobs SET status = 'cancelled', lease_expires_ms = NULL, finished_at = ",
+    now!(),
+    " WHERE id = $1 AND status IN ('queued', 'running')"
+);
 
 /// Cancels a queued or running job; returns false if it had already ended.
 pub async fn cancel(store: &Store, id: i64) -> Result<bool, StoreError> {
-    let r = sqlx::query(concat!(
-        "UPDATE jobs SET status = 'cancelled', finished_at = ",
-        now!(),
-        " WHERE id = ? AND status IN ('queued', 'running')"
-    ))
-    .bind(id)
-    .execute(store.pool())
-    .await?;
-    Ok(r.rows_affected() == 1)
-}
-
-/// Puts jobs left running by a dead process back in the queue; returns how many.
-pub async fn requeue_interrupted(store: &Store) -> Result<u64, StoreError> {
-    let r = sqlx::query("UPDATE jobs SET status = 'queued', progress = 0, started_at = NULL WHERE status = 'running'")
-        .execute(store.pool())
-        .await?;
-    Ok(r.rows_affected())
+    let cancel = CANCEL.pick(store);
+    Ok(on_backend!(store, pool => {
+        sqlx::query(cancel).bind(id).execute(pool).await?.rows_affected() == 1
+    }))
 }
 
 /// The stored result.json and lug_forces.csv of a done job.
 pub async fn result(store: &Store, id: i64) -> Result<Option<(String, String)>, StoreError> {
-    Ok(
-        sqlx::query_as("SELECT result, lug_forces_csv FROM results WHERE job_id = ?")
+    Ok(on_backend!(store, pool => {
+        sqlx::query_as("SELECT result, lug_forces_csv FROM results WHERE job_id = $1")
             .bind(id)
-            .fetch_optional(store.pool())
-            .await?,
-    )
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::wheel::spec::preset;
-
-    #[tokio::test]
-    async fn identical_specs_are_one_job_and_a_claim_takes_each_job_once() {
-        let store = Store::open("sqlite::memory:").await.unwrap();
-        let a = preset("quick-standard").unwrap();
-        let mut b = a.clone();
-        b.wheel.pull_n = 3.0;
-        let (ja, new_a) = submit(&store, &a, 1).await.unwrap();
-        let (ja2, new_a2) = submit(&store, &a, 1).await.unwrap();
-        let (jb, _) = submit(&store, &b, 1).await.unwrap();
-        assert!(new_a && !new_a2);
-        assert_eq!(ja.id, ja2.id);
-        assert_ne!(ja.id, jb.id);
-        assert_eq!(queued_count(&store).await.unwrap(), 2);
-        let c1 = claim_next(&store).await.unwrap().unwrap();
-        let c2 = claim_next(&store).await.unwrap().unwrap();
-        assert_eq!((c1.id, c2.id), (ja.id, jb.id), "oldest first");
-        assert!(claim_next(&store).await.unwrap().is_none());
-        assert!(finish(&store, c1.id, "{}", "csv").await.unwrap());
-        assert!(
-            !finish(&store, c1.id, "{}", "csv").await.unwrap(),
-            "a result is written once"
-        );
-        assert_eq!(get(&store, c1.id).await.unwrap().unwrap().status, "done");
-        assert!(cancel(&store, c2.id).await.unwrap());
-        assert!(
-            !set_progress(&store, c2.id, 0.5).await.unwrap(),
-            "the worker learns of the cancel"
-        );
-        assert!(!finish(&store, c2.id, "{}", "").await.unwrap());
-        assert!(
-            result(&store, c2.id).await.unwrap().is_none(),
-            "no half-written result"
-        );
-        assert_eq!(list(&store, Some("done"), None).await.unwrap().len(), 1);
-    }
-
-    #[tokio::test]
-    async fn jobs_left_running_by_a_dead_process_are_queued_again() {
-        let store = Store::open("sqlite::memory:").await.unwrap();
-        let (j, _) = submit(&store, &preset("quick-standard").unwrap(), 1)
-            .await
-            .unwrap();
-        claim_next(&store).await.unwrap().unwrap();
-        assert_eq!(requeue_interrupted(&store).await.unwrap(), 1);
-        assert_eq!(get(&store, j.id).await.unwrap().unwrap().status, "queued");
-    }
+            .fetch_optional(pool)
+            .await?
+    }))
 }
 
 /// A finished job with its result, for comparisons.
@@ -322,12 +341,14 @@ pub struct DoneJob {
 
 /// Every done job with its result, oldest first.
 pub async fn done_with_results(store: &Store) -> Result<Vec<DoneJob>, StoreError> {
-    let rows: Vec<(i64, i64, String, String)> = sqlx::query_as(
-        "SELECT j.id, j.lug_id, j.scenario, r.result FROM jobs j JOIN results r ON r.job_id = j.id
-         WHERE j.status = 'done' ORDER BY j.id",
-    )
-    .fetch_all(store.pool())
-    .await?;
+    let rows: Vec<(i64, i64, String, String)> = on_backend!(store, pool => {
+        sqlx::query_as(
+            "SELECT j.id, j.lug_id, j.scenario, r.result FROM jobs j JOIN results r ON r.job_id = j.id
+             WHERE j.status = 'done' ORDER BY j.id",
+        )
+        .fetch_all(pool)
+        .await?
+    });
     rows.into_iter()
         .map(|(id, lug_id, s, r)| {
             let parse = |t: &str| {

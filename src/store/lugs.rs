@@ -3,7 +3,7 @@
 use serde::Serialize;
 use sqlx::FromRow;
 
-use super::{Store, StoreError};
+use super::{on_backend, Store, StoreError};
 use crate::wheel::lug::{LugShape, BUILTIN};
 
 /// A stored lug section.
@@ -68,26 +68,39 @@ macro_rules! columns {
 pub async fn ensure_builtins(store: &Store) -> Result<(), StoreError> {
     for name in BUILTIN {
         let shape = LugShape::builtin(name).expect("built-in exists");
-        sqlx::query("INSERT OR IGNORE INTO lugs (name, description, vertices_m, builtin) VALUES (?, ?, ?, 1)")
+        let description = format!("built-in section {name} (see the README)");
+        let vertices = serde_json::to_string(shape.vertices_m()).expect("serialises");
+        on_backend!(store, pool => {
+            sqlx::query(
+                "INSERT INTO lugs (name, description, vertices_m, builtin) \
+                 SELECT $1, $2, $3, TRUE WHERE NOT EXISTS (SELECT 1 FROM lugs WHERE name = $1) \
+                 ON CONFLICT DO NOTHING",
+            )
             .bind(name)
-            .bind(format!("built-in section {name} (see the README)"))
-            .bind(serde_json::to_string(shape.vertices_m()).expect("serialises"))
-            .execute(store.pool())
+            .bind(&description)
+            .bind(&vertices)
+            .execute(pool)
             .await?;
+        });
     }
     Ok(())
 }
 
 /// Stores a validated section; a taken name is a conflict.
 pub async fn insert(store: &Store, shape: &LugShape, description: &str) -> Result<Lug, StoreError> {
-    let res = sqlx::query("INSERT INTO lugs (name, description, vertices_m) VALUES (?, ?, ?)")
+    let vertices = serde_json::to_string(shape.vertices_m()).expect("serialises");
+    let res: Result<i64, sqlx::Error> = on_backend!(store, pool => {
+        sqlx::query_scalar(
+            "INSERT INTO lugs (name, description, vertices_m) VALUES ($1, $2, $3) RETURNING id",
+        )
         .bind(shape.name())
         .bind(description)
-        .bind(serde_json::to_string(shape.vertices_m()).expect("serialises"))
-        .execute(store.pool())
-        .await;
+        .bind(&vertices)
+        .fetch_one(pool)
+        .await
+    });
     match res {
-        Ok(r) => get(store, r.last_insert_rowid())
+        Ok(id) => get(store, id)
             .await?
             .ok_or_else(|| StoreError::Corrupt("inserted lug vanished".into())),
         Err(sqlx::Error::Database(e)) if e.is_unique_violation() => Err(StoreError::Conflict(
@@ -99,46 +112,21 @@ pub async fn insert(store: &Store, shape: &LugShape, description: &str) -> Resul
 
 /// The lug of `id`.
 pub async fn get(store: &Store, id: i64) -> Result<Option<Lug>, StoreError> {
-    let row: Option<Row> =
-        sqlx::query_as(concat!("SELECT ", columns!(), " FROM lugs WHERE id = ?"))
+    let row: Option<Row> = on_backend!(store, pool => {
+        sqlx::query_as(concat!("SELECT ", columns!(), " FROM lugs WHERE id = $1"))
             .bind(id)
-            .fetch_optional(store.pool())
-            .await?;
+            .fetch_optional(pool)
+            .await?
+    });
     row.map(Lug::try_from).transpose()
 }
 
 /// All lugs, by id.
 pub async fn list(store: &Store) -> Result<Vec<Lug>, StoreError> {
-    let rows: Vec<Row> = sqlx::query_as(concat!("SELECT ", columns!(), " FROM lugs ORDER BY id"))
-        .fetch_all(store.pool())
-        .await?;
+    let rows: Vec<Row> = on_backend!(store, pool => {
+        sqlx::query_as(concat!("SELECT ", columns!(), " FROM lugs ORDER BY id"))
+            .fetch_all(pool)
+            .await?
+    });
     rows.into_iter().map(Lug::try_from).collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[tokio::test]
-    async fn builtins_exist_from_the_first_start_and_names_are_unique() {
-        let store = Store::open("sqlite::memory:").await.unwrap();
-        let all = list(&store).await.unwrap();
-        assert_eq!(
-            all.iter().map(|l| l.name.as_str()).collect::<Vec<_>>(),
-            BUILTIN
-        );
-        assert!(all.iter().all(|l| l.builtin));
-        let wedge = LugShape::new("wedge", &[[-0.005, 0.0], [0.005, 0.0], [0.0, 0.02]]).unwrap();
-        let lug = insert(&store, &wedge, "a wedge").await.unwrap();
-        assert_eq!(lug.id, 5);
-        assert_eq!(lug.shape().unwrap(), wedge);
-        assert!(matches!(
-            insert(&store, &wedge, "").await,
-            Err(StoreError::Conflict(_))
-        ));
-        assert_eq!(get(&store, 99).await.unwrap(), None);
-        // reopening the same store does not duplicate the built-ins
-        ensure_builtins(&store).await.unwrap();
-        assert_eq!(list(&store).await.unwrap().len(), 5);
-    }
 }

@@ -2,8 +2,8 @@
 
 use serde_json::Value;
 
-use super::jobs::spec_hash;
-use super::{Store, StoreError};
+use super::jobs::{spec_hash, INSERT, NOTIFY};
+use super::{on_backend, Dialect, Store, StoreError};
 use crate::wheel::spec::Scenario;
 
 /// Creates a sweep of `items` (scenario, lug id): each becomes a job (or reuses the job of an
@@ -13,58 +13,67 @@ pub async fn create(
     request: &Value,
     items: &[(Scenario, i64)],
 ) -> Result<(i64, Vec<i64>, usize), StoreError> {
-    let mut tx = store.pool().begin().await?;
-    let mut ids = Vec::with_capacity(items.len());
-    let mut created = 0;
-    for (scenario, lug_id) in items {
-        let hash = spec_hash(scenario);
-        let r = sqlx::query(
-            "INSERT OR IGNORE INTO jobs (spec_hash, scenario, lug_id) VALUES (?, ?, ?)",
-        )
-        .bind(&hash)
-        .bind(serde_json::to_string(scenario).expect("scenario serialises"))
-        .bind(lug_id)
-        .execute(&mut *tx)
-        .await?;
-        created += r.rows_affected() as usize;
-        let id: i64 = sqlx::query_scalar("SELECT id FROM jobs WHERE spec_hash = ?")
-            .bind(&hash)
+    let notify = store.dialect() == Dialect::Postgres;
+    let request = request.to_string();
+    Ok(on_backend!(store, pool => {
+        let mut tx = pool.begin().await?;
+        let mut ids = Vec::with_capacity(items.len());
+        let mut created = 0;
+        for (scenario, lug_id) in items {
+            let hash = spec_hash(scenario);
+            let r = sqlx::query(INSERT)
+                .bind(&hash)
+                .bind(serde_json::to_string(scenario).expect("scenario serialises"))
+                .bind(lug_id)
+                .execute(&mut *tx)
+                .await?;
+            created += r.rows_affected() as usize;
+            let id: i64 = sqlx::query_scalar("SELECT id FROM jobs WHERE spec_hash = $1")
+                .bind(&hash)
+                .fetch_one(&mut *tx)
+                .await?;
+            ids.push(id);
+        }
+        let sweep: i64 = sqlx::query_scalar("INSERT INTO sweeps (request) VALUES ($1) RETURNING id")
+            .bind(&request)
             .fetch_one(&mut *tx)
             .await?;
-        ids.push(id);
-    }
-    let sweep = sqlx::query("INSERT INTO sweeps (request) VALUES (?)")
-        .bind(request.to_string())
-        .execute(&mut *tx)
-        .await?
-        .last_insert_rowid();
-    for (pos, id) in ids.iter().enumerate() {
-        sqlx::query(
-            "INSERT OR IGNORE INTO sweep_jobs (sweep_id, job_id, position) VALUES (?, ?, ?)",
-        )
-        .bind(sweep)
-        .bind(id)
-        .bind(pos as i64)
-        .execute(&mut *tx)
-        .await?;
-    }
-    tx.commit().await?;
-    Ok((sweep, ids, created))
+        for (pos, id) in ids.iter().enumerate() {
+            sqlx::query(
+                "INSERT INTO sweep_jobs (sweep_id, job_id, position) VALUES ($1, $2, $3) \
+                 ON CONFLICT DO NOTHING",
+            )
+            .bind(sweep)
+            .bind(id)
+            .bind(pos as i64)
+            .execute(&mut *tx)
+            .await?;
+        }
+        if created > 0 && notify {
+            sqlx::query(NOTIFY).execute(&mut *tx).await?;
+        }
+        tx.commit().await?;
+        (sweep, ids, created)
+    }))
 }
 
 /// The job ids of sweep `id`, in order; None if there is no such sweep.
 pub async fn jobs_of(store: &Store, id: i64) -> Result<Option<Vec<i64>>, StoreError> {
-    let exists: Option<i64> = sqlx::query_scalar("SELECT id FROM sweeps WHERE id = ?")
-        .bind(id)
-        .fetch_optional(store.pool())
-        .await?;
-    if exists.is_none() {
-        return Ok(None);
-    }
-    Ok(Some(
-        sqlx::query_scalar("SELECT job_id FROM sweep_jobs WHERE sweep_id = ? ORDER BY position")
+    Ok(on_backend!(store, pool => {
+        let exists: Option<i64> = sqlx::query_scalar("SELECT id FROM sweeps WHERE id = $1")
             .bind(id)
-            .fetch_all(store.pool())
-            .await?,
-    ))
+            .fetch_optional(pool)
+            .await?;
+        match exists {
+            None => None,
+            Some(_) => Some(
+                sqlx::query_scalar(
+                    "SELECT job_id FROM sweep_jobs WHERE sweep_id = $1 ORDER BY position",
+                )
+                .bind(id)
+                .fetch_all(pool)
+                .await?,
+            ),
+        }
+    }))
 }

@@ -1,0 +1,110 @@
+//! `lugdem worker`: a worker process with no HTTP. It claims jobs from the database, runs them
+//! with `--threads` simulation threads and writes their results; run as many as there are cores
+//! to spare, on as many machines as reach the database (PostgreSQL; a SQLite file works for
+//! workers on the same machine as the server).
+//!
+//! SIGTERM or Ctrl-C stops it cleanly: the running job is handed back to the queue. SIGKILL or a
+//! lost machine leaves the job to its lease: it runs again once the lease runs out. While the
+//! database is unreachable the worker keeps retrying (and keeps a finished result for up to a
+//! minute); it exits with an error only if the database is unreachable at start.
+
+use std::path::PathBuf;
+use std::sync::atomic::Ordering;
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::{bail, Context, Result};
+use tokio::sync::Notify;
+
+use crate::queue::{wake, worker_loop, Queue};
+use crate::store::Store;
+
+/// Arguments of `lugdem worker`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Database URL: postgres://user:password@host/db (or sqlite:FILE on the server's machine).
+    #[arg(long, env = "LUGDEM_DATABASE")]
+    database: String,
+    /// Simulation threads (rayon) for this worker's jobs (default: the number of cores).
+    #[arg(long, env = "LUGDEM_THREADS")]
+    threads: Option<usize>,
+    /// Lease of a running job (s): if this worker dies, its job runs again after this long.
+    #[arg(long, env = "LUGDEM_LEASE_S", default_value_t = crate::queue::DEFAULT_LEASE_S)]
+    lease_s: f64,
+    /// Directory caching settled beds on this machine.
+    #[arg(long, env = "LUGDEM_CACHE_DIR", default_value = "target/lugdem-cache")]
+    cache: PathBuf,
+}
+
+/// A lease from seconds, refused unless between 1 s and 1 h.
+pub(crate) fn lease_duration(s: f64) -> Result<Duration> {
+    if !(1.0..=3600.0).contains(&s) {
+        bail!("--lease-s must be between 1 and 3600 s (got {s})");
+    }
+    Ok(Duration::from_secs_f64(s))
+}
+
+/// Resolves on SIGTERM or Ctrl-C.
+pub(crate) async fn shutdown_signal() {
+    let ctrl_c = tokio::signal::ctrl_c();
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{signal, SignalKind};
+        match signal(SignalKind::terminate()) {
+            Ok(mut term) => {
+                tokio::select! {
+                    _ = ctrl_c => {}
+                    _ = term.recv() => {}
+                }
+            }
+            Err(_) => {
+                let _ = ctrl_c.await;
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = ctrl_c.await;
+    }
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let lease = lease_duration(args.lease_s)?;
+    if let Some(n) = args.threads {
+        if n == 0 {
+            bail!("--threads must be at least 1");
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .context("setting up the simulation threads")?;
+    }
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?;
+    rt.block_on(async move {
+        let store = Store::open(&args.database)
+            .await
+            .with_context(|| format!("opening {}", super::serve_cmd::redact(&args.database)))?;
+        let wake = Arc::new(Notify::new());
+        wake::listen(&store, wake.clone());
+        let mut queue = Queue::new(store.clone(), args.cache.clone(), wake);
+        queue.lease.duration = lease;
+        eprintln!(
+            "lugdem worker {} on {} ({} simulation threads, lease {} s)",
+            queue.lease.holder,
+            super::serve_cmd::redact(&args.database),
+            rayon::current_num_threads(),
+            args.lease_s
+        );
+        let shutdown = queue.shutdown.clone();
+        let worker = tokio::spawn(worker_loop(queue));
+        shutdown_signal().await;
+        eprintln!("lugdem worker: stopping; a running job goes back to the queue");
+        shutdown.store(true, Ordering::Relaxed);
+        let _ = tokio::time::timeout(Duration::from_secs(30), worker).await;
+        store.close().await;
+        Ok(())
+    })
+}

@@ -1,0 +1,92 @@
+//! Where a job's settled bed comes from, cheapest first: this machine's file cache, then the
+//! store (a bed another worker settled, perhaps on another machine), and only then settling it
+//! here, under a lock so that two workers do not settle the same bed at the same moment. A bed
+//! settled here goes to the store and the file cache.
+//!
+//! The lock is taken in two places: a per-key mutex in this process (the workers of one
+//! `lugdem serve`), then [`store::beds::lock_settling`] across processes on PostgreSQL. After the
+//! lock, the store is read again: the bed may have been settled while this worker waited.
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::{Arc, Mutex, OnceLock};
+
+use anyhow::{Context, Result};
+
+use crate::bedfile;
+use crate::dem::{BedSpec, World};
+use crate::store::{self, Store};
+
+/// Where [`obtain`] found the bed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BedSource {
+    /// This machine's file cache.
+    File,
+    /// The store: settled by another worker.
+    Store,
+    /// Settled by this call.
+    Settled,
+}
+
+/// The per-key settling mutexes of this process.
+fn local_lock(key: &str) -> Arc<tokio::sync::Mutex<()>> {
+    static LOCKS: OnceLock<Mutex<HashMap<String, Arc<tokio::sync::Mutex<()>>>>> = OnceLock::new();
+    let mut map = LOCKS
+        .get_or_init(Default::default)
+        .lock()
+        .expect("lock map poisoned");
+    map.entry(key.to_string()).or_default().clone()
+}
+
+/// The file cache's copy, if it loads.
+fn from_file(dir: &Path, spec: &BedSpec) -> Option<World> {
+    let path = bedfile::cache_path(dir, spec);
+    path.exists().then(|| bedfile::load(&path).ok()).flatten()
+}
+
+/// The store's copy, also written to the file cache.
+async fn from_store(store: &Store, key: &str, dir: &Path, spec: &BedSpec) -> Result<Option<World>> {
+    let Some(bytes) = store::beds::get(store, key).await? else {
+        return Ok(None);
+    };
+    let world = World::from_bytes(&bytes).with_context(|| format!("stored bed {key}"))?;
+    if let Err(e) = bedfile::save(&world, &bedfile::cache_path(dir, spec)) {
+        tracing::warn!("caching bed {key} on disk: {e:#}");
+    }
+    Ok(Some(world))
+}
+
+/// The settled bed of `spec`, and where it came from.
+pub async fn obtain(store: &Store, dir: &Path, spec: &BedSpec) -> Result<(World, BedSource)> {
+    if let Some(w) = from_file(dir, spec) {
+        return Ok((w, BedSource::File));
+    }
+    let key = bedfile::spec_key(spec);
+    if let Some(w) = from_store(store, &key, dir, spec).await? {
+        return Ok((w, BedSource::Store));
+    }
+    let local = local_lock(&key);
+    let _local = local.lock().await;
+    let shared = store::beds::lock_settling(store, &key).await?;
+    let found = match from_file(dir, spec) {
+        Some(w) => Some((w, BedSource::File)),
+        None => from_store(store, &key, dir, spec)
+            .await?
+            .map(|w| (w, BedSource::Store)),
+    };
+    if let Some(found) = found {
+        shared.release().await?;
+        return Ok(found);
+    }
+    let (spec2, dir2) = (spec.clone(), dir.to_path_buf());
+    let world = tokio::task::spawn_blocking(move || {
+        let (world, _) = bedfile::prepare(&spec2)?;
+        bedfile::save(&world, &bedfile::cache_path(&dir2, &spec2))?;
+        Ok::<_, anyhow::Error>(world)
+    })
+    .await
+    .context("settling thread")??;
+    store::beds::put(store, &key, &world.to_bytes()).await?;
+    shared.release().await?;
+    Ok((world, BedSource::Settled))
+}

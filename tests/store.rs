@@ -1,0 +1,305 @@
+//! The store on each backend (in-memory SQLite, and a fresh PostgreSQL database when
+//! `LUGDEM_TEST_POSTGRES_URL` is set): lugs, deduplication, the claim, the lease and its fencing,
+//! sweeps and shared beds.
+
+mod common;
+
+use std::collections::HashSet;
+use std::time::Duration;
+
+use lugdem::store::lease::{LeaseTerms, MAX_ATTEMPTS};
+use lugdem::store::{beds, jobs, lugs, sweeps, Store, StoreError};
+use lugdem::wheel::lug::{LugShape, BUILTIN};
+use lugdem::wheel::spec::{preset, Scenario};
+
+async fn open(url: &str) -> Store {
+    Store::open(url)
+        .await
+        .unwrap_or_else(|e| panic!("{url}: {e}"))
+}
+
+fn terms(holder: &str, ms: u64) -> LeaseTerms {
+    LeaseTerms::new(holder, Duration::from_millis(ms))
+}
+
+/// The quick preset at pull `pull_n`: a distinct job per pull.
+fn scenario(pull_n: f64) -> Scenario {
+    let mut s = preset("quick-standard").unwrap();
+    s.wheel.pull_n = pull_n;
+    s
+}
+
+/// Runs `$body` (an async block using `url`) on each backend.
+macro_rules! on_each_backend {
+    ($name:ident, |$url:ident| $body:block) => {
+        #[tokio::test]
+        async fn $name() {
+            for $url in common::backends(stringify!($name)).await {
+                let $url: &str = &$url;
+                $body
+            }
+        }
+    };
+}
+
+on_each_backend!(
+    builtins_exist_from_the_first_start_and_names_are_unique,
+    |url| {
+        let store = open(url).await;
+        let all = lugs::list(&store).await.unwrap();
+        assert_eq!(
+            all.iter().map(|l| l.name.as_str()).collect::<Vec<_>>(),
+            BUILTIN
+        );
+        assert!(all.iter().all(|l| l.builtin));
+        let wedge = LugShape::new("wedge", &[[-0.005, 0.0], [0.005, 0.0], [0.0, 0.02]]).unwrap();
+        let lug = lugs::insert(&store, &wedge, "a wedge").await.unwrap();
+        assert_eq!(lug.id, 5, "{url}");
+        assert_eq!(lug.shape().unwrap(), wedge);
+        // opening the same database again (another worker) neither duplicates the built-ins nor
+        // uses up ids
+        if !url.contains(":memory:") {
+            let again = open(url).await;
+            assert_eq!(lugs::list(&again).await.unwrap().len(), 5);
+            let other =
+                LugShape::new("other", &[[-0.004, 0.0], [0.004, 0.0], [0.0, 0.01]]).unwrap();
+            assert_eq!(lugs::insert(&again, &other, "").await.unwrap().id, 6);
+        }
+        assert!(matches!(
+            lugs::insert(&store, &wedge, "").await,
+            Err(StoreError::Conflict(_))
+        ));
+        assert_eq!(lugs::get(&store, 99).await.unwrap(), None);
+    }
+);
+
+on_each_backend!(
+    identical_specs_are_one_job_and_a_claim_takes_each_job_once,
+    |url| {
+        let store = open(url).await;
+        let w = terms("w", 60_000);
+        let (ja, new_a) = jobs::submit(&store, &scenario(1.0), 1).await.unwrap();
+        let (ja2, new_a2) = jobs::submit(&store, &scenario(1.0), 1).await.unwrap();
+        let (jb, _) = jobs::submit(&store, &scenario(3.0), 1).await.unwrap();
+        assert!(new_a && !new_a2);
+        assert_eq!(ja.id, ja2.id);
+        assert_eq!(jb.id, ja.id + 1, "a repeated spec uses up no id");
+        assert_eq!(jobs::queued_count(&store).await.unwrap(), 2);
+        let c1 = jobs::claim_next(&store, &w).await.unwrap().unwrap();
+        let c2 = jobs::claim_next(&store, &w).await.unwrap().unwrap();
+        assert_eq!((c1.job.id, c2.job.id), (ja.id, jb.id), "oldest first");
+        assert_eq!((c1.attempt, c1.job.attempts), (1, 1));
+        assert_eq!(c1.job.worker.as_deref(), Some("w"));
+        assert!(jobs::claim_next(&store, &w).await.unwrap().is_none());
+        assert!(jobs::finish(&store, c1.job.id, c1.attempt, "{}", "csv")
+            .await
+            .unwrap());
+        assert!(
+            !jobs::finish(&store, c1.job.id, c1.attempt, "{\"x\": 1}", "other")
+                .await
+                .unwrap(),
+            "a result is written once"
+        );
+        assert_eq!(
+            jobs::result(&store, c1.job.id).await.unwrap(),
+            Some(("{}".to_string(), "csv".to_string()))
+        );
+        assert_eq!(
+            jobs::get(&store, c1.job.id).await.unwrap().unwrap().status,
+            "done"
+        );
+        assert!(jobs::cancel(&store, c2.job.id).await.unwrap());
+        assert!(
+            !jobs::set_progress(&store, c2.job.id, c2.attempt, 0.5)
+                .await
+                .unwrap(),
+            "the worker learns of the cancel"
+        );
+        assert!(!jobs::renew(&store, c2.job.id, c2.attempt, &w)
+            .await
+            .unwrap());
+        assert!(!jobs::finish(&store, c2.job.id, c2.attempt, "{}", "")
+            .await
+            .unwrap());
+        assert!(
+            jobs::result(&store, c2.job.id).await.unwrap().is_none(),
+            "no half-written result"
+        );
+        assert_eq!(
+            jobs::list(&store, Some("done"), None).await.unwrap().len(),
+            1
+        );
+        assert_eq!(jobs::list(&store, None, Some(2)).await.unwrap().len(), 0);
+    }
+);
+
+on_each_backend!(
+    a_job_whose_lease_runs_out_runs_again_and_its_late_first_worker_cannot_write,
+    |url| {
+        let store = open(url).await;
+        let (job, _) = jobs::submit(&store, &scenario(2.0), 1).await.unwrap();
+        let (a, b) = (terms("a", 200), terms("b", 60_000));
+        let first = jobs::claim_next(&store, &a).await.unwrap().unwrap();
+        assert!(
+            jobs::claim_next(&store, &b).await.unwrap().is_none(),
+            "a live lease keeps the job"
+        );
+        tokio::time::sleep(Duration::from_millis(400)).await; // a stops renewing: it "died"
+        let second = jobs::claim_next(&store, &b).await.unwrap().unwrap();
+        assert_eq!(second.job.id, job.id);
+        assert_eq!((first.attempt, second.attempt), (1, 2));
+        assert_eq!(second.job.worker.as_deref(), Some("b"));
+        // a comes back late: none of its writes land
+        assert!(!jobs::renew(&store, job.id, first.attempt, &a)
+            .await
+            .unwrap());
+        assert!(!jobs::set_progress(&store, job.id, first.attempt, 0.9)
+            .await
+            .unwrap());
+        assert!(!jobs::fail(&store, job.id, first.attempt, "late")
+            .await
+            .unwrap());
+        assert!(
+            !jobs::finish(&store, job.id, first.attempt, "{\"by\": \"a\"}", "a")
+                .await
+                .unwrap()
+        );
+        assert!(
+            jobs::finish(&store, job.id, second.attempt, "{\"by\": \"b\"}", "b")
+                .await
+                .unwrap()
+        );
+        // and after b's result, a late finish of either attempt changes nothing
+        for attempt in [first.attempt, second.attempt] {
+            assert!(
+                !jobs::finish(&store, job.id, attempt, "{\"by\": \"late\"}", "x")
+                    .await
+                    .unwrap()
+            );
+        }
+        assert_eq!(
+            jobs::result(&store, job.id).await.unwrap(),
+            Some(("{\"by\": \"b\"}".to_string(), "b".to_string()))
+        );
+        let done = jobs::get(&store, job.id).await.unwrap().unwrap();
+        assert_eq!((done.status.as_str(), done.attempts), ("done", 2));
+        assert!(jobs::claim_next(&store, &b).await.unwrap().is_none());
+    }
+);
+
+on_each_backend!(
+    a_renewed_lease_keeps_the_job_and_a_released_job_is_claimed_at_once,
+    |url| {
+        let store = open(url).await;
+        let (job, _) = jobs::submit(&store, &scenario(2.5), 1).await.unwrap();
+        let (a, b) = (terms("a", 300), terms("b", 60_000));
+        let c = jobs::claim_next(&store, &a).await.unwrap().unwrap();
+        for _ in 0..6 {
+            tokio::time::sleep(Duration::from_millis(100)).await;
+            assert!(jobs::renew(&store, job.id, c.attempt, &a).await.unwrap());
+            assert!(
+                jobs::claim_next(&store, &b).await.unwrap().is_none(),
+                "renewed: still a's after {} ms",
+                600
+            );
+        }
+        assert!(jobs::release(&store, job.id, c.attempt).await.unwrap());
+        let q = jobs::get(&store, job.id).await.unwrap().unwrap();
+        assert_eq!((q.status.as_str(), q.worker), ("queued", None));
+        let again = jobs::claim_next(&store, &b).await.unwrap().unwrap();
+        assert_eq!((again.job.id, again.attempt), (job.id, 2));
+    }
+);
+
+on_each_backend!(
+    a_job_abandoned_at_every_attempt_is_failed_not_claimed_forever,
+    |url| {
+        let store = open(url).await;
+        let (job, _) = jobs::submit(&store, &scenario(4.0), 1).await.unwrap();
+        let short = terms("dies", 1);
+        for attempt in 1..=MAX_ATTEMPTS {
+            tokio::time::sleep(Duration::from_millis(5)).await;
+            let c = jobs::claim_next(&store, &short).await.unwrap().unwrap();
+            assert_eq!(c.attempt, attempt);
+        }
+        tokio::time::sleep(Duration::from_millis(5)).await;
+        assert!(jobs::claim_next(&store, &short).await.unwrap().is_none());
+        let j = jobs::get(&store, job.id).await.unwrap().unwrap();
+        assert_eq!(j.status, "failed");
+        assert!(j.error.unwrap().contains("abandoned after"));
+    }
+);
+
+on_each_backend!(concurrent_claimers_never_get_the_same_job, |url| {
+    let store = open(url).await;
+    let mut ids = HashSet::new();
+    for i in 0..12 {
+        ids.insert(
+            jobs::submit(&store, &scenario(1.0 + i as f64), 1)
+                .await
+                .unwrap()
+                .0
+                .id,
+        );
+    }
+    let claimers: Vec<_> = (0..4)
+        .map(|w| {
+            let store = store.clone();
+            tokio::spawn(async move {
+                let t = terms(&format!("w{w}"), 60_000);
+                let mut got = Vec::new();
+                while let Some(c) = jobs::claim_next(&store, &t).await.unwrap() {
+                    got.push(c.job.id);
+                }
+                got
+            })
+        })
+        .collect();
+    let mut claimed = Vec::new();
+    for c in claimers {
+        claimed.extend(c.await.unwrap());
+    }
+    claimed.sort();
+    let mut want: Vec<i64> = ids.into_iter().collect();
+    want.sort();
+    assert_eq!(claimed, want, "each job claimed once");
+});
+
+on_each_backend!(
+    a_sweep_is_created_in_one_transaction_and_reuses_identical_jobs,
+    |url| {
+        let store = open(url).await;
+        let (existing, _) = jobs::submit(&store, &scenario(2.0), 1).await.unwrap();
+        let items = [(scenario(2.0), 1), (scenario(6.0), 1)];
+        let (sweep, ids, created) = sweeps::create(&store, &serde_json::json!({"x": 1}), &items)
+            .await
+            .unwrap();
+        assert_eq!(ids[0], existing.id);
+        assert_eq!(created, 1);
+        assert_eq!(sweeps::jobs_of(&store, sweep).await.unwrap(), Some(ids));
+        assert_eq!(sweeps::jobs_of(&store, sweep + 1).await.unwrap(), None);
+        // a sweep naming a lug that does not exist leaves nothing behind
+        let bad = [(scenario(9.0), 1), (scenario(10.0), 999)];
+        assert!(sweeps::create(&store, &serde_json::json!({}), &bad)
+            .await
+            .is_err());
+        assert_eq!(jobs::list(&store, None, None).await.unwrap().len(), 2);
+    }
+);
+
+on_each_backend!(a_bed_is_stored_once_under_its_key, |url| {
+    let store = open(url).await;
+    assert_eq!(beds::get(&store, "k").await.unwrap(), None);
+    assert!(!beds::exists(&store, "k").await.unwrap());
+    assert!(beds::put(&store, "k", &[1, 2, 3]).await.unwrap());
+    assert!(!beds::put(&store, "k", &[9]).await.unwrap(), "written once");
+    assert_eq!(beds::get(&store, "k").await.unwrap(), Some(vec![1, 2, 3]));
+    let lock = beds::lock_settling(&store, "k").await.unwrap();
+    lock.release().await.unwrap();
+});
+
+#[tokio::test]
+async fn an_unknown_database_url_is_refused_with_a_clear_message() {
+    let e = Store::open("mysql://x").await.unwrap_err();
+    assert!(e.to_string().contains("unsupported database URL"), "{e}");
+}
