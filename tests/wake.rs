@@ -1,0 +1,68 @@
+//! Idle workers wake on new jobs: on PostgreSQL through `LISTEN lugdem_jobs`, notified in the
+//! transaction that queues a job or a sweep, so a worker on another machine starts within
+//! moments rather than at its next poll.
+
+mod common;
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use lugdem::queue::wake;
+use lugdem::store::{jobs, sweeps, Store};
+use lugdem::wheel::spec::preset;
+use tokio::sync::Notify;
+
+/// Waits up to 5 s for `notify`, after `act` (retried: the listener may still be connecting).
+async fn woken_by<F, Fut>(notify: &Notify, mut act: F) -> bool
+where
+    F: FnMut(u32) -> Fut,
+    Fut: std::future::Future<Output = ()>,
+{
+    for i in 0..5 {
+        let woken = notify.notified();
+        tokio::pin!(woken);
+        woken.as_mut().enable();
+        act(i).await;
+        if tokio::time::timeout(Duration::from_secs(1), woken)
+            .await
+            .is_ok()
+        {
+            return true;
+        }
+    }
+    false
+}
+
+#[tokio::test]
+async fn a_worker_listening_on_postgres_wakes_when_a_job_or_a_sweep_is_queued() {
+    let Some(admin) = common::postgres_admin_url("a_worker_listening_on_postgres_wakes") else {
+        return;
+    };
+    let url = common::fresh_postgres(&admin).await;
+    let api = Store::open(&url).await.unwrap();
+    let worker = Store::open(&url).await.unwrap(); // another process's pool
+    let notify = Arc::new(Notify::new());
+    wake::listen(&worker, notify.clone());
+    let woken = woken_by(&notify, |i| {
+        let api = api.clone();
+        async move {
+            let mut s = preset("quick-standard").unwrap();
+            s.wheel.pull_n = 1.0 + f64::from(i);
+            jobs::submit(&api, &s, 1).await.unwrap();
+        }
+    })
+    .await;
+    assert!(woken, "no notification for a submitted job");
+    let woken = woken_by(&notify, |i| {
+        let api = api.clone();
+        async move {
+            let mut s = preset("quick-standard").unwrap();
+            s.wheel.pull_n = 20.0 + f64::from(i);
+            sweeps::create(&api, &serde_json::json!({}), &[(s, 1)])
+                .await
+                .unwrap();
+        }
+    })
+    .await;
+    assert!(woken, "no notification for a sweep");
+}
