@@ -303,3 +303,41 @@ async fn an_unknown_database_url_is_refused_with_a_clear_message() {
     let e = Store::open("mysql://x").await.unwrap_err();
     assert!(e.to_string().contains("unsupported database URL"), "{e}");
 }
+
+on_each_backend!(
+    a_restarted_process_requeues_the_jobs_of_dead_processes_of_its_machine,
+    |url| {
+        let store = open(url).await;
+        let me = lugdem::store::lease::process_name();
+        let host = me.rsplit_once(':').unwrap().0.to_string();
+        let holders = [
+            format!("{host}:4999999/0"), // no such pid (pid_max is at most 4194304)
+            format!("{me}/1"),           // alive: this test
+            "elsewhere:1/0".to_string(), // another machine: left to its lease
+        ];
+        let mut ids = Vec::new();
+        for (i, h) in holders.iter().enumerate() {
+            jobs::submit(&store, &scenario(30.0 + i as f64), 1)
+                .await
+                .unwrap();
+            let c = jobs::claim_next(&store, &terms(h, 60_000))
+                .await
+                .unwrap()
+                .unwrap();
+            ids.push(c.job.id);
+        }
+        assert_eq!(
+            lugdem::queue::reclaim_orphans_of_this_host(&store)
+                .await
+                .unwrap(),
+            1
+        );
+        let status = |id| {
+            let store = store.clone();
+            async move { jobs::get(&store, id).await.unwrap().unwrap().status }
+        };
+        assert_eq!(status(ids[0]).await, "queued");
+        assert_eq!(status(ids[1]).await, "running");
+        assert_eq!(status(ids[2]).await, "running");
+    }
+);

@@ -11,7 +11,7 @@ use tokio::sync::Notify;
 
 use super::worker_cmd::{lease_duration, shutdown_signal};
 use crate::api::{app, AppState};
-use crate::queue::{wake, worker_loop, Queue};
+use crate::queue::{reclaim_orphans_of_this_host, wake, worker_loop, Queue};
 use crate::store::Store;
 
 /// Arguments of `lugdem serve`.
@@ -55,6 +55,12 @@ async fn serve(args: Args) -> Result<()> {
         .await
         .with_context(|| format!("opening {}", args.database))?;
     let wake = Arc::new(Notify::new());
+    let requeued = reclaim_orphans_of_this_host(&store).await?;
+    if requeued > 0 {
+        eprintln!(
+            "{requeued} job(s) interrupted when a process of this machine died are queued again"
+        );
+    }
     let workers = args.workers.unwrap_or_else(|| {
         std::thread::available_parallelism()
             .map(|n| n.get())

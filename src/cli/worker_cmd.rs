@@ -4,7 +4,8 @@
 //! workers on the same machine as the server).
 //!
 //! SIGTERM or Ctrl-C stops it cleanly: the running job is handed back to the queue. SIGKILL or a
-//! lost machine leaves the job to its lease: it runs again once the lease runs out. While the
+//! lost machine leaves the job to its lease: it runs again once the lease runs out (or at once,
+//! when a server or worker starts on the same machine and finds its holder's pid gone). While the
 //! database is unreachable the worker keeps retrying (and keeps a finished result for up to a
 //! minute); it exits with an error only if the database is unreachable at start.
 
@@ -16,7 +17,7 @@ use std::time::Duration;
 use anyhow::{bail, Context, Result};
 use tokio::sync::Notify;
 
-use crate::queue::{wake, worker_loop, Queue};
+use crate::queue::{reclaim_orphans_of_this_host, wake, worker_loop, Queue};
 use crate::store::Store;
 
 /// Arguments of `lugdem worker`.
@@ -87,6 +88,10 @@ pub fn run(args: Args) -> Result<()> {
         let store = Store::open(&args.database)
             .await
             .with_context(|| format!("opening {}", super::serve_cmd::redact(&args.database)))?;
+        let requeued = reclaim_orphans_of_this_host(&store).await?;
+        if requeued > 0 {
+            eprintln!("{requeued} job(s) of dead processes of this machine are queued again");
+        }
         let wake = Arc::new(Notify::new());
         wake::listen(&store, wake.clone());
         let mut queue = Queue::new(store.clone(), args.cache.clone(), wake);

@@ -243,6 +243,30 @@ async fn run_claimed(
     Ok(())
 }
 
+/// Hands back the running jobs of dead processes of this machine (a server or worker that
+/// crashed and is being started again), so they run now rather than when their leases run out.
+/// A holder counts as dead when it names this host and its pid has no `/proc` entry; where there
+/// is no `/proc`, nothing is handed back and leases do the work. Returns how many.
+pub async fn reclaim_orphans_of_this_host(store: &Store) -> Result<u64, StoreError> {
+    if !std::path::Path::new("/proc/self").exists() {
+        return Ok(0);
+    }
+    let me = crate::store::lease::process_name();
+    let host = me.rsplit_once(':').map_or(me.as_str(), |(h, _)| h);
+    let mut n = 0;
+    for (id, attempt, holder) in jobs::running_by(store, &format!("{host}:")).await? {
+        let pid = holder[host.len() + 1..].split('/').next().unwrap_or("");
+        let alive = pid.parse::<u32>().is_ok_and(|p| {
+            p == std::process::id() || std::path::Path::new(&format!("/proc/{p}")).exists()
+        });
+        if !alive && jobs::release(store, id, attempt).await? {
+            tracing::warn!(job = id, "{holder} died while running it: queued again");
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
 /// Runs jobs until shut down, sleeping on `wake` (or [`wake::IDLE_POLL`]) when the queue is empty.
 pub async fn worker_loop(q: Queue) {
     while !q.shutdown.load(Ordering::Relaxed) {

@@ -249,6 +249,24 @@ pub async fn release(store: &Store, id: i64, attempt: i64) -> Result<bool, Store
     fenced(store, &RELEASE, id, attempt, Extra::None).await
 }
 
+/// The running jobs claimed by holders whose name starts with `prefix` (`host:`): (id, attempt,
+/// holder).
+pub async fn running_by(
+    store: &Store,
+    prefix: &str,
+) -> Result<Vec<(i64, i64, String)>, StoreError> {
+    let pattern = format!("{}%", prefix.replace(['%', '_'], ""));
+    Ok(on_backend!(store, pool => {
+        sqlx::query_as(
+            "SELECT id, attempt, claimed_by FROM jobs WHERE status = 'running' \
+             AND claimed_by LIKE $1 ORDER BY id",
+        )
+        .bind(&pattern)
+        .fetch_all(pool)
+        .await?
+    }))
+}
+
 const FINISH: Sql = sql!(
     "UPDATE jobs SET status = 'done', progress = 1, lease_expires_ms = NULL, finished_at = ",
     now!(),
