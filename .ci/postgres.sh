@@ -2,7 +2,8 @@
 # postgresql if no initdb is found, creates a cluster in a temporary folder owned by the postgres
 # user (PostgreSQL refuses to run as root), listening on 127.0.0.1 on a free port with its socket
 # in that folder, and exports LUGDEM_TEST_POSTGRES_URL and LUGDEM_REQUIRE_POSTGRES=1; `pg_stop`
-# stops it and removes the folder.
+# stops it and removes the folder. It also exports LUGDEM_TEST_POSTGRES_RESTART, the command
+# restarting the cluster, for the test of a database restart.
 
 pg_bin() {
   ls -d /usr/lib/postgresql/*/bin 2>/dev/null | sort -V | tail -n 1
@@ -11,6 +12,14 @@ pg_bin() {
 # Runs a command as the postgres user when we are root, as ourselves otherwise.
 pg_as() {
   if [ "$(id -u)" = 0 ]; then runuser -u postgres -- "$@"; else "$@"; fi
+}
+
+# The command restarting the cluster in $2 (binaries in $1, port $3).
+pg_restart_command() {
+  local prefix=""
+  if [ "$(id -u)" = 0 ]; then prefix="runuser -u postgres -- "; fi
+  echo "${prefix}$1/pg_ctl -D $2/data -l $2/server.log -w -m fast \
+-o '-c listen_addresses=127.0.0.1 -p $3 -k $2 -c fsync=off -c max_connections=300' restart >/dev/null"
 }
 
 pg_start() {
@@ -32,6 +41,8 @@ pg_start() {
   PG_CTL="$bin/pg_ctl"
   export LUGDEM_TEST_POSTGRES_URL="postgres://lugdem@127.0.0.1:$port/postgres"
   export LUGDEM_REQUIRE_POSTGRES=1
+  # for tests/db_restart.rs: a fast restart, which drops every connection
+  export LUGDEM_TEST_POSTGRES_RESTART="$(pg_restart_command "$bin" "$PG_DIR" "$port")"
   echo "PostgreSQL $("$bin/postgres" --version | awk '{print $3}') on 127.0.0.1:$port ($PG_DIR)"
 }
 

@@ -13,7 +13,6 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use common::{free_port, http};
-use serde_json::Value;
 
 const LEASE_S: &str = "3";
 
@@ -65,7 +64,7 @@ fn sweep_with_a_killed_worker(url: &str) {
     let cache = tmp.path().join("cache");
     let port = free_port();
     let addr = format!("127.0.0.1:{port}");
-    let mut server = spawn(
+    let server = spawn(
         &[
             "serve",
             "--database",

@@ -1,6 +1,6 @@
 //! The API's one error type: every failure becomes `{"error": {"code", "message", "field"?}}` with a
-//! 4xx status; store and internal errors are logged and answered with a plain 500 that echoes
-//! nothing.
+//! 4xx status; an unreachable database (restarting, say) is a 503 `database_unavailable`; other
+//! store and internal errors are logged and answered with a plain 500 that echoes nothing.
 
 use axum::extract::rejection::JsonRejection;
 use axum::http::StatusCode;
@@ -100,6 +100,15 @@ impl From<StoreError> for ApiError {
         match e {
             StoreError::Conflict(what) => {
                 ApiError::conflict(format!("{what} already exists"), Some("name".into()))
+            }
+            other if other.is_unavailable() => {
+                tracing::warn!("store unavailable: {other}");
+                ApiError {
+                    status: StatusCode::SERVICE_UNAVAILABLE,
+                    code: "database_unavailable",
+                    message: "the database is unreachable (restarting?); retry shortly".into(),
+                    field: None,
+                }
             }
             other => {
                 tracing::error!("store: {other}");
