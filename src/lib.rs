@@ -10,6 +10,7 @@ pub mod api;
 pub mod bedfile;
 pub mod bench;
 pub mod bench_api;
+pub mod bench_workers;
 pub mod cli;
 pub mod output;
 pub mod progress;

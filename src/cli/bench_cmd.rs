@@ -1,4 +1,5 @@
-//! `lugdem bench`: JSON lines of the kernel's speed on 1 and 2 threads.
+//! `lugdem bench`: JSON lines of the kernel's speed on 1 and 2 threads, and of the other
+//! scenarios (a seed-scale pass, the API under load, a cluster of workers).
 
 use std::path::PathBuf;
 
@@ -16,6 +17,9 @@ pub enum Scenario {
     Seed,
     /// Latency of GET /api/comparison on loopback while two jobs run.
     Api,
+    /// Throughput of 1 and 2 `lugdem worker` processes on PostgreSQL (`--database`; `--threads`
+    /// gives the worker counts).
+    Workers,
 }
 
 /// Arguments of `lugdem bench`.
@@ -30,12 +34,15 @@ pub struct Args {
     /// Repeats per thread count (the median is reported).
     #[arg(long, default_value_t = 3)]
     repeats: usize,
-    /// Thread counts to measure.
+    /// Thread counts to measure (worker process counts for `--scenario workers`).
     #[arg(long, value_delimiter = ',', default_values_t = vec![1, 2])]
     threads: Vec<usize>,
     /// Directory caching the settled bench bed.
     #[arg(long, default_value = "target/lugdem-cache")]
     cache: PathBuf,
+    /// For `--scenario workers`: a PostgreSQL server URL whose user may create databases.
+    #[arg(long, env = "LUGDEM_BENCH_DATABASE")]
+    database: Option<String>,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -45,6 +52,30 @@ pub fn run(args: Args) -> Result<()> {
             .build()?;
         let line = rt.block_on(crate::bench_api::api_load(2000, args.cache.clone()))?;
         println!("{}", serde_json::to_string(&line)?);
+        return Ok(());
+    }
+    if let Scenario::Workers = args.scenario {
+        let Some(url) = args.database.as_deref() else {
+            anyhow::bail!("--scenario workers needs --database postgres://…");
+        };
+        let rt = tokio::runtime::Builder::new_multi_thread()
+            .enable_all()
+            .build()?;
+        let lines = rt.block_on(crate::bench_workers::workers(
+            url,
+            &args.threads,
+            args.cache.clone(),
+        ))?;
+        for line in &lines {
+            println!("{}", serde_json::to_string(line)?);
+        }
+        if let (Some(a), Some(b)) = (lines.first(), lines.last()) {
+            println!(
+                "{}",
+                serde_json::json!({"scenario": "workers", "ratio": b.jobs_per_s / a.jobs_per_s,
+                    "of_workers": [a.workers, b.workers]})
+            );
+        }
         return Ok(());
     }
     if let Scenario::Seed = args.scenario {
