@@ -59,6 +59,11 @@ fn counts(url: &str) -> (i64, i64, i64) {
         })
 }
 
+/// The pid in a worker's name, `host:pid` or `host:pid/n`.
+fn pid_of(worker: &str) -> Option<u32> {
+    worker.rsplit_once(':')?.1.split('/').next()?.parse().ok()
+}
+
 fn sweep_with_a_killed_worker(url: &str) {
     let tmp = tempfile::tempdir().unwrap();
     let cache = tmp.path().join("cache");
@@ -118,8 +123,7 @@ fn sweep_with_a_killed_worker(url: &str) {
     let (victim_job, victim_pid) = wait_until("a job under way", Duration::from_secs(120), || {
         let (_, jobs) = http(port, "GET", "/api/jobs?status=running", None)?;
         jobs.as_array()?.iter().find_map(|j| {
-            let worker = j["worker"].as_str()?;
-            let pid: u32 = worker.rsplit_once(':')?.1.split('/').next()?.parse().ok()?;
+            let pid = pid_of(j["worker"].as_str()?)?;
             (j["progress"].as_f64()? > 0.1).then_some((j["id"].as_i64()?, pid))
         })
     });
@@ -145,11 +149,9 @@ fn sweep_with_a_killed_worker(url: &str) {
                 j["attempts"].as_i64() >= Some(2),
                 "the killed job ran again: {j}"
             );
-            assert!(
-                !j["worker"]
-                    .as_str()
-                    .unwrap()
-                    .contains(&format!(":{victim_pid}/")),
+            assert_ne!(
+                pid_of(j["worker"].as_str().unwrap()),
+                Some(victim_pid),
                 "and another worker finished it: {j}"
             );
         }
