@@ -138,13 +138,13 @@ on_each_backend!(
     |url| {
         let store = open(url).await;
         let (job, _) = jobs::submit(&store, &scenario(2.0), 1).await.unwrap();
-        let (a, b) = (terms("a", 200), terms("b", 60_000));
+        let (a, b) = (terms("a", 1_000), terms("b", 60_000));
         let first = jobs::claim_next(&store, &a).await.unwrap().unwrap();
         assert!(
             jobs::claim_next(&store, &b).await.unwrap().is_none(),
             "a live lease keeps the job"
         );
-        tokio::time::sleep(Duration::from_millis(400)).await; // a stops renewing: it "died"
+        tokio::time::sleep(Duration::from_millis(1_300)).await; // a stops renewing: it "died"
         let second = jobs::claim_next(&store, &b).await.unwrap().unwrap();
         assert_eq!(second.job.id, job.id);
         assert_eq!((first.attempt, second.attempt), (1, 2));
@@ -192,15 +192,16 @@ on_each_backend!(
     |url| {
         let store = open(url).await;
         let (job, _) = jobs::submit(&store, &scenario(2.5), 1).await.unwrap();
-        let (a, b) = (terms("a", 300), terms("b", 60_000));
+        let (a, b) = (terms("a", 1_000), terms("b", 60_000));
         let c = jobs::claim_next(&store, &a).await.unwrap().unwrap();
-        for _ in 0..6 {
-            tokio::time::sleep(Duration::from_millis(100)).await;
+        // renewed every 250 ms, the 1 s lease holds for 2 s
+        for i in 1..=8 {
+            tokio::time::sleep(Duration::from_millis(250)).await;
             assert!(jobs::renew(&store, job.id, c.attempt, &a).await.unwrap());
             assert!(
                 jobs::claim_next(&store, &b).await.unwrap().is_none(),
                 "renewed: still a's after {} ms",
-                600
+                250 * i
             );
         }
         assert!(jobs::release(&store, job.id, c.attempt).await.unwrap());
