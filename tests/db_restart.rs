@@ -8,20 +8,22 @@
 
 mod common;
 
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{free_port, http};
+use common::{free_port, http, Proc};
 
-fn spawn(args: &[&str], cache: &std::path::Path) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_lugdem"))
-        .args(args)
-        .env("LUGDEM_CACHE_DIR", cache)
-        .env("CI", "1")
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap()
+fn spawn(args: &[&str], cache: &std::path::Path) -> Proc {
+    Proc(
+        Command::new(env!("CARGO_BIN_EXE_lugdem"))
+            .args(args)
+            .env("LUGDEM_CACHE_DIR", cache)
+            .env("CI", "1")
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap(),
+    )
 }
 
 fn wait_until<T>(what: &str, limit: Duration, mut f: impl FnMut() -> Option<T>) -> T {
@@ -56,7 +58,7 @@ fn the_server_and_the_workers_carry_on_after_postgres_restarts() {
     let cache = tmp.path().join("cache");
     let port = free_port();
     let addr = format!("127.0.0.1:{port}");
-    let mut server = spawn(
+    let server = spawn(
         &[
             "serve",
             "--database",
@@ -71,7 +73,7 @@ fn the_server_and_the_workers_carry_on_after_postgres_restarts() {
     wait_until("the server starts", Duration::from_secs(30), || {
         http(port, "GET", "/healthz", None)
     });
-    let mut worker = spawn(
+    let worker = spawn(
         &[
             "worker",
             "--database",
@@ -118,8 +120,5 @@ fn the_server_and_the_workers_carry_on_after_postgres_restarts() {
         assert_eq!(j["status"], "done", "{j}");
         assert!(j["result"]["slip"].is_number(), "{j}");
     }
-    for c in [&mut worker, &mut server] {
-        let _ = c.kill();
-        let _ = c.wait();
-    }
+    drop((worker, server));
 }

@@ -9,23 +9,25 @@
 
 mod common;
 
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{free_port, http};
+use common::{free_port, http, Proc};
 
 const LEASE_S: &str = "3";
 
-fn spawn(args: &[&str], cache: &std::path::Path, log: &std::path::Path) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_lugdem"))
-        .args(args)
-        .env("LUGDEM_CACHE_DIR", cache)
-        .env("RUST_LOG", "lugdem=info")
-        .env("CI", "1")
-        .stdout(Stdio::null())
-        .stderr(std::fs::File::create(log).unwrap())
-        .spawn()
-        .unwrap()
+fn spawn(args: &[&str], cache: &std::path::Path, log: &std::path::Path) -> Proc {
+    Proc(
+        Command::new(env!("CARGO_BIN_EXE_lugdem"))
+            .args(args)
+            .env("LUGDEM_CACHE_DIR", cache)
+            .env("RUST_LOG", "lugdem=info")
+            .env("CI", "1")
+            .stdout(Stdio::null())
+            .stderr(std::fs::File::create(log).unwrap())
+            .spawn()
+            .unwrap(),
+    )
 }
 
 /// Polls `f` every 100 ms until it returns Some, for at most `limit`.
@@ -85,7 +87,7 @@ fn sweep_with_a_killed_worker(url: &str) {
     wait_until("the server starts", Duration::from_secs(30), || {
         http(port, "GET", "/healthz", None)
     });
-    let mut workers: Vec<Child> = (0..3)
+    let mut workers: Vec<Proc> = (0..3)
         .map(|i| {
             spawn(
                 &[
@@ -129,11 +131,11 @@ fn sweep_with_a_killed_worker(url: &str) {
     });
     let i = workers
         .iter()
-        .position(|w| w.id() == victim_pid)
+        .position(|w| w.0.id() == victim_pid)
         .expect("the job's worker is one of ours");
     let mut victim = workers.remove(i);
-    victim.kill().unwrap(); // SIGKILL: no chance to hand the job back
-    victim.wait().unwrap();
+    victim.0.kill().unwrap(); // SIGKILL: no chance to hand the job back
+    victim.0.wait().unwrap();
 
     let done = wait_until("the sweep finishes", Duration::from_secs(240), || {
         let (_, v) = http(port, "GET", &format!("/api/sweeps/{sweep_id}"), None)?;
@@ -161,11 +163,7 @@ fn sweep_with_a_killed_worker(url: &str) {
         (12, 12, 12),
         "12 jobs, 12 results, one per job: nothing lost, nothing duplicated"
     );
-    workers.push(server);
-    for mut c in workers {
-        let _ = c.kill();
-        let _ = c.wait();
-    }
+    drop((workers, server));
 }
 
 #[test]

@@ -23,7 +23,7 @@ pub fn listen(store: &Store, wake: Arc<Notify>) {
         return;
     };
     tokio::spawn(async move {
-        loop {
+        while !pool.is_closed() {
             let mut listener = match PgListener::connect_with(&pool).await {
                 Ok(l) => l,
                 Err(e) => {
@@ -40,6 +40,7 @@ pub fn listen(store: &Store, wake: Arc<Notify>) {
             loop {
                 match listener.recv().await {
                     Ok(_) => wake.notify_waiters(),
+                    Err(_) if pool.is_closed() => return,
                     Err(e) => {
                         tracing::warn!("waiting for {JOBS_CHANNEL}: {e}");
                         tokio::time::sleep(IDLE_POLL).await;

@@ -110,3 +110,13 @@ pub fn http(
         .unwrap_or(serde_json::Value::Null);
     Some((status, json))
 }
+
+/// A child process killed when dropped, so that a failing test leaves no server or worker behind.
+pub struct Proc(pub std::process::Child);
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
