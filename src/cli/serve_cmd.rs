@@ -53,7 +53,7 @@ async fn serve(args: Args) -> Result<()> {
     let lease = lease_duration(args.lease_s)?;
     let store = Store::open(&args.database)
         .await
-        .with_context(|| format!("opening {}", args.database))?;
+        .with_context(|| format!("opening {}", redact(&args.database)))?;
     let wake = Arc::new(Notify::new());
     let requeued = reclaim_orphans_of_this_host(&store).await?;
     if requeued > 0 {
@@ -101,7 +101,7 @@ async fn serve(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// The database URL without its password, for logs.
+/// The database URL without its password, for logs and error messages.
 pub(crate) fn redact(url: &str) -> String {
     match (url.find("://"), url.rfind('@')) {
         (Some(s), Some(at)) if at > s => match url[s + 3..at].find(':') {
@@ -109,5 +109,23 @@ pub(crate) fn redact(url: &str) -> String {
             None => url.to_string(),
         },
         _ => url.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::redact;
+
+    #[test]
+    fn a_database_password_never_reaches_the_logs() {
+        assert_eq!(
+            redact("postgres://lugdem:s3cret@db.example:5432/lugdem"),
+            "postgres://lugdem:***@db.example:5432/lugdem"
+        );
+        assert_eq!(
+            redact("postgres://lugdem@db/lugdem"),
+            "postgres://lugdem@db/lugdem"
+        );
+        assert_eq!(redact("sqlite:lugdem.db"), "sqlite:lugdem.db");
     }
 }
