@@ -11,6 +11,7 @@ pub mod bedfile;
 pub mod bench;
 pub mod bench_api;
 pub mod bench_diagnosis;
+pub mod bench_workers;
 pub mod cli;
 pub mod diagnosis;
 pub mod output;

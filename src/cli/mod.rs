@@ -1,4 +1,4 @@
-//! The command line: `lugdem serve`, `run`, `sweep`, `synth`, `diagnose`, `presets`,
+//! The command line: `lugdem serve`, `worker`, `run`, `sweep`, `synth`, `diagnose`, `presets`,
 //! `bed`, `bench`.
 //!
 //! Errors are printed as one message with its causes ("error: loading bed x.bed: cannot read saved
@@ -12,6 +12,7 @@ mod run_cmd;
 mod serve_cmd;
 mod sweep_cmd;
 mod synth_cmd;
+mod worker_cmd;
 
 use std::process::ExitCode;
 
@@ -43,6 +44,8 @@ enum Command {
     Diagnose(diagnose_cmd::Args),
     /// Serve the HTTP API with its job workers (127.0.0.1:8080, ./lugdem.db).
     Serve(serve_cmd::Args),
+    /// Run queued jobs from a shared database, with no HTTP (one of a cluster's workers).
+    Worker(worker_cmd::Args),
 }
 
 /// Runs the command line and maps errors to an exit code.
@@ -63,6 +66,7 @@ pub fn main() -> ExitCode {
         Command::Synth(a) => synth_cmd::run(a),
         Command::Diagnose(a) => diagnose_cmd::run(a),
         Command::Serve(a) => serve_cmd::run(a),
+        Command::Worker(a) => worker_cmd::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -295,9 +295,14 @@ pub fn diagnose(
     // 2. the candidates, fitted on the calibration points
     let mut searches: Vec<Search> = Vec::new();
     for cand in &settings.candidates {
-        searches.push(fit(&runner, cand.effect(), cand.form(), settings, &cal, &|sims| {
-            chi2(&residuals(&cal_obs, sims, &prelim, bed_in_data))
-        })?);
+        searches.push(fit(
+            &runner,
+            cand.effect(),
+            cand.form(),
+            settings,
+            &cal,
+            &|sims| chi2(&residuals(&cal_obs, sims, &prelim, bed_in_data)),
+        )?);
         if cancelled() {
             return Err(DiagnosisError::Cancelled);
         }
@@ -329,7 +334,8 @@ pub fn diagnose(
     let mut fitted: Vec<Fitted> = searches
         .into_iter()
         .map(|s| {
-            let chi2_cal = |sims: &PointSims| chi2(&residuals(&cal_obs, sims, &scatter, bed_in_data));
+            let chi2_cal =
+                |sims: &PointSims| chi2(&residuals(&cal_obs, sims, &scatter, bed_in_data));
             let k = s.effect.params().len() as f64;
             let trace = s
                 .trace
@@ -349,7 +355,11 @@ pub fn diagnose(
             let mut result = CandidateResult {
                 effect: s.effect,
                 form: (s.effect == Effect::DepthProfile).then_some(s.form),
-                params: s.best.as_ref().map(|b| named(s.effect, b)).unwrap_or_default(),
+                params: s
+                    .best
+                    .as_ref()
+                    .map(|b| named(s.effect, b))
+                    .unwrap_or_default(),
                 gap_calibration: f64::NAN,
                 gap_withheld: f64::NAN,
                 score: f64::INFINITY,
