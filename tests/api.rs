@@ -10,7 +10,7 @@ use axum::body::Body;
 use axum::http::{Request, StatusCode};
 use http_body_util::BodyExt;
 use lugdem::api::{app, AppState};
-use lugdem::queue::{run_next_job, Outcome, Queue};
+use lugdem::queue::{run_next, run_next_job, Outcome, Queue};
 use lugdem::store::Store;
 use serde_json::{json, Value};
 use tokio::sync::Notify;
@@ -533,6 +533,9 @@ async fn the_openapi_document_describes_every_endpoint_and_the_docs_page_is_serv
         "/api/sweeps",
         "/api/sweeps/{id}",
         "/api/comparison",
+        "/api/diagnoses",
+        "/api/diagnoses/{id}",
+        "/api/diagnoses/{id}/report.html",
     ] {
         assert!(
             paths.contains_key(p),
@@ -614,4 +617,145 @@ async fn a_job_whose_simulation_fails_is_marked_failed_with_its_message_and_the_
     assert!(v.get("result").is_none());
     let (_, v, _) = t.call("GET", &format!("/api/jobs/{good_id}"), None).await;
     assert_eq!(v["status"], "done");
+}
+
+/// A measured data set on the quick bed: three pulls, slip and sinkage, the middle one calibrating.
+fn measured(sinkage_m: f64) -> Value {
+    let points: Vec<Value> = [4.0, 10.0, 16.0]
+        .iter()
+        .map(|p| {
+            json!({
+                "vertical_load_n": 40.0, "pull_n": p,
+                "slip": {"value": 0.02 * p}, "sinkage_m": {"value": sinkage_m}
+            })
+        })
+        .collect();
+    json!({
+        "schema": "lugdem.measured/1",
+        "description": "three pulls",
+        "baseline": {"preset": "quick-standard", "run": {"duration_s": 0.6}},
+        "points": points
+    })
+}
+
+#[tokio::test]
+async fn a_script_submits_a_diagnosis_a_worker_runs_it_and_reads_where_the_gap_lies() {
+    for url in common::backends(
+        "a_script_submits_a_diagnosis_a_worker_runs_it_and_reads_where_the_gap_lies",
+    )
+    .await
+    {
+        a_script_submits_a_diagnosis_a_worker_runs_it_and_reads_where_the_gap_lies_on(&url).await;
+    }
+}
+
+async fn a_script_submits_a_diagnosis_a_worker_runs_it_and_reads_where_the_gap_lies_on(url: &str) {
+    let t = spawn_app(url, 100).await;
+    // a rut ten times deeper than the model makes: the gap is in the sinkage
+    let body = json!({
+        "measured": measured(0.08),
+        "settings": {"candidates": ["wheel_friction"], "evaluations": 3, "seeds": 2}
+    });
+    let (s, v, text) = t
+        .call("POST", "/api/diagnoses", Some(&body.to_string()))
+        .await;
+    assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+    assert_eq!(v["status"], "queued");
+    let id = v["id"].as_i64().unwrap();
+    // the same workers run jobs and diagnoses; with no job queued, the step takes the diagnosis
+    assert_eq!(run_next(&t.queue).await.unwrap(), Outcome::Diagnosed(id));
+    assert_eq!(run_next(&t.queue).await.unwrap(), Outcome::EmptyQueue);
+    let (s, v, text) = t.call("GET", &format!("/api/diagnoses/{id}"), None).await;
+    assert_eq!(s, StatusCode::OK);
+    assert_eq!(v["status"], "done", "{text}");
+    assert_eq!(v["progress"], 1.0);
+    let r = &v["report"];
+    assert_eq!(r["schema"], "lugdem.diagnosis/1");
+    assert!(r["baseline_gap"].as_f64().unwrap() > r["noise_gap"].as_f64().unwrap());
+    assert_eq!(
+        r["breakdown"][0]["observable"], "sinkage",
+        "{}",
+        r["breakdown"]
+    );
+    assert_eq!(r["candidates"][0]["effect"], "wheel_friction");
+    assert_eq!(r["candidates"][0]["evaluations"], 3);
+    assert!(r["verdict"]["reason"].as_str().unwrap().len() > 10);
+    let (s, _, html) = t
+        .call("GET", &format!("/api/diagnoses/{id}/report.html"), None)
+        .await;
+    assert_eq!(s, StatusCode::OK);
+    assert!(html.contains("Sim-to-real gap diagnosis") && html.contains("<svg"));
+    let (s, v, _) = t.call("GET", "/api/diagnoses", None).await;
+    assert_eq!(s, StatusCode::OK);
+    assert_eq!(v[0]["id"], id);
+    assert!(v[0].get("report").is_none(), "the list leaves reports out");
+}
+
+#[tokio::test]
+async fn bad_diagnoses_are_refused_with_the_field_and_a_cancelled_one_never_runs() {
+    for url in
+        common::backends("bad_diagnoses_are_refused_with_the_field_and_a_cancelled_one_never_runs")
+            .await
+    {
+        bad_diagnoses_are_refused_with_the_field_and_a_cancelled_one_never_runs_on(&url).await;
+    }
+}
+
+async fn bad_diagnoses_are_refused_with_the_field_and_a_cancelled_one_never_runs_on(url: &str) {
+    let t = spawn_app(url, 100).await;
+    let refused = |body: Value, field: &'static str| {
+        let t = &t;
+        async move {
+            let (s, v, text) = t
+                .call("POST", "/api/diagnoses", Some(&body.to_string()))
+                .await;
+            assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY, "{text}");
+            assert_eq!(v["error"]["field"], field, "{text}");
+        }
+    };
+    let mut m = measured(0.01);
+    m["points"][1]["slip"]["sigma"] = json!(-1.0);
+    refused(json!({"measured": m}), "measured.points[1].slip.sigma").await;
+    let mut m = measured(0.01);
+    m["points"][2]["sinkge_m"] = json!({"value": 0.01});
+    refused(json!({"measured": m}), "measured.points[2].sinkge_m").await;
+    refused(
+        json!({"measured": measured(0.01), "settings": {"evaluations": 0}}),
+        "settings.evaluations",
+    )
+    .await;
+    refused(
+        json!({"measured": measured(0.01), "settings": {"candidates": ["gravity"]}}),
+        "settings.candidates[0]",
+    )
+    .await;
+    let mut m = measured(0.01);
+    m["points"][0]["conditions"] = json!({"wheel": {"frction": 1.0}});
+    refused(json!({"measured": m}), "measured.points[0]: wheel.frction").await;
+    let mut m = measured(0.01);
+    m["baseline"]["run"]["duration_s"] = json!(60.0);
+    refused(json!({"measured": m}), "measured.points[0]").await;
+    let (s, _, _) = t.call("GET", "/api/diagnoses/999", None).await;
+    assert_eq!(s, StatusCode::NOT_FOUND);
+
+    let body = json!({"measured": measured(0.01)});
+    let (s, v, _) = t
+        .call("POST", "/api/diagnoses", Some(&body.to_string()))
+        .await;
+    assert_eq!(s, StatusCode::ACCEPTED);
+    let id = v["id"].as_i64().unwrap();
+    let (s, v, _) = t
+        .call("DELETE", &format!("/api/diagnoses/{id}"), None)
+        .await;
+    assert_eq!(s, StatusCode::OK);
+    assert_eq!(v["status"], "cancelled");
+    let (s, _, _) = t
+        .call("DELETE", &format!("/api/diagnoses/{id}"), None)
+        .await;
+    assert_eq!(s, StatusCode::CONFLICT);
+    assert_eq!(run_next(&t.queue).await.unwrap(), Outcome::EmptyQueue);
+    let (s, _, _) = t
+        .call("GET", &format!("/api/diagnoses/{id}/report.html"), None)
+        .await;
+    assert_eq!(s, StatusCode::NOT_FOUND);
 }

@@ -9,13 +9,17 @@
 //!   `GET /api/jobs/{id}/plots/{name}.svg`
 //! * `GET /api/comparison?preset=&vertical_load_n=&pull_n=` as JSON, CSV or HTML
 //! * `POST /api/sweeps` {lug_ids, pulls_n, …} → 202 {id, job_ids}; `GET /api/sweeps/{id}`
+//! * `POST /api/diagnoses` {measured, settings?} → 202; `GET /api/diagnoses`,
+//!   `GET /api/diagnoses/{id}` (status, progress, report), `GET /api/diagnoses/{id}/report.html`,
+//!   `DELETE /api/diagnoses/{id}`
 //! * `/` the browser form (`static/`, compiled in)
 //!
-//! Bodies are limited to 64 KiB; bad input is a 4xx with `{"error": {"code", "message", "field"}}`.
+//! Bodies are limited to 64 KiB (a diagnosis's to 1 MiB); bad input is a 4xx with `{"error": {"code", "message", "field"}}`.
 //! With `LUGDEM_API_TOKEN` set, writes need `Authorization: Bearer <token>`.
 
 pub mod auth;
 pub mod comparison;
+pub mod diagnoses;
 pub mod error;
 pub mod jobs;
 pub mod lugs;
@@ -26,6 +30,7 @@ pub mod sweeps;
 use std::sync::Arc;
 
 use axum::extract::DefaultBodyLimit;
+use axum::handler::Handler;
 use axum::routing::get;
 use axum::{Json, Router};
 use serde_json::json;
@@ -35,6 +40,8 @@ use crate::store::Store;
 
 /// Largest request body (bytes).
 pub const BODY_LIMIT: usize = 64 * 1024;
+/// Largest body of `POST /api/diagnoses` (a measured data set may hold many force samples).
+pub const DIAGNOSIS_BODY_LIMIT: usize = 1024 * 1024;
 
 /// What the handlers share.
 #[derive(Clone)]
@@ -64,6 +71,19 @@ pub fn app(state: AppState) -> Router {
         .route("/api/comparison", get(comparison::comparison))
         .route("/api/sweeps", axum::routing::post(sweeps::create))
         .route("/api/sweeps/{id}", get(sweeps::get_one))
+        .route(
+            "/api/diagnoses",
+            get(diagnoses::list)
+                .post(diagnoses::create.layer(DefaultBodyLimit::max(DIAGNOSIS_BODY_LIMIT))),
+        )
+        .route(
+            "/api/diagnoses/{id}",
+            get(diagnoses::get_one).delete(diagnoses::cancel),
+        )
+        .route(
+            "/api/diagnoses/{id}/report.html",
+            get(diagnoses::report_html),
+        )
         .merge(openapi::routes())
         .merge(static_files::routes())
         .layer(DefaultBodyLimit::max(BODY_LIMIT))

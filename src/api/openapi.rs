@@ -29,6 +29,11 @@ use super::AppState;
         super::sweeps::create,
         super::sweeps::get_one,
         super::comparison::comparison,
+        super::diagnoses::create,
+        super::diagnoses::list,
+        super::diagnoses::get_one,
+        super::diagnoses::report_html,
+        super::diagnoses::cancel,
     ),
     components(schemas(
         crate::store::lugs::Lug,
@@ -38,6 +43,8 @@ use super::AppState;
         super::jobs::JobView,
         super::sweeps::NewSweep,
         super::comparison::ComparisonRow,
+        super::diagnoses::NewDiagnosis,
+        crate::store::diagnoses::Diagnosis,
         super::error::ErrorBody,
         super::error::ErrorDetail,
     ))

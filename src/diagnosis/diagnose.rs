@@ -691,6 +691,10 @@ mod tests {
         );
         assert_eq!(r.candidates[0].effect, Effect::Adhesion);
         assert!(r.verdict.pattern.as_ref().unwrap().matches);
+        // report.json reads back, failed values and all
+        let json = serde_json::to_string(&r).unwrap();
+        let back: DiagnosisReport = serde_json::from_str(&json).unwrap();
+        assert_eq!(back.verdict.effect, r.verdict.effect);
         // progress counts every planned simulation at most once
         assert!(r.simulations <= 2 * (4 + 2 * (16 * 2 + 2)));
     }

@@ -10,6 +10,12 @@ use super::gap::{BreakdownRow, Scatter};
 /// The schema tag of a report.
 pub const REPORT_SCHEMA: &str = "lugdem.diagnosis/1";
 
+/// Reads a number that JSON holds as null where it was not finite (serde_json writes NaN and ±∞
+/// as null): a failed candidate's gaps, say. Null reads back as NaN.
+pub(crate) fn nan_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
 /// A diagnosis.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct DiagnosisReport {
@@ -18,12 +24,16 @@ pub struct DiagnosisReport {
     /// The data set's description.
     pub description: String,
     /// Gap of the baseline over all points.
+    #[serde(deserialize_with = "nan_null")]
     pub baseline_gap: f64,
     /// Gap of the baseline on the calibration points.
+    #[serde(deserialize_with = "nan_null")]
     pub baseline_gap_calibration: f64,
     /// Gap of the baseline on the withheld points.
+    #[serde(deserialize_with = "nan_null")]
     pub baseline_gap_withheld: f64,
     /// The gap a model within the noise stays below, for this number of residuals.
+    #[serde(deserialize_with = "nan_null")]
     pub noise_gap: f64,
     /// Residuals behind `baseline_gap`.
     pub residual_count: usize,
@@ -42,6 +52,7 @@ pub struct DiagnosisReport {
     /// Simulations run.
     pub simulations: usize,
     /// Wall time (s).
+    #[serde(deserialize_with = "nan_null")]
     pub wall_s: f64,
 }
 
@@ -56,19 +67,23 @@ pub struct CandidateResult {
     /// Fitted parameters by name.
     pub params: BTreeMap<String, f64>,
     /// Gap left on the calibration points.
+    #[serde(deserialize_with = "nan_null")]
     pub gap_calibration: f64,
     /// Gap on the withheld points with the fitted parameters.
+    #[serde(deserialize_with = "nan_null")]
     pub gap_withheld: f64,
     /// BIC-style score on the calibration points, χ² + k·ln N (lower is better).
+    #[serde(deserialize_with = "nan_null")]
     pub score: f64,
     /// Baseline's score minus this one (positive: better than the baseline).
+    #[serde(deserialize_with = "nan_null")]
     pub score_gain: f64,
     /// Simulated parameter sets.
     pub evaluations: usize,
     /// `fitted`, `overfitting` (helps the calibration points only) or `failed`.
     pub status: String,
     /// Why it failed, or other remarks.
-    #[serde(skip_serializing_if = "String::is_empty")]
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub note: String,
     /// Every parameter set tried, with its calibration gap.
     pub trace: Vec<TraceRow>,
@@ -80,6 +95,7 @@ pub struct TraceRow {
     /// Parameters by name.
     pub params: BTreeMap<String, f64>,
     /// Gap on the calibration points (infinite: the simulation failed).
+    #[serde(deserialize_with = "nan_null")]
     pub gap_calibration: f64,
 }
 
@@ -91,14 +107,19 @@ pub struct Verdict {
     /// Its fitted parameters.
     pub params: BTreeMap<String, f64>,
     /// Gap on the withheld points, baseline.
+    #[serde(deserialize_with = "nan_null")]
     pub gap_withheld_before: f64,
     /// Gap on the withheld points with the effect (= before when none is found).
+    #[serde(deserialize_with = "nan_null")]
     pub gap_withheld_after: f64,
     /// 1 − after/before.
+    #[serde(deserialize_with = "nan_null")]
     pub shrink: f64,
     /// Gap on the calibration points, baseline.
+    #[serde(deserialize_with = "nan_null")]
     pub gap_calibration_before: f64,
     /// Gap on the calibration points with the effect.
+    #[serde(deserialize_with = "nan_null")]
     pub gap_calibration_after: f64,
     /// In words.
     pub reason: String,
@@ -113,8 +134,10 @@ pub struct PatternCheck {
     /// The breakdown's largest group, e.g. `sinkage / high`.
     pub top_group: String,
     /// Fraction of that group's χ² that the winner removes.
+    #[serde(deserialize_with = "nan_null")]
     pub top_group_removed: f64,
     /// Cosine similarity between the baseline's χ² by group and the χ² removed by group.
+    #[serde(deserialize_with = "nan_null")]
     pub similarity: f64,
     /// True when the winner removes at least half of the top group's χ².
     pub matches: bool,
@@ -129,12 +152,16 @@ pub struct ObservationRow {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub at: Option<f64>,
     /// Measured value.
+    #[serde(deserialize_with = "nan_null")]
     pub measured: f64,
     /// Its uncertainty.
+    #[serde(deserialize_with = "nan_null")]
     pub sigma: f64,
     /// Baseline simulation (mean over seeds).
+    #[serde(deserialize_with = "nan_null")]
     pub baseline: f64,
     /// Normalised residual of the baseline.
+    #[serde(deserialize_with = "nan_null")]
     pub residual_baseline: f64,
     /// The winner's simulation, if an effect was found.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -156,8 +183,10 @@ pub struct PointReport {
     /// Lug section name.
     pub lug: String,
     /// Vertical load (N).
+    #[serde(deserialize_with = "nan_null")]
     pub vertical_load_n: f64,
     /// Pull (N).
+    #[serde(deserialize_with = "nan_null")]
     pub pull_n: f64,
     /// The observations.
     pub observations: Vec<ObservationRow>,
@@ -211,8 +240,10 @@ pub struct Settings {
     pub first_seed: Option<u64>,
     /// Least score gain (BIC units) for a candidate to count as better than the baseline.
     /// Default 6 ("strong" evidence).
+    #[serde(deserialize_with = "nan_null")]
     pub min_score_gain: f64,
     /// Least withheld-gap shrink for the winner not to count as overfitting. Default 0.1.
+    #[serde(deserialize_with = "nan_null")]
     pub min_withheld_shrink: f64,
 }
 

@@ -13,6 +13,7 @@
 //! simulation and hands the job back to the queue at once, instead of leaving it to its lease.
 
 pub mod beds;
+pub mod diagnoses;
 pub mod wake;
 
 use std::path::PathBuf;
@@ -35,6 +36,8 @@ pub const DEFAULT_LEASE_S: f64 = 20.0;
 pub enum Outcome {
     /// Ran (to done, failed or cancelled) the job of this id, or handed it back.
     Ran(i64),
+    /// Ran (to done, failed or cancelled) the diagnosis of this id, or handed it back.
+    Diagnosed(i64),
     /// Nothing was queued.
     EmptyQueue,
 }
@@ -79,7 +82,7 @@ impl Queue {
 
 /// Retries a store write while the database is unreachable (restarting, say), for up to a minute:
 /// a finished simulation's result is worth waiting for.
-async fn persist<T, F, Fut>(what: &str, mut write: F) -> Result<T, StoreError>
+pub(crate) async fn persist<T, F, Fut>(what: &str, mut write: F) -> Result<T, StoreError>
 where
     F: FnMut() -> Fut,
     Fut: std::future::Future<Output = Result<T, StoreError>>,
@@ -97,12 +100,32 @@ where
     }
 }
 
-/// Renews the lease of `claim` until aborted; sets `lost` when the job is no longer this
-/// attempt's.
-async fn keep_lease(store: Store, terms: LeaseTerms, id: i64, attempt: i64, lost: Arc<AtomicBool>) {
+/// Which table a claim is in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Work {
+    /// A DEM job.
+    Job,
+    /// A diagnosis.
+    Diagnosis,
+}
+
+/// Renews the lease of row `id` of `work`'s table until aborted; sets `lost` when the row is no
+/// longer this attempt's.
+pub(crate) async fn keep_lease(
+    store: Store,
+    terms: LeaseTerms,
+    work: Work,
+    id: i64,
+    attempt: i64,
+    lost: Arc<AtomicBool>,
+) {
     loop {
         tokio::time::sleep(terms.renew_every()).await;
-        match jobs::renew(&store, id, attempt, &terms).await {
+        let renewed = match work {
+            Work::Job => jobs::renew(&store, id, attempt, &terms).await,
+            Work::Diagnosis => crate::store::diagnoses::renew(&store, id, attempt, &terms).await,
+        };
+        match renewed {
             Ok(true) => {}
             Ok(false) => {
                 tracing::warn!(job = id, attempt, "lease lost (cancelled or taken over)");
@@ -127,6 +150,7 @@ pub async fn run_next_job(q: &Queue) -> Result<Outcome, StoreError> {
     let keeper = tokio::spawn(keep_lease(
         q.store.clone(),
         q.lease.clone(),
+        Work::Job,
         id,
         attempt,
         lost.clone(),
@@ -264,14 +288,38 @@ pub async fn reclaim_orphans_of_this_host(store: &Store) -> Result<u64, StoreErr
             n += 1;
         }
     }
+    for (id, attempt, holder) in
+        crate::store::diagnoses::running_by(store, &format!("{host}:")).await?
+    {
+        let pid = holder[host.len() + 1..].split('/').next().unwrap_or("");
+        let alive = pid.parse::<u32>().is_ok_and(|p| {
+            p == std::process::id() || std::path::Path::new(&format!("/proc/{p}")).exists()
+        });
+        if !alive && crate::store::diagnoses::release(store, id, attempt).await? {
+            tracing::warn!(
+                diagnosis = id,
+                "{holder} died while running it: queued again"
+            );
+            n += 1;
+        }
+    }
     Ok(n)
 }
 
-/// Runs jobs until shut down, sleeping on `wake` (or [`wake::IDLE_POLL`]) when the queue is empty.
+/// One step of a worker: the oldest claimable job, or else the oldest claimable diagnosis.
+pub async fn run_next(q: &Queue) -> Result<Outcome, StoreError> {
+    match run_next_job(q).await? {
+        Outcome::EmptyQueue => diagnoses::run_next_diagnosis(q).await,
+        ran => Ok(ran),
+    }
+}
+
+/// Runs jobs and diagnoses until shut down, sleeping on `wake` (or [`wake::IDLE_POLL`]) when the queue is empty.
 pub async fn worker_loop(q: Queue) {
     while !q.shutdown.load(Ordering::Relaxed) {
-        match run_next_job(&q).await {
+        match run_next(&q).await {
             Ok(Outcome::Ran(id)) => tracing::info!(job = id, "job ended"),
+            Ok(Outcome::Diagnosed(id)) => tracing::info!(diagnosis = id, "diagnosis ended"),
             Ok(Outcome::EmptyQueue) => {
                 let _ = tokio::time::timeout(wake::IDLE_POLL, q.wake.notified()).await;
             }

@@ -17,6 +17,7 @@
 //! Every write that spans rows runs in one transaction: a failure leaves no half-written row.
 
 pub mod beds;
+pub mod diagnoses;
 pub mod jobs;
 pub mod lease;
 pub mod lugs;

@@ -1,0 +1,196 @@
+//! `/api/diagnoses`: sim-to-real gap diagnoses, queued in the store and run by the same workers as
+//! jobs.
+//!
+//! A request is checked completely before it is queued: the data set (schema, values,
+//! uncertainties, split), the settings, and every operating point's scenario, with the service's
+//! limits on duration and disc count; a refusal names the field (`measured.points[2].slip.sigma`,
+//! `settings.evaluations`). A diagnosis runs as one queue item whose simulations share the
+//! worker's cores.
+
+use axum::extract::rejection::{JsonRejection, PathRejection};
+use axum::extract::{Path, State};
+use axum::http::{header, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use serde::Deserialize;
+use serde_json::{json, Value};
+
+use super::error::ApiError;
+use super::jobs::{MAX_DISCS, MAX_DURATION_S};
+use super::AppState;
+use crate::diagnosis::report::DiagnosisReport;
+use crate::diagnosis::scenarios::point_scenario;
+use crate::diagnosis::{DiagnosisError, MeasuredData, Settings};
+use crate::store::diagnoses::{self, Diagnosis};
+
+/// Most simulations one diagnosis may plan.
+pub const MAX_SIMULATIONS: usize = 5_000;
+
+/// Body of `POST /api/diagnoses`.
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct NewDiagnosis {
+    /// The measured data set (schema `lugdem.measured/1`).
+    #[schema(value_type = Object)]
+    pub measured: Value,
+    /// How to run: candidates, evaluations, seeds, … (defaults: all five candidates, 10
+    /// evaluations each, 2 seeds).
+    #[serde(default)]
+    #[schema(value_type = Option<Object>)]
+    pub settings: Option<Value>,
+}
+
+fn refuse(e: DiagnosisError, prefix: &str) -> ApiError {
+    let field = e.field().map(|f| {
+        if f.is_empty() {
+            prefix.trim_end_matches('.').to_string()
+        } else if f.starts_with("settings.") {
+            f
+        } else {
+            format!("{prefix}{f}")
+        }
+    });
+    ApiError::invalid("invalid_diagnosis", e.to_string(), field)
+}
+
+/// The checked request, as stored.
+fn checked(new: NewDiagnosis) -> Result<Value, ApiError> {
+    let measured = MeasuredData::from_value(new.measured).map_err(|e| refuse(e, "measured."))?;
+    let settings: Settings = match new.settings {
+        None => Settings::default(),
+        Some(v) => serde_path_to_error::deserialize(v).map_err(|e| {
+            ApiError::invalid(
+                "invalid_diagnosis",
+                e.inner().to_string(),
+                Some(format!("settings.{}", e.path())),
+            )
+        })?,
+    };
+    settings.validate().map_err(|e| refuse(e, ""))?;
+    for (i, p) in measured.points.iter().enumerate() {
+        let at = format!("points[{i}]");
+        let sc = point_scenario(
+            &measured.baseline,
+            p.lug.as_ref(),
+            p.vertical_load_n,
+            p.pull_n,
+            p.conditions.as_ref(),
+            &at,
+        )
+        .map_err(|e| refuse(e, "measured."))?;
+        if sc.run.duration_s > MAX_DURATION_S {
+            return Err(ApiError::invalid(
+                "out_of_range",
+                format!("run.duration_s is at most {MAX_DURATION_S} s in the service"),
+                Some(format!("measured.{at}")),
+            ));
+        }
+        if sc.bed_spec().disc_count > MAX_DISCS {
+            return Err(ApiError::invalid(
+                "out_of_range",
+                format!("a bed may have at most {MAX_DISCS} discs in the service"),
+                Some(format!("measured.{at}")),
+            ));
+        }
+    }
+    let planned = settings.seeds
+        * (measured.points.len()
+            + settings.candidates.len() * settings.evaluations * measured.points.len());
+    if planned > MAX_SIMULATIONS {
+        return Err(ApiError::invalid(
+            "out_of_range",
+            format!(
+                "this diagnosis would plan up to {planned} simulations; the service takes at most \
+                 {MAX_SIMULATIONS} (fewer points, candidates, evaluations or seeds)"
+            ),
+            Some("settings.evaluations".into()),
+        ));
+    }
+    Ok(json!({"measured": measured, "settings": settings}))
+}
+
+fn diagnosis_id(p: Result<Path<i64>, PathRejection>) -> Result<i64, ApiError> {
+    p.map(|Path(id)| id)
+        .map_err(|_| ApiError::not_found("diagnosis"))
+}
+
+async fn find(s: &AppState, id: i64) -> Result<Diagnosis, ApiError> {
+    diagnoses::get(&s.store, id)
+        .await?
+        .ok_or_else(|| ApiError::not_found("diagnosis"))
+}
+
+/// `POST /api/diagnoses` → 202 {id, status: "queued", progress, …}.
+#[utoipa::path(post, path = "/api/diagnoses", request_body = NewDiagnosis, tag = "diagnoses",
+    responses((status = 202, body = Diagnosis), (status = 422, body = super::error::ErrorBody), (status = 429, body = super::error::ErrorBody)))]
+pub async fn create(
+    State(s): State<AppState>,
+    body: Result<Json<NewDiagnosis>, JsonRejection>,
+) -> Result<Response, ApiError> {
+    let Json(new) = body?;
+    let request = checked(new)?;
+    if diagnoses::queued_count(&s.store).await? + 1 > s.queue_capacity {
+        let mut r = ApiError::too_busy().into_response();
+        r.headers_mut()
+            .insert(header::RETRY_AFTER, "30".parse().expect("valid header"));
+        return Ok(r);
+    }
+    let d = diagnoses::submit(&s.store, &request).await?;
+    s.wake.notify_waiters();
+    Ok((StatusCode::ACCEPTED, Json(d)).into_response())
+}
+
+/// `GET /api/diagnoses`: every diagnosis, newest first, without reports.
+#[utoipa::path(get, path = "/api/diagnoses", tag = "diagnoses", responses((status = 200, body = [Diagnosis])))]
+pub async fn list(State(s): State<AppState>) -> Result<Json<Vec<Diagnosis>>, ApiError> {
+    Ok(Json(diagnoses::list(&s.store).await?))
+}
+
+/// `GET /api/diagnoses/{id}`: status, progress, and the report (schema `lugdem.diagnosis/1`) once
+/// done.
+#[utoipa::path(get, path = "/api/diagnoses/{id}", tag = "diagnoses", params(("id" = i64, Path)), responses((status = 200, body = Diagnosis), (status = 404, body = super::error::ErrorBody)))]
+pub async fn get_one(
+    State(s): State<AppState>,
+    p: Result<Path<i64>, PathRejection>,
+) -> Result<Json<Diagnosis>, ApiError> {
+    let id = diagnosis_id(p)?;
+    Ok(Json(find(&s, id).await?))
+}
+
+/// `GET /api/diagnoses/{id}/report.html`: the report page with its plots.
+#[utoipa::path(get, path = "/api/diagnoses/{id}/report.html", tag = "diagnoses", params(("id" = i64, Path)), responses((status = 200, content_type = "text/html", body = String), (status = 404, body = super::error::ErrorBody)))]
+pub async fn report_html(
+    State(s): State<AppState>,
+    p: Result<Path<i64>, PathRejection>,
+) -> Result<Response, ApiError> {
+    let id = diagnosis_id(p)?;
+    let d = find(&s, id).await?;
+    let report = d
+        .report
+        .ok_or_else(|| ApiError::not_found("report (the diagnosis is not done)"))?;
+    let report: DiagnosisReport = serde_json::from_value(report).map_err(|e| {
+        ApiError::from(crate::store::StoreError::Corrupt(format!(
+            "diagnosis {id}: {e}"
+        )))
+    })?;
+    let plots = crate::output::diagnosis::plots(&report);
+    let page = crate::output::diagnosis::html(&report, &plots);
+    Ok(([(header::CONTENT_TYPE, "text/html; charset=utf-8")], page).into_response())
+}
+
+/// `DELETE /api/diagnoses/{id}`: cancels a queued or running diagnosis.
+#[utoipa::path(delete, path = "/api/diagnoses/{id}", tag = "diagnoses", params(("id" = i64, Path)), responses((status = 200, body = Diagnosis), (status = 404, body = super::error::ErrorBody), (status = 409, body = super::error::ErrorBody)))]
+pub async fn cancel(
+    State(s): State<AppState>,
+    p: Result<Path<i64>, PathRejection>,
+) -> Result<Json<Diagnosis>, ApiError> {
+    let id = diagnosis_id(p)?;
+    let d = find(&s, id).await?;
+    if !diagnoses::cancel(&s.store, id).await? {
+        return Err(ApiError::conflict(
+            format!("diagnosis {id} has already ended ({})", d.status),
+            None,
+        ));
+    }
+    Ok(Json(find(&s, id).await?))
+}

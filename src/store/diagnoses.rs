@@ -1,0 +1,259 @@
+//! Diagnoses: sim-to-real gap diagnoses queued in the database and claimed by the same workers as
+//! jobs, under the same lease and fencing ([`super::lease`]). The report is written once: `finish`
+//! needs the current attempt of a running diagnosis and sets the report and `done` in one
+//! statement.
+
+use serde::Serialize;
+use serde_json::Value;
+use sqlx::FromRow;
+
+use super::lease::{
+    abandon_sql, claim_sql, fail_sql, fenced, progress_sql, release_sql, renew_sql, Extra,
+    LeaseTerms,
+};
+use super::{on_backend, sql, Dialect, Sql, Store, StoreError};
+
+/// A diagnosis as the API shows it.
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct Diagnosis {
+    /// Row id.
+    pub id: i64,
+    /// queued | running | done | failed | cancelled.
+    pub status: String,
+    /// Fraction of the planned simulations done, 0 to 1.
+    pub progress: f64,
+    /// Why it failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    /// Times (UTC, ISO 8601).
+    pub created_at: String,
+    /// See `created_at`.
+    pub started_at: Option<String>,
+    /// See `created_at`.
+    pub finished_at: Option<String>,
+    /// Claims so far.
+    pub attempts: i64,
+    /// The report (schema `lugdem.diagnosis/1`) once done.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Object)]
+    pub report: Option<Value>,
+}
+
+#[derive(FromRow)]
+struct Row {
+    id: i64,
+    status: String,
+    progress: f64,
+    error: Option<String>,
+    report: Option<String>,
+    created_at: String,
+    started_at: Option<String>,
+    finished_at: Option<String>,
+    attempt: i64,
+    request: String,
+}
+
+impl Row {
+    fn into_diagnosis(self) -> Result<(Diagnosis, String), StoreError> {
+        let report = self
+            .report
+            .map(|r| {
+                serde_json::from_str(&r)
+                    .map_err(|e| StoreError::Corrupt(format!("diagnosis {}: report: {e}", self.id)))
+            })
+            .transpose()?;
+        Ok((
+            Diagnosis {
+                id: self.id,
+                status: self.status,
+                progress: self.progress,
+                error: self.error,
+                created_at: self.created_at,
+                started_at: self.started_at,
+                finished_at: self.finished_at,
+                attempts: self.attempt,
+                report,
+            },
+            self.request,
+        ))
+    }
+}
+
+/// The columns of [`Row`].
+macro_rules! columns {
+    () => {
+        "id, status, progress, error, report, created_at, started_at, finished_at, attempt, request"
+    };
+}
+
+const CLAIM: Sql = claim_sql!("diagnoses", columns!());
+const ABANDON: Sql = abandon_sql!("diagnoses");
+const RENEW: Sql = renew_sql!("diagnoses");
+const RELEASE: Sql = release_sql!("diagnoses");
+const PROGRESS: Sql = progress_sql!("diagnoses");
+const FAIL: Sql = fail_sql!("diagnoses");
+
+/// Queues a diagnosis of `request` (JSON {measured, settings}, already validated).
+pub async fn submit(store: &Store, request: &Value) -> Result<Diagnosis, StoreError> {
+    let json = request.to_string();
+    let notify = store.dialect() == Dialect::Postgres;
+    let row: Row = on_backend!(store, pool => {
+        let mut tx = pool.begin().await?;
+        let row: Row = sqlx::query_as(concat!(
+            "INSERT INTO diagnoses (request) VALUES ($1) RETURNING ",
+            columns!()
+        ))
+        .bind(&json)
+        .fetch_one(&mut *tx)
+        .await?;
+        if notify {
+            sqlx::query(super::jobs::NOTIFY).execute(&mut *tx).await?;
+        }
+        tx.commit().await?;
+        row
+    });
+    Ok(row.into_diagnosis()?.0)
+}
+
+/// The diagnosis of `id`.
+pub async fn get(store: &Store, id: i64) -> Result<Option<Diagnosis>, StoreError> {
+    let row: Option<Row> = on_backend!(store, pool => {
+        sqlx::query_as(concat!("SELECT ", columns!(), " FROM diagnoses WHERE id = $1"))
+            .bind(id)
+            .fetch_optional(pool)
+            .await?
+    });
+    row.map(|r| r.into_diagnosis().map(|(d, _)| d)).transpose()
+}
+
+/// Every diagnosis, newest first, without their reports.
+pub async fn list(store: &Store) -> Result<Vec<Diagnosis>, StoreError> {
+    let rows: Vec<Row> = on_backend!(store, pool => {
+        sqlx::query_as(
+            "SELECT id, status, progress, error, NULL AS report, created_at, started_at, \
+             finished_at, attempt, '' AS request FROM diagnoses ORDER BY id DESC",
+        )
+        .fetch_all(pool)
+        .await?
+    });
+    rows.into_iter()
+        .map(|r| r.into_diagnosis().map(|(d, _)| d))
+        .collect()
+}
+
+/// Diagnoses waiting to run.
+pub async fn queued_count(store: &Store) -> Result<i64, StoreError> {
+    Ok(on_backend!(store, pool => {
+        sqlx::query_scalar("SELECT COUNT(*) FROM diagnoses WHERE status = 'queued'")
+            .fetch_one(pool)
+            .await?
+    }))
+}
+
+/// A claimed diagnosis: its id, the attempt fencing the worker's writes, and its request.
+#[derive(Debug, Clone)]
+pub struct Claim {
+    /// Row id.
+    pub id: i64,
+    /// The holder's token.
+    pub attempt: i64,
+    /// The request as submitted.
+    pub request: Value,
+}
+
+/// Claims the oldest claimable diagnosis for `terms` (see [`super::lease`]).
+pub async fn claim_next(store: &Store, terms: &LeaseTerms) -> Result<Option<Claim>, StoreError> {
+    let row: Option<Row> = super::lease::claim(store, &ABANDON, &CLAIM, terms).await?;
+    row.map(|r| {
+        let (id, attempt) = (r.id, r.attempt);
+        let (_, request) = r.into_diagnosis()?;
+        let request = serde_json::from_str(&request)
+            .map_err(|e| StoreError::Corrupt(format!("diagnosis {id}: request: {e}")))?;
+        Ok(Claim {
+            id,
+            attempt,
+            request,
+        })
+    })
+    .transpose()
+}
+
+/// Extends the lease; false if the diagnosis is no longer this attempt's.
+pub async fn renew(
+    store: &Store,
+    id: i64,
+    attempt: i64,
+    terms: &LeaseTerms,
+) -> Result<bool, StoreError> {
+    fenced(store, &RENEW, id, attempt, Extra::Millis(terms.millis())).await
+}
+
+/// Records progress; false if the diagnosis is no longer this attempt's.
+pub async fn set_progress(
+    store: &Store,
+    id: i64,
+    attempt: i64,
+    progress: f64,
+) -> Result<bool, StoreError> {
+    let f = progress.clamp(0.0, 1.0);
+    fenced(store, &PROGRESS, id, attempt, Extra::Fraction(f)).await
+}
+
+/// Hands a running diagnosis back to the queue; false if it was no longer this attempt's.
+pub async fn release(store: &Store, id: i64, attempt: i64) -> Result<bool, StoreError> {
+    fenced(store, &RELEASE, id, attempt, Extra::None).await
+}
+
+/// Marks it failed with `message`, if `attempt` still holds it.
+pub async fn fail(store: &Store, id: i64, attempt: i64, message: &str) -> Result<bool, StoreError> {
+    fenced(store, &FAIL, id, attempt, Extra::Text(message)).await
+}
+
+const FINISH: Sql = sql!(
+    "UPDATE diagnoses SET status = 'done', progress = 1, report = $3, lease_expires_ms = NULL, \
+     finished_at = ",
+    now!(),
+    " WHERE id = $1 AND attempt = $2 AND status = 'running'"
+);
+
+/// Stores the report and marks the diagnosis done, in one statement, if `attempt` still holds it;
+/// otherwise nothing changes (a late worker cannot overwrite the first report).
+pub async fn finish(
+    store: &Store,
+    id: i64,
+    attempt: i64,
+    report_json: &str,
+) -> Result<bool, StoreError> {
+    fenced(store, &FINISH, id, attempt, Extra::Text(report_json)).await
+}
+
+const CANCEL: Sql = sql!(
+    "UPDATE diagnoses SET status = 'cancelled', lease_expires_ms = NULL, finished_at = ",
+    now!(),
+    " WHERE id = $1 AND status IN ('queued', 'running')"
+);
+
+/// Cancels a queued or running diagnosis; false if it had already ended.
+pub async fn cancel(store: &Store, id: i64) -> Result<bool, StoreError> {
+    let cancel = CANCEL.pick(store);
+    Ok(on_backend!(store, pool => {
+        sqlx::query(cancel).bind(id).execute(pool).await?.rows_affected() == 1
+    }))
+}
+
+/// The running diagnoses claimed by holders whose name starts with `prefix`: (id, attempt, holder).
+pub async fn running_by(
+    store: &Store,
+    prefix: &str,
+) -> Result<Vec<(i64, i64, String)>, StoreError> {
+    let pattern = format!("{}%", prefix.replace(['%', '_'], ""));
+    Ok(on_backend!(store, pool => {
+        sqlx::query_as(
+            "SELECT id, attempt, claimed_by FROM diagnoses WHERE status = 'running' \
+             AND claimed_by LIKE $1 ORDER BY id",
+        )
+        .bind(&pattern)
+        .fetch_all(pool)
+        .await?
+    }))
+}
