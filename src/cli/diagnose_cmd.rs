@@ -58,9 +58,9 @@ pub fn parse_candidates(names: Option<Vec<String>>) -> Result<Vec<CandidateSpec>
 pub(crate) fn dem_simulator(
     cache: &Path,
 ) -> DemSimulator<impl Fn(&Scenario) -> Result<crate::dem::World, String> + Sync + '_> {
-    DemSimulator {
-        beds: move |sc: &Scenario| settled_bed(&sc.bed_spec(), cache).map_err(|e| format!("{e:#}")),
-    }
+    DemSimulator::new(move |sc: &Scenario| {
+        settled_bed(&sc.bed_spec(), cache).map_err(|e| format!("{e:#}"))
+    })
 }
 
 /// The settled bed of `spec` from the cache, settling it (without a progress bar of its own: the

@@ -81,27 +81,34 @@ impl Runner<'_> {
         models: &[Model],
         points: &[usize],
     ) -> Result<Vec<Result<PointSims, DiagnosisError>>, DiagnosisError> {
+        // the scenarios first, so that the simulator can prepare their beds before the parallel
+        // part (see [`Simulator::prepare`])
         let mut tasks = Vec::new();
         for (m, model) in models.iter().enumerate() {
             for &p in points {
                 for &seed in &self.seeds {
-                    tasks.push((m, p, seed, model));
+                    let mut sc = self.base[p].clone();
+                    sc.run.seed = seed;
+                    let sc = match &model.effect {
+                        Some((effect, params, form)) => {
+                            effect.apply(&mut sc, params, *form).map(|()| sc)
+                        }
+                        None => Ok(sc),
+                    };
+                    tasks.push((m, p, sc));
                 }
             }
         }
+        let ready: Vec<&Scenario> = tasks.iter().filter_map(|t| t.2.as_ref().ok()).collect();
+        self.sim.prepare(&ready, self.cancelled);
         let results: Vec<(usize, usize, Result<SimObservables, DiagnosisError>)> = tasks
             .into_par_iter()
-            .map(|(m, p, seed, model)| {
+            .map(|(m, p, sc)| {
                 let r = (|| {
                     if (self.cancelled)() {
                         return Err(DiagnosisError::Cancelled);
                     }
-                    let mut sc = self.base[p].clone();
-                    sc.run.seed = seed;
-                    if let Some((effect, params, form)) = &model.effect {
-                        effect.apply(&mut sc, params, *form)?;
-                    }
-                    self.sim.simulate(&sc, self.cancelled)
+                    self.sim.simulate(&sc?, self.cancelled)
                 })();
                 let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
                 (self.progress)((done as f64 / self.total.max(1) as f64).min(1.0));

@@ -7,6 +7,9 @@
 //! * the rut depth at x: the highest disc top in the [`RUT_COLUMN_M`] column around x before the
 //!   pass minus the same after it, linearly interpolated between column centres.
 
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
 use crate::dem::{Disc, World};
 use crate::wheel::measure::LugForceBin;
 use crate::wheel::run::RunOutput;
@@ -107,6 +110,12 @@ fn surface(discs: &[Disc], width_m: f64) -> Vec<Option<f64>> {
 /// Runs a scenario and reads its observables. Implementations must be callable from many threads
 /// at once (the diagnosis runs its simulations in parallel).
 pub trait Simulator: Sync {
+    /// Called, off the parallel part, with every scenario of a batch before any of them is
+    /// simulated: the place to fetch or settle their beds. A simulator whose beds come through
+    /// locks or async calls must not take them inside the parallel part, whose threads the
+    /// settling of a bed needs too. Failures are left for [`Simulator::simulate`] to report.
+    fn prepare(&self, _scenarios: &[&Scenario], _cancelled: &(dyn Fn() -> bool + Sync)) {}
+
     /// Simulates `scenario`; `cancelled()` turning true should stop it early with
     /// [`DiagnosisError::Cancelled`].
     fn simulate(
@@ -116,22 +125,59 @@ pub trait Simulator: Sync {
     ) -> Result<SimObservables, DiagnosisError>;
 }
 
-/// The DEM: settles (or fetches) the bed through `beds`, runs the wheel pass.
+/// The DEM: gets the settled bed through `beds` (e.g. a cache), runs the wheel pass.
+///
+/// Beds are fetched in [`Simulator::prepare`], one distinct bed after the other on the calling
+/// thread, and kept for the simulations of the batch (a bed is ~100 bytes a disc).
 pub struct DemSimulator<F> {
-    /// Gives the settled bed of a scenario (e.g. from a cache).
-    pub beds: F,
+    /// Gives the settled bed of a scenario.
+    beds: F,
+    /// Beds fetched by `prepare`, by the bed spec's JSON.
+    ready: Mutex<HashMap<String, Result<Arc<World>, String>>>,
+}
+
+impl<F> DemSimulator<F>
+where
+    F: Fn(&Scenario) -> Result<World, String> + Sync,
+{
+    /// A simulator taking its beds from `beds`.
+    pub fn new(beds: F) -> DemSimulator<F> {
+        DemSimulator {
+            beds,
+            ready: Mutex::new(HashMap::new()),
+        }
+    }
+
+    fn bed(&self, scenario: &Scenario) -> Result<Arc<World>, String> {
+        let key = serde_json::to_string(&scenario.bed_spec()).expect("bed spec serialises");
+        if let Some(r) = self.ready.lock().expect("bed map").get(&key) {
+            return r.clone();
+        }
+        let r = (self.beds)(scenario).map(Arc::new);
+        self.ready.lock().expect("bed map").insert(key, r.clone());
+        r
+    }
 }
 
 impl<F> Simulator for DemSimulator<F>
 where
     F: Fn(&Scenario) -> Result<World, String> + Sync,
 {
+    fn prepare(&self, scenarios: &[&Scenario], cancelled: &(dyn Fn() -> bool + Sync)) {
+        for sc in scenarios {
+            if cancelled() {
+                return;
+            }
+            let _ = self.bed(sc);
+        }
+    }
+
     fn simulate(
         &self,
         scenario: &Scenario,
         cancelled: &(dyn Fn() -> bool + Sync),
     ) -> Result<SimObservables, DiagnosisError> {
-        let bed = (self.beds)(scenario).map_err(DiagnosisError::Simulation)?;
+        let bed = self.bed(scenario).map_err(DiagnosisError::Simulation)?;
         let out =
             crate::wheel::run::run(scenario, &bed, &mut |_| !cancelled()).map_err(|e| match e {
                 crate::wheel::run::RunError::Cancelled => DiagnosisError::Cancelled,

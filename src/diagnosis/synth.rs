@@ -271,6 +271,7 @@ pub fn synthesize(
             scenarios.push(sc);
         }
     }
+    sim.prepare(&scenarios.iter().collect::<Vec<_>>(), cancelled);
     let done = std::sync::atomic::AtomicUsize::new(0);
     let runs: Vec<SimObservables> = scenarios
         .par_iter()

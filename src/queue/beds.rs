@@ -56,30 +56,8 @@ async fn from_store(store: &Store, key: &str, dir: &Path, spec: &BedSpec) -> Res
     Ok(Some(world))
 }
 
-/// How a bed that nobody has settled yet gets settled.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Settle {
-    /// On the runtime's blocking pool (a job's worker task).
-    Blocking,
-    /// On the calling thread, which must not be a runtime thread: for callers that drive
-    /// [`obtain_settling`] with `Handle::block_on` from a rayon thread (a diagnosis's simulations).
-    /// Settling uses the rayon pool; a rayon thread that waited on the blocking pool for it could
-    /// wait for itself.
-    Inline,
-}
-
 /// The settled bed of `spec`, and where it came from.
 pub async fn obtain(store: &Store, dir: &Path, spec: &BedSpec) -> Result<(World, BedSource)> {
-    obtain_settling(store, dir, spec, Settle::Blocking).await
-}
-
-/// As [`obtain`], settling as `how` says.
-pub async fn obtain_settling(
-    store: &Store,
-    dir: &Path,
-    spec: &BedSpec,
-    how: Settle,
-) -> Result<(World, BedSource)> {
     if let Some(w) = from_file(dir, spec) {
         return Ok((w, BedSource::File));
     }
@@ -101,17 +79,13 @@ pub async fn obtain_settling(
         return Ok(found);
     }
     let (spec2, dir2) = (spec.clone(), dir.to_path_buf());
-    let settle = move || {
-        let (world, _) = spec2.prepare()?;
+    let world = tokio::task::spawn_blocking(move || {
+        let (world, _) = bedfile::prepare(&spec2)?;
         bedfile::save(&world, &bedfile::cache_path(&dir2, &spec2))?;
         Ok::<_, anyhow::Error>(world)
-    };
-    let world = match how {
-        Settle::Blocking => tokio::task::spawn_blocking(settle)
-            .await
-            .context("settling thread")??,
-        Settle::Inline => settle()?,
-    };
+    })
+    .await
+    .context("settling thread")??;
     store::beds::put(store, &key, &world.to_bytes()).await?;
     shared.release().await?;
     Ok((world, BedSource::Settled))

@@ -95,19 +95,14 @@ async fn run_claimed(
     let (bed_store, cache) = (store.clone(), q.cache_dir.clone());
     let (sim_lost, shutdown) = (lost.clone(), q.shutdown.clone());
     let outcome = tokio::task::spawn_blocking(move || {
-        let sim = DemSimulator {
-            beds: move |sc: &Scenario| {
-                handle
-                    .block_on(super::beds::obtain_settling(
-                        &bed_store,
-                        &cache,
-                        &sc.bed_spec(),
-                        super::beds::Settle::Inline,
-                    ))
-                    .map(|(w, _)| w)
-                    .map_err(|e| format!("{e:#}"))
-            },
-        };
+        // beds are fetched in the simulator's `prepare`, on this blocking thread, never on the
+        // rayon threads that the settling of a bed (here or in a job next door) needs
+        let sim = DemSimulator::new(move |sc: &Scenario| {
+            handle
+                .block_on(super::beds::obtain(&bed_store, &cache, &sc.bed_spec()))
+                .map(|(w, _)| w)
+                .map_err(|e| format!("{e:#}"))
+        });
         let stop = || sim_lost.load(Ordering::Relaxed) || shutdown.load(Ordering::Relaxed);
         let report = diagnose(
             &request.measured,
