@@ -35,9 +35,12 @@ pub fn run(args: Args) -> Result<()> {
     let scenario = read_spec(&args.spec)?;
     let settled = bedfile::cached(&scenario.bed_spec(), &args.cache)?;
     let pb = progress::bar(1000, "wheel pass");
-    let out = run::run(&scenario, &settled, &mut |f| {
-        pb.set_position((f * 1000.0) as u64);
-        true
+    // on a rayon thread, so that each step's parallel loops need not wake the pool from outside
+    let out = crate::dem::on_pool(|| {
+        run::run(&scenario, &settled, &mut |f| {
+            pb.set_position((f * 1000.0) as u64);
+            true
+        })
     });
     pb.finish_and_clear();
     let out = out?;

@@ -213,19 +213,24 @@ async fn run_claimed(
         })
     };
     let (sim_lost, shutdown) = (lost.clone(), q.shutdown.clone());
+    // the whole pass on a rayon thread: its steps' parallel loops then start on the pool they run
+    // on, instead of waking a pool thread from outside twice a step (which, on an otherwise idle
+    // machine, made a one-thread worker 2.7 times slower per job)
     let outcome = tokio::task::spawn_blocking(move || {
-        let mut last = 0.0;
-        let out = crate::wheel::run::run(&scenario, &settled, &mut |f| {
-            if f - last >= 0.02 || f >= 1.0 {
-                last = f;
-                if progress_tx.send(f).is_err() {
-                    return false; // the process is shutting down
+        crate::dem::on_pool(|| {
+            let mut last = 0.0;
+            let out = crate::wheel::run::run(&scenario, &settled, &mut |f| {
+                if f - last >= 0.02 || f >= 1.0 {
+                    last = f;
+                    if progress_tx.send(f).is_err() {
+                        return false; // the process is shutting down
+                    }
                 }
-            }
-            !sim_lost.load(Ordering::Relaxed) && !shutdown.load(Ordering::Relaxed)
-        })?;
-        let json = serde_json::to_string(&out.result)?;
-        Ok::<_, anyhow::Error>((json, crate::output::csv::lug_forces_csv(&out)))
+                !sim_lost.load(Ordering::Relaxed) && !shutdown.load(Ordering::Relaxed)
+            })?;
+            let json = serde_json::to_string(&out.result)?;
+            Ok::<_, anyhow::Error>((json, crate::output::csv::lug_forces_csv(&out)))
+        })
     })
     .await;
     let _ = writer.await;
