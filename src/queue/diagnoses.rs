@@ -75,22 +75,15 @@ async fn run_claimed(
             return Ok(());
         }
     };
-    let (progress_tx, mut progress_rx) = tokio::sync::watch::channel(0.0f64);
-    let writer = {
-        let (store, lost) = (store.clone(), lost.clone());
-        tokio::spawn(async move {
-            while progress_rx.changed().await.is_ok() {
-                let f = *progress_rx.borrow_and_update();
-                match diagnoses::set_progress(&store, id, attempt, f).await {
-                    Ok(true) => {}
-                    Ok(false) => lost.store(true, Ordering::Relaxed),
-                    Err(e) => tracing::warn!(diagnosis = id, "writing progress: {e}"),
-                }
-                // at most one write a second
-                tokio::time::sleep(std::time::Duration::from_secs(1)).await;
-            }
-        })
-    };
+    // at most one progress write a second
+    let (progress_tx, writer) = super::progress_writer(
+        store,
+        Work::Diagnosis,
+        id,
+        attempt,
+        lost.clone(),
+        std::time::Duration::from_secs(1),
+    );
     let handle = tokio::runtime::Handle::current();
     let (bed_store, cache) = (store.clone(), q.cache_dir.clone());
     let (sim_lost, shutdown) = (lost.clone(), q.shutdown.clone());

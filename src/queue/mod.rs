@@ -137,6 +137,54 @@ pub(crate) async fn keep_lease(
     }
 }
 
+/// Spawns the task writing the progress that the simulation sends on the returned channel into
+/// row `id` of `work`'s table, at most once per `min_interval`; it sets `lost` when the row is no
+/// longer this attempt's, and ends when the sender is dropped.
+pub(crate) fn progress_writer(
+    store: &Store,
+    work: Work,
+    id: i64,
+    attempt: i64,
+    lost: Arc<AtomicBool>,
+    min_interval: Duration,
+) -> (tokio::sync::watch::Sender<f64>, tokio::task::JoinHandle<()>) {
+    let (tx, mut rx) = tokio::sync::watch::channel(0.0f64);
+    let store = store.clone();
+    let writer = tokio::spawn(async move {
+        while rx.changed().await.is_ok() {
+            let f = *rx.borrow_and_update();
+            let written = match work {
+                Work::Job => jobs::set_progress(&store, id, attempt, f).await,
+                Work::Diagnosis => {
+                    crate::store::diagnoses::set_progress(&store, id, attempt, f).await
+                }
+            };
+            match written {
+                Ok(true) => {}
+                Ok(false) => lost.store(true, Ordering::Relaxed),
+                Err(e) => tracing::warn!(?work, id, "writing progress: {e}"),
+            }
+            if !min_interval.is_zero() {
+                tokio::time::sleep(min_interval).await;
+            }
+        }
+    });
+    (tx, writer)
+}
+
+/// Whether `holder` (`host:pid/n`, of this `host`) names a process that no longer exists.
+fn holder_is_dead(host: &str, holder: &str) -> bool {
+    let pid = holder
+        .get(host.len() + 1..)
+        .unwrap_or("")
+        .split('/')
+        .next()
+        .unwrap_or("");
+    !pid.parse::<u32>().is_ok_and(|p| {
+        p == std::process::id() || std::path::Path::new(&format!("/proc/{p}")).exists()
+    })
+}
+
 /// Claims the oldest claimable job and runs it to its end.
 pub async fn run_next_job(q: &Queue) -> Result<Outcome, StoreError> {
     if q.shutdown.load(Ordering::Relaxed) {
@@ -198,20 +246,8 @@ async fn run_claimed(
     };
     // Progress flows from the simulation thread through a watch channel to an async task that
     // writes it; no blocking call into the runtime from the simulation.
-    let (progress_tx, mut progress_rx) = tokio::sync::watch::channel(0.0f64);
-    let writer = {
-        let (store, lost) = (store.clone(), lost.clone());
-        tokio::spawn(async move {
-            while progress_rx.changed().await.is_ok() {
-                let f = *progress_rx.borrow_and_update();
-                match jobs::set_progress(&store, id, attempt, f).await {
-                    Ok(true) => {}
-                    Ok(false) => lost.store(true, Ordering::Relaxed),
-                    Err(e) => tracing::warn!(job = id, "writing progress: {e}"),
-                }
-            }
-        })
-    };
+    let (progress_tx, writer) =
+        progress_writer(store, Work::Job, id, attempt, lost.clone(), Duration::ZERO);
     let (sim_lost, shutdown) = (lost.clone(), q.shutdown.clone());
     // the whole pass on a rayon thread: its steps' parallel loops then start on the pool they run
     // on, instead of waking a pool thread from outside twice a step (which, on an otherwise idle
@@ -284,23 +320,16 @@ pub async fn reclaim_orphans_of_this_host(store: &Store) -> Result<u64, StoreErr
     let host = me.rsplit_once(':').map_or(me.as_str(), |(h, _)| h);
     let mut n = 0;
     for (id, attempt, holder) in jobs::running_by(store, &format!("{host}:")).await? {
-        let pid = holder[host.len() + 1..].split('/').next().unwrap_or("");
-        let alive = pid.parse::<u32>().is_ok_and(|p| {
-            p == std::process::id() || std::path::Path::new(&format!("/proc/{p}")).exists()
-        });
-        if !alive && jobs::release(store, id, attempt).await? {
+        if holder_is_dead(host, &holder) && jobs::release(store, id, attempt).await? {
             tracing::warn!(job = id, "{holder} died while running it: queued again");
             n += 1;
         }
     }
-    for (id, attempt, holder) in
-        crate::store::diagnoses::running_by(store, &format!("{host}:")).await?
-    {
-        let pid = holder[host.len() + 1..].split('/').next().unwrap_or("");
-        let alive = pid.parse::<u32>().is_ok_and(|p| {
-            p == std::process::id() || std::path::Path::new(&format!("/proc/{p}")).exists()
-        });
-        if !alive && crate::store::diagnoses::release(store, id, attempt).await? {
+    let diagnoses = crate::store::diagnoses::running_by(store, &format!("{host}:")).await?;
+    for (id, attempt, holder) in diagnoses {
+        if holder_is_dead(host, &holder)
+            && crate::store::diagnoses::release(store, id, attempt).await?
+        {
             tracing::warn!(
                 diagnosis = id,
                 "{holder} died while running it: queued again"
