@@ -24,8 +24,10 @@ fn terms(holder: &str, ms: u64) -> LeaseTerms {
 
 /// The quick preset at pull `pull_n`: a distinct job per pull.
 fn scenario(pull_n: f64) -> Scenario {
-    let mut s = preset("quick-standard").unwrap();
-    s.wheel.pull_n = pull_n;
+    let s = preset("quick-standard")
+        .unwrap()
+        .modified(|s| s.wheel.pull_n = pull_n)
+        .unwrap();
     s
 }
 

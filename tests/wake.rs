@@ -46,8 +46,10 @@ async fn a_worker_listening_on_postgres_wakes_when_a_job_or_a_sweep_is_queued() 
     let woken = woken_by(&notify, |i| {
         let api = api.clone();
         async move {
-            let mut s = preset("quick-standard").unwrap();
-            s.wheel.pull_n = 1.0 + f64::from(i);
+            let s = preset("quick-standard")
+                .unwrap()
+                .modified(|s| s.wheel.pull_n = 1.0 + f64::from(i))
+                .unwrap();
             jobs::submit(&api, &s, 1).await.unwrap();
         }
     })
@@ -56,8 +58,10 @@ async fn a_worker_listening_on_postgres_wakes_when_a_job_or_a_sweep_is_queued() 
     let woken = woken_by(&notify, |i| {
         let api = api.clone();
         async move {
-            let mut s = preset("quick-standard").unwrap();
-            s.wheel.pull_n = 20.0 + f64::from(i);
+            let s = preset("quick-standard")
+                .unwrap()
+                .modified(|s| s.wheel.pull_n = 20.0 + f64::from(i))
+                .unwrap();
             sweeps::create(&api, &serde_json::json!({}), &[(s, 1)])
                 .await
                 .unwrap();

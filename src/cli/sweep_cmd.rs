@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, Context, Result};
 
 use crate::bedfile;
 use crate::output;
@@ -50,12 +50,7 @@ pub fn run(args: Args) -> Result<()> {
         .iter()
         .map(|l| LugSpec::Builtin(l.clone()))
         .collect();
-    let points = sweep::points(&base, &lugs, &pulls);
-    for p in &points {
-        p.scenario
-            .validate()
-            .map_err(|e| anyhow!("{}: {e}", p.label))?;
-    }
+    let points = sweep::points(&base, &lugs, &pulls).context("the sweep's points")?;
     let settled = bedfile::cached(&base.bed_spec(), &args.cache)?;
     let pb = Mutex::new(progress::bar(points.len() as u64, "runs"));
     let results = sweep::run_all(&points, &settled, &|| {

@@ -87,8 +87,7 @@ impl Runner<'_> {
         for (m, model) in models.iter().enumerate() {
             for &p in points {
                 for &seed in &self.seeds {
-                    let mut sc = self.base[p].clone();
-                    sc.run.seed = seed;
+                    let mut sc = self.base[p].with_seed(seed);
                     let sc = match &model.effect {
                         Some((effect, params, form)) => {
                             effect.apply(&mut sc, params, *form).map(|()| sc)

@@ -16,7 +16,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::dem::{ContactLaw, DepthProfile, RollingResistance};
-use crate::wheel::spec::Scenario;
+use crate::wheel::spec::{Scenario, ScenarioSpec};
 
 use super::DiagnosisError;
 
@@ -154,7 +154,15 @@ impl Effect {
                 )));
             }
         }
-        let soil = &mut sc.soil;
+        *sc = sc
+            .modified(|spec| self.apply_to(spec, p, form))
+            .map_err(|e| DiagnosisError::Effect(format!("{}: {e}", self.name())))?;
+        Ok(())
+    }
+
+    /// Changes `spec` by the effect with parameters `p` (already checked against their bounds).
+    fn apply_to(self, spec: &mut ScenarioSpec, p: &[f64], form: ProfileForm) {
+        let soil = &mut spec.soil;
         match self {
             Effect::Adhesion => {
                 soil.contact.law = ContactLaw::ModifiedContinuous;
@@ -178,9 +186,8 @@ impl Effect {
                 soil.disc_count = ((soil.disc_count as f64 * scale).round() as usize).max(1);
                 soil.radii_m = radii;
             }
-            Effect::WheelFriction => sc.wheel.friction = p[0],
+            Effect::WheelFriction => spec.wheel.friction = p[0],
         }
-        Ok(())
     }
 }
 

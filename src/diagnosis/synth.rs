@@ -266,9 +266,7 @@ pub fn synthesize(
                 .map_err(|e| invalid("truth.params", e.to_string()))?;
         }
         for j in 0..k {
-            let mut sc = sc.clone();
-            sc.run.seed = bed_seeds[i * k + j];
-            scenarios.push(sc);
+            scenarios.push(sc.with_seed(bed_seeds[i * k + j]));
         }
     }
     sim.prepare(&scenarios.iter().collect::<Vec<_>>(), cancelled);

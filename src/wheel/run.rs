@@ -212,8 +212,7 @@ pub fn run(
     settled: &World,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<RunOutput, RunError> {
-    scenario.validate()?;
-    let shape = scenario.wheel_shape()?;
+    let shape = scenario.shape().clone();
     let wp = &scenario.wheel;
     let mut world = settled.clone();
     world.set_contact(scenario.soil.contact)?;

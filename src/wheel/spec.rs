@@ -117,10 +117,11 @@ pub enum LugSpec {
     },
 }
 
-/// A complete, explicit run description.
+/// A complete, explicit run description as data: every field public, not yet checked. It becomes
+/// a [`Scenario`] through [`Scenario::new`], the one place where a run description is validated.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Scenario {
+pub struct ScenarioSpec {
     /// Preset it was expanded from.
     pub preset: String,
     /// The lug section.
@@ -179,6 +180,11 @@ fn field(path: &str, message: impl Into<String>) -> SpecError {
 
 /// The full scenario of preset `name`.
 pub fn preset(name: &str) -> Result<Scenario, SpecError> {
+    Scenario::new(preset_spec(name)?)
+}
+
+/// The full run description of preset `name`, as data.
+fn preset_spec(name: &str) -> Result<ScenarioSpec, SpecError> {
     let bed = presets::bed(name).ok_or_else(|| SpecError::UnknownPreset(name.into()))?;
     let quick = name.starts_with("quick-");
     let preliminary = name.ends_with("-preliminary");
@@ -217,7 +223,7 @@ pub fn preset(name: &str) -> Result<Scenario, SpecError> {
         sample_interval_s: 0.005,
         snapshot_interval_s: 0.0,
     };
-    Ok(Scenario {
+    Ok(ScenarioSpec {
         preset: name.into(),
         lug: LugSpec::Builtin("type-1".into()),
         soil,
@@ -243,15 +249,87 @@ pub fn from_value(value: Value) -> Result<Scenario, SpecError> {
         Some(Value::String(s)) => s.clone(),
         Some(_) => return Err(field("preset", "must be a preset name (a string)")),
     };
-    let base = preset(&name)?;
+    let spec = infer_mode(spec)?;
+    let base = preset_spec(&name)?;
     let mut merged = serde_json::to_value(&base).expect("scenario serialises");
     merge(&mut merged, &Value::Object(spec), "")?;
-    let scenario: Scenario = serde_path_to_error::deserialize(merged).map_err(|e| {
+    check_lug(&merged["lug"])?;
+    let scenario: ScenarioSpec = serde_path_to_error::deserialize(merged).map_err(|e| {
         let path = e.path().to_string();
         field(&path, e.into_inner().to_string())
     })?;
-    scenario.validate()?;
-    Ok(scenario)
+    Scenario::new(scenario)
+}
+
+/// Reads the wheel's mode from what the spec gives: `wheel.slip` without `wheel.mode` means slip
+/// mode (the slip is prescribed), `wheel.pull_n` without it pull mode; a spec that gives a slip
+/// and a pull, or a mode and the other mode's quantity, is refused, since one of the two would be
+/// silently ignored.
+fn infer_mode(mut spec: Map<String, Value>) -> Result<Map<String, Value>, SpecError> {
+    let Some(Value::Object(wheel)) = spec.get_mut("wheel") else {
+        return Ok(spec);
+    };
+    let (has_slip, has_pull) = (wheel.contains_key("slip"), wheel.contains_key("pull_n"));
+    match wheel.get("mode").and_then(Value::as_str) {
+        None if has_slip && has_pull => Err(field(
+            "wheel.slip",
+            "give either `slip` (slip mode: the travel speed is prescribed) or `pull_n` (pull \
+             mode: the pull is prescribed), not both",
+        )),
+        None if has_slip => {
+            wheel.insert("mode".into(), Value::String("slip".into()));
+            Ok(spec)
+        }
+        Some("pull") if has_slip => Err(field(
+            "wheel.slip",
+            "a prescribed slip needs `\"mode\": \"slip\"`; in pull mode the slip is the result",
+        )),
+        Some("slip") if has_pull => Err(field(
+            "wheel.pull_n",
+            "in slip mode the drawbar pull is the result; give `slip`, or `\"mode\": \"pull\"`",
+        )),
+        _ => Ok(spec),
+    }
+}
+
+/// Checks the `lug` of a merged spec before it is read, so that a malformed lug is refused by its
+/// own field with what would be accepted (serde's untagged enum would only say that no variant
+/// matched).
+fn check_lug(lug: &Value) -> Result<(), SpecError> {
+    const ACCEPTED: &str = "a built-in section's name (type-1 … type-4) or \
+                            {\"name\": \"…\", \"vertices_m\": [[x, y], …]}";
+    match lug {
+        Value::String(_) => Ok(()),
+        Value::Object(o) => {
+            if let Some(k) = o
+                .keys()
+                .find(|k| !matches!(k.as_str(), "name" | "vertices_m"))
+            {
+                return Err(field(
+                    &format!("lug.{k}"),
+                    format!("unknown key; a lug is {ACCEPTED}"),
+                ));
+            }
+            match o.get("name") {
+                Some(Value::String(n)) if !n.trim().is_empty() => {}
+                Some(_) => return Err(field("lug.name", "must be a non-empty string")),
+                None => {
+                    return Err(field(
+                        "lug.name",
+                        "missing: a lug polygon needs a name for its reports",
+                    ))
+                }
+            }
+            if !o.contains_key("vertices_m") {
+                return Err(field(
+                    "lug.vertices_m",
+                    "missing: the polygon's vertices in the lug frame, [[x, y], …] in m",
+                ));
+            }
+            Ok(())
+        }
+        _ => Err(field("lug", format!("must be {ACCEPTED}"))),
+    }
 }
 
 /// Merges `patch` into `base`: objects key by key, anything else replaced. A key that `base`
@@ -297,9 +375,9 @@ fn is_optional(path: &str) -> bool {
 /// Packing fraction assumed when a disc count is derived from a fill height.
 const FILL_PACKING: f64 = 0.84;
 
-impl Scenario {
-    /// Checks ranges, naming the first bad field.
-    pub fn validate(&self) -> Result<(), SpecError> {
+impl ScenarioSpec {
+    /// Checks ranges, naming the first bad field, and builds the wheel's shape.
+    fn validate(&self) -> Result<WheelShape, SpecError> {
         let positive = |path: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
@@ -374,17 +452,18 @@ impl Scenario {
         if let Some(h) = self.soil.fill_height_m {
             positive("soil.fill_height_m", h)?;
         }
-        self.wheel_shape()?;
+        let shape = self.wheel_shape()?;
         self.bed_spec().validate().map_err(|e| match e {
             crate::dem::DemError::InvalidParameter { field: f, reason } => {
                 field(&format!("soil.{f}"), reason)
             }
             other => field("soil", other.to_string()),
-        })
+        })?;
+        Ok(shape)
     }
 
     /// The lug section.
-    pub fn lug_shape(&self) -> Result<LugShape, SpecError> {
+    fn lug_shape(&self) -> Result<LugShape, SpecError> {
         match &self.lug {
             LugSpec::Builtin(name) => LugShape::builtin(name).ok_or_else(|| {
                 field(
@@ -400,7 +479,7 @@ impl Scenario {
     }
 
     /// The wheel shape (lug section on the rim), checked for overlapping neighbours.
-    pub fn wheel_shape(&self) -> Result<WheelShape, SpecError> {
+    fn wheel_shape(&self) -> Result<WheelShape, SpecError> {
         Ok(WheelShape::new(
             self.wheel.rim_radius_m,
             self.wheel.lug_count,
@@ -447,6 +526,86 @@ impl Scenario {
     /// The start-up transient (s).
     pub fn transient_s(&self) -> f64 {
         self.run.transient_s.unwrap_or(self.run.duration_s / 3.0)
+    }
+}
+
+/// A checked run description: built only by [`Scenario::new`] (or read back from JSON through
+/// it), so everything downstream — the wheel pass, the store, the queue, the API — can trust it
+/// without checking again. It holds the parsed wheel shape, so a custom polygon is validated once.
+///
+/// It reads as its [`ScenarioSpec`] (through `Deref`) and serialises as it, so its JSON, and the
+/// job identity hashed from that JSON, are the spec's. To change a field, take the spec
+/// ([`Scenario::modified`]) and check it again.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    spec: ScenarioSpec,
+    shape: WheelShape,
+}
+
+impl Scenario {
+    /// Checks `spec`, naming the first bad field.
+    pub fn new(spec: ScenarioSpec) -> Result<Scenario, SpecError> {
+        let shape = spec.validate()?;
+        Ok(Scenario { spec, shape })
+    }
+
+    /// The run description.
+    pub fn spec(&self) -> &ScenarioSpec {
+        &self.spec
+    }
+
+    /// The run description, to change and check again.
+    pub fn into_spec(self) -> ScenarioSpec {
+        self.spec
+    }
+
+    /// A copy with `change` applied to its description, checked again.
+    pub fn modified(&self, change: impl FnOnce(&mut ScenarioSpec)) -> Result<Scenario, SpecError> {
+        let mut spec = self.spec.clone();
+        change(&mut spec);
+        Scenario::new(spec)
+    }
+
+    /// The same run on the bed of another fill seed (a seed never makes a scenario invalid).
+    pub fn with_seed(&self, seed: u64) -> Scenario {
+        let mut s = self.clone();
+        s.spec.run.seed = seed;
+        s
+    }
+
+    /// The wheel: its lug section on the rim.
+    pub fn shape(&self) -> &WheelShape {
+        &self.shape
+    }
+
+    /// The lug section.
+    pub fn lug_shape(&self) -> &LugShape {
+        &self.shape.lug
+    }
+}
+
+impl std::ops::Deref for Scenario {
+    type Target = ScenarioSpec;
+    fn deref(&self) -> &ScenarioSpec {
+        &self.spec
+    }
+}
+
+impl PartialEq for Scenario {
+    fn eq(&self, other: &Scenario) -> bool {
+        self.spec == other.spec
+    }
+}
+
+impl Serialize for Scenario {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.spec.serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Scenario {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Scenario, D::Error> {
+        Scenario::new(ScenarioSpec::deserialize(d)?).map_err(serde::de::Error::custom)
     }
 }
 
@@ -529,6 +688,50 @@ mod tests {
         assert_eq!(e.field().as_deref(), Some("run.sample_interval_s"));
         let e = parse(r#"{"wheel": {"mass_kg": 1e-6}}"#).unwrap_err();
         assert_eq!(e.field().as_deref(), Some("wheel.mass_kg"));
+    }
+
+    #[test]
+    fn a_slip_without_a_mode_means_slip_mode_and_contradictions_are_refused() {
+        let s = parse(r#"{"wheel": {"slip": 0.3}}"#).unwrap();
+        assert_eq!((s.wheel.mode, s.wheel.slip), (Mode::Slip, 0.3));
+        let s = parse(r#"{"wheel": {"pull_n": 3}}"#).unwrap();
+        assert_eq!(s.wheel.mode, Mode::Pull);
+        let e = parse(r#"{"wheel": {"slip": 0.3, "pull_n": 3}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("wheel.slip"), "{e}");
+        let e = parse(r#"{"wheel": {"mode": "pull", "slip": 0.3}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("wheel.slip"), "{e}");
+        let e = parse(r#"{"wheel": {"mode": "slip", "pull_n": 3}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("wheel.pull_n"), "{e}");
+    }
+
+    #[test]
+    fn a_malformed_lug_is_refused_by_its_own_field_with_what_is_accepted() {
+        let e = parse(r#"{"lug": {"vertices_m": [[0, 0], [0.01, 0], [0, 0.02]]}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("lug.name"), "{e}");
+        assert!(!e.to_string().contains("untagged"), "{e}");
+        let e = parse(r#"{"lug": {"name": "w"}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("lug.vertices_m"), "{e}");
+        let e = parse(r#"{"lug": {"name": "w", "vertices": []}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("lug.vertices"), "{e}");
+        let e = parse(r#"{"lug": 3}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("lug"), "{e}");
+        assert!(e.to_string().contains("type-1"), "{e}");
+        let e = parse(r#"{"lug": "type-9"}"#).unwrap_err();
+        assert!(e.to_string().contains("type-1, type-2"), "{e}");
+    }
+
+    #[test]
+    fn a_scenario_read_back_from_json_is_checked_and_keeps_its_json() {
+        let s = parse(r#"{"preset": "quick-linear", "wheel": {"pull_n": 5}}"#).unwrap();
+        let json = serde_json::to_string(&s).unwrap();
+        assert_eq!(json, serde_json::to_string(s.spec()).unwrap());
+        let back: Scenario = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, s);
+        assert_eq!(back.shape().lug.name(), "type-1");
+        let bad = json.replace("\"pull_n\":5.0", "\"pull_n\":1e9");
+        assert!(serde_json::from_str::<Scenario>(&bad).is_err());
+        let changed = s.modified(|sp| sp.wheel.friction = -1.0).unwrap_err();
+        assert_eq!(changed.field().as_deref(), Some("wheel.friction"));
     }
 
     #[test]

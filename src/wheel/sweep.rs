@@ -6,7 +6,7 @@ use serde::Serialize;
 use crate::dem::World;
 
 use super::run::{run, RunError, RunOutput};
-use super::spec::{LugSpec, Scenario};
+use super::spec::{LugSpec, Mode, Scenario, SpecError};
 
 /// One point of a sweep.
 #[derive(Debug, Clone)]
@@ -17,25 +17,27 @@ pub struct Point {
     pub label: String,
 }
 
-/// The scenarios of a sweep, lug-major.
-pub fn points(base: &Scenario, lugs: &[LugSpec], pulls_n: &[f64]) -> Vec<Point> {
+/// The scenarios of a sweep, lug-major: each lug section at each pull, every one checked. A sweep
+/// over pulls needs a pull-mode base (in slip mode the pull is the result, not an input).
+pub fn points(base: &Scenario, lugs: &[LugSpec], pulls_n: &[f64]) -> Result<Vec<Point>, SpecError> {
+    if base.wheel.mode != Mode::Pull {
+        return Err(SpecError::Field {
+            path: "wheel.mode".into(),
+            message: "a sweep over pulls needs `\"mode\": \"pull\"`".into(),
+        });
+    }
     let mut out = Vec::new();
     for lug in lugs {
         for &pull in pulls_n {
-            let mut s = base.clone();
-            s.lug = lug.clone();
-            s.wheel.pull_n = pull;
-            let name = match lug {
-                LugSpec::Builtin(n) => n.clone(),
-                LugSpec::Polygon { name, .. } => name.clone(),
-            };
-            out.push(Point {
-                scenario: s,
-                label: format!("{name}_{pull}N"),
-            });
+            let scenario = base.modified(|s| {
+                s.lug = lug.clone();
+                s.wheel.pull_n = pull;
+            })?;
+            let label = format!("{}_{pull}N", scenario.lug_shape().name());
+            out.push(Point { scenario, label });
         }
     }
-    out
+    Ok(out)
 }
 
 /// Runs every point on `settled` (all points must share the base's bed), in parallel; `done()` is
@@ -115,7 +117,7 @@ mod tests {
             LugSpec::Builtin("type-1".into()),
             LugSpec::Builtin("type-3".into()),
         ];
-        let p = points(&base, &lugs, &[1.69, 7.4, 11.1]);
+        let p = points(&base, &lugs, &[1.69, 7.4, 11.1]).unwrap();
         assert_eq!(p.len(), 6);
         assert_eq!(p[4].label, "type-3_7.4N");
         assert_eq!(p[4].scenario.wheel.pull_n, 7.4);
