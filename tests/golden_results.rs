@@ -1,6 +1,6 @@
 //! The redesign's guard: one short pass of every preset gives the same `result.json` as the one
 //! recorded before the redesign (`tests/fixtures/golden/`), number for number. Only the wall time
-//! may differ.
+//! may differ, and fields added since (new measurements) may appear.
 //!
 //! The fixtures were written by `lugdem run '{"preset": P, "run": {"duration_s": D}}'` with D = 0.3 s
 //! for the quick presets and 0.1 s for the seed-scale ones. A change that alters the physics on
@@ -18,14 +18,16 @@ const REL_TOL: f64 = 1e-9;
 fn compare(path: &str, want: &Value, got: &Value, diffs: &mut Vec<String>) {
     match (want, got) {
         (Value::Object(w), Value::Object(g)) => {
-            for k in w.keys().chain(g.keys().filter(|k| !w.contains_key(*k))) {
+            // every recorded field must be there with its value; fields added since (new
+            // measurements) are allowed
+            for (k, a) in w {
                 let sub = format!("{path}.{k}");
                 if sub == ".performance.wall_s" {
                     continue;
                 }
-                match (w.get(k), g.get(k)) {
-                    (Some(a), Some(b)) => compare(&sub, a, b, diffs),
-                    (a, b) => diffs.push(format!("{sub}: {a:?} vs {b:?}")),
+                match g.get(k) {
+                    Some(b) => compare(&sub, a, b, diffs),
+                    None => diffs.push(format!("{sub}: missing")),
                 }
             }
         }
