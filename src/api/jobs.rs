@@ -335,14 +335,11 @@ pub async fn plot(
         .as_str()
         .unwrap_or("?")
         .to_string();
-    let plots = crate::output::plots::result_plots(&result, &lug).map_err(|e| {
-        tracing::error!("plotting job {id}: {e:#}");
-        ApiError::from(crate::store::StoreError::Corrupt("plot failed".into()))
-    })?;
-    let svg = plots
-        .into_iter()
-        .find(|(stem, _)| stem == name)
-        .map(|(_, svg)| svg)
+    let svg = crate::output::plots::result_plot(&result, &lug, name)
+        .map_err(|e| {
+            tracing::error!("plotting job {id}: {e:#}");
+            ApiError::from(crate::store::StoreError::Corrupt("plot failed".into()))
+        })?
         .ok_or_else(|| ApiError::not_found("plot"))?;
     Ok(typed("image/svg+xml", svg))
 }

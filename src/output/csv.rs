@@ -2,14 +2,14 @@
 
 use std::fmt::Write as _;
 
-use crate::wheel::run::RunOutput;
+use crate::wheel::run::RunResult;
 
 /// The lug force distribution as CSV, one row per angle band.
-pub fn lug_forces_csv(out: &RunOutput) -> String {
+pub fn lug_forces_csv(r: &RunResult) -> String {
     let mut s = String::from(
         "angle_deg,radial_n,tangential_n,horizontal_n,vertical_n,thrust_n,rolling_resistance_n,samples\n",
     );
-    for b in &out.result.lug_forces {
+    for b in &r.lug_forces {
         let _ = writeln!(
             s,
             "{},{},{},{},{},{},{},{}",
@@ -27,11 +27,11 @@ pub fn lug_forces_csv(out: &RunOutput) -> String {
 }
 
 /// The time series as CSV.
-pub fn time_series_csv(out: &RunOutput) -> String {
+pub fn time_series_csv(r: &RunResult) -> String {
     let mut s = String::from(
         "time_s,x_m,y_m,speed_m_s,slip,sinkage_m,net_traction_n,vertical_n,drive_torque_nm\n",
     );
-    for p in &out.result.time_series {
+    for p in &r.time_series {
         let _ = writeln!(
             s,
             "{},{},{},{},{},{},{},{},{}",

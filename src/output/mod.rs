@@ -18,27 +18,42 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 
-use crate::wheel::run::RunOutput;
+use crate::wheel::run::{RunOutput, RunResult};
 
-/// Writes every output file of `out` into `dir` (created if needed).
-pub fn write_run(out: &RunOutput, dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir.join("plots"))
-        .with_context(|| format!("creating {}", dir.display()))?;
-    std::fs::create_dir_all(dir.join("vtk"))
-        .with_context(|| format!("creating {}", dir.display()))?;
-    let write = |name: &str, text: String| {
-        let p = dir.join(name);
-        std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))
-    };
-    write("result.json", serde_json::to_string_pretty(&out.result)?)?;
-    write("lug_forces.csv", csv::lug_forces_csv(out))?;
-    write("time_series.csv", csv::time_series_csv(out))?;
-    for (name, svg) in plots::run_plots(out)? {
-        write(&format!("plots/{name}.svg"), svg)?;
-    }
-    write("bed_after.svg", snapshots::bed_after_svg(out)?)?;
+/// Every file of a run, as (path relative to the run's directory, content): what [`write_run`]
+/// writes. Pure, so the CLI, the queue and the API render a run's artefacts the same way.
+pub fn run_files(out: &RunOutput) -> Result<Vec<(String, String)>> {
+    let mut files = result_files(&out.result, out.shape.lug.name())?;
+    files.push(("bed_after.svg".into(), snapshots::bed_after_svg(out)?));
     for (name, text) in snapshots::vtk_files(out) {
-        write(&format!("vtk/{name}"), text)?;
+        files.push((format!("vtk/{name}"), text));
+    }
+    Ok(files)
+}
+
+/// The files that need nothing but a run's numbers (a stored result has them all): result.json,
+/// the CSV exports and the plots.
+pub fn result_files(r: &RunResult, lug: &str) -> Result<Vec<(String, String)>> {
+    let mut files = vec![
+        ("result.json".to_string(), serde_json::to_string_pretty(r)?),
+        ("lug_forces.csv".to_string(), csv::lug_forces_csv(r)),
+        ("time_series.csv".to_string(), csv::time_series_csv(r)),
+    ];
+    for (stem, svg) in plots::result_plots(r, lug)? {
+        files.push((format!("plots/{stem}.svg"), svg));
+    }
+    Ok(files)
+}
+
+/// Writes every file of `out` into `dir` (created if needed).
+pub fn write_run(out: &RunOutput, dir: &Path) -> Result<()> {
+    for (name, text) in run_files(out)? {
+        let p = dir.join(&name);
+        if let Some(parent) = p.parent() {
+            std::fs::create_dir_all(parent)
+                .with_context(|| format!("creating {}", parent.display()))?;
+        }
+        std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
     }
     Ok(())
 }

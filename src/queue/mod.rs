@@ -265,7 +265,7 @@ async fn run_claimed(
                 !sim_lost.load(Ordering::Relaxed) && !shutdown.load(Ordering::Relaxed)
             })?;
             let json = serde_json::to_string(&out.result)?;
-            Ok::<_, anyhow::Error>((json, crate::output::csv::lug_forces_csv(&out)))
+            Ok::<_, anyhow::Error>((json, crate::output::csv::lug_forces_csv(&out.result)))
         })
     })
     .await;
