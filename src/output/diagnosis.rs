@@ -33,35 +33,50 @@ pub fn write_diagnosis(report: &DiagnosisReport, dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Every observation as CSV.
+/// One observation of [`points_csv`]: a flat record, the columns in this order.
+#[derive(serde::Serialize)]
+struct ObservationRow<'a> {
+    point: &'a str,
+    split: &'a str,
+    range: &'a str,
+    lug: &'a str,
+    vertical_load_n: f64,
+    pull_n: f64,
+    observable: &'a str,
+    at: Option<f64>,
+    measured: f64,
+    sigma: f64,
+    baseline: f64,
+    residual_baseline: f64,
+    winner: Option<f64>,
+    residual_winner: Option<f64>,
+}
+
+/// Every observation as CSV (an absent value is an empty field).
 pub fn points_csv(r: &DiagnosisReport) -> String {
-    let mut s = String::from(
-        "point,split,range,lug,vertical_load_n,pull_n,observable,at,measured,sigma,baseline,residual_baseline,winner,residual_winner\n",
-    );
-    let opt = |v: Option<f64>| v.map(|v| format!("{v}")).unwrap_or_default();
-    for p in &r.points {
-        for o in &p.observations {
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                p.id,
-                p.split,
-                p.range,
-                p.lug,
-                p.vertical_load_n,
-                p.pull_n,
-                o.observable,
-                opt(o.at),
-                o.measured,
-                o.sigma,
-                o.baseline,
-                o.residual_baseline,
-                opt(o.winner),
-                opt(o.residual_winner)
-            );
-        }
-    }
-    s
+    let rows: Vec<ObservationRow> = r
+        .points
+        .iter()
+        .flat_map(|p| {
+            p.observations.iter().map(move |o| ObservationRow {
+                point: &p.id,
+                split: &p.split,
+                range: &p.range,
+                lug: &p.lug,
+                vertical_load_n: p.vertical_load_n,
+                pull_n: p.pull_n,
+                observable: &o.observable,
+                at: o.at,
+                measured: o.measured,
+                sigma: o.sigma,
+                baseline: o.baseline,
+                residual_baseline: o.residual_baseline,
+                winner: o.winner,
+                residual_winner: o.residual_winner,
+            })
+        })
+        .collect();
+    super::csv::to_csv(&rows)
 }
 
 /// The value of `observable` at each point, as (pull, value) series.

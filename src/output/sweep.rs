@@ -10,27 +10,7 @@ use crate::wheel::sweep::Row;
 
 /// The rows as CSV.
 pub fn rows_csv(rows: &[Row]) -> String {
-    let mut s = String::from(
-        "lug,pull_n,slip,slip_std,sinkage_m,sinkage_std_m,thrust_n,rolling_resistance_n,tractive_force_n,tractive_efficiency,net_traction_n\n",
-    );
-    for r in rows {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{},{}",
-            r.lug,
-            r.pull_n,
-            r.slip,
-            r.slip_std,
-            r.sinkage_m,
-            r.sinkage_std_m,
-            r.thrust_n,
-            r.rolling_resistance_n,
-            r.tractive_force_n,
-            r.tractive_efficiency,
-            r.net_traction_n
-        );
-    }
-    s
+    super::csv::to_csv(rows)
 }
 
 /// A plain-text table, for the terminal and the README.
