@@ -11,12 +11,17 @@
 //! Compass search converges to a stationary point of a smooth function (Kolda, Lewis & Torczon
 //! 2003); on a noisy objective it is robust because it only compares values. Points already
 //! evaluated are not evaluated again.
+//!
+//! The box maps to the parameters by x = lo + u ⊙ (hi − lo) (⊙: component by component), and
+//! back by u = clamp((x − lo) ⊘ (hi − lo), 0, 1), with u_i = 0 where hi_i = lo_i.
+
+use nalgebra::DVector;
 
 /// One evaluated point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Evaluation {
     /// Parameters (in their own units).
-    pub x: Vec<f64>,
+    pub x: DVector<f64>,
     /// Objective (infinite where the evaluation failed).
     pub f: f64,
 }
@@ -33,51 +38,82 @@ pub struct Search {
 /// Smallest step, relative to the box.
 const MIN_STEP: f64 = 1.0 / 64.0;
 
+/// The box of the parameters' bounds and its scaling to [0, 1]^d.
+struct UnitBox {
+    /// Lower bounds.
+    lo: DVector<f64>,
+    /// hi − lo.
+    span: DVector<f64>,
+}
+
+impl UnitBox {
+    fn new(bounds: &[(f64, f64)]) -> UnitBox {
+        let d = bounds.len();
+        UnitBox {
+            lo: DVector::from_iterator(d, bounds.iter().map(|b| b.0)),
+            span: DVector::from_iterator(d, bounds.iter().map(|(lo, hi)| hi - lo)),
+        }
+    }
+
+    /// The parameters at the scaled point `u`.
+    fn to_x(&self, u: &DVector<f64>) -> DVector<f64> {
+        &self.lo + u.component_mul(&self.span)
+    }
+
+    /// The scaled point of the parameters `x`, clamped into the box (0 along a flat bound).
+    fn to_u(&self, x: &[f64]) -> DVector<f64> {
+        DVector::from_fn(x.len(), |i, _| {
+            if self.span[i] > 0.0 {
+                ((x[i] - self.lo[i]) / self.span[i]).clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        })
+    }
+}
+
+/// A scaled point's identity for "already evaluated": its coordinates to 1e-9.
+fn key(u: &DVector<f64>) -> Vec<i64> {
+    u.iter().map(|v| (v * 1e9).round() as i64).collect()
+}
+
+/// The poll points u ± h·e_i, clipped to the box, without those in `seen` or repeated.
+fn poll(u: &DVector<f64>, h: f64, seen: &[Vec<i64>]) -> Vec<DVector<f64>> {
+    let mut poll: Vec<DVector<f64>> = Vec::new();
+    for i in 0..u.len() {
+        for s in [1.0, -1.0] {
+            let mut p = u.clone();
+            p[i] = (p[i] + s * h).clamp(0.0, 1.0);
+            let k = key(&p);
+            if !seen.contains(&k) && !poll.iter().any(|q| key(q) == k) {
+                poll.push(p);
+            }
+        }
+    }
+    poll
+}
+
 /// Minimises over the box `bounds` from `start`, with at most `budget` evaluations (at least 1).
 /// `evaluate` receives a batch of points and returns their objective values in order.
 pub fn compass_search(
     bounds: &[(f64, f64)],
     start: &[f64],
     budget: usize,
-    evaluate: &mut dyn FnMut(&[Vec<f64>]) -> Vec<f64>,
+    evaluate: &mut dyn FnMut(&[DVector<f64>]) -> Vec<f64>,
 ) -> Search {
-    let d = bounds.len();
-    let to_x = |u: &[f64]| -> Vec<f64> {
-        u.iter()
-            .zip(bounds)
-            .map(|(u, (lo, hi))| lo + u * (hi - lo))
-            .collect()
-    };
-    let mut u: Vec<f64> = start
-        .iter()
-        .zip(bounds)
-        .map(|(x, (lo, hi))| {
-            if hi > lo {
-                ((x - lo) / (hi - lo)).clamp(0.0, 1.0)
-            } else {
-                0.0
-            }
-        })
-        .collect();
+    let unit = UnitBox::new(bounds);
+    let mut u = unit.to_u(start);
     let mut trace: Vec<Evaluation> = Vec::new();
-    let f0 = evaluate(&[to_x(&u)])[0];
-    trace.push(Evaluation { x: to_x(&u), f: f0 });
+    let f0 = evaluate(&[unit.to_x(&u)])[0];
+    trace.push(Evaluation {
+        x: unit.to_x(&u),
+        f: f0,
+    });
     let mut fu = f0;
     let mut h = 0.25;
-    let key = |u: &[f64]| -> Vec<i64> { u.iter().map(|v| (v * 1e9).round() as i64).collect() };
     let mut seen = vec![key(&u)];
     while h >= MIN_STEP {
-        let mut poll: Vec<Vec<f64>> = Vec::new();
-        for i in 0..d {
-            for s in [1.0, -1.0] {
-                let mut p = u.clone();
-                p[i] = (p[i] + s * h).clamp(0.0, 1.0);
-                let k = key(&p);
-                if !seen.contains(&k) && !poll.iter().any(|q| key(q) == k) {
-                    poll.push(p);
-                }
-            }
-        }
+        let poll = poll(&u, h, &seen);
         if poll.is_empty() {
             h *= 0.5;
             continue;
@@ -85,7 +121,7 @@ pub fn compass_search(
         if trace.len() + poll.len() > budget {
             break;
         }
-        let xs: Vec<Vec<f64>> = poll.iter().map(|p| to_x(p)).collect();
+        let xs: Vec<DVector<f64>> = poll.iter().map(|p| unit.to_x(p)).collect();
         let fs = evaluate(&xs);
         let mut moved = false;
         for ((p, x), f) in poll.iter().zip(xs).zip(fs) {
@@ -101,10 +137,11 @@ pub fn compass_search(
             h *= 0.5;
         }
     }
+    let x_best = unit.to_x(&u);
     let best = trace
         .iter()
         .filter(|e| e.f == fu)
-        .find(|e| e.x == to_x(&u))
+        .find(|e| e.x == x_best)
         .cloned()
         .unwrap_or_else(|| trace[0].clone());
     Search { best, trace }

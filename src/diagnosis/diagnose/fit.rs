@@ -1,0 +1,154 @@
+//! Step 2, the cause: each candidate effect's parameters x fitted to the calibration points.
+//!
+//! The fit minimises the calibration χ² with the preliminary scatter σ_s (the baseline's),
+//!
+//! ```text
+//! χ²_cal(x) = Σ_cal r(x)²,   r = (m − μ(x)) / sqrt(σ_m² + σ_s²/n + b·σ_s²)
+//! ```
+//!
+//! by [`compass_search`] in the box of the effect's bounds; each batch of parameter sets × points
+//! × seeds runs in parallel. A parameter set whose effect cannot be applied or whose simulation
+//! fails scores +∞. The best parameters are then simulated at the withheld points, which the
+//! fit never saw, so that step 3 can confirm or refute the winner and every candidate reports its
+//! withheld gap.
+
+use nalgebra::DVector;
+
+use super::super::effects::{Effect, ProfileForm};
+use super::super::gap::{chi2, Scatter};
+use super::super::optimise::compass_search;
+use super::super::report::Settings;
+use super::super::DiagnosisError;
+use super::plan::Plan;
+use super::runner::{Model, PointSims, Runner};
+
+/// One candidate's fit: every parameter set tried with its simulations, and the best.
+pub struct CandidateFit {
+    /// The effect.
+    pub effect: Effect,
+    /// Its profile form.
+    pub form: ProfileForm,
+    /// (parameters, objective) in the order tried.
+    pub trace: Vec<(DVector<f64>, f64)>,
+    /// Simulations at the calibration points of every parameter set that ran.
+    pub kept: Vec<(DVector<f64>, PointSims)>,
+    /// The best parameters, if any simulation ran.
+    pub best: Option<DVector<f64>>,
+    /// The best parameters' simulations at the withheld points.
+    pub withheld: Option<PointSims>,
+    /// The first failure.
+    pub error: Option<String>,
+}
+
+impl CandidateFit {
+    /// The calibration simulations of parameters `x`, if they ran.
+    pub fn sims_of(&self, x: &DVector<f64>) -> Option<&PointSims> {
+        self.kept.iter().find(|(y, _)| y == x).map(|(_, sims)| sims)
+    }
+
+    /// Every run of this candidate: each parameter set's, then the withheld ones.
+    pub fn runs(&self) -> impl Iterator<Item = &PointSims> {
+        self.kept
+            .iter()
+            .map(|(_, sims)| sims)
+            .chain(self.withheld.iter())
+    }
+}
+
+/// Fits every candidate of `settings` in turn, each followed by its withheld runs.
+pub fn fit_candidates(
+    runner: &Runner,
+    plan: &Plan,
+    settings: &Settings,
+    prelim: &Scatter,
+) -> Result<Vec<CandidateFit>, DiagnosisError> {
+    let objective = |sims: &PointSims| chi2(&plan.residuals(&plan.cal_obs, sims, prelim));
+    let mut fits: Vec<CandidateFit> = Vec::new();
+    for cand in &settings.candidates {
+        let mut fit = fit(
+            runner,
+            cand.effect(),
+            cand.form(),
+            settings,
+            plan,
+            &objective,
+        )?;
+        if (runner.cancelled)() {
+            return Err(DiagnosisError::Cancelled);
+        }
+        simulate_withheld(runner, plan, &mut fit)?;
+        fits.push(fit);
+    }
+    Ok(fits)
+}
+
+/// Fits `effect` on the calibration points by compass search on `objective`.
+fn fit(
+    runner: &Runner,
+    effect: Effect,
+    form: ProfileForm,
+    settings: &Settings,
+    plan: &Plan,
+    objective: &dyn Fn(&PointSims) -> f64,
+) -> Result<CandidateFit, DiagnosisError> {
+    let defs = effect.params();
+    let bounds: Vec<(f64, f64)> = defs.iter().map(|d| (d.lower, d.upper)).collect();
+    let start: Vec<f64> = defs.iter().map(|d| d.start).collect();
+    let mut kept: Vec<(DVector<f64>, PointSims)> = Vec::new();
+    let mut error: Option<String> = None;
+    let mut cancelled = false;
+    let search = compass_search(&bounds, &start, settings.evaluations, &mut |xs| {
+        let models: Vec<Model> = xs
+            .iter()
+            .map(|x| Model::with(effect, x.clone(), form))
+            .collect();
+        let Ok(results) = runner.run(&models, &plan.cal) else {
+            cancelled = true;
+            return vec![f64::INFINITY; xs.len()];
+        };
+        xs.iter()
+            .zip(results)
+            .map(|(x, r)| match r {
+                Ok(sims) => {
+                    let f = objective(&sims);
+                    kept.push((x.clone(), sims));
+                    f
+                }
+                Err(e) => {
+                    error.get_or_insert(format!("some parameter sets failed: {e}"));
+                    f64::INFINITY
+                }
+            })
+            .collect()
+    });
+    if cancelled {
+        return Err(DiagnosisError::Cancelled);
+    }
+    Ok(CandidateFit {
+        effect,
+        form,
+        trace: search.trace.iter().map(|e| (e.x.clone(), e.f)).collect(),
+        best: search.best.f.is_finite().then(|| search.best.x.clone()),
+        kept,
+        withheld: None,
+        error,
+    })
+}
+
+/// Simulates the best parameters of `fit` (if any) at the withheld points; a failure there is
+/// the candidate's error, not the diagnosis's.
+fn simulate_withheld(
+    runner: &Runner,
+    plan: &Plan,
+    fit: &mut CandidateFit,
+) -> Result<(), DiagnosisError> {
+    let Some(best) = &fit.best else {
+        return Ok(());
+    };
+    let model = Model::with(fit.effect, best.clone(), fit.form);
+    match runner.run(&[model], &plan.wh)?.pop().expect("one model") {
+        Ok(s) => fit.withheld = Some(s),
+        Err(e) => fit.error = Some(format!("failed at the withheld points: {e}")),
+    }
+    Ok(())
+}

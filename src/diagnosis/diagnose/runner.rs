@@ -1,0 +1,144 @@
+//! Running the simulations of a diagnosis: models × points × bed seeds, all in parallel.
+//!
+//! A batch of M models at P points with S seeds is M·P·S independent simulations. The scenarios
+//! are built first (the point's baseline scenario, the seed, then the model's effect), handed to
+//! [`Simulator::prepare`] so that shared beds are settled once, and then simulated side by side.
+//! The progress is the fraction done of the simulations planned for the whole diagnosis.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use nalgebra::DVector;
+use rayon::prelude::*;
+
+use crate::wheel::spec::Scenario;
+
+use super::super::effects::{Effect, ProfileForm};
+use super::super::observe::{SimObservables, Simulator};
+use super::super::DiagnosisError;
+
+/// A model: the baseline, or the baseline with one effect at given parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    /// The effect and its parameters (in their own units); None for the baseline.
+    pub effect: Option<(Effect, DVector<f64>, ProfileForm)>,
+}
+
+impl Model {
+    /// The baseline itself.
+    pub const BASELINE: Model = Model { effect: None };
+
+    /// The baseline with `effect` at parameters `x`.
+    pub fn with(effect: Effect, x: DVector<f64>, form: ProfileForm) -> Model {
+        Model {
+            effect: Some((effect, x, form)),
+        }
+    }
+
+    /// The scenario of this model from a point's baseline scenario `sc` with bed seed `seed`.
+    fn scenario(&self, sc: &Scenario, seed: u64) -> Result<Scenario, DiagnosisError> {
+        let mut sc = sc.clone();
+        sc.run.seed = seed;
+        match &self.effect {
+            Some((effect, params, form)) => {
+                effect.apply(&mut sc, params.as_slice(), *form).map(|()| sc)
+            }
+            None => Ok(sc),
+        }
+    }
+}
+
+/// Simulations of one model at some points: `sims[point]` holds one result per seed (empty for
+/// points not simulated).
+pub type PointSims = Vec<Vec<SimObservables>>;
+
+/// One simulation of a batch: (model, point, scenario or the reason it could not be built).
+type Task = (usize, usize, Result<Scenario, DiagnosisError>);
+
+/// What runs the simulations and reports progress.
+pub struct Runner<'a> {
+    /// The simulator.
+    pub sim: &'a dyn Simulator,
+    /// The scenario of each point (baseline).
+    pub base: Vec<Scenario>,
+    /// Bed seeds.
+    pub seeds: Vec<u64>,
+    /// Simulations expected in all.
+    pub total: usize,
+    /// Simulations done.
+    pub done: AtomicUsize,
+    /// Called with the fraction done.
+    pub progress: &'a (dyn Fn(f64) + Sync),
+    /// True when the caller wants to stop.
+    pub cancelled: &'a (dyn Fn() -> bool + Sync),
+}
+
+impl Runner<'_> {
+    /// Simulates each model at `points`, all (model, point, seed) runs in parallel. A model whose
+    /// effect cannot be applied or whose simulation fails gets that error; cancellation is an
+    /// error of the whole batch.
+    pub fn run(
+        &self,
+        models: &[Model],
+        points: &[usize],
+    ) -> Result<Vec<Result<PointSims, DiagnosisError>>, DiagnosisError> {
+        // the scenarios first, so that the simulator can prepare their beds before the parallel
+        // part (see [`Simulator::prepare`])
+        let tasks = self.tasks(models, points);
+        let ready: Vec<&Scenario> = tasks.iter().filter_map(|t| t.2.as_ref().ok()).collect();
+        self.sim.prepare(&ready, self.cancelled);
+        let results: Vec<(usize, usize, Result<SimObservables, DiagnosisError>)> = tasks
+            .into_par_iter()
+            .map(|(m, p, sc)| (m, p, self.simulate(sc)))
+            .collect();
+        if results
+            .iter()
+            .any(|(_, _, r)| matches!(r, Err(DiagnosisError::Cancelled)))
+        {
+            return Err(DiagnosisError::Cancelled);
+        }
+        let n = self.base.len();
+        let mut out: Vec<Result<PointSims, DiagnosisError>> =
+            models.iter().map(|_| Ok(vec![Vec::new(); n])).collect();
+        for (m, p, r) in results {
+            match (r, &mut out[m]) {
+                (Ok(s), Ok(sims)) => sims[p].push(s),
+                (Err(e), slot @ Ok(_)) => *slot = Err(e),
+                (_, Err(_)) => {}
+            }
+        }
+        Ok(out)
+    }
+
+    /// The scenarios of a batch, model by model, point by point, seed by seed.
+    fn tasks(&self, models: &[Model], points: &[usize]) -> Vec<Task> {
+        let mut tasks = Vec::new();
+        for (m, model) in models.iter().enumerate() {
+            for &p in points {
+                for &seed in &self.seeds {
+                    tasks.push((m, p, model.scenario(&self.base[p], seed)));
+                }
+            }
+        }
+        tasks
+    }
+
+    /// One simulation, unless cancelled; counts it done either way and reports the progress.
+    fn simulate(
+        &self,
+        sc: Result<Scenario, DiagnosisError>,
+    ) -> Result<SimObservables, DiagnosisError> {
+        let r = if (self.cancelled)() {
+            Err(DiagnosisError::Cancelled)
+        } else {
+            sc.and_then(|sc| self.sim.simulate(&sc, self.cancelled))
+        };
+        let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        (self.progress)((done as f64 / self.total.max(1) as f64).min(1.0));
+        r
+    }
+
+    /// Simulations done so far.
+    pub fn simulations(&self) -> usize {
+        self.done.load(Ordering::Relaxed)
+    }
+}
