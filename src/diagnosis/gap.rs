@@ -24,6 +24,7 @@
 
 use std::collections::BTreeMap;
 
+use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
 use super::data::{MeasuredData, OperatingPoint};
@@ -295,9 +296,14 @@ pub fn residuals(
         .collect()
 }
 
-/// χ² = Σ r².
+/// The normalised residuals r, in the order of `res`.
+pub fn residual_vector(res: &[Residual]) -> DVector<f64> {
+    DVector::from_iterator(res.len(), res.iter().map(|r| r.r))
+}
+
+/// χ² = Σ r² = |r|².
 pub fn chi2(res: &[Residual]) -> f64 {
-    res.iter().map(|r| r.r * r.r).sum()
+    residual_vector(res).norm_squared()
 }
 
 /// The normalised RMS of the residuals (NaN for none).
@@ -355,7 +361,8 @@ pub fn breakdown(res: &[Residual], high: &[bool]) -> Vec<BreakdownRow> {
     let mut rows: Vec<BreakdownRow> = groups
         .into_iter()
         .map(|((o, hi, band), rs)| {
-            let c: f64 = rs.iter().map(|r| r * r).sum();
+            let rs = DVector::from_vec(rs);
+            let c = rs.norm_squared();
             BreakdownRow {
                 observable: o.name().into(),
                 range: if hi { "high" } else { "low" }.into(),
@@ -369,7 +376,7 @@ pub fn breakdown(res: &[Residual], high: &[bool]) -> Vec<BreakdownRow> {
                 chi2: c,
                 share: if total > 0.0 { c / total } else { 0.0 },
                 gap: (c / rs.len() as f64).sqrt(),
-                mean_residual: rs.iter().sum::<f64>() / rs.len() as f64,
+                mean_residual: rs.sum() / rs.len() as f64,
             }
         })
         .collect();
