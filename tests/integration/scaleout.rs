@@ -7,39 +7,31 @@
 //! On PostgreSQL (`LUGDEM_TEST_POSTGRES_URL`, a fresh database) and on a SQLite file (workers
 //! sharing it on one machine).
 
-mod common;
+use std::path::Path;
+use std::time::Duration;
 
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
-
-use common::{free_port, http, Proc};
+use crate::helpers::{
+    fresh_postgres_blocking, postgres_admin_url, serve, spawn, wait_until, PgShared, Proc,
+};
 
 const LEASE_S: &str = "3";
+const POLL: Duration = Duration::from_millis(100);
 
-fn spawn(args: &[&str], cache: &std::path::Path, log: &std::path::Path) -> Proc {
-    Proc(
-        Command::new(env!("CARGO_BIN_EXE_lugdem"))
-            .args(args)
-            .env("LUGDEM_CACHE_DIR", cache)
-            .env("RUST_LOG", "lugdem=info")
-            .env("CI", "1")
-            .stdout(Stdio::null())
-            .stderr(std::fs::File::create(log).unwrap())
-            .spawn()
-            .unwrap(),
+fn worker(url: &str, cache: &Path, log: &Path) -> Proc {
+    spawn(
+        &[
+            "worker",
+            "--database",
+            url,
+            "--threads",
+            "1",
+            "--lease-s",
+            LEASE_S,
+        ],
+        cache,
+        Some(log),
+        &[("RUST_LOG", "lugdem=info")],
     )
-}
-
-/// Polls `f` every 100 ms until it returns Some, for at most `limit`.
-fn wait_until<T>(what: &str, limit: Duration, mut f: impl FnMut() -> Option<T>) -> T {
-    let t0 = Instant::now();
-    loop {
-        if let Some(v) = f() {
-            return v;
-        }
-        assert!(t0.elapsed() < limit, "{what}: not within {limit:?}");
-        std::thread::sleep(Duration::from_millis(100));
-    }
 }
 
 /// (jobs, results, distinct job ids among the results) counted in the database itself.
@@ -69,43 +61,18 @@ fn pid_of(worker: &str) -> Option<u32> {
 fn sweep_with_a_killed_worker(url: &str) {
     let tmp = tempfile::tempdir().unwrap();
     let cache = tmp.path().join("cache");
-    let port = free_port();
-    let addr = format!("127.0.0.1:{port}");
-    let server = spawn(
-        &[
-            "serve",
-            "--database",
-            url,
-            "--addr",
-            &addr,
-            "--workers",
-            "0",
-        ],
+    let server = serve(
+        url,
+        0,
         &cache,
-        &tmp.path().join("server.log"),
+        Some(&tmp.path().join("server.log")),
+        &[("RUST_LOG", "lugdem=info")],
     );
-    wait_until("the server starts", Duration::from_secs(30), || {
-        http(port, "GET", "/healthz", None)
-    });
     let mut workers: Vec<Proc> = (0..3)
-        .map(|i| {
-            spawn(
-                &[
-                    "worker",
-                    "--database",
-                    url,
-                    "--threads",
-                    "1",
-                    "--lease-s",
-                    LEASE_S,
-                ],
-                &cache,
-                &tmp.path().join(format!("worker{i}.log")),
-            )
-        })
+        .map(|i| worker(url, &cache, &tmp.path().join(format!("worker{i}.log"))))
         .collect();
-    let (s, sweep) = http(
-        port,
+    let (s, sweep) = server
+        .http(
         "POST",
         "/api/sweeps",
         Some(r#"{"lug_ids": [1, 2, 3, 4], "pulls_n": [2, 6, 10], "preset": "quick-linear", "duration_s": 0.8}"#),
@@ -122,28 +89,39 @@ fn sweep_with_a_killed_worker(url: &str) {
     assert_eq!(job_ids.len(), 12);
 
     // a job well under way, and the worker process running it
-    let (victim_job, victim_pid) = wait_until("a job under way", Duration::from_secs(120), || {
-        let (_, jobs) = http(port, "GET", "/api/jobs?status=running", None)?;
-        jobs.as_array()?.iter().find_map(|j| {
-            let pid = pid_of(j["worker"].as_str()?)?;
-            (j["progress"].as_f64()? > 0.1).then_some((j["id"].as_i64()?, pid))
-        })
-    });
+    let (victim_job, victim_pid) = wait_until(
+        "a job more than 10% done",
+        Duration::from_secs(120),
+        POLL,
+        || {
+            let (_, jobs) = server.http("GET", "/api/jobs?status=running", None)?;
+            jobs.as_array()?.iter().find_map(|j| {
+                let pid = pid_of(j["worker"].as_str()?)?;
+                (j["progress"].as_f64()? > 0.1).then_some((j["id"].as_i64()?, pid))
+            })
+        },
+    );
     let i = workers
         .iter()
-        .position(|w| w.0.id() == victim_pid)
+        .position(|w| w.id() == victim_pid)
         .expect("the job's worker is one of ours");
     let mut victim = workers.remove(i);
-    victim.0.kill().unwrap(); // SIGKILL: no chance to hand the job back
-    victim.0.wait().unwrap();
+    victim.kill(); // SIGKILL: no chance to hand the job back
 
-    let done = wait_until("the sweep finishes", Duration::from_secs(240), || {
-        let (_, v) = http(port, "GET", &format!("/api/sweeps/{sweep_id}"), None)?;
-        (v["done"] == 12).then_some(v)
-    });
+    let done = wait_until(
+        "all 12 jobs of the sweep done",
+        Duration::from_secs(240),
+        POLL,
+        || {
+            let (_, v) = server.http("GET", &format!("/api/sweeps/{sweep_id}"), None)?;
+            (v["done"] == 12).then_some(v)
+        },
+    );
     assert_eq!(done["total"], 12);
     for id in &job_ids {
-        let (_, j) = http(port, "GET", &format!("/api/jobs/{id}"), None).unwrap();
+        let (_, j) = server
+            .http("GET", &format!("/api/jobs/{id}"), None)
+            .unwrap();
         assert_eq!(j["status"], "done", "{j}");
         assert!(j["result"]["slip"].is_number(), "job {id} has its result");
         if *id == victim_job {
@@ -167,11 +145,13 @@ fn sweep_with_a_killed_worker(url: &str) {
 }
 
 #[test]
+#[cfg_attr(
+    not(lugdem_test_postgres),
+    ignore = "needs LUGDEM_TEST_POSTGRES_URL (see .ci/postgres.sh)"
+)]
 fn on_postgres_three_workers_one_killed_mid_job_every_job_finishes_exactly_once() {
-    let Some(admin) = common::postgres_admin_url("the three-worker cluster") else {
-        return;
-    };
-    sweep_with_a_killed_worker(&common::fresh_postgres_blocking(&admin));
+    let _shared = PgShared::enter();
+    sweep_with_a_killed_worker(&fresh_postgres_blocking(&postgres_admin_url()));
 }
 
 #[test]

@@ -12,18 +12,10 @@
 //! candidates and six parameter sets each keep CI short.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use serde_json::{json, Value};
 
-fn lugdem(args: &[&str], cache: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_lugdem"))
-        .args(args)
-        .env("LUGDEM_CACHE_DIR", cache)
-        .env("CI", "1")
-        .output()
-        .expect("lugdem runs")
-}
+use crate::helpers::lugdem;
 
 /// Settled beds shared by the tests of this file (saving is atomic, so sharing is safe).
 fn cache() -> PathBuf {

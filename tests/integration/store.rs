@@ -2,8 +2,6 @@
 //! `LUGDEM_TEST_POSTGRES_URL` is set): lugs, deduplication, the claim, the lease and its fencing,
 //! sweeps and shared beds.
 
-mod common;
-
 use std::collections::HashSet;
 use std::time::Duration;
 
@@ -11,6 +9,8 @@ use lugdem::store::lease::{LeaseTerms, MAX_ATTEMPTS};
 use lugdem::store::{beds, jobs, lugs, sweeps, Store, StoreError};
 use lugdem::wheel::lug::{LugShape, BUILTIN};
 use lugdem::wheel::spec::{preset, Scenario};
+
+use crate::each_backend;
 
 async fn open(url: &str) -> Store {
     Store::open(url)
@@ -29,22 +29,9 @@ fn scenario(pull_n: f64) -> Scenario {
     s
 }
 
-/// Runs `$body` (an async block using `url`) on each backend.
-macro_rules! on_each_backend {
-    ($name:ident, |$url:ident| $body:block) => {
-        #[tokio::test]
-        async fn $name() {
-            for $url in common::backends(stringify!($name)).await {
-                let $url: &str = &$url;
-                $body
-            }
-        }
-    };
-}
-
-on_each_backend!(
+each_backend!(
     builtins_exist_from_the_first_start_and_names_are_unique,
-    |url| {
+    |url| async move {
         let store = open(url).await;
         let all = lugs::list(&store).await.unwrap();
         assert_eq!(
@@ -73,9 +60,9 @@ on_each_backend!(
     }
 );
 
-on_each_backend!(
+each_backend!(
     identical_specs_are_one_job_and_a_claim_takes_each_job_once,
-    |url| {
+    |url| async move {
         let store = open(url).await;
         let w = terms("w", 60_000);
         let (ja, new_a) = jobs::submit(&store, &scenario(1.0), 1).await.unwrap();
@@ -133,9 +120,9 @@ on_each_backend!(
     }
 );
 
-on_each_backend!(
+each_backend!(
     a_job_whose_lease_runs_out_runs_again_and_its_late_first_worker_cannot_write,
-    |url| {
+    |url| async move {
         let store = open(url).await;
         let (job, _) = jobs::submit(&store, &scenario(2.0), 1).await.unwrap();
         let (a, b) = (terms("a", 1_000), terms("b", 60_000));
@@ -187,9 +174,9 @@ on_each_backend!(
     }
 );
 
-on_each_backend!(
+each_backend!(
     a_renewed_lease_keeps_the_job_and_a_released_job_is_claimed_at_once,
-    |url| {
+    |url| async move {
         let store = open(url).await;
         let (job, _) = jobs::submit(&store, &scenario(2.5), 1).await.unwrap();
         let (a, b) = (terms("a", 1_000), terms("b", 60_000));
@@ -212,9 +199,9 @@ on_each_backend!(
     }
 );
 
-on_each_backend!(
+each_backend!(
     a_job_abandoned_at_every_attempt_is_failed_not_claimed_forever,
-    |url| {
+    |url| async move {
         let store = open(url).await;
         let (job, _) = jobs::submit(&store, &scenario(4.0), 1).await.unwrap();
         let short = terms("dies", 1);
@@ -231,44 +218,47 @@ on_each_backend!(
     }
 );
 
-on_each_backend!(concurrent_claimers_never_get_the_same_job, |url| {
-    let store = open(url).await;
-    let mut ids = HashSet::new();
-    for i in 0..12 {
-        ids.insert(
-            jobs::submit(&store, &scenario(1.0 + i as f64), 1)
-                .await
-                .unwrap()
-                .0
-                .id,
-        );
-    }
-    let claimers: Vec<_> = (0..4)
-        .map(|w| {
-            let store = store.clone();
-            tokio::spawn(async move {
-                let t = terms(&format!("w{w}"), 60_000);
-                let mut got = Vec::new();
-                while let Some(c) = jobs::claim_next(&store, &t).await.unwrap() {
-                    got.push(c.job.id);
-                }
-                got
+each_backend!(
+    concurrent_claimers_never_get_the_same_job,
+    |url| async move {
+        let store = open(url).await;
+        let mut ids = HashSet::new();
+        for i in 0..12 {
+            ids.insert(
+                jobs::submit(&store, &scenario(1.0 + i as f64), 1)
+                    .await
+                    .unwrap()
+                    .0
+                    .id,
+            );
+        }
+        let claimers: Vec<_> = (0..4)
+            .map(|w| {
+                let store = store.clone();
+                tokio::spawn(async move {
+                    let t = terms(&format!("w{w}"), 60_000);
+                    let mut got = Vec::new();
+                    while let Some(c) = jobs::claim_next(&store, &t).await.unwrap() {
+                        got.push(c.job.id);
+                    }
+                    got
+                })
             })
-        })
-        .collect();
-    let mut claimed = Vec::new();
-    for c in claimers {
-        claimed.extend(c.await.unwrap());
+            .collect();
+        let mut claimed = Vec::new();
+        for c in claimers {
+            claimed.extend(c.await.unwrap());
+        }
+        claimed.sort();
+        let mut want: Vec<i64> = ids.into_iter().collect();
+        want.sort();
+        assert_eq!(claimed, want, "each job claimed once");
     }
-    claimed.sort();
-    let mut want: Vec<i64> = ids.into_iter().collect();
-    want.sort();
-    assert_eq!(claimed, want, "each job claimed once");
-});
+);
 
-on_each_backend!(
+each_backend!(
     a_sweep_is_created_in_one_transaction_and_reuses_identical_jobs,
-    |url| {
+    |url| async move {
         let store = open(url).await;
         let (existing, _) = jobs::submit(&store, &scenario(2.0), 1).await.unwrap();
         let items = [(scenario(2.0), 1), (scenario(6.0), 1)];
@@ -288,7 +278,7 @@ on_each_backend!(
     }
 );
 
-on_each_backend!(a_bed_is_stored_once_under_its_key, |url| {
+each_backend!(a_bed_is_stored_once_under_its_key, |url| async move {
     let store = open(url).await;
     assert_eq!(beds::get(&store, "k").await.unwrap(), None);
     assert!(!beds::exists(&store, "k").await.unwrap());
@@ -305,9 +295,9 @@ async fn an_unknown_database_url_is_refused_with_a_clear_message() {
     assert!(e.to_string().contains("unsupported database URL"), "{e}");
 }
 
-on_each_backend!(
+each_backend!(
     a_restarted_process_requeues_the_jobs_of_dead_processes_of_its_machine,
-    |url| {
+    |url| async move {
         let store = open(url).await;
         let me = lugdem::store::lease::process_name();
         let host = me.rsplit_once(':').unwrap().0.to_string();

@@ -2,8 +2,6 @@
 //! transaction that queues a job or a sweep, so a worker on another machine starts within
 //! moments rather than at its next poll.
 
-mod common;
-
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -11,6 +9,8 @@ use lugdem::queue::wake;
 use lugdem::store::{jobs, sweeps, Store};
 use lugdem::wheel::spec::preset;
 use tokio::sync::Notify;
+
+use crate::helpers::{fresh_postgres, postgres_admin_url, PgShared};
 
 /// Waits up to 5 s for `notify`, after `act` (retried: the listener may still be connecting).
 async fn woken_by<F, Fut>(notify: &Notify, mut act: F) -> bool
@@ -34,11 +34,13 @@ where
 }
 
 #[tokio::test]
+#[cfg_attr(
+    not(lugdem_test_postgres),
+    ignore = "needs LUGDEM_TEST_POSTGRES_URL (see .ci/postgres.sh)"
+)]
 async fn a_worker_listening_on_postgres_wakes_when_a_job_or_a_sweep_is_queued() {
-    let Some(admin) = common::postgres_admin_url("a_worker_listening_on_postgres_wakes") else {
-        return;
-    };
-    let url = common::fresh_postgres(&admin).await;
+    let _shared = PgShared::enter();
+    let url = fresh_postgres(&postgres_admin_url()).await;
     let api = Store::open(&url).await.unwrap();
     let worker = Store::open(&url).await.unwrap(); // another process's pool
     let notify = Arc::new(Notify::new());

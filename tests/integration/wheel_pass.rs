@@ -147,31 +147,56 @@ fn slip_and_sinkage_rise_with_pull_and_mean_net_traction_balances_the_pull_withi
     }
 }
 
+/// In slip mode the slip is prescribed (the wheel's speed is set to (1 − s)·ω·R) and the drawbar
+/// pull reported is the measured net traction, so neither can be checked against itself. What can
+/// fail: over three slips on the quick linear soil the drawbar pull and the drive torque both rise
+/// with the slip (each by more than 5% of the smaller from one slip to the next); the drive supplies
+/// at least the drawbar power (0 < P·v/(T·ω) < 1: the soil dissipates, it does not drive the
+/// wheel); and the wheel, free vertically, carries its load (mean vertical reaction within 5% of
+/// the vertical load).
 #[test]
-fn slip_mode_holds_the_prescribed_slip_and_measures_a_drawbar_pull_that_grows_with_it() {
-    let mut pulls = Vec::new();
-    for slip in [0.1, 0.4] {
+fn slip_mode_drawbar_pull_and_drive_torque_rise_with_slip_and_the_drive_pays_for_the_pull() {
+    let mut last: Option<(f64, f64, f64)> = None;
+    for slip in [0.1, 0.25, 0.4] {
         let out = pass(&format!(
             r#"{{"preset": "quick-linear", "wheel": {{"mode": "slip", "slip": {slip}}}}}"#
         ));
-        let r = &out.result;
-        assert!(
-            (r.slip - slip).abs() < 1e-9,
-            "slip {} prescribed {slip}",
-            r.slip
-        );
-        assert_eq!(
-            r.wheel.pull_n, r.wheel.net_traction_n,
-            "the drawbar pull is the measured net traction"
-        );
+        let w = &out.result.wheel;
+        let load = out.result.inputs.wheel.vertical_load_n;
         eprintln!(
-            "slip {slip}: drawbar pull {:.3} N, sinkage {:.4} m",
-            r.wheel.pull_n, r.sinkage_m
+            "slip {slip}: drawbar pull {:.3} N, drive torque {:.4} N·m, efficiency {:.3}, \
+             vertical reaction {:.2} N of {load} N, sinkage {:.4} m",
+            w.pull_n,
+            w.drive_torque_nm,
+            w.power_efficiency,
+            w.vertical_reaction_n,
+            out.result.sinkage_m
         );
-        pulls.push(r.wheel.pull_n);
+        assert!(
+            w.power_efficiency > 0.0 && w.power_efficiency < 1.0,
+            "slip {slip}: drawbar power over drive power {} (pull {} N at {} m/s, torque {} N·m)",
+            w.power_efficiency,
+            w.pull_n,
+            w.speed_m_s,
+            w.drive_torque_nm
+        );
+        assert!(
+            (w.vertical_reaction_n - load).abs() < 0.05 * load,
+            "slip {slip}: vertical reaction {} N, load {load} N (5%)",
+            w.vertical_reaction_n
+        );
+        if let Some((s0, pull0, torque0)) = last {
+            assert!(
+                w.pull_n > pull0 + 0.05 * pull0.abs(),
+                "more slip, more drawbar pull: {} N at slip {slip} after {pull0} N at {s0}",
+                w.pull_n
+            );
+            assert!(
+                w.drive_torque_nm > torque0 + 0.05 * torque0.abs(),
+                "more slip, more drive torque: {} N·m at slip {slip} after {torque0} N·m at {s0}",
+                w.drive_torque_nm
+            );
+        }
+        last = Some((slip, w.pull_n, w.drive_torque_nm));
     }
-    assert!(
-        pulls[1] > pulls[0],
-        "more slip, more drawbar pull: {pulls:?}"
-    );
 }

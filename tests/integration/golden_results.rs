@@ -7,9 +7,10 @@
 //! purpose regenerates them with that command and says so in its commit; a refactoring never does.
 
 use std::path::Path;
-use std::process::Command;
 
 use serde_json::Value;
+
+use crate::helpers::lugdem;
 
 /// Relative tolerance of a number (round-off of a reordered sum at most; a changed law or
 /// integration step moves these figures by far more).
@@ -52,11 +53,12 @@ fn compare(path: &str, want: &Value, got: &Value, diffs: &mut Vec<String>) {
 fn same_result_as_before_the_redesign(preset: &str, duration_s: f64) {
     let out = tempfile::tempdir().unwrap();
     let spec = format!(r#"{{"preset": "{preset}", "run": {{"duration_s": {duration_s}}}}}"#);
-    let run = Command::new(env!("CARGO_BIN_EXE_lugdem"))
-        .args(["run", &spec, "--out", out.path().to_str().unwrap()])
-        .env("CI", "1")
-        .output()
-        .expect("lugdem runs");
+    // settled beds kept between runs (a seed-scale bed takes a while to settle)
+    let cache = Path::new(env!("CARGO_TARGET_TMPDIR")).join("golden-beds");
+    let run = lugdem(
+        &["run", &spec, "--out", out.path().to_str().unwrap()],
+        &cache,
+    );
     assert!(
         run.status.success(),
         "{}",
@@ -64,7 +66,8 @@ fn same_result_as_before_the_redesign(preset: &str, duration_s: f64) {
     );
     let read =
         |p: &Path| -> Value { serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap() };
-    let want = read(&Path::new("tests/fixtures/golden").join(format!("{preset}.result.json")));
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/golden");
+    let want = read(&fixtures.join(format!("{preset}.result.json")));
     let got = read(&out.path().join("result.json"));
     let mut diffs = Vec::new();
     compare("", &want, &got, &mut diffs);

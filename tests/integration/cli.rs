@@ -1,16 +1,7 @@
 //! The command line as a user meets it: listing presets, running a quick pass, and being told
 //! exactly what is wrong with a bad spec.
 
-use std::process::Command;
-
-fn lugdem(args: &[&str], cache: &std::path::Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_lugdem"))
-        .args(args)
-        .env("LUGDEM_CACHE_DIR", cache)
-        .env("CI", "1")
-        .output()
-        .expect("lugdem runs")
-}
+use crate::helpers::lugdem;
 
 #[test]
 fn presets_lists_the_eight_named_presets_as_json_lines() {

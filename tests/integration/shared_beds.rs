@@ -2,15 +2,15 @@
 //! takes the bed another worker settled instead of settling it again, and two workers wanting the
 //! same new bed at the same moment settle it once. On each backend.
 
-mod common;
-
 use lugdem::queue::beds::{obtain, BedSource};
 use lugdem::store::{beds, Store};
 
-#[tokio::test]
-async fn a_worker_on_another_machine_takes_the_settled_bed_from_the_store() {
-    for url in common::backends("a_worker_on_another_machine_takes_the_settled_bed").await {
-        let store = Store::open(&url).await.unwrap();
+use crate::each_backend;
+
+each_backend!(
+    a_worker_on_another_machine_takes_the_settled_bed_from_the_store,
+    |url| async move {
+        let store = Store::open(url).await.unwrap();
         let (here, there) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
         let spec = lugdem::dem::presets::bed("quick-standard").unwrap();
         let key = lugdem::bedfile::spec_key(&spec);
@@ -28,18 +28,18 @@ async fn a_worker_on_another_machine_takes_the_settled_bed_from_the_store() {
             "{url}: then from its own file cache"
         );
     }
-}
+);
 
-#[tokio::test]
-async fn two_workers_wanting_the_same_new_bed_at_once_settle_it_once() {
-    for url in common::backends("two_workers_wanting_the_same_new_bed_at_once").await {
-        let first = Store::open(&url).await.unwrap();
+each_backend!(
+    two_workers_wanting_the_same_new_bed_at_once_settle_it_once,
+    |url| async move {
+        let first = Store::open(url).await.unwrap();
         // on PostgreSQL a second pool, as a second process would have; on in-memory SQLite the
         // two workers of one process
         let second = if url.contains(":memory:") {
             first.clone()
         } else {
-            Store::open(&url).await.unwrap()
+            Store::open(url).await.unwrap()
         };
         let (d1, d2) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
         let spec = lugdem::dem::presets::bed("quick-linear").unwrap();
@@ -51,4 +51,4 @@ async fn two_workers_wanting_the_same_new_bed_at_once_settle_it_once() {
         sources.sort_by_key(|s| format!("{s:?}"));
         assert_eq!(sources, [BedSource::Settled, BedSource::Store], "{url}");
     }
-}
+);

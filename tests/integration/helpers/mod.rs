@@ -1,0 +1,40 @@
+//! What the test modules share:
+//!
+//! * [`backends`]: the databases a test runs on, and [`each_backend!`](crate::each_backend), which
+//!   makes one test per backend out of one body;
+//! * [`app`]: [`spawn_app`], the API router on a store, called without a socket;
+//! * [`process`]: `lugdem` processes ([`lugdem`], [`spawn`], [`serve`]), killed when dropped
+//!   ([`Proc`]), and a loopback HTTP client ([`http`]);
+//! * [`wait_until`]: polling with a deadline that names what it waited for.
+#![allow(dead_code, unused_imports)]
+
+pub mod app;
+pub mod backends;
+pub mod process;
+
+use std::time::{Duration, Instant};
+
+pub use app::{spawn_app, spawn_app_with_token, TestApp};
+pub use backends::{fresh_postgres, fresh_postgres_blocking, postgres_admin_url, PgShared};
+pub use process::{free_port, http, lugdem, serve, spawn, Proc, Server};
+
+/// Calls `condition` every `poll` until it returns `Some`, and returns that; panics naming `what`
+/// when `timeout` has passed first.
+pub fn wait_until<T>(
+    what: &str,
+    timeout: Duration,
+    poll: Duration,
+    mut condition: impl FnMut() -> Option<T>,
+) -> T {
+    let t0 = Instant::now();
+    loop {
+        if let Some(v) = condition() {
+            return v;
+        }
+        assert!(
+            t0.elapsed() < timeout,
+            "timed out after {timeout:?} waiting for: {what}"
+        );
+        std::thread::sleep(poll);
+    }
+}

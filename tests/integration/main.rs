@@ -1,0 +1,18 @@
+//! The integration tests, in one binary (one link instead of one per file). One module per area;
+//! what they share is in [`helpers`].
+
+mod helpers;
+
+mod api;
+mod api_restart;
+mod cli;
+mod db_restart;
+mod deadlock;
+mod diagnosis_blind;
+mod golden_results;
+mod scaleout;
+mod shared_beds;
+mod store;
+mod wake;
+mod wheel_pass;
+mod worker_shutdown;
