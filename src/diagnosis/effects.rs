@@ -165,7 +165,10 @@ impl Effect {
                 soil.kn_n_m = graded(soil.kn_n_m, p[0], form);
             }
             Effect::RollingResistance => {
-                soil.contact.rolling = RollingResistance::ElasticPlastic { mu_r: p[0] };
+                soil.contact.rolling = RollingResistance::ElasticPlastic {
+                    mu_r: p[0],
+                    kr_nm_rad: None,
+                };
             }
             Effect::SizeSpread => {
                 let r_min = soil.radii_m.iter().copied().fold(f64::INFINITY, f64::min);

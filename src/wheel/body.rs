@@ -10,7 +10,13 @@
 //!
 //! Each contact uses the conventional spring–dashpot law with Coulomb friction of the DEM core
 //! ([`crate::dem::contact::disc_wall`]) with the disc's stiffness and the wheel–soil friction
-//! coefficient (the seed's adhesion acts between soil elements, not on the wheel). The surface
+//! coefficient (the seed's adhesion acts between soil elements, not on the wheel):
+//!
+//! f_n = kn·δ − c_n·v_n,   c_n = 2·ζ_wheel·sqrt(m·kn),   c_t = c_n·sqrt(ks/kn),
+//!
+//! m the disc's mass (the wheel is rigid and driven) and ζ_wheel = `wheel.damping_ratio`, by
+//! default the soil's `damping_ratio`: the rebound of a disc from the steel lug need not be that
+//! between two grains. The stable time step takes the largest ζ in force, ζ_wheel included. The surface
 //! velocity of the wheel at Q is v_C + ω_z ẑ × (Q − C), ω_z = −ω (clockwise). Tangential springs are
 //! kept per (disc, feature): feature 0 is the rim, lug k edge e is 1 + 2·(k·64 + e), its start
 //! vertex one more.
@@ -43,6 +49,8 @@ pub struct WheelBody<'a> {
     shape: &'a WheelShape,
     contact: ContactParams,
     friction: f64,
+    /// ζ of the disc–wheel dashpots.
+    damping_ratio: f64,
     centre_m: P2,
     velocity_m_s: P2,
     /// ω_z (rad/s), counter-clockwise positive: a forward-driven wheel has ω_z < 0.
@@ -54,7 +62,8 @@ pub struct WheelBody<'a> {
 
 impl<'a> WheelBody<'a> {
     /// The wheel of `shape` centred at `centre_m`, turned clockwise by `theta_rad`, moving at
-    /// `velocity_m_s` and turning clockwise at `omega_rad_s`.
+    /// `velocity_m_s` and turning clockwise at `omega_rad_s`. Its contacts are damped with the
+    /// soil's `contact.damping_ratio` unless [`WheelBody::with_damping_ratio`] says otherwise.
     pub fn new(
         shape: &'a WheelShape,
         contact: ContactParams,
@@ -83,12 +92,19 @@ impl<'a> WheelBody<'a> {
             shape,
             contact,
             friction,
+            damping_ratio: contact.damping_ratio,
             centre_m,
             velocity_m_s,
             omega_z_rad_s: -omega_rad_s,
             lugs,
             outer_m: shape.outer_radius_m(),
         }
+    }
+
+    /// The same wheel with disc–wheel damping ratio `zeta` (`wheel.damping_ratio`).
+    pub fn with_damping_ratio(mut self, zeta: f64) -> Self {
+        self.damping_ratio = zeta;
+        self
     }
 
     /// One contact: returns the force on the disc (x, y, torque) and on the wheel, with its moment.
@@ -113,6 +129,7 @@ impl<'a> WheelBody<'a> {
         let rel = sub(surf, cp);
         let f = disc_wall(
             &self.contact,
+            self.damping_ratio,
             self.friction,
             kn,
             1.0 / d.inv_m,
@@ -332,6 +349,36 @@ mod tests {
             .disc_force(&disc_at(0.5, 0.5), 1000.0, &mut h2, 1e-4)
             .is_none());
         assert_eq!(h2, BodyHistory::default());
+    }
+
+    #[test]
+    fn rim_dashpot_uses_the_wheel_damping_ratio_not_the_soils() {
+        let s = shape();
+        let soil = ContactParams {
+            damping_ratio: 0.1,
+            ..ContactParams::default()
+        };
+        let zeta = 0.7;
+        let b = WheelBody::new(&s, soil, 0.5, [0.0, 0.0], [0.0, 0.0], 0.0, 0.0)
+            .with_damping_ratio(zeta);
+        // a disc approaching the rim radially at 0.1 m/s, with an overlap of 1e-4 m
+        let a = (-81.0f64).to_radians();
+        let (u, dist) = ([a.cos(), a.sin()], 0.21 + 0.002 - 1e-4);
+        let d = Disc {
+            vx: -0.1 * u[0],
+            vy: -0.1 * u[1],
+            ..disc_at(dist * u[0], dist * u[1])
+        };
+        let mut h = BodyHistory::default();
+        let (f, _) = b.disc_force(&d, 1000.0, &mut h, 1e-4).unwrap();
+        // f_n = kn·δ − c·v_n, v_n = −0.1 m/s (approaching), c = 2·ζ·sqrt(m·kn)
+        let c = 2.0 * zeta * (1e-3f64 * 1000.0).sqrt();
+        let expected = 1000.0 * 1e-4 + c * 0.1;
+        let radial = f[0] * u[0] + f[1] * u[1];
+        assert!(
+            (radial - expected).abs() < 1e-9 * expected,
+            "{radial} vs kn·δ + 2·ζ_wheel·sqrt(m·kn)·|v_n| = {expected}"
+        );
     }
 
     #[test]

@@ -217,7 +217,9 @@ pub fn run(
     let wp = &scenario.wheel;
     let mut world = settled.clone();
     world.set_contact(scenario.soil.contact)?;
-    world.set_time_step_s(scenario.run.time_step_s)?;
+    world
+        .set_time_step_with_boundary(scenario.run.time_step_s, scenario.wheel_damping_ratio())
+        .map_err(|e| e.at_field("run.time_step_s"))?;
     // the discs the lugs throw about would force a rebuild every few steps with the bed's skin
     world.set_skin_fraction(WHEEL_SKIN_FRACTION)?;
     let dt = scenario.run.time_step_s;
@@ -301,7 +303,8 @@ pub fn run(
             v,
             theta,
             omega,
-        );
+        )
+        .with_damping_ratio(scenario.wheel_damping_ratio());
         world.step_with(&body, &mut records)?;
         // sum the records in slot order: deterministic
         let (mut f, mut moment, mut rim_fx) = ([0.0f64; 2], 0.0, 0.0);

@@ -81,6 +81,11 @@ pub struct WheelParams {
     pub friction: f64,
     /// Initial x of the wheel centre (m).
     pub start_x_m: f64,
+    /// Damping ratio ζ of the disc–wheel contacts (rim and lugs), 0 ≤ ζ < 10; default the soil's
+    /// `contact.damping_ratio`. Left out of the JSON when not given, so that a default scenario's
+    /// JSON and hash do not change.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_ratio: Option<f64>,
 }
 
 /// The run itself.
@@ -208,6 +213,7 @@ pub fn preset(name: &str) -> Result<Scenario, SpecError> {
         slip: 0.2,
         friction: if preliminary { 1.8 } else { 0.52 },
         start_x_m: 0.12,
+        damping_ratio: None,
     };
     let run = RunParams {
         duration_s: if quick { 1.2 } else { 4.0 },
@@ -291,7 +297,13 @@ fn merge(base: &mut Value, patch: &Value, path: &str) -> Result<(), SpecError> {
 
 /// Keys that a scenario may leave out, so a preset's JSON does not show them.
 fn is_optional(path: &str) -> bool {
-    matches!(path, "soil.fill_height_m" | "run.transient_s")
+    matches!(
+        path,
+        "soil.fill_height_m"
+            | "run.transient_s"
+            | "soil.contact.damping_ratio_wall"
+            | "wheel.damping_ratio"
+    )
 }
 
 /// Packing fraction assumed when a disc count is derived from a fill height.
@@ -341,6 +353,10 @@ impl Scenario {
         if !(w.start_x_m.is_finite() && w.start_x_m > 0.0 && w.start_x_m < self.soil.width_m) {
             return Err(field("wheel.start_x_m", "must lie inside the bin"));
         }
+        if let Some(z) = w.damping_ratio {
+            crate::dem::params::damping_ratio("wheel.damping_ratio", z)
+                .map_err(|e| field("wheel.damping_ratio", e.to_string()))?;
+        }
         let r = &self.run;
         positive("run.duration_s", r.duration_s)?;
         if r.duration_s > 60.0 {
@@ -375,12 +391,27 @@ impl Scenario {
             positive("soil.fill_height_m", h)?;
         }
         self.wheel_shape()?;
-        self.bed_spec().validate().map_err(|e| match e {
+        let bed = self.bed_spec();
+        bed.validate().map_err(|e| match e {
             crate::dem::DemError::InvalidParameter { field: f, reason } => {
                 field(&format!("soil.{f}"), reason)
             }
             other => field("soil", other.to_string()),
-        })
+        })?;
+        bed.check_time_step(self.wheel_damping_ratio())
+            .map_err(|e| match e.at_field("run.time_step_s") {
+                e @ crate::dem::DemError::TimeStepTooLarge { .. } => {
+                    field("run.time_step_s", e.to_string())
+                }
+                other => field("soil", other.to_string()),
+            })
+    }
+
+    /// ζ of the disc–wheel contacts: `wheel.damping_ratio`, or the soil's `damping_ratio`.
+    pub fn wheel_damping_ratio(&self) -> f64 {
+        self.wheel
+            .damping_ratio
+            .unwrap_or(self.soil.contact.damping_ratio)
     }
 
     /// The lug section.
@@ -537,5 +568,112 @@ mod tests {
         let n = s.bed_spec().disc_count;
         // 0.6 m × 0.05 m × 0.84 / (π·(2² + 2.5²)/2 mm²) ≈ 1566
         assert!((1500..1650).contains(&n), "{n}");
+    }
+}
+
+#[cfg(test)]
+mod contact_param_tests {
+    use super::*;
+    use crate::dem::RollingResistance;
+
+    #[test]
+    fn an_unknown_key_inside_a_rolling_resistance_variant_is_refused_by_its_path() {
+        let e =
+            parse(r#"{"soil":{"contact":{"rolling":{"elastic_plastic":{"mu_r":0.1,"bogus":1}}}}}"#)
+                .unwrap_err();
+        assert_eq!(
+            e.field().as_deref(),
+            Some("soil.contact.rolling.elastic_plastic.bogus"),
+            "{e}"
+        );
+        assert!(
+            e.to_string().contains("kr_nm_rad"),
+            "says what is accepted: {e}"
+        );
+        let e =
+            parse(r#"{"soil":{"contact":{"rolling":{"epsd2":{"mu_r":0.1,"kr":1}}}}}"#).unwrap_err();
+        assert_eq!(
+            e.field().as_deref(),
+            Some("soil.contact.rolling.epsd2.kr"),
+            "{e}"
+        );
+        let e =
+            parse(r#"{"soil":{"kn_n_m":{"linear":{"top":1,"bottom":2,"middle":3}}}}"#).unwrap_err();
+        assert_eq!(
+            e.field().as_deref(),
+            Some("soil.kn_n_m.linear.middle"),
+            "{e}"
+        );
+        let e = parse(r#"{"soil":{"settle":{"max_time":3}}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("soil.settle.max_time"), "{e}");
+    }
+
+    #[test]
+    fn rolling_models_and_separate_damping_ratios_are_read_and_default_to_todays_json() {
+        let s = parse(
+            r#"{"soil":{"contact":{"damping_ratio_wall":0.3,
+                "rolling":{"elastic_plastic":{"mu_r":0.1,"kr_nm_rad":2e-5}}}},
+                "wheel":{"damping_ratio":0.5}}"#,
+        )
+        .unwrap();
+        assert_eq!(s.soil.contact.damping_ratio_wall, Some(0.3));
+        assert_eq!(s.wheel_damping_ratio(), 0.5);
+        assert_eq!(
+            s.soil.contact.rolling,
+            RollingResistance::ElasticPlastic {
+                mu_r: 0.1,
+                kr_nm_rad: Some(2e-5)
+            }
+        );
+        let s = parse(r#"{"soil":{"contact":{"rolling":{"epsd2":{"mu_r":0.2}}}}}"#).unwrap();
+        assert_eq!(
+            s.soil.contact.rolling,
+            RollingResistance::Epsd2 { mu_r: 0.2 }
+        );
+        // defaults: the wheel takes the soil's ζ, and the JSON has none of the new keys
+        let s = parse("{}").unwrap();
+        assert_eq!(s.wheel_damping_ratio(), s.soil.contact.damping_ratio);
+        let json = serde_json::to_string(&s).unwrap();
+        for key in [
+            "damping_ratio_wall",
+            "kr_nm_rad",
+            "\"wheel\":{\"damping_ratio\"",
+        ] {
+            assert!(!json.contains(key), "{key} in {json}");
+        }
+        let e = parse(r#"{"wheel":{"damping_ratio":12}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("wheel.damping_ratio"), "{e}");
+        let e = parse(
+            r#"{"soil":{"contact":{"rolling":{"elastic_plastic":{"mu_r":0.1,"kr_nm_rad":-1}}}}}"#,
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.field().as_deref(),
+            Some("soil.contact.rolling.elastic_plastic.kr_nm_rad"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_time_step_above_the_stable_limit_is_refused_as_run_time_step_s_with_the_limit() {
+        // quick-standard: 50,000 kg/m³, 12,500 N/m, r_min 2 mm, 1 cm thick, ζ = 1:
+        // 2·sqrt(m/k) = 2·sqrt(50000·π·4e-6·0.01/12500) = 1.418e-3 s, limit 0.1 of it
+        let m = 50_000.0 * std::f64::consts::PI * 0.002f64.powi(2) * 0.01;
+        let limit = 0.1 * 2.0 * (m / 12_500.0f64).sqrt();
+        assert!(parse(&format!(r#"{{"run":{{"time_step_s":{}}}}}"#, 0.99 * limit)).is_ok());
+        let e = parse(r#"{"run":{"time_step_s":1e-3}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("run.time_step_s"), "{e}");
+        let msg = e.to_string();
+        assert!(msg.contains(&format!("{limit:e} s")), "{msg}");
+        assert!(msg.contains("set `run.time_step_s` to at most"), "{msg}");
+        // a heavily damped wheel lowers the limit: ζ_wheel = 4 → 0.1/4 of critical
+        let e = parse(&format!(
+            r#"{{"run":{{"time_step_s":{}}},"wheel":{{"damping_ratio":4}}}}"#,
+            0.5 * limit
+        ))
+        .unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("run.time_step_s"), "{e}");
+        let limit_wheel = limit / 4.0;
+        assert!((e.to_string().contains(&format!("{limit_wheel:e}"))), "{e}");
     }
 }

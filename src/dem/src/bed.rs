@@ -150,6 +150,27 @@ impl BedSpec {
         Ok(out)
     }
 
+    /// Refuses a time step above the stability bound of the loose fill (the bound that the first
+    /// settling world applies, [`crate::world::check_time_step`]), with a boundary of damping ratio
+    /// `boundary_zeta` (0 for none) in force besides the soil's. A re-graded bed is checked again
+    /// by the world itself. The refusal names `time_step_s` and the largest step accepted.
+    pub fn check_time_step(&self, boundary_zeta: f64) -> Result<(), DemError> {
+        let thickness = self.world.thickness_m;
+        let ratio = self
+            .loose_fill()?
+            .iter()
+            .map(|d| {
+                d.density_kg_m3 * std::f64::consts::PI * d.radius_m * d.radius_m * thickness
+                    / d.kn_n_m
+            })
+            .fold(f64::INFINITY, f64::min);
+        crate::world::check_time_step(
+            self.world.time_step_s,
+            2.0 * ratio.sqrt(),
+            self.world.contact.max_damping_ratio().max(boundary_zeta),
+        )
+    }
+
     /// Fills, settles and (for graded soils) re-grades the bed; see the module docs.
     pub fn prepare(&self) -> Result<(World, SettleReport), DemError> {
         self.prepare_with_progress(&mut |_| {})

@@ -16,17 +16,21 @@ pub enum DemError {
     },
     /// The time step exceeds the stability bound (see [`crate::World::critical_time_step_s`]).
     #[error(
-        "time step {dt_s:e} s is above the stable limit {allowed_s:e} s: 0.2 of the critical step \
-         2·sqrt(m/k) = {critical_s:e} s, and at most 0.1/ζ of it with damping ratio ζ = {zeta} \
-         (explicit viscous damping of a disc with several contacts turns unstable beyond); lower \
-         `time_step_s`, or make the discs heavier or the springs softer"
+        "`{field}` = {dt_s:e} s is above the largest stable time step {allowed_s:e} s: 0.2 of the \
+         critical step 2·sqrt(m/k) = {critical_s:e} s, and at most 0.1/ζ of it with the largest \
+         damping ratio in force ζ = {zeta} (explicit viscous damping of a disc with several \
+         contacts turns unstable beyond); set `{field}` to at most {allowed_s:e} s, or make the \
+         discs heavier, the springs softer or the damping lighter"
     )]
     TimeStepTooLarge {
+        /// Dotted path of the time-step parameter (`time_step_s` in the core; a caller that reads
+        /// it from elsewhere renames it with [`DemError::at_field`]).
+        field: String,
         /// The requested step.
         dt_s: f64,
         /// The critical step 2·sqrt(m/k) of the stiffest, lightest disc.
         critical_s: f64,
-        /// The damping ratio ζ.
+        /// The largest damping ratio ζ in force (disc–disc, disc–wall, boundary).
         zeta: f64,
         /// critical · min(0.2, 0.1/ζ).
         allowed_s: f64,
@@ -68,6 +72,41 @@ pub enum DemError {
 }
 
 impl DemError {
+    /// The dotted path of the parameter at fault, if the error is about one.
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            DemError::InvalidParameter { field, .. } | DemError::TimeStepTooLarge { field, .. } => {
+                Some(field)
+            }
+            _ => None,
+        }
+    }
+
+    /// The same error with its parameter named `field` (e.g. `run.time_step_s` for the core's
+    /// `time_step_s`), so that a refusal names the key the user wrote.
+    pub fn at_field(self, field: impl Into<String>) -> Self {
+        match self {
+            DemError::InvalidParameter { reason, .. } => DemError::InvalidParameter {
+                field: field.into(),
+                reason,
+            },
+            DemError::TimeStepTooLarge {
+                dt_s,
+                critical_s,
+                zeta,
+                allowed_s,
+                ..
+            } => DemError::TimeStepTooLarge {
+                field: field.into(),
+                dt_s,
+                critical_s,
+                zeta,
+                allowed_s,
+            },
+            other => other,
+        }
+    }
+
     /// Shorthand for [`DemError::InvalidParameter`].
     pub fn param(field: impl Into<String>, reason: impl Into<String>) -> Self {
         DemError::InvalidParameter {

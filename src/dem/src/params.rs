@@ -10,7 +10,13 @@
 //!   preliminary run, 0.2 in the calibration runs);
 //! * tangential stiffness: ks = `tangential_ratio` · kn (seed preliminary: 450/1800 = 0.25);
 //! * viscous damping, normal and tangential: c = 2·ζ·sqrt(m_eff·k), m_eff = m_i·m_j/(m_i + m_j)
-//!   (m_i against a wall), k the spring constant acting at that moment, ζ = `damping_ratio`.
+//!   (m_i against a wall), k the spring constant acting at that moment, ζ = `damping_ratio` between
+//!   discs and ζ_wall = `damping_ratio_wall` (default: `damping_ratio`) against the bin's walls.
+//!   A linear contact without tension then rebounds with e = exp(−π·ζ/sqrt(1 − ζ²)) (ζ < 1), so
+//!   the floor's restitution can be calibrated apart from the grains'. The wheel's ζ is set on the
+//!   wheel (`wheel.damping_ratio`, default the soil's `damping_ratio`).
+//!
+//! The stable time step depends on the largest ζ in force (see [`crate::world`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -34,9 +40,11 @@ pub enum ContactLaw {
 
 /// Rolling resistance between discs: a torque that opposes their relative rotation.
 ///
-/// One of the effects that the baseline DEM leaves out; off by default.
+/// One of the effects that the baseline DEM leaves out; off by default. The equations are in
+/// [`crate::contact::rolling_resistance`]. Unknown keys inside a variant are refused, so that a
+/// misspelt `kr_nm_rad` is not silently ignored.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum RollingResistance {
     /// No rolling resistance.
     #[default]
@@ -47,8 +55,21 @@ pub enum RollingResistance {
         mu_r: f64,
     },
     /// Elastic–plastic spring (Ai et al. 2011, model C without its dashpot): M accumulates
-    /// −kr·(ωi − ωj)·dt with kr = 2.25·kn·μr²·r_eff², capped at μr·r_eff·|Fn|.
+    /// −kr·(ωi − ωj)·dt with kr = 2.25·kn·μr²·r_eff² (or `kr_nm_rad` when given), capped at
+    /// μr·r_eff·|Fn|.
     ElasticPlastic {
+        /// Rolling-resistance coefficient μr (dimensionless).
+        mu_r: f64,
+        /// Rolling stiffness kr (N·m/rad) of every contact, replacing 2.25·kn·μr²·r_eff²: the
+        /// spring sets how far a contact turns elastically (M_max/kr) before it rolls plastically.
+        /// Default: the formula.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        kr_nm_rad: Option<f64>,
+    },
+    /// Elastic–plastic spring–sliding model EPSD2 (LIGGGHTS `rolling_friction epsd2`): kr = kt·r_eff²
+    /// with kt the tangential stiffness, M accumulates −kr·(ωi − ωj)·dt, capped at μr·r_eff·|Fn|,
+    /// no rolling dashpot.
+    Epsd2 {
         /// Rolling-resistance coefficient μr (dimensionless).
         mu_r: f64,
     },
@@ -60,8 +81,35 @@ impl RollingResistance {
         match *self {
             RollingResistance::Off => 0.0,
             RollingResistance::ConstantTorque { mu_r }
-            | RollingResistance::ElasticPlastic { mu_r } => mu_r,
+            | RollingResistance::ElasticPlastic { mu_r, .. }
+            | RollingResistance::Epsd2 { mu_r } => mu_r,
         }
+    }
+
+    /// The variant's JSON name, for the dotted paths of refusals.
+    pub fn name(&self) -> &'static str {
+        match self {
+            RollingResistance::Off => "off",
+            RollingResistance::ConstantTorque { .. } => "constant_torque",
+            RollingResistance::ElasticPlastic { .. } => "elastic_plastic",
+            RollingResistance::Epsd2 { .. } => "epsd2",
+        }
+    }
+
+    /// Checks μr and the stiffness override, naming the field under `contact.rolling`.
+    pub fn validate(&self) -> Result<(), DemError> {
+        let at = |f: &str| format!("contact.rolling.{}.{f}", self.name());
+        if !matches!(self, RollingResistance::Off) {
+            non_negative(&at("mu_r"), self.mu_r())?;
+        }
+        if let RollingResistance::ElasticPlastic {
+            kr_nm_rad: Some(kr),
+            ..
+        } = *self
+        {
+            positive(&at("kr_nm_rad"), kr)?;
+        }
+        Ok(())
     }
 }
 
@@ -75,8 +123,13 @@ pub struct ContactParams {
     pub tension_ratio: f64,
     /// ks / kn. Default 0.25 (the seed's preliminary 450/1800; the calibration runs do not say).
     pub tangential_ratio: f64,
-    /// ζ in c = 2·ζ·sqrt(m_eff·k). Default 1, the seed's c = 2·sqrt(m·k).
+    /// ζ in c = 2·ζ·sqrt(m_eff·k), disc–disc (and disc–wall unless `damping_ratio_wall` is
+    /// given). Default 1, the seed's c = 2·sqrt(m·k).
     pub damping_ratio: f64,
+    /// ζ of disc–wall contacts (bin floor and side walls), so that the rebound from the floor can
+    /// differ from that between grains. Default: `damping_ratio`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_ratio_wall: Option<f64>,
     /// Coulomb friction coefficient disc–disc. Default 0.52 (seed calibration).
     pub friction_disc: f64,
     /// Coulomb friction coefficient disc–wall (bin floor and side walls). Default 0.52.
@@ -92,6 +145,7 @@ impl Default for ContactParams {
             tension_ratio: 0.2,
             tangential_ratio: 0.25,
             damping_ratio: 1.0,
+            damping_ratio_wall: None,
             friction_disc: 0.52,
             friction_wall: 0.52,
             rolling: RollingResistance::Off,
@@ -104,13 +158,35 @@ impl ContactParams {
     pub fn validate(&self) -> Result<(), DemError> {
         non_negative("contact.tension_ratio", self.tension_ratio)?;
         positive("contact.tangential_ratio", self.tangential_ratio)?;
-        non_negative("contact.damping_ratio", self.damping_ratio)?;
-        if self.damping_ratio >= 10.0 {
-            return Err(DemError::param("contact.damping_ratio", "must be below 10"));
+        damping_ratio("contact.damping_ratio", self.damping_ratio)?;
+        if let Some(z) = self.damping_ratio_wall {
+            damping_ratio("contact.damping_ratio_wall", z)?;
         }
         non_negative("contact.friction_disc", self.friction_disc)?;
         non_negative("contact.friction_wall", self.friction_wall)?;
-        non_negative("contact.rolling.mu_r", self.rolling.mu_r())?;
-        Ok(())
+        self.rolling.validate()
     }
+
+    /// ζ of disc–wall contacts: `damping_ratio_wall`, or `damping_ratio` when not given.
+    pub fn wall_damping_ratio(&self) -> f64 {
+        self.damping_ratio_wall.unwrap_or(self.damping_ratio)
+    }
+
+    /// The largest ζ of the soil's contacts (disc–disc, disc–wall), which bounds the time step.
+    pub fn max_damping_ratio(&self) -> f64 {
+        self.damping_ratio.max(self.wall_damping_ratio())
+    }
+}
+
+/// Checks a damping ratio: finite, 0 ≤ ζ < 10 (beyond, the stable step shrinks as 0.1/ζ of the
+/// critical one for no physical gain: the contact is overdamped long before).
+pub fn damping_ratio(field: &str, zeta: f64) -> Result<(), DemError> {
+    non_negative(field, zeta)?;
+    if zeta >= 10.0 {
+        return Err(DemError::param(
+            field,
+            format!("must be below 10 (0 ≤ ζ < 10), got {zeta}"),
+        ));
+    }
+    Ok(())
 }

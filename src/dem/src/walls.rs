@@ -3,7 +3,8 @@
 //! A disc of radius r touches the left wall when δ = r − x > 0 (contact normal n = (−1, 0), from the
 //! disc towards the wall), the right wall when δ = r − (W − x) > 0 (n = (1, 0)), the floor when
 //! δ = r − y > 0 (n = (0, −1)). The wall at rest gives v_rel = −(v + ω·r·t), t = (−n_y, n_x), and the
-//! force is the conventional law of [`crate::contact::disc_wall`] with the disc–wall friction.
+//! force is the conventional law of [`crate::contact::disc_wall`] with the disc–wall friction and
+//! the disc–wall damping ratio ζ_wall (`damping_ratio_wall`, default `damping_ratio`).
 
 use serde::{Deserialize, Serialize};
 
@@ -50,6 +51,7 @@ pub fn wall_forces(
     dt_s: f64,
 ) -> [f64; 5] {
     let mut out = [0.0; 5];
+    let zeta = p.wall_damping_ratio();
     // (wall, overlap, n)
     let walls = [
         (LEFT, d.r - d.x, [-1.0, 0.0]),
@@ -67,7 +69,18 @@ pub fn wall_forces(
         let cpy = d.vy + d.w * d.r * t[1];
         let vn = -(cpx * n[0] + cpy * n[1]);
         let vt = -(cpx * t[0] + cpy * t[1]);
-        let f = disc_wall(p, p.friction_wall, kn, m, overlap, vn, vt, &mut xi[w], dt_s);
+        let f = disc_wall(
+            p,
+            zeta,
+            p.friction_wall,
+            kn,
+            m,
+            overlap,
+            vn,
+            vt,
+            &mut xi[w],
+            dt_s,
+        );
         let fx = -f.fn_n * n[0] + f.ft_n * t[0];
         let fy = -f.fn_n * n[1] + f.ft_n * t[1];
         let base = if w == FLOOR { 0 } else { 2 };

@@ -16,7 +16,12 @@
 //!
 //! # Stability
 //! The step must not exceed 0.2 of the critical step 2·sqrt(m/k), taken as the smallest
-//! 2·sqrt(m_i/kn_i) over the discs, nor 0.1/ζ of it for a damping ratio ζ > 0.5: the dashpots of a
+//! 2·sqrt(m_i/kn_i) over the discs, nor 0.1/ζ of it for a damping ratio ζ > 0.5,
+//!
+//! dt ≤ dt_max = 2·min_i sqrt(m_i/kn_i) · min(0.2, 0.1/ζ),   ζ = max(ζ_disc, ζ_wall, ζ_body),
+//!
+//! the largest of the damping ratios in force (disc–disc, disc–wall, and a boundary's such as the
+//! wheel's, given to [`World::set_time_step_with_boundary`]): the dashpots of a
 //! disc's several contacts all act on its one velocity, and their explicit update overshoots once
 //! dt·Σc/m nears 2 (a 2,650 kg/m³ disc on 1,800 N/m springs at ζ = 1 and 1e-4 s keeps a bed
 //! boiling at ~1 m/s instead of settling). In a uniform soil this is 2·sqrt(m_min/k_max); in the seed's
@@ -58,6 +63,27 @@ pub fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
         rayon::scope(|_| out = Some(f()));
         out.expect("the scope ran the closure")
     }
+}
+
+/// The largest stable step (s) for a critical step 2·sqrt(m/k) of `critical_s` and the largest
+/// damping ratio in force `zeta`: critical · min(0.2, 0.1/ζ) (see the module docs).
+pub fn stable_time_step_s(critical_s: f64, zeta: f64) -> f64 {
+    critical_s * if zeta > 0.5 { 0.1 / zeta } else { 0.2 }
+}
+
+/// Refuses `dt_s` above [`stable_time_step_s`], naming the field `time_step_s` and the limit.
+pub fn check_time_step(dt_s: f64, critical_s: f64, zeta: f64) -> Result<(), DemError> {
+    let allowed_s = stable_time_step_s(critical_s, zeta);
+    if dt_s > allowed_s {
+        return Err(DemError::TimeStepTooLarge {
+            field: "time_step_s".into(),
+            dt_s,
+            critical_s,
+            zeta,
+            allowed_s,
+        });
+    }
+    Ok(())
 }
 
 /// Parameters of a world, apart from its discs.
@@ -159,6 +185,7 @@ pub struct ContactStats {
 /// The world. Build with [`World::new`], advance with [`World::step`], read with the accessors.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct World {
+    #[serde(with = "crate::snapshot::params_layout")]
     params: WorldParams,
     discs: Vec<Disc>,
     /// Stable id of the disc in each slot (its index in the list given to `new`).
@@ -260,7 +287,7 @@ impl World {
             partial_since_full: 0,
             needs_rebuild: true,
         };
-        world.check_time_step(params.time_step_s)?;
+        world.check_time_step(params.time_step_s, 0.0)?;
         Ok(world)
     }
 
@@ -275,25 +302,36 @@ impl World {
         2.0 * ratio.sqrt()
     }
 
-    fn check_time_step(&self, dt_s: f64) -> Result<(), DemError> {
-        let critical_s = self.critical_time_step_s();
-        let zeta = self.params.contact.damping_ratio;
-        let allowed_s = critical_s * if zeta > 0.5 { 0.1 / zeta } else { 0.2 };
-        if dt_s > allowed_s {
-            return Err(DemError::TimeStepTooLarge {
-                dt_s,
-                critical_s,
-                zeta,
-                allowed_s,
-            });
-        }
-        Ok(())
+    /// The largest stable time step (s) with a boundary of damping ratio `boundary_zeta` (0 for
+    /// none) besides the soil's; see the module docs.
+    pub fn max_time_step_s(&self, boundary_zeta: f64) -> f64 {
+        let zeta = self.params.contact.max_damping_ratio().max(boundary_zeta);
+        stable_time_step_s(self.critical_time_step_s(), zeta)
+    }
+
+    fn check_time_step(&self, dt_s: f64, boundary_zeta: f64) -> Result<(), DemError> {
+        check_time_step(
+            dt_s,
+            self.critical_time_step_s(),
+            self.params.contact.max_damping_ratio().max(boundary_zeta),
+        )
     }
 
     /// Changes the time step (checked like in [`World::new`]).
     pub fn set_time_step_s(&mut self, dt_s: f64) -> Result<(), DemError> {
+        self.set_time_step_with_boundary(dt_s, 0.0)
+    }
+
+    /// Changes the time step for a run with a boundary (e.g. the wheel) whose contacts have
+    /// damping ratio `boundary_zeta`: its dashpots act on the discs' velocities like the soil's,
+    /// so the largest ratio bounds the step.
+    pub fn set_time_step_with_boundary(
+        &mut self,
+        dt_s: f64,
+        boundary_zeta: f64,
+    ) -> Result<(), DemError> {
         positive("time_step_s", dt_s)?;
-        self.check_time_step(dt_s)?;
+        self.check_time_step(dt_s, boundary_zeta)?;
         self.params.time_step_s = dt_s;
         Ok(())
     }
@@ -558,6 +596,7 @@ impl World {
     }
 
     fn compute_pair_const(&mut self) {
+        // disc–disc pairs only: the walls' ζ is applied in `wall_forces`
         let zeta = self.params.contact.damping_ratio;
         let (discs, kn) = (&self.discs, &self.kn);
         self.pair_const = self

@@ -350,3 +350,74 @@ fn continuous_modified_law_cycle_adds_kt_times_d_minus_dmin_and_dissipates_half_
         "dissipated {work_in} J vs ½·kt·δ² = {expected} J (0.2%)"
     );
 }
+
+fn restitution(zeta: f64) -> f64 {
+    (-std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt()).exp()
+}
+
+#[test]
+fn floor_rebound_follows_the_wall_damping_ratio_while_disc_disc_follows_its_own() {
+    let (zeta_disc, zeta_wall) = (0.05, 0.4);
+    let contact = ContactParams {
+        damping_ratio_wall: Some(zeta_wall),
+        ..conventional(zeta_disc, 0.0, 0.25)
+    };
+    let v0 = 0.1;
+    // a disc dropped on the floor: e from ζ_wall
+    let w = world(contact, &[moving(0.5, R + 1e-5, 0.0, -v0)]);
+    let (w, _) = collide(w, on_floor);
+    let e = w.discs()[0].vy / v0;
+    let expected = restitution(zeta_wall);
+    assert!(
+        (e - expected).abs() / expected < 0.01,
+        "floor: e = {e} vs exp(−πζ_wall/sqrt(1 − ζ_wall²)) = {expected} (1%)"
+    );
+    // two discs colliding head-on in the same world: e from ζ_disc
+    let w = world(
+        contact,
+        &[
+            moving(0.5 - R - 1e-5, 0.5, v0, 0.0),
+            moving(0.5 + R + 1e-5, 0.5, -v0, 0.0),
+        ],
+    );
+    let (w, _) = collide(w, discs_touch);
+    let (a, b) = (w.discs()[0], w.discs()[1]);
+    let e = (a.vx - b.vx).abs() / (2.0 * v0);
+    let expected = restitution(zeta_disc);
+    assert!(
+        (e - expected).abs() / expected < 0.01,
+        "disc–disc: e = {e} vs exp(−πζ/sqrt(1 − ζ²)) = {expected} (1%)"
+    );
+}
+
+#[test]
+fn time_step_bound_takes_the_largest_damping_ratio_in_force() {
+    let critical = 2.0 * (mass() / KN).sqrt();
+    let disc = [DiscInit::at_rest(0.5, 0.5, R, RHO, KN)];
+    let params = |dt: f64, zeta_wall: Option<f64>| {
+        let mut p = WorldParams {
+            time_step_s: dt,
+            ..WorldParams::default()
+        };
+        p.contact.damping_ratio = 0.3;
+        p.contact.damping_ratio_wall = zeta_wall;
+        p
+    };
+    // ζ = 0.3 alone: 0.2 of critical; with ζ_wall = 2 the bound is 0.1/2 = 0.05 of it
+    assert!(World::new(params(0.15 * critical, None), &disc).is_ok());
+    let err = World::new(params(0.15 * critical, Some(2.0)), &disc).unwrap_err();
+    assert_eq!(err.field(), Some("time_step_s"));
+    let msg = err.to_string();
+    assert!(msg.contains(&format!("{:e}", 0.05 * critical)), "{msg}");
+    // a boundary (the wheel) with ζ = 4 lowers it to 0.025 of critical
+    let mut w = World::new(params(0.02 * critical, None), &disc).unwrap();
+    assert!(w.set_time_step_with_boundary(0.02 * critical, 4.0).is_ok());
+    let err = w
+        .set_time_step_with_boundary(0.03 * critical, 4.0)
+        .unwrap_err();
+    assert!(
+        err.to_string().contains(&format!("{:e}", 0.025 * critical)),
+        "{err}"
+    );
+    assert!((w.max_time_step_s(4.0) - 0.025 * critical).abs() < 1e-12 * critical);
+}

@@ -122,3 +122,30 @@ fn corrupt_or_foreign_bed_files_are_refused_not_misread() {
     let truncated = &bytes[..bytes.len() / 2];
     assert!(World::from_bytes(truncated).is_err());
 }
+
+#[test]
+fn a_version_2_bed_file_still_loads_with_the_new_contact_fields_at_their_defaults() {
+    let spec = quick("quick-preliminary");
+    let mut w = World::new(spec.world, &spec.loose_fill().unwrap()).unwrap();
+    w.run(200).unwrap();
+    let v3 = w.to_bytes();
+    assert_eq!(u32::from_le_bytes(v3[8..12].try_into().unwrap()), 3);
+    // Version 2 had no `damping_ratio_wall`: the parameters are magic (8) + version (4), bin (16),
+    // thickness, gravity, step (24), law (1 byte), five ratios (40), rolling `off` (1 byte), and
+    // then version 3's option tag of `damping_ratio_wall` (None: one 0 byte), which v2 lacks.
+    assert_eq!(
+        spec.world.contact.rolling,
+        lugdem_dem::RollingResistance::Off
+    );
+    let at = 12 + 16 + 24 + 1 + 40 + 1;
+    assert_eq!(v3[at], 0, "the option tag of damping_ratio_wall = None");
+    let mut v2 = v3.clone();
+    v2.remove(at);
+    v2[8..12].copy_from_slice(&2u32.to_le_bytes());
+    let mut loaded = World::from_bytes(&v2).unwrap();
+    assert_eq!(loaded.params(), w.params());
+    assert_eq!(loaded.params().contact.damping_ratio_wall, None);
+    w.run(100).unwrap();
+    loaded.run(100).unwrap();
+    assert_bitwise_equal(&w, &loaded);
+}

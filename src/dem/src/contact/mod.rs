@@ -165,8 +165,9 @@ pub fn disc_disc_for<const LAW: u8, const ROLLING: bool>(
         law_code::MODIFIED => oida_ohkubo_adhesive::normal(f, c, h),
         _ => oida_ohkubo_adhesive::normal_continuous(f, c, h),
     };
+    let ks = p.tangential_ratio * c.kn_n_m;
     let ft_n = coulomb_tangential::force(
-        p.tangential_ratio * c.kn_n_m,
+        ks,
         p.friction_disc,
         fn_n,
         c.vt_m_s,
@@ -175,7 +176,7 @@ pub fn disc_disc_for<const LAW: u8, const ROLLING: bool>(
         dt_s,
     );
     let mr_nm = if ROLLING {
-        rolling_resistance::torque(&p.rolling, c, fn_n, &mut h.roll_nm, dt_s)
+        rolling_resistance::torque(&p.rolling, c, ks, fn_n, &mut h.roll_nm, dt_s)
     } else {
         0.0
     };
@@ -184,10 +185,13 @@ pub fn disc_disc_for<const LAW: u8, const ROLLING: bool>(
 
 /// Evaluates a disc–wall contact (conventional law, walls are rigid) and advances the tangential
 /// spring `xi_m`. `overlap_m` > 0; velocities as in the module docs with the wall at rest or moving.
+/// `zeta` is the contact's damping ratio: the bin's walls and the wheel each have their own
+/// (see [`ContactParams::wall_damping_ratio`]), so it is given apart from `p`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn disc_wall(
     p: &ContactParams,
+    zeta: f64,
     friction: f64,
     kn_n_m: f64,
     m_kg: f64,
@@ -197,7 +201,7 @@ pub fn disc_wall(
     xi_m: &mut f64,
     dt_s: f64,
 ) -> ContactForce {
-    let cn = damping_coefficient(p.damping_ratio, m_kg, kn_n_m);
+    let cn = damping_coefficient(zeta, m_kg, kn_n_m);
     let fn_n = linear_spring_dashpot::normal(kn_n_m, overlap_m, vn_m_s, cn);
     let ks = p.tangential_ratio * kn_n_m;
     let ft_n = coulomb_tangential::force(
