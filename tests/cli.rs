@@ -121,3 +121,93 @@ fn a_quick_run_writes_result_json_csv_plots_picture_and_vtk() {
         assert!(text.len() > 200, "{f} is empty");
     }
 }
+
+#[test]
+fn presets_piped_into_a_reader_that_stops_after_one_line_exits_quietly_with_success() {
+    use std::io::{BufRead, BufReader};
+    use std::process::Stdio;
+    let tmp = tempfile::tempdir().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_lugdem"))
+        .arg("presets")
+        .env("LUGDEM_CACHE_DIR", tmp.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("lugdem runs");
+    let mut first = String::new();
+    {
+        let stdout = child.stdout.take().unwrap();
+        BufReader::new(stdout).read_line(&mut first).unwrap();
+        // dropping the reader closes the pipe, like `head -1`
+    }
+    assert!(first.contains("\"preset\""), "{first}");
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "status {:?}: {err}", out.status);
+    assert!(!err.contains("panicked"), "{err}");
+    // the eight lines may all fit in the pipe's buffer before the reader goes; a reader gone
+    // before the first line makes every write meet the closed pipe
+    let mut child = Command::new(env!("CARGO_BIN_EXE_lugdem"))
+        .arg("presets")
+        .env("LUGDEM_CACHE_DIR", tmp.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("lugdem runs");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "status {:?}: {err}", out.status);
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn bed_takes_an_inline_spec_and_a_settle_law_and_refuses_an_unknown_law_by_its_option() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bed = tmp.path().join("small.bed");
+    let spec = r#"{"preset": "quick-standard", "soil": {"disc_count": 60}}"#;
+    let out = lugdem(
+        &[
+            "bed",
+            spec,
+            "--out",
+            bed.to_str().unwrap(),
+            "--settle-law",
+            "conventional",
+        ],
+        tmp.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(String::from_utf8(out.stdout).unwrap().trim()).unwrap();
+    assert!(report.is_object(), "{report}");
+    assert!(std::fs::metadata(&bed).unwrap().len() > 1000);
+    let out = lugdem(
+        &[
+            "bed",
+            spec,
+            "--out",
+            bed.to_str().unwrap(),
+            "--settle-law",
+            "sticky",
+        ],
+        tmp.path(),
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("--settle-law: unknown law `sticky`") && err.contains("modified_continuous"),
+        "{err}"
+    );
+    let out = lugdem(
+        &["bed", "no-such-thing", "--out", bed.to_str().unwrap()],
+        tmp.path(),
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("neither a preset nor a spec file"), "{err}");
+}

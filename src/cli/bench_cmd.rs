@@ -62,7 +62,7 @@ pub fn run(args: Args) -> Result<()> {
             .enable_all()
             .build()?;
         let line = rt.block_on(crate::bench_api::api_load(2000, args.cache.clone()))?;
-        println!("{}", serde_json::to_string(&line)?);
+        outln!("{}", serde_json::to_string(&line)?)?;
         return Ok(());
     }
     if let Scenario::Diagnosis = args.scenario {
@@ -79,12 +79,12 @@ pub fn run(args: Args) -> Result<()> {
             .filter(|l| l.truth.is_some() && l.hit)
             .map(|l| l.shrink)
             .collect();
-        println!(
+        outln!(
             "{}",
             serde_json::json!({"scenario": "diagnosis", "cases": lines.len(), "hits": hits,
                 "hit_rate": hits as f64 / lines.len() as f64,
                 "shrink_of_hits": shrinks})
-        );
+        )?;
         return Ok(());
     }
     if let Scenario::Workers = args.scenario {
@@ -100,14 +100,14 @@ pub fn run(args: Args) -> Result<()> {
             args.cache.clone(),
         ))?;
         for line in &lines {
-            println!("{}", serde_json::to_string(line)?);
+            outln!("{}", serde_json::to_string(line)?)?;
         }
         if let (Some(a), Some(b)) = (lines.first(), lines.last()) {
-            println!(
+            outln!(
                 "{}",
                 serde_json::json!({"scenario": "workers", "ratio": b.jobs_per_s / a.jobs_per_s,
                     "of_workers": [a.workers, b.workers]})
-            );
+            )?;
         }
         return Ok(());
     }
@@ -115,12 +115,12 @@ pub fn run(args: Args) -> Result<()> {
         let scenario = bench::seed_scenario();
         let settled = bedfile::cached(&scenario.bed_spec(), &args.cache)?;
         let line = bench::scenario("seed-preliminary", &scenario, &settled)?;
-        println!("{}", serde_json::to_string(&line)?);
+        outln!("{}", serde_json::to_string(&line)?)?;
         return Ok(());
     }
     let settled = bedfile::cached(&bench::kernel_bed_spec(), &args.cache)?;
     for line in bench::kernel(&settled, args.steps, &args.threads, args.repeats)? {
-        println!("{}", serde_json::to_string(&line)?);
+        outln!("{}", serde_json::to_string(&line)?)?;
     }
     Ok(())
 }

@@ -100,20 +100,20 @@ pub fn run(args: Args) -> Result<()> {
     let report = report?;
     write_diagnosis(&report, &args.out)?;
     let v = &report.verdict;
-    println!(
+    outln!(
         "baseline gap {:.2} (calibration {:.2}, withheld {:.2}; noise level {:.2})",
         report.baseline_gap,
         report.baseline_gap_calibration,
         report.baseline_gap_withheld,
         report.noise_gap
-    );
+    )?;
     for c in &report.candidates {
         let params: Vec<String> = c
             .params
             .iter()
             .map(|(k, v)| format!("{k}={v:.3}"))
             .collect();
-        println!(
+        outln!(
             "  {:<19} {:<22} gap cal {:.2} withheld {:.2}  score gain {:+.1}  {}",
             c.effect.name(),
             params.join(" "),
@@ -121,9 +121,9 @@ pub fn run(args: Args) -> Result<()> {
             c.gap_withheld,
             c.score_gain,
             c.status
-        );
+        )?;
     }
-    println!("verdict: {}", v.reason);
-    println!("report: {}", args.out.join("report.html").display());
+    outln!("verdict: {}", v.reason)?;
+    outln!("report: {}", args.out.join("report.html").display())?;
     Ok(())
 }

@@ -3,6 +3,26 @@
 //!
 //! Errors are printed as one message with its causes ("error: loading bed x.bed: cannot read saved
 //! bed: …") and exit code 1; the process never panics on bad input.
+//!
+//! Standard output is written through [`outln!`] and [`out!`], which return the write's error
+//! instead of panicking as `println!` does: a reader that closes the pipe early
+//! (`lugdem presets | head -1`) ends the command quietly with exit code 0, the output it wanted
+//! having been written.
+
+/// `println!` that returns the `std::io::Result` of writing the line to the locked standard
+/// output (flushed), for `?`.
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `print!` that returns the `std::io::Result` of the write, for `?`.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!($($arg)*))
+    };
+}
 
 mod bed_cmd;
 mod bench_cmd;
@@ -14,6 +34,7 @@ mod sweep_cmd;
 mod synth_cmd;
 mod worker_cmd;
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -48,6 +69,22 @@ enum Command {
     Worker(worker_cmd::Args),
 }
 
+/// Writes to the locked standard output and flushes it, so that a closed pipe is reported here,
+/// as an error of kind `BrokenPipe`, and not at exit.
+pub(crate) fn write_stdout(args: std::fmt::Arguments) -> std::io::Result<()> {
+    let mut out = std::io::stdout().lock();
+    out.write_fmt(args)?;
+    out.flush()
+}
+
+/// Whether `e` is, or was caused by, a write to a pipe whose reader has gone.
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
 /// Runs the command line and maps errors to an exit code.
 pub fn main() -> ExitCode {
     tracing_subscriber::fmt()
@@ -70,6 +107,8 @@ pub fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // the reader took what it wanted and closed the pipe: not a failure of the command
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE

@@ -29,7 +29,7 @@ pub fn run(args: Args) -> Result<()> {
             let (_, report) = bedfile::prepare(&scenario.bed_spec())?;
             line["settled"] = serde_json::to_value(report)?;
         }
-        println!("{line}");
+        outln!("{line}")?;
     }
     Ok(())
 }

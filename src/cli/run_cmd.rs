@@ -46,7 +46,7 @@ pub fn run(args: Args) -> Result<()> {
     let out = out?;
     output::write_run(&out, &args.out)?;
     let r = &out.result;
-    println!(
+    outln!(
         "slip {:.3}  sinkage {:.4} m  lug: thrust {:.3} N, rolling resistance {:.3} N, tractive force {:.3} N ({:.0}%)  net traction {:.3} N  [{} discs, {} steps, {:.1} s]",
         r.slip,
         r.sinkage_m,
@@ -58,6 +58,6 @@ pub fn run(args: Args) -> Result<()> {
         r.performance.particles,
         r.performance.steps,
         r.performance.wall_s
-    );
+    )?;
     Ok(())
 }

@@ -82,6 +82,6 @@ pub fn run(args: Args) -> Result<()> {
         return Err(anyhow!("every run of the sweep failed"));
     }
     output::sweep::write(&rows, &args.out)?;
-    print!("{}", output::sweep::rows_table(&rows));
+    out!("{}", output::sweep::rows_table(&rows))?;
     Ok(())
 }

@@ -50,11 +50,11 @@ pub fn run(args: Args) -> Result<()> {
         }
         std::fs::write(p, v).with_context(|| format!("writing {}", p.display()))?;
     }
-    println!(
+    outln!(
         "{} operating points written to {} (truth in {})",
         data.points.len(),
         args.out.display(),
         args.truth.display()
-    );
+    )?;
     Ok(())
 }

@@ -38,10 +38,9 @@ fn local_lock(key: &str) -> Arc<tokio::sync::Mutex<()>> {
     map.entry(key.to_string()).or_default().clone()
 }
 
-/// The file cache's copy, if it loads.
+/// The file cache's copy, if it loads and is the bed of `spec` (see [`bedfile::load_for`]).
 fn from_file(dir: &Path, spec: &BedSpec) -> Option<World> {
-    let path = bedfile::cache_path(dir, spec);
-    path.exists().then(|| bedfile::load(&path).ok()).flatten()
+    bedfile::load_for(&bedfile::cache_path(dir, spec), spec)
 }
 
 /// The store's copy, also written to the file cache.
@@ -50,7 +49,7 @@ async fn from_store(store: &Store, key: &str, dir: &Path, spec: &BedSpec) -> Res
         return Ok(None);
     };
     let world = World::from_bytes(&bytes).with_context(|| format!("stored bed {key}"))?;
-    if let Err(e) = bedfile::save(&world, &bedfile::cache_path(dir, spec)) {
+    if let Err(e) = bedfile::save_for(&world, &bedfile::cache_path(dir, spec), spec) {
         tracing::warn!("caching bed {key} on disk: {e:#}");
     }
     Ok(Some(world))
@@ -81,7 +80,7 @@ pub async fn obtain(store: &Store, dir: &Path, spec: &BedSpec) -> Result<(World,
     let (spec2, dir2) = (spec.clone(), dir.to_path_buf());
     let world = tokio::task::spawn_blocking(move || {
         let (world, _) = bedfile::prepare(&spec2)?;
-        bedfile::save(&world, &bedfile::cache_path(&dir2, &spec2))?;
+        bedfile::save_for(&world, &bedfile::cache_path(&dir2, &spec2), &spec2)?;
         Ok::<_, anyhow::Error>(world)
     })
     .await

@@ -13,7 +13,8 @@
 //! 4. Graded soils only: assign the material again from the settled depth, and settle again.
 //!
 //! A bed whose law is the seed's literal `modified` law is settled under the conventional law and
-//! handed over with the literal law switched on: that law cannot bring a bed to rest.
+//! handed over with the literal law switched on: that law cannot bring a bed to rest. A caller may
+//! name another law to settle under ([`BedSpec::prepare_settled_under`], `lugdem bed --settle-law`).
 
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -181,12 +182,25 @@ impl BedSpec {
         &self,
         progress: &mut dyn FnMut(f64),
     ) -> Result<(World, SettleReport), DemError> {
+        self.prepare_settled_under(None, progress)
+    }
+
+    /// As [`BedSpec::prepare_with_progress`], settling under `settle_law` instead of the default
+    /// (the bed's own law, or the conventional one for the literal `modified` law, which cannot
+    /// bring a bed to rest); the bed is handed over with its own law on either way. Settling under
+    /// `modified` is allowed but will usually run to `settle.max_time_s` and fail.
+    pub fn prepare_settled_under(
+        &self,
+        settle_law: Option<ContactLaw>,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<(World, SettleReport), DemError> {
         // The seed's literal law cannot bring a bed to rest (see contact::oida_ohkubo_adhesive):
         // such a bed is settled under the conventional law and handed over with the literal law on.
         let mut settle_params = self.world;
-        if settle_params.contact.law == ContactLaw::Modified {
-            settle_params.contact.law = ContactLaw::Conventional;
-        }
+        settle_params.contact.law = settle_law.unwrap_or(match self.world.contact.law {
+            ContactLaw::Modified => ContactLaw::Conventional,
+            own => own,
+        });
         let mut world = World::new(settle_params, &self.loose_fill()?)?;
         let mut settle_time = settle(&mut world, &self.settle, progress)?;
         let graded = !matches!(self.density_kg_m3, DepthProfile::Uniform { .. })
