@@ -120,10 +120,7 @@ pub fn load_for(path: &Path, spec: &BedSpec) -> Option<World> {
 fn legacy_matches(world: &World, spec: &BedSpec) -> bool {
     *world.params() == spec.world
         && world.discs().len() == spec.disc_count
-        && world
-            .discs()
-            .iter()
-            .all(|d| spec.radii_m.iter().any(|&r| r == d.r))
+        && world.discs().iter().all(|d| spec.radii_m.contains(&d.r))
 }
 
 /// The key of a spec: SHA-256 (hex) of its canonical JSON. Beds are shared under it in the store.

@@ -49,8 +49,10 @@ pub fn torque(
             }
         }
         RollingResistance::ElasticPlastic { mu_r, kr_nm_rad } => {
-            let kr =
-                kr_nm_rad.unwrap_or_else(|| 2.25 * c.kn_n_m * mu_r * mu_r * c.r_eff_m * c.r_eff_m);
+            let kr = match kr_nm_rad {
+                Some(kr) => kr,
+                None => 2.25 * c.kn_n_m * mu_r * mu_r * c.r_eff_m * c.r_eff_m,
+            };
             spring(kr, mu_r, roll_nm)
         }
         RollingResistance::Epsd2 { mu_r } => spring(ks_n_m * c.r_eff_m * c.r_eff_m, mu_r, roll_nm),
