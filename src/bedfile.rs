@@ -150,7 +150,14 @@ pub fn prepare_under(
     settle_law: Option<crate::dem::ContactLaw>,
 ) -> Result<(World, SettleReport)> {
     let pb = progress::bar((spec.settle.max_time_s * 1000.0) as u64, "settling");
-    let out = spec.prepare_settled_under(settle_law, &mut |t| pb.set_position((t * 1000.0) as u64));
+    // every bed spec here is a scenario's (or a preset's), whose step is `run.time_step_s`: name
+    // that key in a refusal
+    let out = spec
+        .prepare_settled_under(settle_law, &mut |t| pb.set_position((t * 1000.0) as u64))
+        .map_err(|e| match e {
+            e @ crate::dem::DemError::TimeStepTooLarge { .. } => e.at_field("run.time_step_s"),
+            other => other,
+        });
     pb.finish_and_clear();
     Ok(out?)
 }

@@ -211,3 +211,33 @@ fn bed_takes_an_inline_spec_and_a_settle_law_and_refuses_an_unknown_law_by_its_o
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("neither a preset nor a spec file"), "{err}");
 }
+
+#[test]
+fn a_time_step_above_the_stable_limit_is_refused_as_run_time_step_s_with_the_largest_step() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = lugdem(
+        &[
+            "run",
+            r#"{"run": {"time_step_s": 1e-3}}"#,
+            "--out",
+            tmp.path().join("out").to_str().unwrap(),
+        ],
+        tmp.path(),
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    // quick-standard: 2·sqrt(m/k) = 2·sqrt(50000·π·(2 mm)²·1 cm / 12500 N/m), ζ = 1 → 0.1 of it
+    let m = 50_000.0 * std::f64::consts::PI * 0.002f64.powi(2) * 0.01;
+    let limit = 0.1 * 2.0 * (m / 12_500.0f64).sqrt();
+    assert!(err.contains("`run.time_step_s` = 1e-3 s"), "{err}");
+    let stated: f64 = err
+        .split("set `run.time_step_s` to at most ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no limit stated: {err}"));
+    assert!(
+        (stated - limit).abs() < 1e-9 * limit,
+        "stated {stated} s vs 0.1·2·sqrt(m/k) = {limit} s"
+    );
+}

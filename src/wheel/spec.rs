@@ -391,20 +391,14 @@ impl Scenario {
             positive("soil.fill_height_m", h)?;
         }
         self.wheel_shape()?;
-        let bed = self.bed_spec();
-        bed.validate().map_err(|e| match e {
+        // The time step is checked where the discs exist (settling the bed, starting the run),
+        // and refused there as `run.time_step_s` with the largest step accepted.
+        self.bed_spec().validate().map_err(|e| match e {
             crate::dem::DemError::InvalidParameter { field: f, reason } => {
                 field(&format!("soil.{f}"), reason)
             }
             other => field("soil", other.to_string()),
-        })?;
-        bed.check_time_step(self.wheel_damping_ratio())
-            .map_err(|e| match e.at_field("run.time_step_s") {
-                e @ crate::dem::DemError::TimeStepTooLarge { .. } => {
-                    field("run.time_step_s", e.to_string())
-                }
-                other => field("soil", other.to_string()),
-            })
+        })
     }
 
     /// ζ of the disc–wheel contacts: `wheel.damping_ratio`, or the soil's `damping_ratio`.
@@ -652,28 +646,5 @@ mod contact_param_tests {
             Some("soil.contact.rolling.elastic_plastic.kr_nm_rad"),
             "{e}"
         );
-    }
-
-    #[test]
-    fn a_time_step_above_the_stable_limit_is_refused_as_run_time_step_s_with_the_limit() {
-        // quick-standard: 50,000 kg/m³, 12,500 N/m, r_min 2 mm, 1 cm thick, ζ = 1:
-        // 2·sqrt(m/k) = 2·sqrt(50000·π·4e-6·0.01/12500) = 1.418e-3 s, limit 0.1 of it
-        let m = 50_000.0 * std::f64::consts::PI * 0.002f64.powi(2) * 0.01;
-        let limit = 0.1 * 2.0 * (m / 12_500.0f64).sqrt();
-        assert!(parse(&format!(r#"{{"run":{{"time_step_s":{}}}}}"#, 0.99 * limit)).is_ok());
-        let e = parse(r#"{"run":{"time_step_s":1e-3}}"#).unwrap_err();
-        assert_eq!(e.field().as_deref(), Some("run.time_step_s"), "{e}");
-        let msg = e.to_string();
-        assert!(msg.contains(&format!("{limit:e} s")), "{msg}");
-        assert!(msg.contains("set `run.time_step_s` to at most"), "{msg}");
-        // a heavily damped wheel lowers the limit: ζ_wheel = 4 → 0.1/4 of critical
-        let e = parse(&format!(
-            r#"{{"run":{{"time_step_s":{}}},"wheel":{{"damping_ratio":4}}}}"#,
-            0.5 * limit
-        ))
-        .unwrap_err();
-        assert_eq!(e.field().as_deref(), Some("run.time_step_s"), "{e}");
-        let limit_wheel = limit / 4.0;
-        assert!((e.to_string().contains(&format!("{limit_wheel:e}"))), "{e}");
     }
 }
