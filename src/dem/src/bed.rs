@@ -13,7 +13,8 @@
 //! 4. Graded soils only: assign the material again from the settled depth, and settle again.
 //!
 //! A bed whose law is the seed's literal `modified` law is settled under the conventional law and
-//! handed over with the literal law switched on: that law cannot bring a bed to rest.
+//! handed over with the literal law switched on: that law cannot bring a bed to rest. A caller may
+//! name another law to settle under ([`BedSpec::prepare_settled_under`], `lugdem bed --settle-law`).
 
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -150,6 +151,27 @@ impl BedSpec {
         Ok(out)
     }
 
+    /// Refuses a time step above the stability bound of the loose fill (the bound that the first
+    /// settling world applies, [`crate::world::check_time_step`]), with a boundary of damping ratio
+    /// `boundary_zeta` (0 for none) in force besides the soil's. A re-graded bed is checked again
+    /// by the world itself. The refusal names `time_step_s` and the largest step accepted.
+    pub fn check_time_step(&self, boundary_zeta: f64) -> Result<(), DemError> {
+        let thickness = self.world.thickness_m;
+        let ratio = self
+            .loose_fill()?
+            .iter()
+            .map(|d| {
+                d.density_kg_m3 * std::f64::consts::PI * d.radius_m * d.radius_m * thickness
+                    / d.kn_n_m
+            })
+            .fold(f64::INFINITY, f64::min);
+        crate::world::check_time_step(
+            self.world.time_step_s,
+            2.0 * ratio.sqrt(),
+            self.world.contact.max_damping_ratio().max(boundary_zeta),
+        )
+    }
+
     /// Fills, settles and (for graded soils) re-grades the bed; see the module docs.
     pub fn prepare(&self) -> Result<(World, SettleReport), DemError> {
         self.prepare_with_progress(&mut |_| {})
@@ -160,12 +182,25 @@ impl BedSpec {
         &self,
         progress: &mut dyn FnMut(f64),
     ) -> Result<(World, SettleReport), DemError> {
+        self.prepare_settled_under(None, progress)
+    }
+
+    /// As [`BedSpec::prepare_with_progress`], settling under `settle_law` instead of the default
+    /// (the bed's own law, or the conventional one for the literal `modified` law, which cannot
+    /// bring a bed to rest); the bed is handed over with its own law on either way. Settling under
+    /// `modified` is allowed but will usually run to `settle.max_time_s` and fail.
+    pub fn prepare_settled_under(
+        &self,
+        settle_law: Option<ContactLaw>,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<(World, SettleReport), DemError> {
         // The seed's literal law cannot bring a bed to rest (see contact::oida_ohkubo_adhesive):
         // such a bed is settled under the conventional law and handed over with the literal law on.
         let mut settle_params = self.world;
-        if settle_params.contact.law == ContactLaw::Modified {
-            settle_params.contact.law = ContactLaw::Conventional;
-        }
+        settle_params.contact.law = settle_law.unwrap_or(match self.world.contact.law {
+            ContactLaw::Modified => ContactLaw::Conventional,
+            own => own,
+        });
         let mut world = World::new(settle_params, &self.loose_fill()?)?;
         let mut settle_time = settle(&mut world, &self.settle, progress)?;
         let graded = !matches!(self.density_kg_m3, DepthProfile::Uniform { .. })
