@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 
 use crate::dem::{BedSpec, SettleReport, World};
-use crate::progress;
 
 /// Writes `world` to `path` atomically: a temporary file of this process and thread, renamed into
 /// place, so that two workers preparing the same bed never write into each other's file.
@@ -49,25 +48,39 @@ pub fn cache_path(dir: &Path, spec: &BedSpec) -> PathBuf {
     dir.join(format!("bed-{}.bed", &spec_key(spec)[..24]))
 }
 
-/// Prepares the bed of `spec`, showing a progress bar over the settling time limit.
-pub fn prepare(spec: &BedSpec) -> Result<(World, SettleReport)> {
-    let pb = progress::bar((spec.settle.max_time_s * 1000.0) as u64, "settling");
-    let out = spec.prepare_with_progress(&mut |t| pb.set_position((t * 1000.0) as u64));
-    pb.finish_and_clear();
-    Ok(out?)
+/// Prepares the bed of `spec`, reporting the settled fraction of its settling time limit (0–1)
+/// to `progress`. A callback rather than a bar: the service's workers settle beds too, and only
+/// the CLI draws bars (see [`crate::progress::settling`]).
+pub fn prepare_with(
+    spec: &BedSpec,
+    progress: &mut dyn FnMut(f64),
+) -> Result<(World, SettleReport)> {
+    let limit = spec.settle.max_time_s.max(f64::MIN_POSITIVE);
+    Ok(spec.prepare_with_progress(&mut |t| progress((t / limit).clamp(0.0, 1.0)))?)
 }
 
-/// The settled bed of `spec` from the cache in `dir`, preparing and caching it if absent.
-pub fn cached(spec: &BedSpec, dir: &Path) -> Result<World> {
+/// Prepares the bed of `spec`, silently.
+pub fn prepare(spec: &BedSpec) -> Result<(World, SettleReport)> {
+    prepare_with(spec, &mut |_| {})
+}
+
+/// The settled bed of `spec` from the cache in `dir`, preparing (with `progress`, as
+/// [`prepare_with`]) and caching it if absent.
+pub fn cached_with(spec: &BedSpec, dir: &Path, progress: &mut dyn FnMut(f64)) -> Result<World> {
     let path = cache_path(dir, spec);
     if path.exists() {
         if let Ok(world) = load(&path) {
             return Ok(world);
         }
     }
-    let (world, _) = prepare(spec)?;
+    let (world, _) = prepare_with(spec, progress)?;
     save(&world, &path)?;
     Ok(world)
+}
+
+/// The settled bed of `spec` from the cache in `dir`, silently.
+pub fn cached(spec: &BedSpec, dir: &Path) -> Result<World> {
+    cached_with(spec, dir, &mut |_| {})
 }
 
 #[cfg(test)]

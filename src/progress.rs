@@ -18,3 +18,18 @@ pub fn bar(len: u64, message: &str) -> ProgressBar {
     }
     pb
 }
+
+/// Runs `work` with a callback drawing a bar of a bed's settling (the fraction of its settling
+/// time limit, as [`crate::bedfile::prepare_with`] reports it); the bar appears with the first
+/// report (a bed from the cache shows none) and is cleared afterwards.
+pub fn settling<T>(work: impl FnOnce(&mut dyn FnMut(f64)) -> T) -> T {
+    let pb = std::cell::OnceCell::new();
+    let out = work(&mut |f| {
+        pb.get_or_init(|| bar(1000, "settling"))
+            .set_position((f * 1000.0) as u64)
+    });
+    if let Some(pb) = pb.get() {
+        pb.finish_and_clear();
+    }
+    out
+}

@@ -15,13 +15,13 @@ async fn a_worker_on_another_machine_takes_the_settled_bed_from_the_store() {
         let spec = lugdem::dem::presets::bed("quick-standard").unwrap();
         let key = lugdem::bedfile::spec_key(&spec);
         assert!(!beds::exists(&store, &key).await.unwrap());
-        let (a, from_a) = obtain(&store, here.path(), &spec).await.unwrap();
+        let (a, from_a) = obtain(&store, here.path(), &spec, &|_| {}).await.unwrap();
         assert_eq!(from_a, BedSource::Settled, "{url}");
         assert!(beds::exists(&store, &key).await.unwrap(), "{url}: shared");
-        let (b, from_b) = obtain(&store, there.path(), &spec).await.unwrap();
+        let (b, from_b) = obtain(&store, there.path(), &spec, &|_| {}).await.unwrap();
         assert_eq!(from_b, BedSource::Store, "{url}: not settled again");
         assert_eq!(a.discs(), b.discs(), "the same bed");
-        let (_, again) = obtain(&store, there.path(), &spec).await.unwrap();
+        let (_, again) = obtain(&store, there.path(), &spec, &|_| {}).await.unwrap();
         assert_eq!(
             again,
             BedSource::File,
@@ -44,8 +44,8 @@ async fn two_workers_wanting_the_same_new_bed_at_once_settle_it_once() {
         let (d1, d2) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
         let spec = lugdem::dem::presets::bed("quick-linear").unwrap();
         let (r1, r2) = tokio::join!(
-            obtain(&first, d1.path(), &spec),
-            obtain(&second, d2.path(), &spec)
+            obtain(&first, d1.path(), &spec, &|_| {}),
+            obtain(&second, d2.path(), &spec, &|_| {})
         );
         let mut sources = [r1.unwrap().1, r2.unwrap().1];
         sources.sort_by_key(|s| format!("{s:?}"));

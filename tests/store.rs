@@ -7,8 +7,8 @@ mod common;
 use std::collections::HashSet;
 use std::time::Duration;
 
-use lugdem::store::lease::{LeaseTerms, MAX_ATTEMPTS};
-use lugdem::store::{beds, jobs, lugs, sweeps, Store, StoreError};
+use lugdem::store::lease::{self, LeaseTerms, MAX_ATTEMPTS};
+use lugdem::store::{beds, jobs, lugs, sweeps, Status, Store, StoreError};
 use lugdem::wheel::lug::{LugShape, BUILTIN};
 use lugdem::wheel::spec::{preset, Scenario};
 
@@ -86,7 +86,7 @@ on_each_backend!(
         assert!(new_a && !new_a2);
         assert_eq!(ja.id, ja2.id);
         assert_eq!(jb.id, ja.id + 1, "a repeated spec uses up no id");
-        assert_eq!(jobs::queued_count(&store).await.unwrap(), 2);
+        assert_eq!(lease::queued_count(&store, &jobs::TABLE).await.unwrap(), 2);
         let c1 = jobs::claim_next(&store, &w).await.unwrap().unwrap();
         let c2 = jobs::claim_next(&store, &w).await.unwrap().unwrap();
         assert_eq!((c1.job.id, c2.job.id), (ja.id, jb.id), "oldest first");
@@ -108,16 +108,16 @@ on_each_backend!(
         );
         assert_eq!(
             jobs::get(&store, c1.job.id).await.unwrap().unwrap().status,
-            "done"
+            Status::Done
         );
-        assert!(jobs::cancel(&store, c2.job.id).await.unwrap());
+        assert!(lease::cancel(&store, &jobs::TABLE, c2.job.id).await.unwrap());
         assert!(
-            !jobs::set_progress(&store, c2.job.id, c2.attempt, 0.5)
+            !lease::set_progress(&store, &jobs::TABLE, c2.job.id, c2.attempt, 0.5)
                 .await
                 .unwrap(),
             "the worker learns of the cancel"
         );
-        assert!(!jobs::renew(&store, c2.job.id, c2.attempt, &w)
+        assert!(!lease::renew(&store, &jobs::TABLE, c2.job.id, c2.attempt, &w)
             .await
             .unwrap());
         assert!(!jobs::finish(&store, c2.job.id, c2.attempt, "{}", "")
@@ -128,7 +128,7 @@ on_each_backend!(
             "no half-written result"
         );
         assert_eq!(
-            jobs::list(&store, Some("done"), None).await.unwrap().len(),
+            jobs::list(&store, Some(Status::Done), None).await.unwrap().len(),
             1
         );
         assert_eq!(jobs::list(&store, None, Some(2)).await.unwrap().len(), 0);
@@ -152,13 +152,13 @@ on_each_backend!(
         assert_eq!((first.attempt, second.attempt), (1, 2));
         assert_eq!(second.job.worker.as_deref(), Some("b"));
         // a comes back late: none of its writes land
-        assert!(!jobs::renew(&store, job.id, first.attempt, &a)
+        assert!(!lease::renew(&store, &jobs::TABLE, job.id, first.attempt, &a)
             .await
             .unwrap());
-        assert!(!jobs::set_progress(&store, job.id, first.attempt, 0.9)
+        assert!(!lease::set_progress(&store, &jobs::TABLE, job.id, first.attempt, 0.9)
             .await
             .unwrap());
-        assert!(!jobs::fail(&store, job.id, first.attempt, "late")
+        assert!(!lease::fail(&store, &jobs::TABLE, job.id, first.attempt, "late")
             .await
             .unwrap());
         assert!(
@@ -184,7 +184,7 @@ on_each_backend!(
             Some(("{\"by\": \"b\"}".to_string(), "b".to_string()))
         );
         let done = jobs::get(&store, job.id).await.unwrap().unwrap();
-        assert_eq!((done.status.as_str(), done.attempts), ("done", 2));
+        assert_eq!((done.status, done.attempts), (Status::Done, 2));
         assert!(jobs::claim_next(&store, &b).await.unwrap().is_none());
     }
 );
@@ -199,16 +199,16 @@ on_each_backend!(
         // renewed every 250 ms, the 1 s lease holds for 2 s
         for i in 1..=8 {
             tokio::time::sleep(Duration::from_millis(250)).await;
-            assert!(jobs::renew(&store, job.id, c.attempt, &a).await.unwrap());
+            assert!(lease::renew(&store, &jobs::TABLE, job.id, c.attempt, &a).await.unwrap());
             assert!(
                 jobs::claim_next(&store, &b).await.unwrap().is_none(),
                 "renewed: still a's after {} ms",
                 250 * i
             );
         }
-        assert!(jobs::release(&store, job.id, c.attempt).await.unwrap());
+        assert!(lease::release(&store, &jobs::TABLE, job.id, c.attempt).await.unwrap());
         let q = jobs::get(&store, job.id).await.unwrap().unwrap();
-        assert_eq!((q.status.as_str(), q.worker), ("queued", None));
+        assert_eq!((q.status, q.worker), (Status::Queued, None));
         let again = jobs::claim_next(&store, &b).await.unwrap().unwrap();
         assert_eq!((again.job.id, again.attempt), (job.id, 2));
     }
@@ -228,7 +228,7 @@ on_each_backend!(
         tokio::time::sleep(Duration::from_millis(5)).await;
         assert!(jobs::claim_next(&store, &short).await.unwrap().is_none());
         let j = jobs::get(&store, job.id).await.unwrap().unwrap();
-        assert_eq!(j.status, "failed");
+        assert_eq!(j.status, Status::Failed);
         assert!(j.error.unwrap().contains("abandoned after"));
     }
 );
@@ -339,8 +339,8 @@ on_each_backend!(
             let store = store.clone();
             async move { jobs::get(&store, id).await.unwrap().unwrap().status }
         };
-        assert_eq!(status(ids[0]).await, "queued");
-        assert_eq!(status(ids[1]).await, "running");
-        assert_eq!(status(ids[2]).await, "running");
+        assert_eq!(status(ids[0]).await, Status::Queued);
+        assert_eq!(status(ids[1]).await, Status::Running);
+        assert_eq!(status(ids[2]).await, Status::Running);
     }
 );

@@ -1,6 +1,9 @@
 //! `GET /api/comparison?preset=&vertical_load_n=&pull_n=`: the lug sections side by side under one
 //! condition (the latest done job of each lug that matches), ranked by tractive efficiency; as JSON,
 //! CSV (`?format=csv` or `Accept: text/csv`) or an HTML page (`?format=html` or `Accept: text/html`).
+//!
+//! The matching is the store's ([`crate::store::comparison`]): one query on the jobs' indexed
+//! condition columns, reading only the results it picks, each typed.
 
 use std::fmt::Write as _;
 
@@ -13,7 +16,8 @@ use serde::{Deserialize, Serialize};
 
 use super::error::ApiError;
 use super::AppState;
-use crate::store::{jobs, lugs};
+use crate::store::comparison::{self as query, Condition};
+use crate::store::lugs;
 
 /// The condition compared.
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
@@ -54,14 +58,6 @@ pub struct ComparisonRow {
     pub sinkage_m: f64,
 }
 
-fn close(a: Option<f64>, b: Option<f64>) -> bool {
-    match (a, b) {
-        (None, _) => true,
-        (Some(want), Some(got)) => (want - got).abs() <= 1e-9 * want.abs().max(1.0),
-        (Some(_), None) => false,
-    }
-}
-
 /// The handler.
 #[utoipa::path(get, path = "/api/comparison", tag = "comparison", params(ComparisonQuery), responses((status = 200, description = "JSON rows ranked by tractive efficiency; CSV or HTML by format or Accept", body = [ComparisonRow]), (status = 422, body = super::error::ErrorBody)))]
 pub async fn comparison(
@@ -98,35 +94,30 @@ pub async fn comparison(
         .into_iter()
         .map(|l| (l.id, l.name))
         .collect();
-    let mut latest: std::collections::BTreeMap<i64, ComparisonRow> = Default::default();
-    for j in jobs::done_with_results(&s.store).await? {
-        let sc = &j.scenario;
-        let preset_ok = q.preset.as_deref().is_none_or(|p| sc["preset"] == p);
-        if !preset_ok
-            || !close(q.vertical_load_n, sc["wheel"]["vertical_load_n"].as_f64())
-            || !close(q.pull_n, sc["wheel"]["pull_n"].as_f64())
-        {
-            continue;
-        }
-        let r = &j.result;
-        let f = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
-        latest.insert(
-            j.lug_id,
+    let condition = Condition {
+        preset: q.preset.clone(),
+        vertical_load_n: q.vertical_load_n,
+        pull_n: q.pull_n,
+    };
+    let mut rows: Vec<ComparisonRow> = query::latest_done(&s.store, &condition)
+        .await?
+        .into_iter()
+        .map(|j| {
+            let r = &j.result;
             ComparisonRow {
                 rank: 0,
                 lug_id: j.lug_id,
                 lug: names.get(&j.lug_id).cloned().unwrap_or_default(),
                 job_id: j.id,
-                thrust_n: f(&r["lug"]["thrust_n"]),
-                rolling_resistance_n: f(&r["lug"]["rolling_resistance_n"]),
-                tractive_force_n: f(&r["lug"]["tractive_force_n"]),
-                tractive_efficiency: f(&r["lug"]["tractive_efficiency"]),
-                slip: f(&r["slip"]),
-                sinkage_m: f(&r["sinkage_m"]),
-            },
-        );
-    }
-    let mut rows: Vec<ComparisonRow> = latest.into_values().collect();
+                thrust_n: r.lug.thrust_n,
+                rolling_resistance_n: r.lug.rolling_resistance_n,
+                tractive_force_n: r.lug.tractive_force_n,
+                tractive_efficiency: r.lug.tractive_efficiency,
+                slip: r.slip,
+                sinkage_m: r.sinkage_m,
+            }
+        })
+        .collect();
     rows.sort_by(|a, b| b.tractive_efficiency.total_cmp(&a.tractive_efficiency));
     for (i, r) in rows.iter_mut().enumerate() {
         r.rank = i + 1;

@@ -129,7 +129,7 @@ pub async fn create(
 ) -> Result<Response, ApiError> {
     let Json(new) = body?;
     let request = checked(new)?;
-    if diagnoses::queued_count(&s.store).await? + 1 > s.queue_capacity {
+    if crate::store::lease::queued_count(&s.store, &diagnoses::TABLE).await? + 1 > s.queue_capacity {
         let mut r = ApiError::too_busy().into_response();
         r.headers_mut()
             .insert(header::RETRY_AFTER, "30".parse().expect("valid header"));
@@ -186,7 +186,7 @@ pub async fn cancel(
 ) -> Result<Json<Diagnosis>, ApiError> {
     let id = diagnosis_id(p)?;
     let d = find(&s, id).await?;
-    if !diagnoses::cancel(&s.store, id).await? {
+    if !crate::store::lease::cancel(&s.store, &diagnoses::TABLE, id).await? {
         return Err(ApiError::conflict(
             format!("diagnosis {id} has already ended ({})", d.status),
             None,

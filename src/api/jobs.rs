@@ -11,8 +11,9 @@ use serde_json::{json, Map, Value};
 use super::error::ApiError;
 use super::AppState;
 use crate::store::jobs::{self, Job};
-use crate::store::lugs;
-use crate::wheel::spec;
+use crate::store::{lease, lugs, Status};
+use crate::wheel::run::RunResult;
+use crate::wheel::spec::{self, LugSpec};
 
 /// Longest run the service accepts (s).
 pub const MAX_DURATION_S: f64 = 10.0;
@@ -56,7 +57,7 @@ pub struct JobView {
     /// result.json, when done.
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(value_type = Option<Object>)]
-    pub result: Option<Value>,
+    pub result: Option<RunResult>,
 }
 
 fn job_id(p: Result<Path<i64>, PathRejection>) -> Result<i64, ApiError> {
@@ -71,10 +72,8 @@ async fn find_job(s: &AppState, id: i64) -> Result<Job, ApiError> {
 }
 
 pub(crate) async fn view(s: &AppState, job: Job) -> Result<JobView, ApiError> {
-    let result = if job.status == "done" {
-        jobs::result(&s.store, job.id)
-            .await?
-            .and_then(|(r, _)| serde_json::from_str(&r).ok())
+    let result = if job.status == Status::Done {
+        jobs::run_result(&s.store, job.id).await?
     } else {
         None
     };
@@ -93,13 +92,12 @@ pub(crate) struct RunFields<'a> {
     pub pull_n: Option<f64>,
 }
 
-/// The scenario of a lug and the run options, checked against the service's limits.
-pub(crate) async fn scenario_for(
+/// The stored lug `lug_id` as a scenario's polygon lug; 422 on `lug_field` if there is none.
+pub(crate) async fn lug_spec(
     s: &AppState,
     lug_id: i64,
-    f: &RunFields<'_>,
     lug_field: &str,
-) -> Result<spec::Scenario, ApiError> {
+) -> Result<LugSpec, ApiError> {
     let lug = lugs::get(&s.store, lug_id).await?.ok_or_else(|| {
         ApiError::invalid(
             "unknown_lug",
@@ -107,11 +105,35 @@ pub(crate) async fn scenario_for(
             Some(lug_field.into()),
         )
     })?;
+    Ok(LugSpec::Polygon {
+        name: lug.name,
+        vertices_m: lug.vertices_m,
+    })
+}
+
+/// The API's field of a scenario's field: the request names some of them differently.
+pub(crate) fn api_field(spec_field: String) -> String {
+    match spec_field.as_str() {
+        "soil.contact.law" => "contact_model".to_string(),
+        "run.duration_s" => "duration_s".to_string(),
+        "run.seed" => "seed".to_string(),
+        _ => spec_field,
+    }
+}
+
+/// The scenario of a lug and the run options, checked against the service's limits.
+pub(crate) async fn scenario_for(
+    s: &AppState,
+    lug_id: i64,
+    f: &RunFields<'_>,
+    lug_field: &str,
+) -> Result<spec::Scenario, ApiError> {
+    let lug = lug_spec(s, lug_id, lug_field).await?;
     let mut spec = Map::new();
     spec.insert("preset".into(), json!(f.preset.unwrap_or("quick-standard")));
     spec.insert(
         "lug".into(),
-        json!({"name": lug.name, "vertices_m": lug.vertices_m}),
+        serde_json::to_value(&lug).expect("lug serialises"),
     );
     let mut soil = f.soil.cloned().unwrap_or_else(|| json!({}));
     if let Some(model) = f.contact_model {
@@ -145,15 +167,8 @@ pub(crate) async fn scenario_for(
         run.insert("seed".into(), json!(seed));
     }
     spec.insert("run".into(), Value::Object(run));
-    let scenario = spec::from_value(Value::Object(spec)).map_err(|e| {
-        let field = e.field().map(|f| match f.as_str() {
-            "soil.contact.law" => "contact_model".to_string(),
-            "run.duration_s" => "duration_s".to_string(),
-            "run.seed" => "seed".to_string(),
-            _ => f,
-        });
-        ApiError::invalid("invalid_spec", e.to_string(), field)
-    })?;
+    let scenario = spec::from_value(Value::Object(spec))
+        .map_err(|e| ApiError::invalid("invalid_spec", e.to_string(), e.field().map(api_field)))?;
     if scenario.run.duration_s > MAX_DURATION_S {
         return Err(ApiError::invalid(
             "out_of_range",
@@ -173,7 +188,7 @@ pub(crate) async fn scenario_for(
 
 /// 429 with `Retry-After` when `adding` more jobs would overfill the queue.
 pub(crate) async fn queue_full(s: &AppState, adding: i64) -> Result<Option<Response>, ApiError> {
-    if jobs::queued_count(&s.store).await? + adding > s.queue_capacity {
+    if lease::queued_count(&s.store, &jobs::TABLE).await? + adding > s.queue_capacity {
         let mut r = ApiError::too_busy().into_response();
         r.headers_mut()
             .insert(header::RETRY_AFTER, "30".parse().expect("valid header"));
@@ -233,18 +248,17 @@ pub async fn list(
     q: Result<Query<ListQuery>, QueryRejection>,
 ) -> Result<Json<Vec<Job>>, ApiError> {
     let Query(q) = q.map_err(|e| ApiError::invalid("invalid_query", e.body_text(), None))?;
-    if let Some(st) = &q.status {
-        if !["queued", "running", "done", "failed", "cancelled"].contains(&st.as_str()) {
-            return Err(ApiError::invalid(
+    let status = match &q.status {
+        None => None,
+        Some(st) => Some(Status::parse(st).ok_or_else(|| {
+            ApiError::invalid(
                 "invalid_query",
                 format!("unknown status `{st}`"),
                 Some("status".into()),
-            ));
-        }
-    }
-    Ok(Json(
-        jobs::list(&s.store, q.status.as_deref(), q.lug_id).await?,
-    ))
+            )
+        })?),
+    };
+    Ok(Json(jobs::list(&s.store, status, q.lug_id).await?))
 }
 
 /// `GET /api/jobs/{id}`.
@@ -266,7 +280,7 @@ pub async fn cancel(
 ) -> Result<Json<JobView>, ApiError> {
     let id = job_id(p)?;
     let job = find_job(&s, id).await?;
-    if !jobs::cancel(&s.store, id).await? {
+    if !lease::cancel(&s.store, &jobs::TABLE, id).await? {
         return Err(ApiError::conflict(
             format!("job {id} has already ended ({})", job.status),
             None,
@@ -326,16 +340,11 @@ pub async fn plot(
         .strip_suffix(".svg")
         .ok_or_else(|| ApiError::not_found("plot"))?;
     let job = find_job(&s, id).await?;
-    let (json, _) = jobs::result(&s.store, id)
+    let result = jobs::run_result(&s.store, id)
         .await?
         .ok_or_else(|| ApiError::not_found("result (the job is not done)"))?;
-    let result: crate::wheel::run::RunResult = serde_json::from_str(&json)
-        .map_err(|e| ApiError::from(crate::store::StoreError::Corrupt(format!("job {id}: {e}"))))?;
-    let lug = job.scenario["lug"]["name"]
-        .as_str()
-        .unwrap_or("?")
-        .to_string();
-    let plots = crate::output::plots::result_plots(&result, &lug).map_err(|e| {
+    let lug = job.scenario.lug_shape().name();
+    let plots = crate::output::plots::result_plots(&result, lug).map_err(|e| {
         tracing::error!("plotting job {id}: {e:#}");
         ApiError::from(crate::store::StoreError::Corrupt("plot failed".into()))
     })?;

@@ -10,9 +10,10 @@ use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
 use super::error::ApiError;
-use super::jobs::{queue_full, scenario_for, RunFields};
+use super::jobs::{api_field, lug_spec, queue_full, scenario_for, RunFields};
 use super::AppState;
-use crate::store::{jobs, sweeps};
+use crate::store::{sweeps, Status};
+use crate::wheel::sweep;
 
 /// Most jobs one sweep may create.
 pub const MAX_SWEEP_JOBS: usize = 100;
@@ -76,21 +77,32 @@ pub async fn create(
             Some("pulls_n".into()),
         ));
     }
+    // the base: the first lug with the run options, checked against the service's limits; every
+    // point keeps its soil, run and wheel but for the pull, so the limits hold for each
+    let fields = RunFields {
+        preset: new.preset.as_deref(),
+        wheel: new.wheel.as_ref(),
+        soil: new.soil.as_ref(),
+        contact_model: new.contact_model.as_deref(),
+        duration_s: new.duration_s,
+        seed: new.seed,
+        pull_n: Some(new.pulls_n[0]),
+    };
+    let base = scenario_for(&s, new.lug_ids[0], &fields, "lug_ids[0]").await?;
     let mut items = Vec::with_capacity(count);
     for (li, &lug_id) in new.lug_ids.iter().enumerate() {
-        for &pull in &new.pulls_n {
-            let fields = RunFields {
-                preset: new.preset.as_deref(),
-                wheel: new.wheel.as_ref(),
-                soil: new.soil.as_ref(),
-                contact_model: new.contact_model.as_deref(),
-                duration_s: new.duration_s,
-                seed: new.seed,
-                pull_n: Some(pull),
-            };
-            let scenario = scenario_for(&s, lug_id, &fields, &format!("lug_ids[{li}]")).await?;
-            items.push((scenario, lug_id));
-        }
+        let lug_field = format!("lug_ids[{li}]");
+        let lug = lug_spec(&s, lug_id, &lug_field).await?;
+        // one lug at a time, so that an error names the lug it comes from
+        let points = sweep::points(&base, std::slice::from_ref(&lug), &new.pulls_n).map_err(|e| {
+            let field = e.field().map(|f| match f.as_str() {
+                "wheel.pull_n" => "pulls_n".to_string(),
+                f if f == "lug" || f.starts_with("lug.") => lug_field.clone(),
+                _ => api_field(f.to_string()),
+            });
+            ApiError::invalid("invalid_spec", e.to_string(), field)
+        })?;
+        items.extend(points.into_iter().map(|p| (p.scenario, lug_id)));
     }
     if let Some(r) = queue_full(&s, count as i64).await? {
         return Ok(r);
@@ -124,30 +136,27 @@ pub async fn get_one(
     p: Result<Path<i64>, PathRejection>,
 ) -> Result<Json<Value>, ApiError> {
     let Path(id) = p.map_err(|_| ApiError::not_found("sweep"))?;
-    let ids = sweeps::jobs_of(&s.store, id)
+    let jobs = sweeps::jobs_with_results(&s.store, id)
         .await?
         .ok_or_else(|| ApiError::not_found("sweep"))?;
-    let mut list = Vec::new();
+    let mut list = Vec::with_capacity(jobs.len());
     let mut curves: std::collections::BTreeMap<i64, Vec<CurvePoint>> = Default::default();
-    for jid in &ids {
-        let Some(job) = jobs::get(&s.store, *jid).await? else {
-            continue;
-        };
-        let pull = job.scenario["wheel"]["pull_n"].as_f64().unwrap_or(f64::NAN);
+    let mut done = 0;
+    for (job, result) in &jobs {
+        let pull = job.scenario.wheel.pull_n;
         list.push(json!({"id": job.id, "lug_id": job.lug_id, "pull_n": pull, "status": job.status, "progress": job.progress, "error": job.error}));
-        if job.status == "done" {
-            if let Some((r, _)) = jobs::result(&s.store, job.id).await? {
-                let r: Value = serde_json::from_str(&r).unwrap_or(Value::Null);
-                curves.entry(job.lug_id).or_default().push(CurvePoint {
-                    pull_n: pull,
-                    slip: r["slip"].as_f64().unwrap_or(f64::NAN),
-                    sinkage_m: r["sinkage_m"].as_f64().unwrap_or(f64::NAN),
-                    job_id: job.id,
-                });
-            }
+        if job.status == Status::Done {
+            done += 1;
+        }
+        if let Some(r) = result {
+            curves.entry(job.lug_id).or_default().push(CurvePoint {
+                pull_n: pull,
+                slip: r.slip,
+                sinkage_m: r.sinkage_m,
+                job_id: job.id,
+            });
         }
     }
-    let done = list.iter().filter(|j| j["status"] == "done").count();
     let curves: Vec<Value> = curves
         .into_iter()
         .map(|(lug_id, mut pts)| {
@@ -156,6 +165,6 @@ pub async fn get_one(
         })
         .collect();
     Ok(Json(
-        json!({"id": id, "jobs": list, "done": done, "total": ids.len(), "curves": curves}),
+        json!({"id": id, "jobs": list, "done": done, "total": jobs.len(), "curves": curves}),
     ))
 }

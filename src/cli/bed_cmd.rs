@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use anyhow::{anyhow, Result};
 
 use crate::bedfile;
+use crate::progress;
 use crate::dem::{presets, ContactLaw};
 
 /// Arguments of `lugdem bed`.
@@ -42,7 +43,7 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(seed) = args.seed {
         spec.seed = seed;
     }
-    let (world, report) = bedfile::prepare(&spec)?;
+    let (world, report) = progress::settling(|p| bedfile::prepare_with(&spec, p))?;
     bedfile::save(&world, &args.out)?;
     println!("{}", serde_json::to_string(&report)?);
     Ok(())

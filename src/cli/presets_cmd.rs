@@ -3,6 +3,7 @@
 //! own weight.
 
 use crate::bedfile;
+use crate::progress;
 use crate::dem::presets;
 use crate::wheel::spec;
 use anyhow::Result;
@@ -26,7 +27,7 @@ pub fn run(args: Args) -> Result<()> {
         let scenario = spec::preset(name)?;
         let mut line = serde_json::to_value(&scenario)?;
         if args.measure {
-            let (_, report) = bedfile::prepare(&scenario.bed_spec())?;
+            let (_, report) = progress::settling(|p| bedfile::prepare_with(&scenario.bed_spec(), p))?;
             line["settled"] = serde_json::to_value(report)?;
         }
         println!("{line}");

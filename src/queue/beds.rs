@@ -6,6 +6,9 @@
 //! The lock is taken in two places: a per-key mutex in this process (the workers of one
 //! `lugdem serve`), then [`store::beds::lock_settling`] across processes on PostgreSQL. After the
 //! lock, the store is read again: the bed may have been settled while this worker waited.
+//!
+//! Settling reports its progress to a callback, never to a bar: a worker has no terminal, and the
+//! CLI draws its own bars ([`crate::progress::settling`]).
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -56,8 +59,15 @@ async fn from_store(store: &Store, key: &str, dir: &Path, spec: &BedSpec) -> Res
     Ok(Some(world))
 }
 
-/// The settled bed of `spec`, and where it came from.
-pub async fn obtain(store: &Store, dir: &Path, spec: &BedSpec) -> Result<(World, BedSource)> {
+/// The settled bed of `spec`, and where it came from. When it is settled here, `progress` hears
+/// the settled fraction (0–1) of the settling time limit, called on this task (the settling
+/// thread sends it over a channel), so a caller may borrow what it reports into.
+pub async fn obtain(
+    store: &Store,
+    dir: &Path,
+    spec: &BedSpec,
+    progress: &(dyn Fn(f64) + Sync),
+) -> Result<(World, BedSource)> {
     if let Some(w) = from_file(dir, spec) {
         return Ok((w, BedSource::File));
     }
@@ -79,13 +89,26 @@ pub async fn obtain(store: &Store, dir: &Path, spec: &BedSpec) -> Result<(World,
         return Ok(found);
     }
     let (spec2, dir2) = (spec.clone(), dir.to_path_buf());
-    let world = tokio::task::spawn_blocking(move || {
-        let (world, _) = bedfile::prepare(&spec2)?;
+    let (tx, mut rx) = tokio::sync::watch::channel(0.0f64);
+    let settling = tokio::task::spawn_blocking(move || {
+        let (world, _) = bedfile::prepare_with(&spec2, &mut |f| {
+            let _ = tx.send(f);
+        })?;
         bedfile::save(&world, &bedfile::cache_path(&dir2, &spec2))?;
         Ok::<_, anyhow::Error>(world)
-    })
-    .await
-    .context("settling thread")??;
+    });
+    tokio::pin!(settling);
+    let settled = loop {
+        tokio::select! {
+            done = &mut settling => break done,
+            changed = rx.changed() => match changed {
+                Ok(()) => progress(*rx.borrow_and_update()),
+                // the thread dropped its sender: it has ended
+                Err(_) => break (&mut settling).await,
+            },
+        }
+    };
+    let world = settled.context("settling thread")??;
     store::beds::put(store, &key, &world.to_bytes()).await?;
     shared.release().await?;
     Ok((world, BedSource::Settled))

@@ -7,10 +7,9 @@ use serde::Serialize;
 use serde_json::Value;
 use sqlx::FromRow;
 
-use super::lease::{
-    abandon_sql, claim_sql, fail_sql, fenced, progress_sql, release_sql, renew_sql, Extra,
-    LeaseTerms,
-};
+use super::jobs::status_of;
+use super::lease::{fenced, work_table, Extra, LeaseTerms, WorkTable};
+use super::status::Status;
 use super::{on_backend, sql, Dialect, Sql, Store, StoreError};
 
 /// A diagnosis as the API shows it.
@@ -18,8 +17,8 @@ use super::{on_backend, sql, Dialect, Sql, Store, StoreError};
 pub struct Diagnosis {
     /// Row id.
     pub id: i64,
-    /// queued | running | done | failed | cancelled.
-    pub status: String,
+    /// Where it is in its life.
+    pub status: Status,
     /// Fraction of the planned simulations done, 0 to 1.
     pub progress: f64,
     /// Why it failed.
@@ -65,7 +64,7 @@ impl Row {
         Ok((
             Diagnosis {
                 id: self.id,
-                status: self.status,
+                status: status_of(&format!("diagnosis {}", self.id), &self.status)?,
                 progress: self.progress,
                 error: self.error,
                 created_at: self.created_at,
@@ -86,12 +85,8 @@ macro_rules! columns {
     };
 }
 
-const CLAIM: Sql = claim_sql!("diagnoses", columns!());
-const ABANDON: Sql = abandon_sql!("diagnoses");
-const RENEW: Sql = renew_sql!("diagnoses");
-const RELEASE: Sql = release_sql!("diagnoses");
-const PROGRESS: Sql = progress_sql!("diagnoses");
-const FAIL: Sql = fail_sql!("diagnoses");
+/// The leased-work statements of `diagnoses` (see [`super::lease`]).
+pub const TABLE: WorkTable = work_table!("diagnoses", columns!());
 
 /// Queues a diagnosis of `request` (JSON {measured, settings}, already validated).
 pub async fn submit(store: &Store, request: &Value) -> Result<Diagnosis, StoreError> {
@@ -141,15 +136,6 @@ pub async fn list(store: &Store) -> Result<Vec<Diagnosis>, StoreError> {
         .collect()
 }
 
-/// Diagnoses waiting to run.
-pub async fn queued_count(store: &Store) -> Result<i64, StoreError> {
-    Ok(on_backend!(store, pool => {
-        sqlx::query_scalar("SELECT COUNT(*) FROM diagnoses WHERE status = 'queued'")
-            .fetch_one(pool)
-            .await?
-    }))
-}
-
 /// A claimed diagnosis: its id, the attempt fencing the worker's writes, and its request.
 #[derive(Debug, Clone)]
 pub struct Claim {
@@ -161,52 +147,28 @@ pub struct Claim {
     pub request: Value,
 }
 
-/// Claims the oldest claimable diagnosis for `terms` (see [`super::lease`]).
+/// Claims the oldest claimable diagnosis for `terms` (see [`super::lease`]); a claimed row that
+/// no longer reads is failed at once, naming why, and its error returned.
 pub async fn claim_next(store: &Store, terms: &LeaseTerms) -> Result<Option<Claim>, StoreError> {
-    let row: Option<Row> = super::lease::claim(store, &ABANDON, &CLAIM, terms).await?;
-    row.map(|r| {
-        let (id, attempt) = (r.id, r.attempt);
-        let (_, request) = r.into_diagnosis()?;
-        let request = serde_json::from_str(&request)
-            .map_err(|e| StoreError::Corrupt(format!("diagnosis {id}: request: {e}")))?;
-        Ok(Claim {
+    let Some(row) = super::lease::claim::<Row>(store, &TABLE, terms).await? else {
+        return Ok(None);
+    };
+    let (id, attempt) = (row.id, row.attempt);
+    let read = row.into_diagnosis().and_then(|(_, request)| {
+        serde_json::from_str(&request)
+            .map_err(|e| StoreError::Corrupt(format!("diagnosis {id}: request: {e}")))
+    });
+    match read {
+        Ok(request) => Ok(Some(Claim {
             id,
             attempt,
             request,
-        })
-    })
-    .transpose()
-}
-
-/// Extends the lease; false if the diagnosis is no longer this attempt's.
-pub async fn renew(
-    store: &Store,
-    id: i64,
-    attempt: i64,
-    terms: &LeaseTerms,
-) -> Result<bool, StoreError> {
-    fenced(store, &RENEW, id, attempt, Extra::Millis(terms.millis())).await
-}
-
-/// Records progress; false if the diagnosis is no longer this attempt's.
-pub async fn set_progress(
-    store: &Store,
-    id: i64,
-    attempt: i64,
-    progress: f64,
-) -> Result<bool, StoreError> {
-    let f = progress.clamp(0.0, 1.0);
-    fenced(store, &PROGRESS, id, attempt, Extra::Fraction(f)).await
-}
-
-/// Hands a running diagnosis back to the queue; false if it was no longer this attempt's.
-pub async fn release(store: &Store, id: i64, attempt: i64) -> Result<bool, StoreError> {
-    fenced(store, &RELEASE, id, attempt, Extra::None).await
-}
-
-/// Marks it failed with `message`, if `attempt` still holds it.
-pub async fn fail(store: &Store, id: i64, attempt: i64, message: &str) -> Result<bool, StoreError> {
-    fenced(store, &FAIL, id, attempt, Extra::Text(message)).await
+        })),
+        Err(e) => {
+            super::lease::fail(store, &TABLE, id, attempt, &format!("unreadable: {e}")).await?;
+            Err(e)
+        }
+    }
 }
 
 const FINISH: Sql = sql!(
@@ -225,35 +187,4 @@ pub async fn finish(
     report_json: &str,
 ) -> Result<bool, StoreError> {
     fenced(store, &FINISH, id, attempt, Extra::Text(report_json)).await
-}
-
-const CANCEL: Sql = sql!(
-    "UPDATE diagnoses SET status = 'cancelled', lease_expires_ms = NULL, finished_at = ",
-    now!(),
-    " WHERE id = $1 AND status IN ('queued', 'running')"
-);
-
-/// Cancels a queued or running diagnosis; false if it had already ended.
-pub async fn cancel(store: &Store, id: i64) -> Result<bool, StoreError> {
-    let cancel = CANCEL.pick(store);
-    Ok(on_backend!(store, pool => {
-        sqlx::query(cancel).bind(id).execute(pool).await?.rows_affected() == 1
-    }))
-}
-
-/// The running diagnoses claimed by holders whose name starts with `prefix`: (id, attempt, holder).
-pub async fn running_by(
-    store: &Store,
-    prefix: &str,
-) -> Result<Vec<(i64, i64, String)>, StoreError> {
-    let pattern = format!("{}%", prefix.replace(['%', '_'], ""));
-    Ok(on_backend!(store, pool => {
-        sqlx::query_as(
-            "SELECT id, attempt, claimed_by FROM diagnoses WHERE status = 'running' \
-             AND claimed_by LIKE $1 ORDER BY id",
-        )
-        .bind(&pattern)
-        .fetch_all(pool)
-        .await?
-    }))
 }

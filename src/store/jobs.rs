@@ -10,24 +10,22 @@
 //! workers wake when it commits.
 
 use serde::Serialize;
-use serde_json::Value;
 use sha2::{Digest, Sha256};
 use sqlx::FromRow;
 
-use super::lease::{
-    abandon_sql, claim_sql, fail_sql, fenced, progress_sql, release_sql, renew_sql, Extra,
-    LeaseTerms,
-};
+use super::lease::{work_table, LeaseTerms, WorkTable};
+use super::status::Status;
 use super::{on_backend, sql, Dialect, Sql, Store, StoreError};
-use crate::wheel::spec::Scenario;
+use crate::wheel::run::RunResult;
+use crate::wheel::spec::{Mode, Scenario};
 
 /// A job as the API shows it.
 #[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct Job {
     /// Row id.
     pub id: i64,
-    /// queued | running | done | failed | cancelled.
-    pub status: String,
+    /// Where it is in its life.
+    pub status: Status,
     /// Fraction done, 0 to 1.
     pub progress: f64,
     /// Why it failed.
@@ -35,9 +33,10 @@ pub struct Job {
     pub error: Option<String>,
     /// The lug section.
     pub lug_id: i64,
-    /// The full scenario.
+    /// The full scenario, checked again as it was read (a row that no longer checks is
+    /// [`StoreError::Corrupt`], never a job with a missing field).
     #[schema(value_type = Object)]
-    pub scenario: Value,
+    pub scenario: Scenario,
     /// Times (UTC, ISO 8601).
     pub created_at: String,
     /// See `created_at`.
@@ -53,7 +52,7 @@ pub struct Job {
 }
 
 #[derive(FromRow)]
-struct Row {
+pub(crate) struct Row {
     id: i64,
     status: String,
     progress: f64,
@@ -67,6 +66,16 @@ struct Row {
     claimed_by: Option<String>,
 }
 
+/// The status word of row `what`, typed.
+pub(crate) fn status_of(what: &str, word: &str) -> Result<Status, StoreError> {
+    Status::parse(word).ok_or_else(|| StoreError::Corrupt(format!("{what}: status `{word}`")))
+}
+
+/// result.json of job `id`, read through [`RunResult`] (and so its scenario's check).
+pub(crate) fn parse_result(id: i64, json: &str) -> Result<RunResult, StoreError> {
+    serde_json::from_str(json).map_err(|e| StoreError::Corrupt(format!("job {id}: result: {e}")))
+}
+
 impl TryFrom<Row> for Job {
     type Error = StoreError;
     fn try_from(r: Row) -> Result<Job, StoreError> {
@@ -74,7 +83,7 @@ impl TryFrom<Row> for Job {
             .map_err(|e| StoreError::Corrupt(format!("job {}: scenario: {e}", r.id)))?;
         Ok(Job {
             id: r.id,
-            status: r.status,
+            status: status_of(&format!("job {}", r.id), &r.status)?,
             progress: r.progress,
             error: r.error,
             lug_id: r.lug_id,
@@ -104,13 +113,11 @@ macro_rules! columns {
          attempt, claimed_by"
     };
 }
+pub(crate) use columns;
 
-const CLAIM: Sql = claim_sql!("jobs", columns!());
-const ABANDON: Sql = abandon_sql!("jobs");
-const RENEW: Sql = renew_sql!("jobs");
-const RELEASE: Sql = release_sql!("jobs");
-const PROGRESS: Sql = progress_sql!("jobs");
-const FAIL: Sql = fail_sql!("jobs");
+/// The leased-work statements of `jobs` (claim, renew, progress, release, fail, cancel: see
+/// [`super::lease`]).
+pub const TABLE: WorkTable = work_table!("jobs", columns!());
 
 /// SHA-256 (hex) of the scenario's canonical JSON: fields in declaration order, no whitespace.
 pub fn spec_hash(scenario: &Scenario) -> String {
@@ -121,12 +128,66 @@ pub fn spec_hash(scenario: &Scenario) -> String {
         .collect()
 }
 
-/// Inserts a job unless its spec (`$1`) exists: `$1` spec hash, `$2` scenario JSON, `$3` lug id.
-/// (`WHERE NOT EXISTS` first, so that a repeated spec does not use up an id of PostgreSQL's
-/// sequence; `ON CONFLICT` for two submitters racing.)
-pub(crate) const INSERT: &str = "INSERT INTO jobs (spec_hash, scenario, lug_id) \
-     SELECT $1, $2, $3 WHERE NOT EXISTS (SELECT 1 FROM jobs WHERE spec_hash = $1) \
+/// Inserts a job unless its spec (`$1`) exists: `$1` spec hash, `$2` scenario JSON, `$3` lug id,
+/// then its condition columns (`$4` preset, `$5` mode, `$6` vertical load, `$7` pull, `$8` slip,
+/// `$9` seed; see [`Condition`]). (`WHERE NOT EXISTS` first, so that a repeated spec does not use
+/// up an id of PostgreSQL's sequence; `ON CONFLICT` for two submitters racing.)
+pub(crate) const INSERT: &str = "INSERT INTO jobs \
+     (spec_hash, scenario, lug_id, preset, mode, vertical_load_n, pull_n, slip, seed) \
+     SELECT $1, $2, $3, $4, $5, $6, $7, $8, $9 \
+     WHERE NOT EXISTS (SELECT 1 FROM jobs WHERE spec_hash = $1) \
      ON CONFLICT DO NOTHING";
+
+/// The indexed condition columns of a job, copied from its typed scenario on insert (the scenario
+/// JSON stays the source of truth; these are what the comparison and the sweeps select on).
+#[derive(Debug, Clone)]
+pub(crate) struct Condition {
+    pub preset: String,
+    pub mode: &'static str,
+    pub vertical_load_n: f64,
+    pub pull_n: f64,
+    pub slip: f64,
+    /// The bed fill's seed; None if it does not fit the BIGINT column (the back-fill does the
+    /// same).
+    pub seed: Option<i64>,
+}
+
+impl Condition {
+    /// The condition of `scenario`.
+    pub fn of(scenario: &Scenario) -> Condition {
+        Condition {
+            preset: scenario.preset.clone(),
+            mode: match scenario.wheel.mode {
+                Mode::Pull => "pull",
+                Mode::Slip => "slip",
+            },
+            vertical_load_n: scenario.wheel.vertical_load_n,
+            pull_n: scenario.wheel.pull_n,
+            slip: scenario.wheel.slip,
+            seed: i64::try_from(scenario.run.seed).ok(),
+        }
+    }
+}
+
+/// Binds [`INSERT`]'s parameters for `scenario` of `lug_id`, whose hash is `hash`.
+macro_rules! bind_insert {
+    ($hash:expr, $scenario:expr, $lug_id:expr) => {{
+        let scenario: &Scenario = $scenario;
+        let c = Condition::of(scenario);
+        sqlx::query(INSERT)
+            .bind($hash)
+            .bind(serde_json::to_string(scenario).expect("scenario serialises"))
+            .bind($lug_id)
+            .bind(c.preset)
+            .bind(c.mode)
+            .bind(c.vertical_load_n)
+            .bind(c.pull_n)
+            .bind(c.slip)
+            .bind(c.seed)
+    }};
+}
+pub(crate) use bind_insert;
+
 /// Wakes the workers listening on PostgreSQL (delivered when the transaction commits).
 pub(crate) const NOTIFY: &str = "SELECT pg_notify('lugdem_jobs', '')";
 
@@ -138,14 +199,10 @@ pub async fn submit(
     lug_id: i64,
 ) -> Result<(Job, bool), StoreError> {
     let hash = spec_hash(scenario);
-    let json = serde_json::to_string(scenario).expect("scenario serialises");
     let notify = store.dialect() == Dialect::Postgres;
     let (row, created) = on_backend!(store, pool => {
         let mut tx = pool.begin().await?;
-        let res = sqlx::query(INSERT)
-            .bind(&hash)
-            .bind(&json)
-            .bind(lug_id)
+        let res = bind_insert!(&hash, scenario, lug_id)
             .execute(&mut *tx)
             .await?;
         let created = res.rows_affected() == 1;
@@ -180,7 +237,7 @@ pub async fn get(store: &Store, id: i64) -> Result<Option<Job>, StoreError> {
 /// Jobs, newest first, optionally of one status and one lug.
 pub async fn list(
     store: &Store,
-    status: Option<&str>,
+    status: Option<Status>,
     lug_id: Option<i64>,
 ) -> Result<Vec<Job>, StoreError> {
     let rows: Vec<Row> = on_backend!(store, pool => {
@@ -190,7 +247,7 @@ pub async fn list(
             " FROM jobs WHERE ($1 IS NULL OR status = $1) AND ($2 IS NULL OR lug_id = $2) \
              ORDER BY id DESC"
         ))
-        .bind(status)
+        .bind(status.map(Status::as_str))
         .bind(lug_id)
         .fetch_all(pool)
         .await?
@@ -198,73 +255,22 @@ pub async fn list(
     rows.into_iter().map(Job::try_from).collect()
 }
 
-/// Jobs waiting to run.
-pub async fn queued_count(store: &Store) -> Result<i64, StoreError> {
-    Ok(on_backend!(store, pool => {
-        sqlx::query_scalar("SELECT COUNT(*) FROM jobs WHERE status = 'queued'")
-            .fetch_one(pool)
-            .await?
-    }))
-}
-
 /// Claims the oldest claimable job (queued, or running with an expired lease) for `terms`; first
-/// fails the jobs abandoned [`super::lease::MAX_ATTEMPTS`] times.
+/// fails the jobs abandoned [`super::lease::MAX_ATTEMPTS`] times. A claimed row that no longer
+/// reads (its scenario fails its check) is failed at once, naming why, and its error returned: it
+/// would fail every worker that claims it.
 pub async fn claim_next(store: &Store, terms: &LeaseTerms) -> Result<Option<Claim>, StoreError> {
-    let row: Option<Row> = super::lease::claim(store, &ABANDON, &CLAIM, terms).await?;
-    row.map(|r| {
-        let attempt = r.attempt;
-        Ok(Claim {
-            job: Job::try_from(r)?,
-            attempt,
-        })
-    })
-    .transpose()
-}
-
-/// Extends the lease of `attempt` on job `id`; false if the job is no longer this attempt's
-/// (cancelled, or its lease ran out and another worker claimed it).
-pub async fn renew(
-    store: &Store,
-    id: i64,
-    attempt: i64,
-    terms: &LeaseTerms,
-) -> Result<bool, StoreError> {
-    fenced(store, &RENEW, id, attempt, Extra::Millis(terms.millis())).await
-}
-
-/// Records progress of a running job; false if the job is no longer this attempt's.
-pub async fn set_progress(
-    store: &Store,
-    id: i64,
-    attempt: i64,
-    progress: f64,
-) -> Result<bool, StoreError> {
-    let f = progress.clamp(0.0, 1.0);
-    fenced(store, &PROGRESS, id, attempt, Extra::Fraction(f)).await
-}
-
-/// Hands a running job back to the queue (its worker is shutting down); false if it was no longer
-/// this attempt's.
-pub async fn release(store: &Store, id: i64, attempt: i64) -> Result<bool, StoreError> {
-    fenced(store, &RELEASE, id, attempt, Extra::None).await
-}
-
-/// The running jobs claimed by holders whose name starts with `prefix` (`host:`): (id, attempt,
-/// holder).
-pub async fn running_by(
-    store: &Store,
-    prefix: &str,
-) -> Result<Vec<(i64, i64, String)>, StoreError> {
-    let pattern = format!("{}%", prefix.replace(['%', '_'], ""));
-    Ok(on_backend!(store, pool => {
-        sqlx::query_as(
-            "SELECT id, attempt, claimed_by FROM jobs WHERE status = 'running' \
-             AND claimed_by LIKE $1 ORDER BY id",
-        )
-        .bind(&pattern)
-        .fetch_all(pool)
-        .await?
-    }))
+    let Some(row) = super::lease::claim::<Row>(store, &TABLE, terms).await? else {
+        return Ok(None);
+    };
+    let (id, attempt) = (row.id, row.attempt);
+    match Job::try_from(row) {
+        Ok(job) => Ok(Some(Claim { job, attempt })),
+        Err(e) => {
+            super::lease::fail(store, &TABLE, id, attempt, &format!("unreadable: {e}")).await?;
+            Err(e)
+        }
+    }
 }
 
 const FINISH: Sql = sql!(
@@ -315,25 +321,6 @@ pub async fn finish(
     }))
 }
 
-/// Marks job `id` failed with `message`, if `attempt` still holds it.
-pub async fn fail(store: &Store, id: i64, attempt: i64, message: &str) -> Result<bool, StoreError> {
-    fenced(store, &FAIL, id, attempt, Extra::Text(message)).await
-}
-
-const CANCEL: Sql = sql!(
-    "UPDATE jobs SET status = 'cancelled', lease_expires_ms = NULL, finished_at = ",
-    now!(),
-    " WHERE id = $1 AND status IN ('queued', 'running')"
-);
-
-/// Cancels a queued or running job; returns false if it had already ended.
-pub async fn cancel(store: &Store, id: i64) -> Result<bool, StoreError> {
-    let cancel = CANCEL.pick(store);
-    Ok(on_backend!(store, pool => {
-        sqlx::query(cancel).bind(id).execute(pool).await?.rows_affected() == 1
-    }))
-}
-
 /// The stored result.json and lug_forces.csv of a done job.
 pub async fn result(store: &Store, id: i64) -> Result<Option<(String, String)>, StoreError> {
     Ok(on_backend!(store, pool => {
@@ -344,40 +331,14 @@ pub async fn result(store: &Store, id: i64) -> Result<Option<(String, String)>, 
     }))
 }
 
-/// A finished job with its result, for comparisons.
-#[derive(Debug, Clone)]
-pub struct DoneJob {
-    /// Job id.
-    pub id: i64,
-    /// Lug id.
-    pub lug_id: i64,
-    /// The scenario.
-    pub scenario: Value,
-    /// result.json.
-    pub result: Value,
-}
-
-/// Every done job with its result, oldest first.
-pub async fn done_with_results(store: &Store) -> Result<Vec<DoneJob>, StoreError> {
-    let rows: Vec<(i64, i64, String, String)> = on_backend!(store, pool => {
-        sqlx::query_as(
-            "SELECT j.id, j.lug_id, j.scenario, r.result FROM jobs j JOIN results r ON r.job_id = j.id
-             WHERE j.status = 'done' ORDER BY j.id",
-        )
-        .fetch_all(pool)
-        .await?
+/// The stored result of a done job, typed: None if there is none (yet), [`StoreError::Corrupt`] if
+/// it no longer reads as a [`RunResult`].
+pub async fn run_result(store: &Store, id: i64) -> Result<Option<RunResult>, StoreError> {
+    let json: Option<String> = on_backend!(store, pool => {
+        sqlx::query_scalar("SELECT result FROM results WHERE job_id = $1")
+            .bind(id)
+            .fetch_optional(pool)
+            .await?
     });
-    rows.into_iter()
-        .map(|(id, lug_id, s, r)| {
-            let parse = |t: &str| {
-                serde_json::from_str(t).map_err(|e| StoreError::Corrupt(format!("job {id}: {e}")))
-            };
-            Ok(DoneJob {
-                id,
-                lug_id,
-                scenario: parse(&s)?,
-                result: parse(&r)?,
-            })
-        })
-        .collect()
+    json.map(|j| parse_result(id, &j)).transpose()
 }

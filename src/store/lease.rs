@@ -29,6 +29,12 @@
 //!
 //! **Poison work.** A row whose holders died `max_attempts` times is marked failed instead of
 //! claimed again, so one job that kills its workers cannot take the cluster down with it.
+//!
+//! **Written once.** A table of leased work is described by a [`WorkTable`] (built by
+//! [`work_table!`] from the table's name and the columns its claim returns); the functions here
+//! (claim, renew, progress, release, fail, cancel, the running rows of a host, the queued count)
+//! take that description, so `jobs` and `diagnoses` keep only what is theirs: their rows,
+//! submitting and finishing.
 
 use std::time::Duration;
 
@@ -37,6 +43,7 @@ use sqlx::sqlite::SqliteRow;
 use sqlx::FromRow;
 
 use super::{on_backend, Sql, Store, StoreError};
+
 
 /// How many claims a row may have before it is given up on.
 pub const MAX_ATTEMPTS: i64 = 5;
@@ -82,96 +89,77 @@ pub fn process_name() -> String {
     format!("{host}:{}", std::process::id())
 }
 
-/// The claim statement of `$table`, returning `$columns` (which must include `attempt`).
-macro_rules! claim_sql {
+/// The statements of one table of leased work. Built only by [`work_table!`], whose macros need the
+/// table's name as a literal; the generic functions of this module take it.
+#[derive(Debug)]
+pub struct WorkTable {
+    /// The table, for logs.
+    pub name: &'static str,
+    pub(crate) claim: Sql,
+    pub(crate) abandon: Sql,
+    pub(crate) renew: Sql,
+    pub(crate) release: Sql,
+    pub(crate) progress: Sql,
+    pub(crate) fail: Sql,
+    pub(crate) cancel: Sql,
+    pub(crate) running_by: &'static str,
+    pub(crate) queued_count: &'static str,
+}
+
+/// The [`WorkTable`] of `$table`, whose claim returns `$columns` (which must include `attempt`).
+macro_rules! work_table {
     ($table:literal, $($columns:tt)+) => {
-        $crate::store::sql!(
-            "UPDATE ", $table, " SET status = 'running', progress = 0, started_at = ", now!(),
-            ", attempt = attempt + 1, lease_expires_ms = ", now_ms!(), " + $1, claimed_by = $2
-             WHERE id = (SELECT id FROM ", $table,
-            " WHERE status = 'queued' OR (status = 'running' AND COALESCE(lease_expires_ms, 0) < ",
-            now_ms!(), ") ORDER BY id LIMIT 1 ", skip_locked!(), ") RETURNING ", $($columns)+
-        )
+        $crate::store::lease::WorkTable {
+            name: $table,
+            claim: $crate::store::sql!(
+                "UPDATE ", $table, " SET status = 'running', progress = 0, started_at = ", now!(),
+                ", attempt = attempt + 1, lease_expires_ms = ", now_ms!(), " + $1, claimed_by = $2
+                 WHERE id = (SELECT id FROM ", $table,
+                " WHERE status = 'queued' OR (status = 'running' \
+                 AND COALESCE(lease_expires_ms, 0) < ", now_ms!(), ") ORDER BY id LIMIT 1 ",
+                skip_locked!(), ") RETURNING ", $($columns)+
+            ),
+            abandon: $crate::store::sql!(
+                "UPDATE ", $table, " SET status = 'failed', error = $2, finished_at = ", now!(),
+                ", lease_expires_ms = NULL WHERE status = 'running' AND attempt >= $1 \
+                 AND COALESCE(lease_expires_ms, 0) < ", now_ms!()
+            ),
+            renew: $crate::store::sql!(
+                "UPDATE ", $table, " SET lease_expires_ms = ", now_ms!(),
+                " + $3 WHERE id = $1 AND attempt = $2 AND status = 'running'"
+            ),
+            release: $crate::store::sql!(
+                "UPDATE ", $table, " SET status = 'queued', progress = 0, started_at = NULL, \
+                 lease_expires_ms = NULL, claimed_by = NULL \
+                 WHERE id = $1 AND attempt = $2 AND status = 'running'"
+            ),
+            progress: $crate::store::sql!(
+                "UPDATE ", $table,
+                " SET progress = $3 WHERE id = $1 AND attempt = $2 AND status = 'running'"
+            ),
+            fail: $crate::store::sql!(
+                "UPDATE ", $table, " SET status = 'failed', error = $3, lease_expires_ms = NULL, \
+                 finished_at = ", now!(), " WHERE id = $1 AND attempt = $2 AND status = 'running'"
+            ),
+            cancel: $crate::store::sql!(
+                "UPDATE ", $table, " SET status = 'cancelled', lease_expires_ms = NULL, \
+                 finished_at = ", now!(), " WHERE id = $1 AND status IN ('queued', 'running')"
+            ),
+            running_by: concat!(
+                "SELECT id, attempt, claimed_by FROM ", $table,
+                " WHERE status = 'running' AND claimed_by LIKE $1 ORDER BY id"
+            ),
+            queued_count: concat!("SELECT COUNT(*) FROM ", $table, " WHERE status = 'queued'"),
+        }
     };
 }
-pub(crate) use claim_sql;
+pub(crate) use work_table;
 
-/// The statement failing `$table`'s rows whose lease ran out after `$1` attempts, with message `$2`.
-macro_rules! abandon_sql {
-    ($table:literal) => {
-        $crate::store::sql!(
-            "UPDATE ",
-            $table,
-            " SET status = 'failed', error = $2, finished_at = ",
-            now!(),
-            ", lease_expires_ms = NULL WHERE status = 'running' AND attempt >= $1
-               AND COALESCE(lease_expires_ms, 0) < ",
-            now_ms!()
-        )
-    };
-}
-pub(crate) use abandon_sql;
-
-/// The statement renewing the lease of row `$1`, attempt `$2`, for `$3` ms.
-macro_rules! renew_sql {
-    ($table:literal) => {
-        $crate::store::sql!(
-            "UPDATE ",
-            $table,
-            " SET lease_expires_ms = ",
-            now_ms!(),
-            " + $3 WHERE id = $1 AND attempt = $2 AND status = 'running'"
-        )
-    };
-}
-pub(crate) use renew_sql;
-
-/// The statement handing row `$1`, attempt `$2`, back to the queue (a worker shutting down).
-macro_rules! release_sql {
-    ($table:literal) => {
-        $crate::store::sql!(
-            "UPDATE ",
-            $table,
-            " SET status = 'queued', progress = 0, started_at = NULL,
-                lease_expires_ms = NULL, claimed_by = NULL
-              WHERE id = $1 AND attempt = $2 AND status = 'running'"
-        )
-    };
-}
-pub(crate) use release_sql;
-
-/// The statement recording progress `$3` of row `$1`, attempt `$2`.
-macro_rules! progress_sql {
-    ($table:literal) => {
-        $crate::store::sql!(
-            "UPDATE ",
-            $table,
-            " SET progress = $3 WHERE id = $1 AND attempt = $2 AND status = 'running'"
-        )
-    };
-}
-pub(crate) use progress_sql;
-
-/// The statement failing row `$1`, attempt `$2`, with message `$3`.
-macro_rules! fail_sql {
-    ($table:literal) => {
-        $crate::store::sql!(
-            "UPDATE ",
-            $table,
-            " SET status = 'failed', error = $3, lease_expires_ms = NULL,
-                finished_at = ",
-            now!(),
-            " WHERE id = $1 AND attempt = $2 AND status = 'running'"
-        )
-    };
-}
-pub(crate) use fail_sql;
-
-/// Fails the rows abandoned [`MAX_ATTEMPTS`] times, then claims the oldest claimable row.
+/// Fails the rows of `table` abandoned [`MAX_ATTEMPTS`] times, then claims the oldest claimable
+/// row for `terms`; the row type is the table's (its claim returns that row's columns).
 pub(crate) async fn claim<R>(
     store: &Store,
-    abandon: &Sql,
-    claim: &Sql,
+    table: &WorkTable,
     terms: &LeaseTerms,
 ) -> Result<Option<R>, StoreError>
 where
@@ -181,7 +169,7 @@ where
         "abandoned after {MAX_ATTEMPTS} attempts: each time its worker stopped renewing its lease \
          (killed, out of memory, or its machine vanished)"
     );
-    let (abandon, claim) = (abandon.pick(store), claim.pick(store));
+    let (abandon, claim) = (table.abandon.pick(store), table.claim.pick(store));
     let row = on_backend!(store, pool => {
         sqlx::query(abandon)
             .bind(MAX_ATTEMPTS)
@@ -195,6 +183,84 @@ where
             .await?
     });
     Ok(row)
+}
+
+/// Extends the lease of `attempt` on row `id`; false if the row is no longer this attempt's
+/// (cancelled, or its lease ran out and another worker claimed it).
+pub async fn renew(
+    store: &Store,
+    table: &WorkTable,
+    id: i64,
+    attempt: i64,
+    terms: &LeaseTerms,
+) -> Result<bool, StoreError> {
+    fenced(store, &table.renew, id, attempt, Extra::Millis(terms.millis())).await
+}
+
+/// Records the progress (clamped to 0–1) of a running row; false if it is no longer this
+/// attempt's.
+pub async fn set_progress(
+    store: &Store,
+    table: &WorkTable,
+    id: i64,
+    attempt: i64,
+    progress: f64,
+) -> Result<bool, StoreError> {
+    let f = progress.clamp(0.0, 1.0);
+    fenced(store, &table.progress, id, attempt, Extra::Fraction(f)).await
+}
+
+/// Hands a running row back to the queue (its worker is shutting down, or died); false if it was
+/// no longer this attempt's.
+pub async fn release(
+    store: &Store,
+    table: &WorkTable,
+    id: i64,
+    attempt: i64,
+) -> Result<bool, StoreError> {
+    fenced(store, &table.release, id, attempt, Extra::None).await
+}
+
+/// Marks row `id` failed with `message`, if `attempt` still holds it.
+pub async fn fail(
+    store: &Store,
+    table: &WorkTable,
+    id: i64,
+    attempt: i64,
+    message: &str,
+) -> Result<bool, StoreError> {
+    fenced(store, &table.fail, id, attempt, Extra::Text(message)).await
+}
+
+/// Cancels a queued or running row; false if it had already ended (or does not exist).
+pub async fn cancel(store: &Store, table: &WorkTable, id: i64) -> Result<bool, StoreError> {
+    let cancel = table.cancel.pick(store);
+    Ok(on_backend!(store, pool => {
+        sqlx::query(cancel).bind(id).execute(pool).await?.rows_affected() == 1
+    }))
+}
+
+/// The running rows claimed by holders whose name starts with `prefix` (`host:`): (id, attempt,
+/// holder).
+pub async fn running_by(
+    store: &Store,
+    table: &WorkTable,
+    prefix: &str,
+) -> Result<Vec<(i64, i64, String)>, StoreError> {
+    let pattern = format!("{}%", prefix.replace(['%', '_'], ""));
+    Ok(on_backend!(store, pool => {
+        sqlx::query_as(table.running_by)
+            .bind(&pattern)
+            .fetch_all(pool)
+            .await?
+    }))
+}
+
+/// Rows waiting to run.
+pub async fn queued_count(store: &Store, table: &WorkTable) -> Result<i64, StoreError> {
+    Ok(on_backend!(store, pool => {
+        sqlx::query_scalar(table.queued_count).fetch_one(pool).await?
+    }))
 }
 
 /// Runs a fenced statement (`$1` = id, `$2` = attempt, then `extra`); true if it changed the row,

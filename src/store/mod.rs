@@ -15,13 +15,26 @@
 //! one template and [`Sql::pick`] chooses.
 //!
 //! Every write that spans rows runs in one transaction: a failure leaves no half-written row.
+//!
+//! Rows come back typed: a job's scenario through [`crate::wheel::spec::Scenario`]'s checked
+//! `Deserialize`, its result through [`crate::wheel::run::RunResult`], statuses as [`Status`]; a
+//! row that no longer reads is [`StoreError::Corrupt`] naming it, never a value with a field
+//! missing. The columns a query selects on (a job's condition) are copied from the typed scenario
+//! into indexed columns on insert ([`jobs`], [`comparison`]).
+//!
+//! Jobs and diagnoses are both leased work: one set of claim/renew/progress/release/fail/cancel
+//! functions in [`lease`] serves both, each table described by a [`lease::WorkTable`].
 
 pub mod beds;
+pub mod comparison;
 pub mod diagnoses;
 pub mod jobs;
 pub mod lease;
 pub mod lugs;
+pub mod status;
 pub mod sweeps;
+
+pub use status::Status;
 
 use std::str::FromStr;
 use std::time::Duration;

@@ -2,8 +2,11 @@
 
 use serde_json::Value;
 
-use super::jobs::{spec_hash, INSERT, NOTIFY};
+use super::jobs::{bind_insert, columns, parse_result, spec_hash, Condition, Job, Row, INSERT};
+use super::jobs::NOTIFY;
+use super::status::Status;
 use super::{on_backend, Dialect, Store, StoreError};
+use crate::wheel::run::RunResult;
 use crate::wheel::spec::Scenario;
 
 /// Creates a sweep of `items` (scenario, lug id): each becomes a job (or reuses the job of an
@@ -21,10 +24,7 @@ pub async fn create(
         let mut created = 0;
         for (scenario, lug_id) in items {
             let hash = spec_hash(scenario);
-            let r = sqlx::query(INSERT)
-                .bind(&hash)
-                .bind(serde_json::to_string(scenario).expect("scenario serialises"))
-                .bind(lug_id)
+            let r = bind_insert!(&hash, scenario, lug_id)
                 .execute(&mut *tx)
                 .await?;
             created += r.rows_affected() as usize;
@@ -76,4 +76,48 @@ pub async fn jobs_of(store: &Store, id: i64) -> Result<Option<Vec<i64>>, StoreEr
             ),
         }
     }))
+}
+
+/// The typed jobs of sweep `id`, in order, each with its typed result when done; None if there is
+/// no such sweep.
+pub async fn jobs_with_results(
+    store: &Store,
+    id: i64,
+) -> Result<Option<Vec<(Job, Option<RunResult>)>>, StoreError> {
+    let Some(ids) = jobs_of(store, id).await? else {
+        return Ok(None);
+    };
+    let rows: Vec<Row> = on_backend!(store, pool => {
+        sqlx::query_as(concat!(
+            "SELECT ",
+            columns!(),
+            " FROM jobs j JOIN sweep_jobs s ON s.job_id = j.id WHERE s.sweep_id = $1 \
+             ORDER BY s.position"
+        ))
+        .bind(id)
+        .fetch_all(pool)
+        .await?
+    });
+    let results: Vec<(i64, String)> = on_backend!(store, pool => {
+        sqlx::query_as(
+            "SELECT r.job_id, r.result FROM results r JOIN sweep_jobs s ON s.job_id = r.job_id \
+             WHERE s.sweep_id = $1",
+        )
+        .bind(id)
+        .fetch_all(pool)
+        .await?
+    });
+    let mut results: std::collections::HashMap<i64, String> = results.into_iter().collect();
+    debug_assert_eq!(rows.len(), ids.len());
+    rows.into_iter()
+        .map(|row| {
+            let job = Job::try_from(row)?;
+            let result = match (job.status, results.remove(&job.id)) {
+                (Status::Done, Some(json)) => Some(parse_result(job.id, &json)?),
+                _ => None,
+            };
+            Ok((job, result))
+        })
+        .collect::<Result<Vec<_>, StoreError>>()
+        .map(Some)
 }
