@@ -82,7 +82,11 @@ pub async fn api_load(requests: usize, cache_dir: std::path::PathBuf) -> Result<
     }
     queue.wake.notify_waiters();
     let t0 = Instant::now();
-    while jobs::list(&store, Some(crate::store::Status::Running), None).await?.len() < 2 {
+    while jobs::list(&store, Some(crate::store::Status::Running), None)
+        .await?
+        .len()
+        < 2
+    {
         if t0.elapsed() > Duration::from_secs(60) {
             return Err(anyhow!("the jobs did not start"));
         }
@@ -95,7 +99,10 @@ pub async fn api_load(requests: usize, cache_dir: std::path::PathBuf) -> Result<
         if started.elapsed() > Duration::from_secs(60) {
             break;
         }
-        let running = jobs::list(&store, Some(crate::store::Status::Running), None).await?.len() == 2;
+        let running = jobs::list(&store, Some(crate::store::Status::Running), None)
+            .await?
+            .len()
+            == 2;
         let t = Instant::now();
         let code = tokio::task::spawn_blocking(move || {
             get(addr, "/api/comparison?preset=quick-linear&pull_n=18")

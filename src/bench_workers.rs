@@ -94,11 +94,16 @@ async fn round(admin_url: &str, n: usize, cache: &Path) -> Result<WorkersLine> {
         let t0 = Instant::now();
         sweeps::create(&store, &serde_json::json!({"bench": "workers"}), &items).await?;
         loop {
-            let done = jobs::list(&store, Some(crate::store::Status::Done), None).await?.len();
+            let done = jobs::list(&store, Some(crate::store::Status::Done), None)
+                .await?
+                .len();
             if done == items.len() {
                 break;
             }
-            if !jobs::list(&store, Some(crate::store::Status::Failed), None).await?.is_empty() {
+            if !jobs::list(&store, Some(crate::store::Status::Failed), None)
+                .await?
+                .is_empty()
+            {
                 bail!("a job failed");
             }
             if t0.elapsed() > Duration::from_secs(900) {

@@ -24,11 +24,10 @@ fn terms(holder: &str, ms: u64) -> LeaseTerms {
 
 /// The quick preset at pull `pull_n`: a distinct job per pull.
 fn scenario(pull_n: f64) -> Scenario {
-    let s = preset("quick-standard")
+    preset("quick-standard")
         .unwrap()
         .modified(|s| s.wheel.pull_n = pull_n)
-        .unwrap();
-    s
+        .unwrap()
 }
 
 /// Runs `$body` (an async block using `url`) on each backend.
@@ -110,16 +109,20 @@ on_each_backend!(
             jobs::get(&store, c1.job.id).await.unwrap().unwrap().status,
             Status::Done
         );
-        assert!(lease::cancel(&store, &jobs::TABLE, c2.job.id).await.unwrap());
+        assert!(lease::cancel(&store, &jobs::TABLE, c2.job.id)
+            .await
+            .unwrap());
         assert!(
             !lease::set_progress(&store, &jobs::TABLE, c2.job.id, c2.attempt, 0.5)
                 .await
                 .unwrap(),
             "the worker learns of the cancel"
         );
-        assert!(!lease::renew(&store, &jobs::TABLE, c2.job.id, c2.attempt, &w)
-            .await
-            .unwrap());
+        assert!(
+            !lease::renew(&store, &jobs::TABLE, c2.job.id, c2.attempt, &w)
+                .await
+                .unwrap()
+        );
         assert!(!jobs::finish(&store, c2.job.id, c2.attempt, "{}", "")
             .await
             .unwrap());
@@ -128,7 +131,10 @@ on_each_backend!(
             "no half-written result"
         );
         assert_eq!(
-            jobs::list(&store, Some(Status::Done), None).await.unwrap().len(),
+            jobs::list(&store, Some(Status::Done), None)
+                .await
+                .unwrap()
+                .len(),
             1
         );
         assert_eq!(jobs::list(&store, None, Some(2)).await.unwrap().len(), 0);
@@ -152,15 +158,21 @@ on_each_backend!(
         assert_eq!((first.attempt, second.attempt), (1, 2));
         assert_eq!(second.job.worker.as_deref(), Some("b"));
         // a comes back late: none of its writes land
-        assert!(!lease::renew(&store, &jobs::TABLE, job.id, first.attempt, &a)
-            .await
-            .unwrap());
-        assert!(!lease::set_progress(&store, &jobs::TABLE, job.id, first.attempt, 0.9)
-            .await
-            .unwrap());
-        assert!(!lease::fail(&store, &jobs::TABLE, job.id, first.attempt, "late")
-            .await
-            .unwrap());
+        assert!(
+            !lease::renew(&store, &jobs::TABLE, job.id, first.attempt, &a)
+                .await
+                .unwrap()
+        );
+        assert!(
+            !lease::set_progress(&store, &jobs::TABLE, job.id, first.attempt, 0.9)
+                .await
+                .unwrap()
+        );
+        assert!(
+            !lease::fail(&store, &jobs::TABLE, job.id, first.attempt, "late")
+                .await
+                .unwrap()
+        );
         assert!(
             !jobs::finish(&store, job.id, first.attempt, "{\"by\": \"a\"}", "a")
                 .await
@@ -199,14 +211,18 @@ on_each_backend!(
         // renewed every 250 ms, the 1 s lease holds for 2 s
         for i in 1..=8 {
             tokio::time::sleep(Duration::from_millis(250)).await;
-            assert!(lease::renew(&store, &jobs::TABLE, job.id, c.attempt, &a).await.unwrap());
+            assert!(lease::renew(&store, &jobs::TABLE, job.id, c.attempt, &a)
+                .await
+                .unwrap());
             assert!(
                 jobs::claim_next(&store, &b).await.unwrap().is_none(),
                 "renewed: still a's after {} ms",
                 250 * i
             );
         }
-        assert!(lease::release(&store, &jobs::TABLE, job.id, c.attempt).await.unwrap());
+        assert!(lease::release(&store, &jobs::TABLE, job.id, c.attempt)
+            .await
+            .unwrap());
         let q = jobs::get(&store, job.id).await.unwrap().unwrap();
         assert_eq!((q.status, q.worker), (Status::Queued, None));
         let again = jobs::claim_next(&store, &b).await.unwrap().unwrap();

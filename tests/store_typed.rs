@@ -37,11 +37,17 @@ async fn raw(url: &str, sql: &str) {
         let pool = sqlx::SqlitePool::connect_with(opts.create_if_missing(true))
             .await
             .unwrap();
-        sqlx::raw_sql(sqlx::AssertSqlSafe(sql.to_owned())).execute(&pool).await.unwrap();
+        sqlx::raw_sql(sqlx::AssertSqlSafe(sql.to_owned()))
+            .execute(&pool)
+            .await
+            .unwrap();
         pool.close().await;
     } else {
         let pool = sqlx::PgPool::connect(url).await.unwrap();
-        sqlx::raw_sql(sqlx::AssertSqlSafe(sql.to_owned())).execute(&pool).await.unwrap();
+        sqlx::raw_sql(sqlx::AssertSqlSafe(sql.to_owned()))
+            .execute(&pool)
+            .await
+            .unwrap();
         pool.close().await;
     }
 }
@@ -53,12 +59,20 @@ async fn condition_columns(url: &str, id: i64) -> String {
                FROM jobs WHERE id = $1";
     if url.starts_with("sqlite:") {
         let pool = sqlx::SqlitePool::connect(url).await.unwrap();
-        let s = sqlx::query_scalar(sql).bind(id).fetch_one(&pool).await.unwrap();
+        let s = sqlx::query_scalar(sql)
+            .bind(id)
+            .fetch_one(&pool)
+            .await
+            .unwrap();
         pool.close().await;
         s
     } else {
         let pool = sqlx::PgPool::connect(url).await.unwrap();
-        let s = sqlx::query_scalar(sql).bind(id).fetch_one(&pool).await.unwrap();
+        let s = sqlx::query_scalar(sql)
+            .bind(id)
+            .fetch_one(&pool)
+            .await
+            .unwrap();
         pool.close().await;
         s
     }
@@ -100,7 +114,11 @@ async fn done_job(store: &Store, scenario: &Scenario, lug_id: i64, marker: f64) 
 #[tokio::test]
 async fn the_comparison_selects_only_the_matching_load_and_pull() {
     let dir = tempfile::tempdir().unwrap();
-    for url in backends("the_comparison_selects_only_the_matching_load_and_pull", dir.path()).await
+    for url in backends(
+        "the_comparison_selects_only_the_matching_load_and_pull",
+        dir.path(),
+    )
+    .await
     {
         let store = Store::open(&url).await.unwrap();
         // two loads × two pulls for lug 1, and the matching condition for lug 2 twice (the later
@@ -134,7 +152,11 @@ async fn the_comparison_selects_only_the_matching_load_and_pull() {
             .iter()
             .map(|r| (r.lug_id, r.id, r.result.lug.tractive_efficiency))
             .collect();
-        assert_eq!(got, vec![(1, want.unwrap(), 0.2), (2, newer_id, 0.8)], "{url}");
+        assert_eq!(
+            got,
+            vec![(1, want.unwrap(), 0.2), (2, newer_id, 0.8)],
+            "{url}"
+        );
         assert_eq!(rows[0].result.inputs.wheel.vertical_load_n, 12.0);
 
         let other_preset = Condition {
@@ -160,7 +182,11 @@ async fn the_comparison_selects_only_the_matching_load_and_pull() {
 #[tokio::test]
 async fn a_stored_row_with_a_renamed_field_is_corrupt_not_a_nan() {
     let dir = tempfile::tempdir().unwrap();
-    for url in backends("a_stored_row_with_a_renamed_field_is_corrupt_not_a_nan", dir.path()).await
+    for url in backends(
+        "a_stored_row_with_a_renamed_field_is_corrupt_not_a_nan",
+        dir.path(),
+    )
+    .await
     {
         let store = Store::open(&url).await.unwrap();
         let done = done_job(&store, &scenario(8.0, 2.0), 1, 0.5).await;
@@ -193,10 +219,16 @@ async fn a_stored_row_with_a_renamed_field_is_corrupt_not_a_nan() {
         corrupt(jobs::list(&store, None, None).await.map(|_| ()), queued.id);
         corrupt(jobs::run_result(&store, done).await.map(|_| ()), done);
         let all = Condition::default();
-        corrupt(comparison::latest_done(&store, &all).await.map(|_| ()), done);
+        corrupt(
+            comparison::latest_done(&store, &all).await.map(|_| ()),
+            done,
+        );
         // a worker claiming the unreadable job fails it (it would fail every worker) and goes on
         let terms = LeaseTerms::new("w", Duration::from_secs(60));
-        corrupt(jobs::claim_next(&store, &terms).await.map(|_| ()), queued.id);
+        corrupt(
+            jobs::claim_next(&store, &terms).await.map(|_| ()),
+            queued.id,
+        );
         assert!(jobs::claim_next(&store, &terms).await.unwrap().is_none());
         assert_eq!(lease::queued_count(&store, &jobs::TABLE).await.unwrap(), 0);
         // its row now reads (the renamed field is still there): only the status is checked
@@ -231,7 +263,12 @@ fn first_migrations(backend: &str, n: usize, into: &Path) {
 #[tokio::test]
 async fn the_migration_back_fills_the_condition_of_older_rows() {
     let dir = tempfile::tempdir().unwrap();
-    for url in backends("the_migration_back_fills_the_condition_of_older_rows", dir.path()).await {
+    for url in backends(
+        "the_migration_back_fills_the_condition_of_older_rows",
+        dir.path(),
+    )
+    .await
+    {
         // the schema before the condition columns, and a job written by that version
         let (backend, before) = if url.starts_with("sqlite:") {
             ("sqlite", 4)
@@ -274,7 +311,9 @@ async fn the_migration_back_fills_the_condition_of_older_rows() {
         let terms = LeaseTerms::new("t", Duration::from_secs(60));
         let c = jobs::claim_next(&store, &terms).await.unwrap().unwrap();
         let json = result_json(&spec, 0.3);
-        assert!(jobs::finish(&store, id, c.attempt, &json, "").await.unwrap());
+        assert!(jobs::finish(&store, id, c.attempt, &json, "")
+            .await
+            .unwrap());
         let cond = Condition {
             preset: Some("quick-standard".into()),
             vertical_load_n: Some(11.5),

@@ -129,7 +129,8 @@ pub async fn create(
 ) -> Result<Response, ApiError> {
     let Json(new) = body?;
     let request = checked(new)?;
-    if crate::store::lease::queued_count(&s.store, &diagnoses::TABLE).await? + 1 > s.queue_capacity {
+    if crate::store::lease::queued_count(&s.store, &diagnoses::TABLE).await? + 1 > s.queue_capacity
+    {
         let mut r = ApiError::too_busy().into_response();
         r.headers_mut()
             .insert(header::RETRY_AFTER, "30".parse().expect("valid header"));

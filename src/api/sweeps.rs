@@ -94,14 +94,15 @@ pub async fn create(
         let lug_field = format!("lug_ids[{li}]");
         let lug = lug_spec(&s, lug_id, &lug_field).await?;
         // one lug at a time, so that an error names the lug it comes from
-        let points = sweep::points(&base, std::slice::from_ref(&lug), &new.pulls_n).map_err(|e| {
-            let field = e.field().map(|f| match f.as_str() {
-                "wheel.pull_n" => "pulls_n".to_string(),
-                f if f == "lug" || f.starts_with("lug.") => lug_field.clone(),
-                _ => api_field(f.to_string()),
-            });
-            ApiError::invalid("invalid_spec", e.to_string(), field)
-        })?;
+        let points =
+            sweep::points(&base, std::slice::from_ref(&lug), &new.pulls_n).map_err(|e| {
+                let field = e.field().map(|f| match f.as_str() {
+                    "wheel.pull_n" => "pulls_n".to_string(),
+                    f if f == "lug" || f.starts_with("lug.") => lug_field.clone(),
+                    _ => api_field(f.to_string()),
+                });
+                ApiError::invalid("invalid_spec", e.to_string(), field)
+            })?;
         items.extend(points.into_iter().map(|p| (p.scenario, lug_id)));
     }
     if let Some(r) = queue_full(&s, count as i64).await? {

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use anyhow::{anyhow, Result};
 
 use crate::bedfile;
-use crate::progress;
 use crate::dem::{presets, ContactLaw};
+use crate::progress;
 
 /// Arguments of `lugdem bed`.
 #[derive(Debug, clap::Args)]

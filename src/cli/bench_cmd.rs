@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use anyhow::Result;
 
 use crate::bedfile;
-use crate::progress;
 use crate::bench;
+use crate::progress;
 
 /// What to measure.
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -114,12 +114,14 @@ pub fn run(args: Args) -> Result<()> {
     }
     if let Scenario::Seed = args.scenario {
         let scenario = bench::seed_scenario();
-        let settled = progress::settling(|p| bedfile::cached_with(&scenario.bed_spec(), &args.cache, p))?;
+        let settled =
+            progress::settling(|p| bedfile::cached_with(&scenario.bed_spec(), &args.cache, p))?;
         let line = bench::scenario("seed-preliminary", &scenario, &settled)?;
         println!("{}", serde_json::to_string(&line)?);
         return Ok(());
     }
-    let settled = progress::settling(|p| bedfile::cached_with(&bench::kernel_bed_spec(), &args.cache, p))?;
+    let settled =
+        progress::settling(|p| bedfile::cached_with(&bench::kernel_bed_spec(), &args.cache, p))?;
     for line in bench::kernel(&settled, args.steps, &args.threads, args.repeats)? {
         println!("{}", serde_json::to_string(&line)?);
     }

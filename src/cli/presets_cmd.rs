@@ -3,8 +3,8 @@
 //! own weight.
 
 use crate::bedfile;
-use crate::progress;
 use crate::dem::presets;
+use crate::progress;
 use crate::wheel::spec;
 use anyhow::Result;
 
@@ -27,7 +27,8 @@ pub fn run(args: Args) -> Result<()> {
         let scenario = spec::preset(name)?;
         let mut line = serde_json::to_value(&scenario)?;
         if args.measure {
-            let (_, report) = progress::settling(|p| bedfile::prepare_with(&scenario.bed_spec(), p))?;
+            let (_, report) =
+                progress::settling(|p| bedfile::prepare_with(&scenario.bed_spec(), p))?;
             line["settled"] = serde_json::to_value(report)?;
         }
         println!("{line}");

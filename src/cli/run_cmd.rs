@@ -33,7 +33,8 @@ pub fn read_spec(arg: &str) -> Result<spec::Scenario> {
 
 pub fn run(args: Args) -> Result<()> {
     let scenario = read_spec(&args.spec)?;
-    let settled = progress::settling(|p| bedfile::cached_with(&scenario.bed_spec(), &args.cache, p))?;
+    let settled =
+        progress::settling(|p| bedfile::cached_with(&scenario.bed_spec(), &args.cache, p))?;
     let pb = progress::bar(1000, "wheel pass");
     // on a rayon thread, so that each step's parallel loops need not wake the pool from outside
     let out = crate::dem::on_pool(|| {

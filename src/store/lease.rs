@@ -44,7 +44,6 @@ use sqlx::FromRow;
 
 use super::{on_backend, Sql, Store, StoreError};
 
-
 /// How many claims a row may have before it is given up on.
 pub const MAX_ATTEMPTS: i64 = 5;
 
@@ -194,7 +193,14 @@ pub async fn renew(
     attempt: i64,
     terms: &LeaseTerms,
 ) -> Result<bool, StoreError> {
-    fenced(store, &table.renew, id, attempt, Extra::Millis(terms.millis())).await
+    fenced(
+        store,
+        &table.renew,
+        id,
+        attempt,
+        Extra::Millis(terms.millis()),
+    )
+    .await
 }
 
 /// Records the progress (clamped to 0–1) of a running row; false if it is no longer this

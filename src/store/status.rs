@@ -7,9 +7,7 @@ use serde::{Deserialize, Serialize};
 
 /// Where a row of queued work is in its life: queued → running → done | failed, queued | running →
 /// cancelled, and running → queued again when its lease runs out or its worker hands it back.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
     /// Waiting for a worker.

@@ -2,8 +2,8 @@
 
 use serde_json::Value;
 
-use super::jobs::{bind_insert, columns, parse_result, spec_hash, Condition, Job, Row, INSERT};
 use super::jobs::NOTIFY;
+use super::jobs::{bind_insert, columns, parse_result, spec_hash, Condition, Job, Row, INSERT};
 use super::status::Status;
 use super::{on_backend, Dialect, Store, StoreError};
 use crate::wheel::run::RunResult;
