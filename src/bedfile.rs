@@ -16,7 +16,6 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 
 use crate::dem::{BedSpec, SettleReport, World};
-use crate::progress;
 
 /// Writes `world` to `path` atomically: a temporary file of this process and thread, renamed into
 /// place, so that two workers preparing the same bed never write into each other's file.
@@ -138,38 +137,53 @@ pub fn cache_path(dir: &Path, spec: &BedSpec) -> PathBuf {
     dir.join(format!("bed-{}.bed", &spec_key(spec)[..24]))
 }
 
-/// Prepares the bed of `spec`, showing a progress bar over the settling time limit.
+/// Prepares the bed of `spec`, silently.
 pub fn prepare(spec: &BedSpec) -> Result<(World, SettleReport)> {
-    prepare_under(spec, None)
+    prepare_with(spec, &mut |_| {})
 }
 
-/// As [`prepare`], settling under `settle_law` (`None`: the default of
+/// Prepares the bed of `spec`, reporting the settled fraction of its settling time limit (0–1)
+/// to `progress`. A callback rather than a bar: the service's workers settle beds too, and only
+/// the CLI draws bars (see [`crate::progress::settling`]).
+pub fn prepare_with(
+    spec: &BedSpec,
+    progress: &mut dyn FnMut(f64),
+) -> Result<(World, SettleReport)> {
+    prepare_under_with(spec, None, progress)
+}
+
+/// As [`prepare_with`], settling under `settle_law` (`None`: the default of
 /// [`BedSpec::prepare_settled_under`]).
-pub fn prepare_under(
+pub fn prepare_under_with(
     spec: &BedSpec,
     settle_law: Option<crate::dem::ContactLaw>,
+    progress: &mut dyn FnMut(f64),
 ) -> Result<(World, SettleReport)> {
-    let pb = progress::bar((spec.settle.max_time_s * 1000.0) as u64, "settling");
+    let limit = spec.settle.max_time_s.max(f64::MIN_POSITIVE);
     // every bed spec here is a scenario's (or a preset's), whose step is `run.time_step_s`: name
     // that key in a refusal
-    let out = spec
-        .prepare_settled_under(settle_law, &mut |t| pb.set_position((t * 1000.0) as u64))
+    Ok(spec
+        .prepare_settled_under(settle_law, &mut |t| progress((t / limit).clamp(0.0, 1.0)))
         .map_err(|e| match e {
             e @ crate::dem::DemError::TimeStepTooLarge { .. } => e.at_field("run.time_step_s"),
             other => other,
-        });
-    pb.finish_and_clear();
-    Ok(out?)
+        })?)
 }
 
-/// The settled bed of `spec` from the cache in `dir`, preparing and caching it if absent or if
-/// the file there is not the bed of `spec` (see the module docs).
+/// The settled bed of `spec` from the cache in `dir`, silently; see [`cached_with`].
 pub fn cached(spec: &BedSpec, dir: &Path) -> Result<World> {
+    cached_with(spec, dir, &mut |_| {})
+}
+
+/// The settled bed of `spec` from the cache in `dir`, preparing (with `progress`, as
+/// [`prepare_with`]) and caching it if absent or if the file there is not the bed of `spec` (see
+/// the module docs).
+pub fn cached_with(spec: &BedSpec, dir: &Path, progress: &mut dyn FnMut(f64)) -> Result<World> {
     let path = cache_path(dir, spec);
     if let Some(world) = load_for(&path, spec) {
         return Ok(world);
     }
-    let (world, _) = prepare(spec)?;
+    let (world, _) = prepare_with(spec, progress)?;
     save_for(&world, &path, spec)?;
     Ok(world)
 }

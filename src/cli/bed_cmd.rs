@@ -13,6 +13,7 @@ use anyhow::{anyhow, bail, Result};
 
 use crate::bedfile;
 use crate::dem::{presets, ContactLaw};
+use crate::progress;
 
 use super::run_cmd;
 
@@ -75,7 +76,8 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(seed) = args.seed {
         spec.seed = seed;
     }
-    let (world, report) = bedfile::prepare_under(&spec, settle_law)?;
+    let (world, report) =
+        progress::settling(|p| bedfile::prepare_under_with(&spec, settle_law, p))?;
     bedfile::save(&world, &args.out)?;
     outln!("{}", serde_json::to_string(&report)?)?;
     Ok(())

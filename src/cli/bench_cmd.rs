@@ -7,6 +7,7 @@ use anyhow::Result;
 
 use crate::bedfile;
 use crate::bench;
+use crate::progress;
 
 /// What to measure.
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -113,12 +114,14 @@ pub fn run(args: Args) -> Result<()> {
     }
     if let Scenario::Seed = args.scenario {
         let scenario = bench::seed_scenario();
-        let settled = bedfile::cached(&scenario.bed_spec(), &args.cache)?;
+        let settled =
+            progress::settling(|p| bedfile::cached_with(&scenario.bed_spec(), &args.cache, p))?;
         let line = bench::scenario("seed-preliminary", &scenario, &settled)?;
         outln!("{}", serde_json::to_string(&line)?)?;
         return Ok(());
     }
-    let settled = bedfile::cached(&bench::kernel_bed_spec(), &args.cache)?;
+    let settled =
+        progress::settling(|p| bedfile::cached_with(&bench::kernel_bed_spec(), &args.cache, p))?;
     for line in bench::kernel(&settled, args.steps, &args.threads, args.repeats)? {
         outln!("{}", serde_json::to_string(&line)?)?;
     }

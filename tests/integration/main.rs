@@ -13,6 +13,7 @@ mod golden_results;
 mod scaleout;
 mod shared_beds;
 mod store;
+mod store_typed;
 mod wake;
 mod wheel_pass;
 mod worker_shutdown;
