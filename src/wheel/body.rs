@@ -64,30 +64,40 @@ impl<'a> WheelBody<'a> {
         theta_rad: f64,
         omega_rad_s: f64,
     ) -> WheelBody<'a> {
-        let lugs = (0..shape.lug_count)
-            .map(|k| {
-                let v = shape.lug_vertices(k, centre_m, theta_rad);
-                let n = v.len() as f64;
-                let c = [
-                    v.iter().map(|p| p[0]).sum::<f64>() / n,
-                    v.iter().map(|p| p[1]).sum::<f64>() / n,
-                ];
-                let rad = v
-                    .iter()
-                    .map(|p| (p[0] - c[0]).hypot(p[1] - c[1]))
-                    .fold(0.0, f64::max);
-                (v, c, rad)
-            })
-            .collect();
-        WheelBody {
+        let mut body = WheelBody {
             shape,
             contact,
             friction,
             centre_m,
             velocity_m_s,
             omega_z_rad_s: -omega_rad_s,
-            lugs,
+            lugs: (0..shape.lug_count)
+                .map(|_| (Vec::with_capacity(shape.lug.vertices_m().len()), [0.0; 2], 0.0))
+                .collect(),
             outer_m: shape.outer_radius_m(),
+        };
+        body.set_pose(centre_m, velocity_m_s, theta_rad, omega_rad_s);
+        body
+    }
+
+    /// Moves the wheel to a new pose and motion, reusing the lug buffers: a pass builds its body
+    /// once and calls this every step instead of allocating N vertex lists per step. The numbers
+    /// are those [`WheelBody::new`] would compute (it calls this).
+    pub fn set_pose(&mut self, centre_m: P2, velocity_m_s: P2, theta_rad: f64, omega_rad_s: f64) {
+        self.centre_m = centre_m;
+        self.velocity_m_s = velocity_m_s;
+        self.omega_z_rad_s = -omega_rad_s;
+        for (k, (v, c, rad)) in self.lugs.iter_mut().enumerate() {
+            self.shape.lug_vertices_into(k, centre_m, theta_rad, v);
+            let n = v.len() as f64;
+            *c = [
+                v.iter().map(|p| p[0]).sum::<f64>() / n,
+                v.iter().map(|p| p[1]).sum::<f64>() / n,
+            ];
+            *rad = v
+                .iter()
+                .map(|p| (p[0] - c[0]).hypot(p[1] - c[1]))
+                .fold(0.0, f64::max);
         }
     }
 

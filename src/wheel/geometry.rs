@@ -65,20 +65,25 @@ impl WheelShape {
 
     /// The vertices of lug k in world coordinates, wheel centre at `centre_m`, turned by θ.
     pub fn lug_vertices(&self, k: usize, centre_m: P2, theta_rad: f64) -> Vec<P2> {
+        let mut out = Vec::with_capacity(self.lug.vertices_m().len());
+        self.lug_vertices_into(k, centre_m, theta_rad, &mut out);
+        out
+    }
+
+    /// As [`WheelShape::lug_vertices`], into `out` (cleared first), so that a body moved every
+    /// step reuses its buffers.
+    pub fn lug_vertices_into(&self, k: usize, centre_m: P2, theta_rad: f64, out: &mut Vec<P2>) {
         let alpha = self.lug_direction_rad(k, theta_rad);
         let (s, c) = alpha.sin_cos();
         let (er, et) = ([c, s], [s, -c]);
-        self.lug
-            .vertices_m()
-            .iter()
-            .map(|&[x, y]| {
-                let rr = self.rim_radius_m + y;
-                [
-                    centre_m[0] + rr * er[0] + x * et[0],
-                    centre_m[1] + rr * er[1] + x * et[1],
-                ]
-            })
-            .collect()
+        out.clear();
+        out.extend(self.lug.vertices_m().iter().map(|&[x, y]| {
+            let rr = self.rim_radius_m + y;
+            [
+                centre_m[0] + rr * er[0] + x * et[0],
+                centre_m[1] + rr * er[1] + x * et[1],
+            ]
+        }));
     }
 
     /// Largest distance of any lug point from the wheel centre (m).

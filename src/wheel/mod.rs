@@ -6,6 +6,8 @@ pub mod body;
 pub mod geometry;
 pub mod lug;
 pub mod measure;
+pub mod pass;
+pub mod placement;
 pub mod polygon;
 pub mod run;
 pub mod spec;

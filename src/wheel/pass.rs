@@ -1,0 +1,383 @@
+//! One wheel pass as a steppable model: [`WheelPass::new`] sets the wheel on the bed,
+//! [`WheelPass::step`] advances the DEM and the wheel by one time step, [`WheelPass::state`] reads
+//! the wheel now, and [`WheelPass::finish`] gives the summary. Progress, cancellation and
+//! snapshots are the caller's ([`super::run::run`] is the usual loop).
+//!
+//! # Wheel dynamics (semi-implicit Euler, the DEM step's dt)
+//! The wheel turns clockwise at the prescribed ω. Its centre moves by Newton's law under the
+//! soil's force F (summed over the disc records of the step, in slot order), the net vertical load
+//! W and the pull P:
+//!
+//! m·dv_x/dt = F_x − P (mode `pull`), or v_x = (1 − s)·ω·R (mode `slip`);
+//! m·dv_y/dt = F_y − W;   x ← x + v·dt;   θ ← θ + ω·dt
+//!
+//! (v first, then x with the new v). The soil's moment M on the wheel (counter-clockwise positive)
+//! is the drive torque the motor must supply in the clockwise direction of rotation.
+//!
+//! # Transient and end
+//! The first `transient_s` (default a third of the run) are discarded; all means are over the
+//! rest. The pass is over after `duration_s`, or when the wheel centre comes within a quarter of
+//! the outer radius of the far wall after the transient and at least half as long again (earlier
+//! is refused: no usable steady part).
+
+use std::time::Instant;
+
+use crate::dem::{Disc, World};
+
+use super::body::{WheelBody, WheelRecord, NO_LUG};
+use super::measure::{mean_std, Steady};
+use super::placement::{place, Surface, SINKAGE_HALF_WIDTH_M};
+use super::polygon::P2;
+use super::run::{
+    EndedBy, LugShare, Performance, RunError, RunOutput, RunResult, Sample, Snapshot,
+    WheelSummary, SCHEMA, WHEEL_SKIN_FRACTION,
+};
+use super::spec::{Mode, Scenario};
+
+/// What a step left: the pass goes on, or it is over and why.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stepped {
+    /// More steps to run.
+    Running,
+    /// The pass is over: [`WheelPass::finish`] gives the summary.
+    Over(EndedBy),
+}
+
+/// The wheel now.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PassState {
+    /// Time since the start of the pass (s).
+    pub time_s: f64,
+    /// Steps run.
+    pub step: u64,
+    /// Steps run over the steps of the set duration, in [0, 1].
+    pub fraction_done: f64,
+    /// Wheel centre (m).
+    pub centre_m: P2,
+    /// Wheel centre velocity (m/s).
+    pub velocity_m_s: P2,
+    /// Turn angle (rad, clockwise).
+    pub theta_rad: f64,
+    /// Slip 1 − v_x/(ω·R) of the last step.
+    pub slip: f64,
+    /// Sinkage of the last step (m), local definition (see [`super::measure`]).
+    pub sinkage_m: f64,
+}
+
+/// A wheel pass in progress: the bed, the wheel's state and the running sums.
+pub struct WheelPass<'a> {
+    scenario: &'a Scenario,
+    world: World,
+    body: WheelBody<'a>,
+    surface: Surface,
+    records: Vec<(u32, WheelRecord)>,
+    lug_force: Vec<[f64; 2]>,
+    steady: Steady,
+    series: Vec<Sample>,
+    initial: Snapshot,
+    dt: f64,
+    omega: f64,
+    steps: u64,
+    sample_every: u64,
+    transient: f64,
+    reach_end: f64,
+    step: u64,
+    centre_m: P2,
+    velocity_m_s: P2,
+    theta_rad: f64,
+    slip: f64,
+    sinkage_m: f64,
+    ended: Option<(EndedBy, f64)>,
+    t0: Instant,
+    rebuilds0: u64,
+}
+
+impl<'a> WheelPass<'a> {
+    /// The wheel of `scenario` set on a copy of `settled` (a bed prepared for
+    /// `scenario.bed_spec()`), with the pass's contact law, time step and Verlet skin.
+    pub fn new(scenario: &'a Scenario, settled: &World) -> Result<WheelPass<'a>, RunError> {
+        let shape = scenario.shape();
+        let wp = &scenario.wheel;
+        let mut world = settled.clone();
+        world.set_contact(scenario.soil.contact)?;
+        world.set_time_step_s(scenario.run.time_step_s)?;
+        // the discs the lugs throw about would force a rebuild every few steps with the bed's skin
+        world.set_skin_fraction(WHEEL_SKIN_FRACTION)?;
+        let dt = scenario.run.time_step_s;
+        let omega = wp.angular_velocity_deg_s.to_radians();
+        let surface = Surface::of(&world);
+        let start = place(scenario, &surface);
+        let body = WheelBody::new(
+            shape,
+            scenario.soil.contact,
+            wp.friction,
+            start.centre_m,
+            start.velocity_m_s,
+            start.theta_rad,
+            omega,
+        );
+        let initial = Snapshot {
+            time_s: 0.0,
+            discs: world.discs_by_id(),
+            wheel_centre_m: start.centre_m,
+            wheel_theta_rad: start.theta_rad,
+        };
+        let rebuilds0 = world.rebuilds();
+        Ok(WheelPass {
+            scenario,
+            body,
+            records: Vec::new(),
+            lug_force: vec![[0.0; 2]; shape.lug_count],
+            steady: Steady::new(),
+            series: Vec::new(),
+            initial,
+            dt,
+            omega,
+            steps: (scenario.run.duration_s / dt).round() as u64,
+            sample_every: ((scenario.run.sample_interval_s / dt).round() as u64).max(1),
+            transient: scenario.transient_s(),
+            reach_end: scenario.soil.width_m - shape.outer_radius_m() * 0.25,
+            step: 0,
+            centre_m: start.centre_m,
+            velocity_m_s: start.velocity_m_s,
+            theta_rad: start.theta_rad,
+            slip: 1.0 - start.velocity_m_s[0] / (omega * wp.rim_radius_m),
+            sinkage_m: surface.local_m(start.centre_m[0], SINKAGE_HALF_WIDTH_M)
+                - (start.centre_m[1] - wp.rim_radius_m),
+            surface,
+            ended: None,
+            t0: Instant::now(),
+            rebuilds0,
+            world,
+        })
+    }
+
+    /// Steps of the set duration.
+    pub fn total_steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// One DEM step with the wheel as its boundary, the step's forces summed and accumulated, then
+    /// the wheel moved by its dynamics (module docs). A pass that is over is not stepped again:
+    /// it returns [`Stepped::Over`] at once.
+    pub fn step(&mut self) -> Result<Stepped, RunError> {
+        if let Some((by, _)) = self.ended {
+            return Ok(Stepped::Over(by));
+        }
+        let sc = self.scenario;
+        let wp = &sc.wheel;
+        let shape = sc.shape();
+        let (dt, omega, r_rim) = (self.dt, self.omega, wp.rim_radius_m);
+        let step = self.step;
+        let (c, v, theta) = (self.centre_m, self.velocity_m_s, self.theta_rad);
+        self.body.set_pose(c, v, theta, omega);
+        self.world.step_with(&self.body, &mut self.records)?;
+        self.step = step + 1;
+        // sum the records in slot order: deterministic
+        let (mut f, mut moment, mut rim_fx) = ([0.0f64; 2], 0.0, 0.0);
+        self.lug_force.iter_mut().for_each(|l| *l = [0.0; 2]);
+        for (_, r) in &self.records {
+            f[0] += r.force_n[0];
+            f[1] += r.force_n[1];
+            moment += r.moment_nm;
+            rim_fx += r.rim_force_n[0];
+            for (lug, lf) in r.lugs {
+                if lug != NO_LUG {
+                    self.lug_force[lug as usize][0] += lf[0];
+                    self.lug_force[lug as usize][1] += lf[1];
+                }
+            }
+        }
+        let t = (step + 1) as f64 * dt;
+        // drive torque: the soil's moment on the wheel is counter-clockwise positive; the motor
+        // supplies its opposite in the (clockwise) direction of rotation
+        let drive_torque = moment;
+        let slip_now = 1.0 - v[0] / (omega * r_rim);
+        let sinkage_now = self.surface.local_m(c[0], SINKAGE_HALF_WIDTH_M) - (c[1] - r_rim);
+        self.slip = slip_now;
+        self.sinkage_m = sinkage_now;
+        if t > self.transient {
+            let steady = &mut self.steady;
+            steady.steps += 1;
+            for (k, lf) in self.lug_force.iter().enumerate() {
+                let alpha = shape.lug_direction_rad(k, theta);
+                let phi = shape.lug_angle_from_bdc_rad(k, theta);
+                let (tk, rk) = steady.add_lug(*lf, alpha, phi);
+                steady.thrust += tk;
+                steady.rolling += rk;
+            }
+            steady.net_traction += f[0];
+            steady.rim_traction += rim_fx;
+            steady.vertical += f[1];
+            steady.torque += drive_torque;
+            steady.slip[0] += slip_now;
+            steady.slip[1] += slip_now * slip_now;
+            steady.sinkage[0] += sinkage_now;
+            steady.sinkage[1] += sinkage_now * sinkage_now;
+            steady.speed += v[0];
+        }
+        if step % self.sample_every == 0 || step + 1 == self.steps {
+            self.series.push(Sample {
+                time_s: t,
+                x_m: c[0],
+                y_m: c[1],
+                speed_m_s: v[0],
+                slip: slip_now,
+                sinkage_m: sinkage_now,
+                net_traction_n: f[0],
+                vertical_n: f[1],
+                drive_torque_nm: drive_torque,
+            });
+        }
+        // wheel dynamics
+        let (mut c, mut v) = (c, v);
+        let ax = (f[0] - wp.pull_n) / wp.mass_kg;
+        let ay = (f[1] - wp.vertical_load_n) / wp.mass_kg;
+        if wp.mode == Mode::Pull {
+            v[0] += dt * ax;
+        }
+        v[1] += dt * ay;
+        c[0] += dt * v[0];
+        c[1] += dt * v[1];
+        self.theta_rad = theta + dt * omega;
+        self.centre_m = c;
+        self.velocity_m_s = v;
+        if !(c[0].is_finite() && c[1].is_finite() && v[0].is_finite() && v[1].is_finite()) {
+            return Err(RunError::WheelBlowUp { time_s: t });
+        }
+        if c[0] > self.reach_end || c[0] < 0.0 {
+            let transient = self.transient;
+            if t <= transient + sc.run.duration_s.min(transient) * 0.5 || c[0] < 0.0 {
+                return Err(RunError::EndOfBin {
+                    time_s: t,
+                    x_m: c[0],
+                });
+            }
+            self.ended = Some((EndedBy::EndOfBin, t));
+            return Ok(Stepped::Over(EndedBy::EndOfBin));
+        }
+        if self.step >= self.steps {
+            self.ended = Some((EndedBy::Duration, self.steps as f64 * dt));
+            return Ok(Stepped::Over(EndedBy::Duration));
+        }
+        Ok(Stepped::Running)
+    }
+
+    /// The wheel now.
+    pub fn state(&self) -> PassState {
+        PassState {
+            time_s: self.step as f64 * self.dt,
+            step: self.step,
+            fraction_done: (self.step as f64 / self.steps.max(1) as f64).min(1.0),
+            centre_m: self.centre_m,
+            velocity_m_s: self.velocity_m_s,
+            theta_rad: self.theta_rad,
+            slip: self.slip,
+            sinkage_m: self.sinkage_m,
+        }
+    }
+
+    /// The discs now, in storage order.
+    pub fn discs(&self) -> &[Disc] {
+        self.world.discs()
+    }
+
+    /// The bed and the wheel now, discs ordered by id: a snapshot for VTK output.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            time_s: self.step as f64 * self.dt,
+            discs: self.world.discs_by_id(),
+            wheel_centre_m: self.centre_m,
+            wheel_theta_rad: self.theta_rad,
+        }
+    }
+
+    /// The bed before the pass.
+    pub fn initial(&self) -> &Snapshot {
+        &self.initial
+    }
+
+    /// The summary of the steps run (the means over the steady part), with the bed before and
+    /// after; `snapshots` is left empty for the caller to fill.
+    pub fn finish(self) -> RunOutput {
+        let wall_s = self.t0.elapsed().as_secs_f64();
+        let sc = self.scenario;
+        let wp = &sc.wheel;
+        let shape = sc.shape();
+        let (ended_by, ended_at) = self
+            .ended
+            .unwrap_or((EndedBy::Duration, self.step as f64 * self.dt));
+        let steady = &self.steady;
+        let n = steady.steps.max(1) as f64;
+        let (slip, slip_std) = mean_std(steady.slip, steady.steps);
+        let (sinkage, sinkage_std) = mean_std(steady.sinkage, steady.steps);
+        let thrust = steady.thrust / n;
+        let rolling = steady.rolling / n;
+        let tractive = thrust - rolling;
+        let net = steady.net_traction / n;
+        let rim = steady.rim_traction / n;
+        let speed = steady.speed / n;
+        let torque = steady.torque / n;
+        let pull = match wp.mode {
+            Mode::Pull => wp.pull_n,
+            Mode::Slip => net,
+        };
+        let steady_s = n * self.dt;
+        let last = Snapshot {
+            time_s: ended_at,
+            discs: self.world.discs_by_id(),
+            wheel_centre_m: self.centre_m,
+            wheel_theta_rad: self.theta_rad,
+        };
+        let result = RunResult {
+            schema: SCHEMA.into(),
+            inputs: sc.clone(),
+            slip,
+            slip_std,
+            sinkage_m: sinkage,
+            sinkage_std_m: sinkage_std,
+            lug: LugShare {
+                thrust_n: thrust,
+                rolling_resistance_n: rolling,
+                tractive_force_n: tractive,
+                tractive_efficiency: if thrust != 0.0 {
+                    tractive / thrust
+                } else {
+                    f64::NAN
+                },
+            },
+            wheel: WheelSummary {
+                net_traction_n: net,
+                rim_traction_n: rim,
+                lugs_plus_rim_n: tractive + rim,
+                pull_n: pull,
+                vertical_reaction_n: steady.vertical / n,
+                drive_torque_nm: torque,
+                speed_m_s: speed,
+                power_efficiency: if torque > 0.0 {
+                    pull * speed / (torque * self.omega)
+                } else {
+                    f64::NAN
+                },
+            },
+            steady_window_s: [ended_at - steady_s, ended_at],
+            ended_by,
+            lug_passages: steady_s * self.omega / shape.pitch_rad(),
+            lug_forces: steady.distribution(),
+            time_series: self.series,
+            performance: Performance {
+                particles: self.world.discs().len(),
+                steps: self.step,
+                wall_s,
+                rebuilds: self.world.rebuilds() - self.rebuilds0,
+            },
+        };
+        RunOutput {
+            result,
+            initial: self.initial,
+            last,
+            snapshots: Vec::new(),
+            shape: shape.clone(),
+        }
+    }
+}
