@@ -14,6 +14,11 @@
 //! velocity of the wheel at Q is v_C + ω_z ẑ × (Q − C), ω_z = −ω (clockwise). Tangential springs are
 //! kept per (disc, feature): feature 0 is the rim, lug k edge e is 1 + 2·(k·64 + e), its start
 //! vertex one more.
+//!
+//! The per-disc contact code works on plain `[f64; 2]` records, not nalgebra's types: it is the
+//! hot path (every disc near the wheel, every step), its arithmetic order is the one the golden
+//! results were recorded with, and the frames it needs are already applied once per step by
+//! [`WheelBody::set_pose`] through [`WheelShape::lug_vertices_into`].
 
 use crate::dem::contact::disc_wall;
 use crate::dem::{BodyHistory, Boundary, ContactParams, Disc};

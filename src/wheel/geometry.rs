@@ -6,7 +6,19 @@
 //! lug vertex (x, y) of the lug frame lies at C + (R + y)·e_r + x·e_t. A lug's angle from bottom dead
 //! centre is φ_k = α_k + 90°, wrapped to (−180°, 180°]: positive on the entry side (ahead of the
 //! wheel), decreasing as the lug turns through the soil.
+//!
+//! # Frames
+//! Three frames, all right-handed with y up in the world: the lug frame (x along the rim in the
+//! direction of rotation, y radially outward, origin on the rim surface), the wheel frame (origin
+//! at the centre C, axes parallel to the world's: the wheel's turning is carried by α_k) and the
+//! world. The lug frame → world map is the isometry with rotation [e_t e_r] (the rotation by
+//! α_k − 90°) and origin C + R·e_r ([`WheelShape::lug_isometry`]). The vertices the DEM sees are
+//! computed as C + (R + y)·e_r + x·e_t in that order ([`WheelShape::lug_vertices_into`]): the
+//! isometry's rot·p + t sums the same three terms in another order, which moves the last bit of a
+//! vertex, and a DEM pass amplifies one ulp into a different trajectory (beyond the 1e-9 of the
+//! golden results), so the vertex positions keep the order the results were recorded with.
 
+use nalgebra::{Isometry2, Point2, Translation2, UnitComplex, Vector2};
 use serde::Serialize;
 
 use super::lug::{LugError, LugShape};
@@ -63,6 +75,28 @@ impl WheelShape {
         wrap_pi(self.lug_direction_rad(k, theta_rad) + std::f64::consts::FRAC_PI_2)
     }
 
+    /// The unit axes of lug k's frame when the wheel has turned θ: e_r (radially outward, the
+    /// lug's y) and e_t (along the direction of rotation, the lug's x).
+    pub fn lug_axes(&self, k: usize, theta_rad: f64) -> LugAxes {
+        let (s, c) = self.lug_direction_rad(k, theta_rad).sin_cos();
+        LugAxes {
+            e_r: Vector2::new(c, s),
+            e_t: Vector2::new(s, -c),
+        }
+    }
+
+    /// The map from lug k's frame to the world, wheel centre at `centre_m`, turned by θ: rotation
+    /// [e_t e_r], origin C + R·e_r. Equal to [`WheelShape::lug_vertices`] to round-off (the module
+    /// docs say why the DEM's vertices are not computed through it).
+    pub fn lug_isometry(&self, k: usize, centre_m: Point2<f64>, theta_rad: f64) -> Isometry2<f64> {
+        let LugAxes { e_r, e_t } = self.lug_axes(k, theta_rad);
+        let origin = centre_m + e_r * self.rim_radius_m;
+        Isometry2::from_parts(
+            Translation2::from(origin.coords),
+            UnitComplex::from_cos_sin_unchecked(e_t.x, e_t.y),
+        )
+    }
+
     /// The vertices of lug k in world coordinates, wheel centre at `centre_m`, turned by θ.
     pub fn lug_vertices(&self, k: usize, centre_m: P2, theta_rad: f64) -> Vec<P2> {
         let mut out = Vec::with_capacity(self.lug.vertices_m().len());
@@ -73,25 +107,21 @@ impl WheelShape {
     /// As [`WheelShape::lug_vertices`], into `out` (cleared first), so that a body moved every
     /// step reuses its buffers.
     pub fn lug_vertices_into(&self, k: usize, centre_m: P2, theta_rad: f64, out: &mut Vec<P2>) {
-        let alpha = self.lug_direction_rad(k, theta_rad);
-        let (s, c) = alpha.sin_cos();
-        let (er, et) = ([c, s], [s, -c]);
+        let LugAxes { e_r, e_t } = self.lug_axes(k, theta_rad);
+        let centre = Point2::from(centre_m);
         out.clear();
-        out.extend(self.lug.vertices_m().iter().map(|&[x, y]| {
-            let rr = self.rim_radius_m + y;
-            [
-                centre_m[0] + rr * er[0] + x * et[0],
-                centre_m[1] + rr * er[1] + x * et[1],
-            ]
+        out.extend(self.lug.points_m().map(|p| {
+            // C + (R + y)·e_r + x·e_t, summed in this order (module docs)
+            let w = centre + e_r * (self.rim_radius_m + p.y) + e_t * p.x;
+            [w.x, w.y]
         }));
     }
 
     /// Largest distance of any lug point from the wheel centre (m).
     pub fn outer_radius_m(&self) -> f64 {
         self.lug
-            .vertices_m()
-            .iter()
-            .map(|&[x, y]| (self.rim_radius_m + y).hypot(x))
+            .points_m()
+            .map(|p| (self.rim_radius_m + p.y).hypot(p.x))
             .fold(self.rim_radius_m, f64::max)
     }
 
@@ -105,6 +135,15 @@ impl WheelShape {
         }
         low
     }
+}
+
+/// The unit axes of a lug's frame in the world.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LugAxes {
+    /// Radially outward (the lug frame's y).
+    pub e_r: Vector2<f64>,
+    /// Along the direction of rotation (the lug frame's x).
+    pub e_t: Vector2<f64>,
 }
 
 /// Wraps an angle to (−π, π].
@@ -148,6 +187,24 @@ mod tests {
         assert!(v.iter().all(|p| p[0] > 0.0));
         assert!((w.lug_angle_from_bdc_rad(1, pitch) - 0.0).abs() < 1e-12);
         assert!((w.lug_angle_from_bdc_rad(0, 0.1) + 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_lug_isometry_maps_the_lug_frame_as_the_rigid_motion_of_the_wheel() {
+        // a rigid motion keeps distances: the isometry and the plain vertices agree to round-off,
+        // and the lug's origin lies on the rim, R from the centre
+        let w = wheel();
+        let (c, theta) = (Point2::new(0.3, 0.25), 0.7);
+        for k in [0, 3, 11] {
+            let iso = w.lug_isometry(k, c, theta);
+            let plain = w.lug_vertices(k, [c.x, c.y], theta);
+            for (p, q) in w.lug.points_m().zip(&plain) {
+                let m = iso * p;
+                assert!((m.x - q[0]).abs() < 1e-15 && (m.y - q[1]).abs() < 1e-15);
+            }
+            let origin = iso * Point2::origin();
+            assert!(((origin - c).norm() - 0.21).abs() < 1e-15);
+        }
     }
 
     #[test]

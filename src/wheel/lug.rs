@@ -19,6 +19,7 @@
 //!  ───┴──┴───       ──┴────────┴──       ──┴──────┴──         ──┴──┴──── → rotation
 //! ```
 
+use nalgebra::Point2;
 use serde::Serialize;
 use thiserror::Error;
 
@@ -235,6 +236,12 @@ impl LugShape {
     /// Vertices in the lug frame (m), counter-clockwise.
     pub fn vertices_m(&self) -> &[P2] {
         &self.vertices_m
+    }
+
+    /// Vertices as points of the lug frame (m), counter-clockwise: what the wheel's frames
+    /// ([`super::geometry::WheelShape::lug_isometry`]) move into the world.
+    pub fn points_m(&self) -> impl Iterator<Item = Point2<f64>> + '_ {
+        self.vertices_m.iter().map(|&v| Point2::from(v))
     }
 
     /// Cross-section area (m²).
