@@ -1,7 +1,18 @@
 //! What a run measures, and the sign conventions.
 //!
 //! * slip s = 1 − v/(ω·R), R the rim radius, v the forward travel speed;
-//! * sinkage z = (initial bed surface height under the wheel centre) − (lowest rim point, y_C − R);
+//! * sinkage, two definitions, both z = (an initial bed surface height) − (lowest rim point,
+//!   y_C − R), the lugs not counted, in m, sampled every step at the wheel's centre before it moves:
+//!   - local (`sinkage_m`, the seed's): the surface is the initial surface profile (columns
+//!     4·r_max wide, each the top of its highest disc) averaged over the columns whose centres lie
+//!     within ±1 cm of the centre's x ([`super::placement::Surface::local_m`]): what a gauge on the
+//!     rig reads against the bed it ran on, with the bed's local humps and hollows;
+//!   - bed mean (`sinkage_bed_mean_m`): the surface is the mean of all the columns farther than
+//!     5 cm from either wall ([`super::placement::Surface::bed_mean_m`]): one datum for the whole
+//!     pass, as a rut depth measured against the levelled bed;
+//!
+//!   the two differ by the local surface's departure from the bed mean, a fraction of a disc
+//!   diameter on a settled bed;
 //! * net traction: the horizontal force of the soil on the wheel, forward positive; in the steady
 //!   part of a pull-mode run its mean balances the pull;
 //! * each lug's reaction F (force of the soil on the lug) in the world frame (horizontal F_x,
@@ -66,6 +77,8 @@ pub struct Steady {
     pub slip: [f64; 2],
     /// See `slip`.
     pub sinkage: [f64; 2],
+    /// Σ sinkage below the bed-mean surface and its square (m, m²).
+    pub sinkage_bed_mean: [f64; 2],
     /// Σ forward speed (m/s).
     pub speed: f64,
     /// Per bin: Σ F_r, F_t, F_x, F_y, T, R and the count.

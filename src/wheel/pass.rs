@@ -14,11 +14,22 @@
 //! (v first, then x with the new v). The soil's moment M on the wheel (counter-clockwise positive)
 //! is the drive torque the motor must supply in the clockwise direction of rotation.
 //!
+//! # Static phase
+//! With `run.static_s` > 0 the pass begins as a testbed's set-down: for `static_s` the wheel
+//! neither turns nor travels (ω = 0 in the contacts, θ and x held, v_x = 0) and only
+//! m·dv_y/dt = F_y − W moves it, so it sinks under its load; then it is driven as above (in mode
+//! `slip` at v_x = (1 − s)·ω·R from the first driven step) for `duration_s`. The static sinkage is
+//! the sinkage (local definition, [`super::measure`]) of the wheel at the end of the static phase,
+//! the static vertical reaction the mean F_y over the last quarter of it. The samples of the
+//! static phase show slip 0 (no turning, no travel).
+//!
 //! # Transient and end
-//! The first `transient_s` (default a third of the run) are discarded; all means are over the
-//! rest. The pass is over after `duration_s`, or when the wheel centre comes within a quarter of
-//! the outer radius of the far wall after the transient and at least half as long again (earlier
-//! is refused: no usable steady part).
+//! The averaging starts after `transient_s` of driving (default a third of `duration_s`), or,
+//! with `transient_m`, at the first driven step at which the centre has travelled that far from
+//! where it was set down; all means are over the rest. The pass is over after
+//! `static_s + duration_s`, or when the wheel centre comes within a quarter of the outer radius of
+//! the far wall once it has been averaging for at least half the transient (or half the drive,
+//! if shorter); earlier is refused: no usable steady part.
 
 use std::time::Instant;
 
@@ -62,6 +73,17 @@ pub struct PassState {
     pub slip: f64,
     /// Sinkage of the last step (m), local definition (see [`super::measure`]).
     pub sinkage_m: f64,
+    /// Whether the wheel is still in its static phase (set down, not turning).
+    pub static_phase: bool,
+    /// Whether the steps are being averaged (the transient is over).
+    pub averaging: bool,
+}
+
+/// The end of the static phase: what the set-down wheel did under its load.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct StaticEnd {
+    sinkage_m: f64,
+    vertical_reaction_n: f64,
 }
 
 /// A wheel pass in progress: the bed, the wheel's state and the running sums.
@@ -78,6 +100,16 @@ pub struct WheelPass<'a> {
     dt: f64,
     omega: f64,
     steps: u64,
+    static_steps: u64,
+    static_end_s: f64,
+    /// Σ F_y over the last quarter of the static phase and the steps summed.
+    static_vertical: (f64, u64),
+    static_end: Option<StaticEnd>,
+    drive_velocity_m_s: P2,
+    start_x_m: f64,
+    bed_mean_surface_m: f64,
+    /// Driven time at which the averaging started (s).
+    averaging_from_s: Option<f64>,
     sample_every: u64,
     transient: f64,
     reach_end: f64,
@@ -106,7 +138,12 @@ impl<'a> WheelPass<'a> {
         let dt = scenario.run.time_step_s;
         let omega = wp.angular_velocity_deg_s.to_radians();
         let surface = Surface::of(&world);
-        let start = place(scenario, &surface);
+        let mut start = place(scenario, &surface);
+        let static_steps = (scenario.static_s() / dt).round() as u64;
+        let drive_velocity_m_s = start.velocity_m_s;
+        if static_steps > 0 {
+            start.velocity_m_s = [0.0, 0.0];
+        }
         let body = WheelBody::new(
             shape,
             scenario.soil.contact,
@@ -133,7 +170,15 @@ impl<'a> WheelPass<'a> {
             initial,
             dt,
             omega,
-            steps: (scenario.run.duration_s / dt).round() as u64,
+            steps: static_steps + (scenario.run.duration_s / dt).round() as u64,
+            static_steps,
+            static_end_s: static_steps as f64 * dt,
+            static_vertical: (0.0, 0),
+            static_end: None,
+            drive_velocity_m_s,
+            start_x_m: start.centre_m[0],
+            bed_mean_surface_m: surface.bed_mean_m(),
+            averaging_from_s: None,
             sample_every: ((scenario.run.sample_interval_s / dt).round() as u64).max(1),
             transient: scenario.transient_s(),
             reach_end: scenario.soil.width_m - shape.outer_radius_m() * 0.25,
@@ -141,7 +186,11 @@ impl<'a> WheelPass<'a> {
             centre_m: start.centre_m,
             velocity_m_s: start.velocity_m_s,
             theta_rad: start.theta_rad,
-            slip: 1.0 - start.velocity_m_s[0] / (omega * wp.rim_radius_m),
+            slip: if static_steps > 0 {
+                0.0
+            } else {
+                1.0 - start.velocity_m_s[0] / (omega * wp.rim_radius_m)
+            },
             sinkage_m: surface.local_m(start.centre_m[0], SINKAGE_HALF_WIDTH_M)
                 - (start.centre_m[1] - wp.rim_radius_m),
             surface,
@@ -167,8 +216,11 @@ impl<'a> WheelPass<'a> {
         let sc = self.scenario;
         let wp = &sc.wheel;
         let shape = sc.shape();
-        let (dt, omega, r_rim) = (self.dt, self.omega, wp.rim_radius_m);
+        let (dt, r_rim) = (self.dt, wp.rim_radius_m);
         let step = self.step;
+        let held = step < self.static_steps;
+        // set down: the wheel does not turn in its static phase
+        let omega = if held { 0.0 } else { self.omega };
         let (c, v, theta) = (self.centre_m, self.velocity_m_s, self.theta_rad);
         self.body.set_pose(c, v, theta, omega);
         self.world.step_with(&self.body, &mut self.records)?;
@@ -189,14 +241,34 @@ impl<'a> WheelPass<'a> {
             }
         }
         let t = (step + 1) as f64 * dt;
+        // driven time: t itself without a static phase (t − 0.0 is exact)
+        let t_drive = t - self.static_end_s;
         // drive torque: the soil's moment on the wheel is counter-clockwise positive; the motor
         // supplies its opposite in the (clockwise) direction of rotation
         let drive_torque = moment;
-        let slip_now = 1.0 - v[0] / (omega * r_rim);
+        let slip_now = if held {
+            0.0
+        } else {
+            1.0 - v[0] / (omega * r_rim)
+        };
         let sinkage_now = self.surface.local_m(c[0], SINKAGE_HALF_WIDTH_M) - (c[1] - r_rim);
         self.slip = slip_now;
         self.sinkage_m = sinkage_now;
-        if t > self.transient {
+        if held && 4 * (step + 1) > 3 * self.static_steps {
+            self.static_vertical.0 += f[1];
+            self.static_vertical.1 += 1;
+        }
+        if !held && self.averaging_from_s.is_none() {
+            let over = match sc.run.transient_m {
+                Some(d) => c[0] - self.start_x_m >= d,
+                None => t_drive > self.transient,
+            };
+            if over {
+                self.averaging_from_s = Some(t_drive - dt);
+            }
+        }
+        if self.averaging_from_s.is_some() {
+            let bed_sinkage = self.bed_mean_surface_m - (c[1] - r_rim);
             let steady = &mut self.steady;
             steady.steps += 1;
             for (k, lf) in self.lug_force.iter().enumerate() {
@@ -214,6 +286,8 @@ impl<'a> WheelPass<'a> {
             steady.slip[1] += slip_now * slip_now;
             steady.sinkage[0] += sinkage_now;
             steady.sinkage[1] += sinkage_now * sinkage_now;
+            steady.sinkage_bed_mean[0] += bed_sinkage;
+            steady.sinkage_bed_mean[1] += bed_sinkage * bed_sinkage;
             steady.speed += v[0];
         }
         if step % self.sample_every == 0 || step + 1 == self.steps {
@@ -233,21 +307,41 @@ impl<'a> WheelPass<'a> {
         let (mut c, mut v) = (c, v);
         let ax = (f[0] - wp.pull_n) / wp.mass_kg;
         let ay = (f[1] - wp.vertical_load_n) / wp.mass_kg;
-        if wp.mode == Mode::Pull {
+        if wp.mode == Mode::Pull && !held {
             v[0] += dt * ax;
         }
         v[1] += dt * ay;
         c[0] += dt * v[0];
         c[1] += dt * v[1];
-        self.theta_rad = theta + dt * omega;
+        if !held {
+            self.theta_rad = theta + dt * omega;
+        }
+        if held && step + 1 == self.static_steps {
+            let (sum, n) = self.static_vertical;
+            self.static_end = Some(StaticEnd {
+                sinkage_m: self.surface.local_m(c[0], SINKAGE_HALF_WIDTH_M) - (c[1] - r_rim),
+                vertical_reaction_n: sum / n.max(1) as f64,
+            });
+            // the drive starts: in mode `slip` at the prescribed travel speed
+            v[0] = self.drive_velocity_m_s[0];
+        }
         self.centre_m = c;
         self.velocity_m_s = v;
         if !(c[0].is_finite() && c[1].is_finite() && v[0].is_finite() && v[1].is_finite()) {
             return Err(RunError::WheelBlowUp { time_s: t });
         }
         if c[0] > self.reach_end || c[0] < 0.0 {
-            let transient = self.transient;
-            if t <= transient + sc.run.duration_s.min(transient) * 0.5 || c[0] < 0.0 {
+            let too_early = match (sc.run.transient_m, self.averaging_from_s) {
+                (_, None) => true,
+                (None, Some(_)) => {
+                    let transient = self.transient;
+                    t_drive <= transient + sc.run.duration_s.min(transient) * 0.5
+                }
+                (Some(_), Some(from)) => {
+                    t_drive - from <= sc.run.duration_s.min(from) * 0.5
+                }
+            };
+            if too_early || c[0] < 0.0 {
                 return Err(RunError::EndOfBin {
                     time_s: t,
                     x_m: c[0],
@@ -274,6 +368,8 @@ impl<'a> WheelPass<'a> {
             theta_rad: self.theta_rad,
             slip: self.slip,
             sinkage_m: self.sinkage_m,
+            static_phase: self.step < self.static_steps,
+            averaging: self.averaging_from_s.is_some(),
         }
     }
 
@@ -311,6 +407,7 @@ impl<'a> WheelPass<'a> {
         let n = steady.steps.max(1) as f64;
         let (slip, slip_std) = mean_std(steady.slip, steady.steps);
         let (sinkage, sinkage_std) = mean_std(steady.sinkage, steady.steps);
+        let (sinkage_bed_mean, _) = mean_std(steady.sinkage_bed_mean, steady.steps);
         let thrust = steady.thrust / n;
         let rolling = steady.rolling / n;
         let tractive = thrust - rolling;
@@ -336,6 +433,9 @@ impl<'a> WheelPass<'a> {
             slip_std,
             sinkage_m: sinkage,
             sinkage_std_m: sinkage_std,
+            sinkage_bed_mean_m: Some(sinkage_bed_mean),
+            static_sinkage_m: self.static_end.map(|s| s.sinkage_m),
+            static_vertical_reaction_n: self.static_end.map(|s| s.vertical_reaction_n),
             lug: LugShare {
                 thrust_n: thrust,
                 rolling_resistance_n: rolling,

@@ -102,6 +102,18 @@ pub struct RunResult {
     pub sinkage_m: f64,
     /// Its standard deviation (m).
     pub sinkage_std_m: f64,
+    /// Steady-state sinkage below the bed-mean initial surface (m), walls' margins excluded (see
+    /// [`super::measure`]); absent in results recorded before it was measured.
+    #[serde(default)]
+    pub sinkage_bed_mean_m: Option<f64>,
+    /// Sinkage at the end of the static phase (m), local definition as `sinkage_m`; only with
+    /// `run.static_s` > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub static_sinkage_m: Option<f64>,
+    /// Mean vertical reaction of the soil over the last quarter of the static phase (N): it
+    /// balances the vertical load once the wheel has come to rest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub static_vertical_reaction_n: Option<f64>,
     /// A single lug's thrust, rolling resistance, tractive force and efficiency.
     pub lug: LugShare,
     /// The wheel as a whole.

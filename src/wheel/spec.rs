@@ -93,9 +93,19 @@ pub struct RunParams {
     pub time_step_s: f64,
     /// Seed of the random bed fill.
     pub seed: u64,
-    /// Start-up transient discarded from the averages (s); default a third of the duration.
+    /// Start-up transient discarded from the averages (s), counted from the end of the static
+    /// phase; default a third of the duration.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub transient_s: Option<f64>,
+    /// Or the transient as the wheel's travel from where it was set down (m): averaging starts
+    /// once the centre has travelled this far. Not with `transient_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transient_m: Option<f64>,
+    /// Static phase of a testbed before the drive (s), default 0: the wheel is set down under its
+    /// vertical load and neither turns nor travels (ω = 0, v_x = 0, v_y free); then it is driven
+    /// for `duration_s`. The run lasts `static_s + duration_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub static_s: Option<f64>,
     /// Interval of the time series (s).
     pub sample_interval_s: f64,
     /// Interval of disc snapshots for VTK output (s); 0 = none.
@@ -220,6 +230,8 @@ fn preset_spec(name: &str) -> Result<ScenarioSpec, SpecError> {
         time_step_s: bed.world.time_step_s,
         seed: bed.seed,
         transient_s: None,
+        transient_m: None,
+        static_s: None,
         sample_interval_s: 0.005,
         snapshot_interval_s: 0.0,
     };
@@ -369,7 +381,10 @@ fn merge(base: &mut Value, patch: &Value, path: &str) -> Result<(), SpecError> {
 
 /// Keys that a scenario may leave out, so a preset's JSON does not show them.
 fn is_optional(path: &str) -> bool {
-    matches!(path, "soil.fill_height_m" | "run.transient_s")
+    matches!(
+        path,
+        "soil.fill_height_m" | "run.transient_s" | "run.transient_m" | "run.static_s"
+    )
 }
 
 /// Packing fraction assumed when a disc count is derived from a fill height.
@@ -449,6 +464,38 @@ impl ScenarioSpec {
                 ));
             }
         }
+        if let Some(d) = r.transient_m {
+            if r.transient_s.is_some() {
+                return Err(field(
+                    "run.transient_m",
+                    "give either `run.transient_s` (the transient as a time) or \
+                     `run.transient_m` (as a travel distance), not both",
+                ));
+            }
+            let room = self.soil.width_m - w.start_x_m;
+            if !(d.is_finite() && d >= 0.0 && d < room) {
+                return Err(field(
+                    "run.transient_m",
+                    format!(
+                        "must be ≥ 0 m and shorter than the bin ahead of the wheel ({room} m)"
+                    ),
+                ));
+            }
+        }
+        if let Some(st) = r.static_s {
+            if !(st.is_finite() && (0.0..=60.0).contains(&st)) {
+                return Err(field("run.static_s", "must be between 0 and 60 s"));
+            }
+            let total = st + r.duration_s;
+            if total / r.sample_interval_s > 100_000.0
+                || (r.snapshot_interval_s > 0.0 && total / r.snapshot_interval_s > 1000.0)
+            {
+                return Err(field(
+                    "run.static_s",
+                    "with the drive, would give more than 100000 samples or 1000 snapshots",
+                ));
+            }
+        }
         if let Some(h) = self.soil.fill_height_m {
             positive("soil.fill_height_m", h)?;
         }
@@ -523,9 +570,15 @@ impl ScenarioSpec {
         }
     }
 
-    /// The start-up transient (s).
+    /// The start-up transient (s), counted from the end of the static phase; with
+    /// `run.transient_m` the averaging starts by distance instead, and this is not used.
     pub fn transient_s(&self) -> f64 {
         self.run.transient_s.unwrap_or(self.run.duration_s / 3.0)
+    }
+
+    /// The static phase (s), 0 without one.
+    pub fn static_s(&self) -> f64 {
+        self.run.static_s.unwrap_or(0.0)
     }
 }
 
@@ -732,6 +785,22 @@ mod tests {
         assert!(serde_json::from_str::<Scenario>(&bad).is_err());
         let changed = s.modified(|sp| sp.wheel.friction = -1.0).unwrap_err();
         assert_eq!(changed.field().as_deref(), Some("wheel.friction"));
+    }
+
+    #[test]
+    fn a_transient_by_distance_and_a_static_phase_are_checked_and_hidden_at_their_default() {
+        let s = parse(r#"{"run": {"transient_m": 0.1, "static_s": 0.2}}"#).unwrap();
+        assert_eq!((s.run.transient_m, s.static_s()), (Some(0.1), 0.2));
+        let e = parse(r#"{"run": {"transient_m": 0.1, "transient_s": 0.2}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("run.transient_m"), "{e}");
+        assert!(e.to_string().contains("not both"), "{e}");
+        let e = parse(r#"{"run": {"transient_m": 5}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("run.transient_m"), "{e}");
+        let e = parse(r#"{"run": {"static_s": -1}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("run.static_s"), "{e}");
+        // the job identity of a preset is unchanged: the new keys are absent at their default
+        let json = serde_json::to_string(&preset("quick-standard").unwrap()).unwrap();
+        assert!(!json.contains("static_s") && !json.contains("transient_m"), "{json}");
     }
 
     #[test]
