@@ -24,11 +24,10 @@ fn terms(holder: &str, ms: u64) -> LeaseTerms {
 
 /// The quick preset at pull `pull_n`: a distinct job per pull.
 fn scenario(pull_n: f64) -> Scenario {
-    let s = preset("quick-standard")
+    preset("quick-standard")
         .unwrap()
         .modified(|s| s.wheel.pull_n = pull_n)
-        .unwrap();
-    s
+        .unwrap()
 }
 
 /// Runs `$body` (an async block using `url`) on each backend.

@@ -18,7 +18,9 @@ fn set_down_wheel_sinks_under_its_load_which_the_soil_balances_within_5_percent_
     );
     let r = &out.result;
     let load = r.inputs.wheel.vertical_load_n;
-    let static_sinkage = r.static_sinkage_m.expect("a static phase reports its sinkage");
+    let static_sinkage = r
+        .static_sinkage_m
+        .expect("a static phase reports its sinkage");
     let reaction = r.static_vertical_reaction_n.unwrap();
     eprintln!(
         "static sinkage {static_sinkage:.5} m, reaction {reaction:.3} N of {load} N; driven \
@@ -28,7 +30,11 @@ fn set_down_wheel_sinks_under_its_load_which_the_soil_balances_within_5_percent_
     // the wheel neither turned nor travelled while set down
     let x0 = r.inputs.wheel.start_x_m;
     for s in r.time_series.iter().filter(|s| s.time_s <= 0.3) {
-        assert_eq!(s.x_m, x0, "no travel in the static phase at t = {}", s.time_s);
+        assert_eq!(
+            s.x_m, x0,
+            "no travel in the static phase at t = {}",
+            s.time_s
+        );
         assert_eq!(s.slip, 0.0);
     }
     assert!(static_sinkage > 0.0, "the wheel sinks under its load");
@@ -45,7 +51,11 @@ fn set_down_wheel_sinks_under_its_load_which_the_soil_balances_within_5_percent_
         r.sinkage_m
     );
     // the window counts from the end of the static phase: 0.3 + 0.2 s to 0.9 s
-    assert!((r.steady_window_s[0] - 0.5).abs() < 1e-9, "{:?}", r.steady_window_s);
+    assert!(
+        (r.steady_window_s[0] - 0.5).abs() < 1e-9,
+        "{:?}",
+        r.steady_window_s
+    );
     assert!((r.steady_window_s[1] - 0.9).abs() < 1e-9);
 }
 
@@ -71,7 +81,11 @@ fn averaging_starts_when_the_wheel_has_travelled_transient_m_and_both_sinkages_a
         "window from {from:.4} s, first sample past {d} m at {:.4} s",
         first.time_s
     );
-    assert!(first.time_s >= from + dt - 1e-9, "{} < {from}", first.time_s);
+    assert!(
+        first.time_s >= from + dt - 1e-9,
+        "{} < {from}",
+        first.time_s
+    );
     assert!(first.time_s < from + dt + sample + 1e-9);
     assert!(from > 0.0);
     // the two sinkages measure the same rut from two data a fraction of a disc apart

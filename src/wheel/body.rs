@@ -77,7 +77,13 @@ impl<'a> WheelBody<'a> {
             velocity_m_s,
             omega_z_rad_s: -omega_rad_s,
             lugs: (0..shape.lug_count)
-                .map(|_| (Vec::with_capacity(shape.lug.vertices_m().len()), [0.0; 2], 0.0))
+                .map(|_| {
+                    (
+                        Vec::with_capacity(shape.lug.vertices_m().len()),
+                        [0.0; 2],
+                        0.0,
+                    )
+                })
                 .collect(),
             outer_m: shape.outer_radius_m(),
         };

@@ -40,8 +40,8 @@ use super::measure::{mean_std, Steady};
 use super::placement::{place, Surface, SINKAGE_HALF_WIDTH_M};
 use super::polygon::P2;
 use super::run::{
-    EndedBy, LugShare, Performance, RunError, RunOutput, RunResult, Sample, Snapshot,
-    WheelSummary, SCHEMA, WHEEL_SKIN_FRACTION,
+    EndedBy, LugShare, Performance, RunError, RunOutput, RunResult, Sample, Snapshot, WheelSummary,
+    SCHEMA, WHEEL_SKIN_FRACTION,
 };
 use super::spec::{Mode, Scenario};
 
@@ -290,7 +290,7 @@ impl<'a> WheelPass<'a> {
             steady.sinkage_bed_mean[1] += bed_sinkage * bed_sinkage;
             steady.speed += v[0];
         }
-        if step % self.sample_every == 0 || step + 1 == self.steps {
+        if step.is_multiple_of(self.sample_every) || step + 1 == self.steps {
             self.series.push(Sample {
                 time_s: t,
                 x_m: c[0],
@@ -337,9 +337,7 @@ impl<'a> WheelPass<'a> {
                     let transient = self.transient;
                     t_drive <= transient + sc.run.duration_s.min(transient) * 0.5
                 }
-                (Some(_), Some(from)) => {
-                    t_drive - from <= sc.run.duration_s.min(from) * 0.5
-                }
+                (Some(_), Some(from)) => t_drive - from <= sc.run.duration_s.min(from) * 0.5,
             };
             if too_early || c[0] < 0.0 {
                 return Err(RunError::EndOfBin {

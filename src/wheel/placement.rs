@@ -133,7 +133,8 @@ pub fn place(scenario: &Scenario, surface: &Surface) -> Placement {
     ];
     let mut velocity_m_s = [0.0, 0.0];
     if wp.mode == Mode::Slip {
-        velocity_m_s[0] = (1.0 - wp.slip) * wp.angular_velocity_deg_s.to_radians() * wp.rim_radius_m;
+        velocity_m_s[0] =
+            (1.0 - wp.slip) * wp.angular_velocity_deg_s.to_radians() * wp.rim_radius_m;
     }
     Placement {
         centre_m,
@@ -153,7 +154,7 @@ mod tests {
                 let x = 0.005 + 0.01 * i as f64;
                 let y = if (x - 0.30).abs() < 0.006 {
                     0.12
-                } else if x < 0.05 || x > 0.55 {
+                } else if !(0.05..=0.55).contains(&x) {
                     0.13
                 } else {
                     0.10

@@ -225,13 +225,13 @@ pub fn run(
     loop {
         let stepped = pass.step()?;
         let done = pass.state().step;
-        if snapshot_every > 0 && done % snapshot_every == 0 {
+        if snapshot_every > 0 && done.is_multiple_of(snapshot_every) {
             snapshots.push(pass.snapshot());
         }
         if let Stepped::Over(_) = stepped {
             break;
         }
-        if (done - 1) % progress_every == 0 && !progress(done as f64 / steps as f64) {
+        if (done - 1).is_multiple_of(progress_every) && !progress(done as f64 / steps as f64) {
             return Err(RunError::Cancelled);
         }
     }

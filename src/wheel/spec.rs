@@ -476,9 +476,7 @@ impl ScenarioSpec {
             if !(d.is_finite() && d >= 0.0 && d < room) {
                 return Err(field(
                     "run.transient_m",
-                    format!(
-                        "must be ≥ 0 m and shorter than the bin ahead of the wheel ({room} m)"
-                    ),
+                    format!("must be ≥ 0 m and shorter than the bin ahead of the wheel ({room} m)"),
                 ));
             }
         }
@@ -800,7 +798,10 @@ mod tests {
         assert_eq!(e.field().as_deref(), Some("run.static_s"), "{e}");
         // the job identity of a preset is unchanged: the new keys are absent at their default
         let json = serde_json::to_string(&preset("quick-standard").unwrap()).unwrap();
-        assert!(!json.contains("static_s") && !json.contains("transient_m"), "{json}");
+        assert!(
+            !json.contains("static_s") && !json.contains("transient_m"),
+            "{json}"
+        );
     }
 
     #[test]
