@@ -14,6 +14,7 @@ mod scaleout;
 mod shared_beds;
 mod store;
 mod store_typed;
+mod testbed;
 mod wake;
 mod wheel_pass;
 mod worker_shutdown;
