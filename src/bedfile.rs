@@ -144,7 +144,7 @@ pub fn prepare(spec: &BedSpec) -> Result<(World, SettleReport)> {
 
 /// Prepares the bed of `spec`, reporting the settled fraction of its settling time limit (0–1)
 /// to `progress`. A callback rather than a bar: the service's workers settle beds too, and only
-/// the CLI draws bars (see [`crate::progress::settling`]).
+/// the CLI draws bars (see [`crate::cli::progress::settling`]).
 pub fn prepare_with(
     spec: &BedSpec,
     progress: &mut dyn FnMut(f64),

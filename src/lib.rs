@@ -7,16 +7,11 @@
 pub use lugdem_dem as dem;
 
 pub mod api;
+pub mod artefacts;
 pub mod bedfile;
-pub mod bench;
-pub mod bench_api;
-pub mod bench_diagnosis;
-pub mod bench_workers;
 pub mod cli;
 pub mod diagnosis;
-pub mod output;
-pub mod progress;
 pub mod queue;
-pub mod report;
+pub mod render;
 pub mod store;
 pub mod wheel;

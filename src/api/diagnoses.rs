@@ -18,7 +18,7 @@ use serde_json::{json, Value};
 use super::error::ApiError;
 use super::jobs::{MAX_DISCS, MAX_DURATION_S};
 use super::AppState;
-use crate::diagnosis::report::DiagnosisReport;
+use crate::diagnosis::report_schema::DiagnosisReport;
 use crate::diagnosis::scenarios::point_scenario;
 use crate::diagnosis::{DiagnosisError, MeasuredData, Settings};
 use crate::store::diagnoses::{self, Diagnosis};
@@ -174,8 +174,8 @@ pub async fn report_html(
             "diagnosis {id}: {e}"
         )))
     })?;
-    let plots = crate::output::diagnosis::plots(&report);
-    let page = crate::output::diagnosis::html(&report, &plots);
+    let plots = crate::artefacts::diagnosis::plots(&report);
+    let page = crate::artefacts::diagnosis::html(&report, &plots);
     Ok(([(header::CONTENT_TYPE, "text/html; charset=utf-8")], page).into_response())
 }
 

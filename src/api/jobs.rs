@@ -344,7 +344,7 @@ pub async fn plot(
         .await?
         .ok_or_else(|| ApiError::not_found("result (the job is not done)"))?;
     let lug = job.scenario.lug_shape().name();
-    let svg = crate::output::plots::result_plot(&result, lug, name)
+    let svg = crate::artefacts::plots::result_plot(&result, lug, name)
         .map_err(|e| {
             tracing::error!("plotting job {id}: {e:#}");
             ApiError::from(crate::store::StoreError::Corrupt("plot failed".into()))

@@ -90,6 +90,6 @@ pub async fn preview(
     let lug = lugs::get(&s.store, id)
         .await?
         .ok_or_else(|| ApiError::not_found("lug"))?;
-    let svg = crate::report::lug_preview::lug_preview_svg(&lug.name, &lug.vertices_m, 0.21);
+    let svg = crate::render::lug_preview::lug_preview_svg(&lug.name, &lug.vertices_m, 0.21);
     Ok(([(axum::http::header::CONTENT_TYPE, "image/svg+xml")], svg).into_response())
 }

@@ -12,8 +12,8 @@ use std::path::PathBuf;
 use anyhow::{anyhow, bail, Result};
 
 use crate::bedfile;
+use crate::cli::progress;
 use crate::dem::{presets, ContactLaw};
-use crate::progress;
 
 use super::run_cmd;
 

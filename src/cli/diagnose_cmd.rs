@@ -4,11 +4,11 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 
+use crate::artefacts::diagnosis::write_diagnosis;
 use crate::bedfile;
-use crate::diagnosis::report::CandidateSpec;
+use crate::cli::progress;
+use crate::diagnosis::report_schema::CandidateSpec;
 use crate::diagnosis::{diagnose, DemSimulator, Effect, MeasuredData, Settings};
-use crate::output::diagnosis::write_diagnosis;
-use crate::progress;
 use crate::wheel::spec::Scenario;
 
 /// Arguments of `lugdem diagnose`.

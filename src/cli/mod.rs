@@ -25,9 +25,10 @@ macro_rules! out {
 }
 
 mod bed_cmd;
-mod bench_cmd;
+pub mod bench;
 mod diagnose_cmd;
 mod presets_cmd;
+pub mod progress;
 mod run_cmd;
 mod serve_cmd;
 mod sweep_cmd;
@@ -54,7 +55,7 @@ enum Command {
     /// Fill and settle a bed, and save it for later runs.
     Bed(bed_cmd::Args),
     /// Measure the DEM kernel's speed (JSON lines on standard output).
-    Bench(bench_cmd::Args),
+    Bench(bench::Args),
     /// Run one lugged wheel over a settled bed and write its results.
     Run(run_cmd::Args),
     /// Run lug sections × pulls in parallel; pull–slip and sinkage–pull tables and plots.
@@ -97,7 +98,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Presets(a) => presets_cmd::run(a),
         Command::Bed(a) => bed_cmd::run(a),
-        Command::Bench(a) => bench_cmd::run(a),
+        Command::Bench(a) => bench::run(a),
         Command::Run(a) => run_cmd::run(a),
         Command::Sweep(a) => sweep_cmd::run(a),
         Command::Synth(a) => synth_cmd::run(a),

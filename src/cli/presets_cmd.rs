@@ -3,8 +3,8 @@
 //! own weight.
 
 use crate::bedfile;
+use crate::cli::progress;
 use crate::dem::presets;
-use crate::progress;
 use crate::wheel::spec;
 use anyhow::Result;
 

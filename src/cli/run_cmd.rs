@@ -4,9 +4,9 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 
+use crate::artefacts;
 use crate::bedfile;
-use crate::output;
-use crate::progress;
+use crate::cli::progress;
 use crate::wheel::{run, spec};
 
 /// Arguments of `lugdem run`.
@@ -45,7 +45,7 @@ pub fn run(args: Args) -> Result<()> {
     });
     pb.finish_and_clear();
     let out = out?;
-    output::write_run(&out, &args.out)?;
+    artefacts::write_run(&out, &args.out)?;
     let r = &out.result;
     outln!(
         "slip {:.3}  sinkage {:.4} m  lug: thrust {:.3} N, rolling resistance {:.3} N, tractive force {:.3} N ({:.0}%)  net traction {:.3} N  [{} discs, {} steps, {:.1} s]",

@@ -6,9 +6,9 @@ use std::sync::Mutex;
 
 use anyhow::{anyhow, Context, Result};
 
+use crate::artefacts;
 use crate::bedfile;
-use crate::output;
-use crate::progress;
+use crate::cli::progress;
 use crate::wheel::spec::LugSpec;
 use crate::wheel::sweep::{self, Row};
 
@@ -66,7 +66,7 @@ pub fn run(args: Args) -> Result<()> {
         match r {
             Ok(out) => {
                 if args.runs {
-                    output::write_run(&out, &args.out.join("runs").join(&p.label))?;
+                    artefacts::write_run(&out, &args.out.join("runs").join(&p.label))?;
                 }
                 rows.push(Row::of(&out));
             }
@@ -76,7 +76,7 @@ pub fn run(args: Args) -> Result<()> {
     if rows.is_empty() {
         return Err(anyhow!("every run of the sweep failed"));
     }
-    output::sweep::write(&rows, &args.out)?;
-    out!("{}", output::sweep::rows_table(&rows))?;
+    artefacts::sweep::write(&rows, &args.out)?;
+    out!("{}", artefacts::sweep::rows_table(&rows))?;
     Ok(())
 }

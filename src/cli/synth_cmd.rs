@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 
+use crate::cli::progress;
 use crate::diagnosis::synth::{synthesize, SynthSpec};
-use crate::progress;
 
 use super::diagnose_cmd::dem_simulator;
 

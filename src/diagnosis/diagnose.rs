@@ -35,7 +35,7 @@ use std::time::Instant;
 use super::data::MeasuredData;
 use super::gap::breakdown;
 use super::observe::Simulator;
-use super::report::{DiagnosisReport, Settings, REPORT_SCHEMA};
+use super::report_schema::{DiagnosisReport, Settings, REPORT_SCHEMA};
 use super::DiagnosisError;
 
 pub mod baseline;

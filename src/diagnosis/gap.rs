@@ -333,16 +333,16 @@ pub struct BreakdownRow {
     /// Residuals in the group.
     pub n: usize,
     /// The group's χ².
-    #[serde(deserialize_with = "super::report::nan_null")]
+    #[serde(deserialize_with = "super::report_schema::nan_null")]
     pub chi2: f64,
     /// Its share of the total χ².
-    #[serde(deserialize_with = "super::report::nan_null")]
+    #[serde(deserialize_with = "super::report_schema::nan_null")]
     pub share: f64,
     /// The group's own normalised RMS.
-    #[serde(deserialize_with = "super::report::nan_null")]
+    #[serde(deserialize_with = "super::report_schema::nan_null")]
     pub gap: f64,
     /// Mean signed residual: positive when the measurement is above the simulation.
-    #[serde(deserialize_with = "super::report::nan_null")]
+    #[serde(deserialize_with = "super::report_schema::nan_null")]
     pub mean_residual: f64,
 }
 

@@ -21,7 +21,7 @@ pub mod effects;
 pub mod gap;
 pub mod observe;
 pub mod optimise;
-pub mod report;
+pub mod report_schema;
 pub mod scenarios;
 pub mod synth;
 
@@ -29,7 +29,7 @@ pub use data::MeasuredData;
 pub use diagnose::diagnose;
 pub use effects::Effect;
 pub use observe::{DemSimulator, SimObservables, Simulator};
-pub use report::{DiagnosisReport, Settings};
+pub use report_schema::{DiagnosisReport, Settings};
 
 use thiserror::Error;
 

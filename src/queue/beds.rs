@@ -8,7 +8,7 @@
 //! lock, the store is read again: the bed may have been settled while this worker waited.
 //!
 //! Settling reports its progress to a callback, never to a bar: a worker has no terminal, and the
-//! CLI draws its own bars ([`crate::progress::settling`]).
+//! CLI draws its own bars ([`crate::cli::progress::settling`]).
 
 use std::collections::HashMap;
 use std::path::Path;

@@ -65,7 +65,9 @@ impl Work for JobWork {
             });
             match out {
                 Ok(out) => match serde_json::to_string(&out.result) {
-                    Ok(json) => Ran::Done((json, crate::output::csv::lug_forces_csv(&out.result))),
+                    Ok(json) => {
+                        Ran::Done((json, crate::artefacts::csv::lug_forces_csv(&out.result)))
+                    }
                     Err(e) => Ran::Failed(format!("writing result.json: {e}")),
                 },
                 Err(RunError::Cancelled) => Ran::Stopped,

@@ -17,7 +17,7 @@ use nalgebra::DVector;
 use super::super::effects::{Effect, ProfileForm};
 use super::super::gap::{chi2, Scatter};
 use super::super::optimise::compass_search;
-use super::super::report::Settings;
+use super::super::report_schema::Settings;
 use super::super::DiagnosisError;
 use super::plan::Plan;
 use super::runner::{Model, PointSims, Runner};

@@ -14,7 +14,7 @@ use std::collections::BTreeMap;
 use nalgebra::DVector;
 
 use super::super::gap::{group_key, Band, Observable, Residual};
-use super::super::report::PatternCheck;
+use super::super::report_schema::PatternCheck;
 
 /// A group of the breakdown: (observable, high pull, lug band).
 type Group = (Observable, bool, Option<Band>);

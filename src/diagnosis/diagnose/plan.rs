@@ -16,7 +16,7 @@ use crate::wheel::spec::Scenario;
 use super::super::data::MeasuredData;
 use super::super::gap::{observations, residuals, Observation, Residual, Scatter};
 use super::super::observe::{SimObservables, Simulator};
-use super::super::report::Settings;
+use super::super::report_schema::Settings;
 use super::super::scenarios::point_scenario;
 use super::super::DiagnosisError;
 use super::runner::Runner;

@@ -3,7 +3,7 @@
 
 use super::super::data::{lug_name, MeasuredData};
 use super::super::gap::Residual;
-use super::super::report::{ObservationRow, PointReport};
+use super::super::report_schema::{ObservationRow, PointReport};
 use super::plan::Plan;
 
 /// One row per point; `base` and `winner` are residuals over every observation, in the same

@@ -18,7 +18,7 @@ use nalgebra::DVector;
 
 use super::super::effects::Effect;
 use super::super::gap::{chi2, gap, Scatter};
-use super::super::report::{CandidateResult, TraceRow};
+use super::super::report_schema::{CandidateResult, TraceRow};
 use super::baseline::Gap;
 use super::fit::CandidateFit;
 use super::plan::Plan;

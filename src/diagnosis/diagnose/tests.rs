@@ -5,7 +5,7 @@ use super::diagnose;
 use crate::dem::ContactLaw;
 use crate::diagnosis::effects::{Effect, ProfileForm};
 use crate::diagnosis::observe::{SimObservables, Simulator};
-use crate::diagnosis::report::{CandidateSpec, DiagnosisReport, Settings};
+use crate::diagnosis::report_schema::{CandidateSpec, DiagnosisReport, Settings};
 use crate::diagnosis::synth::{synthesize, SynthPoint, SynthSpec, TruthEffect};
 use crate::diagnosis::{DiagnosisError, MeasuredData};
 use crate::wheel::measure::LugForceBin;

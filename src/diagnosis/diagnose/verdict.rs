@@ -13,7 +13,7 @@
 
 use std::collections::BTreeMap;
 
-use super::super::report::{Settings, Verdict};
+use super::super::report_schema::{Settings, Verdict};
 use super::baseline::Gap;
 use super::rank::Ranked;
 use super::runner::PointSims;

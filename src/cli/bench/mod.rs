@@ -1,13 +1,17 @@
 //! `lugdem bench`: JSON lines of the kernel's speed on 1 and 2 threads, and of the other
 //! scenarios (a seed-scale pass, the API under load, a cluster of workers).
 
+pub mod api;
+pub mod diagnosis;
+pub mod kernel;
+pub mod workers;
+
 use std::path::PathBuf;
 
 use anyhow::Result;
 
 use crate::bedfile;
-use crate::bench;
-use crate::progress;
+use crate::cli::progress;
 
 /// What to measure.
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -62,7 +66,7 @@ pub fn run(args: Args) -> Result<()> {
         let rt = tokio::runtime::Builder::new_multi_thread()
             .enable_all()
             .build()?;
-        let line = rt.block_on(crate::bench_api::api_load(2000, args.cache.clone()))?;
+        let line = rt.block_on(api::api_load(2000, args.cache.clone()))?;
         outln!("{}", serde_json::to_string(&line)?)?;
         return Ok(());
     }
@@ -72,8 +76,7 @@ pub fn run(args: Args) -> Result<()> {
             evaluations: args.evaluations,
             ..Default::default()
         };
-        let lines =
-            crate::bench_diagnosis::run_blind(&sim, &settings, args.tests_per_point, &args.out)?;
+        let lines = diagnosis::run_blind(&sim, &settings, args.tests_per_point, &args.out)?;
         let hits = lines.iter().filter(|l| l.hit).count();
         let shrinks: Vec<f64> = lines
             .iter()
@@ -95,11 +98,7 @@ pub fn run(args: Args) -> Result<()> {
         let rt = tokio::runtime::Builder::new_multi_thread()
             .enable_all()
             .build()?;
-        let lines = rt.block_on(crate::bench_workers::workers(
-            url,
-            &args.threads,
-            args.cache.clone(),
-        ))?;
+        let lines = rt.block_on(workers::workers(url, &args.threads, args.cache.clone()))?;
         for line in &lines {
             outln!("{}", serde_json::to_string(line)?)?;
         }
@@ -113,16 +112,16 @@ pub fn run(args: Args) -> Result<()> {
         return Ok(());
     }
     if let Scenario::Seed = args.scenario {
-        let scenario = bench::seed_scenario();
+        let scenario = kernel::seed_scenario();
         let settled =
             progress::settling(|p| bedfile::cached_with(&scenario.bed_spec(), &args.cache, p))?;
-        let line = bench::scenario("seed-preliminary", &scenario, &settled)?;
+        let line = kernel::scenario("seed-preliminary", &scenario, &settled)?;
         outln!("{}", serde_json::to_string(&line)?)?;
         return Ok(());
     }
     let settled =
-        progress::settling(|p| bedfile::cached_with(&bench::kernel_bed_spec(), &args.cache, p))?;
-    for line in bench::kernel(&settled, args.steps, &args.threads, args.repeats)? {
+        progress::settling(|p| bedfile::cached_with(&kernel::kernel_bed_spec(), &args.cache, p))?;
+    for line in kernel::kernel(&settled, args.steps, &args.threads, args.repeats)? {
         outln!("{}", serde_json::to_string(&line)?)?;
     }
     Ok(())

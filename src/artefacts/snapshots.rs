@@ -3,7 +3,7 @@
 use anyhow::Result;
 
 use crate::dem::Disc;
-use crate::report::{bed_svg, discs_vtp, polylines_vtp, pvd, DiscPoint, Picture};
+use crate::render::{bed_svg, discs_vtp, polylines_vtp, pvd, DiscPoint, Picture};
 use crate::wheel::geometry::WheelShape;
 use crate::wheel::run::{RunOutput, Snapshot};
 

@@ -1,4 +1,6 @@
-//! Report artefacts for a wheel-pass simulation, produced as in-memory text.
+//! Drawing: charts, bed pictures, lug previews and VTK text, each a pure function from data to a
+//! `String`. What files a run, a sweep or a diagnosis consists of is [`crate::artefacts`]'s
+//! business; this module only draws.
 //!
 //! Everything here is a pure function from data to a `String`; writing the
 //! strings to disk (or serving them over HTTP) is the caller's business, so

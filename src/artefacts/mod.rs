@@ -1,4 +1,6 @@
-//! Writing a run's results to a directory:
+//! A run's, a sweep's and a diagnosis's artefacts: which files they consist of, rendered by pure
+//! functions ([`run_files`], [`result_files`]: the CLI writes them, the queue stores the CSV, the
+//! API serves them one by one) and drawn with [`crate::render`]. A run's files:
 //!
 //! * `result.json`: the numbers (schema `lugdem.run/1`), inputs echoed;
 //! * `lug_forces.csv`, `time_series.csv`;

@@ -2,7 +2,7 @@
 
 use anyhow::Result;
 
-use crate::report::{line_chart_svg, Chart, Series};
+use crate::render::{line_chart_svg, Chart, Series};
 use crate::wheel::measure::LugForceBin;
 use crate::wheel::run::{RunOutput, RunResult, Sample};
 
@@ -54,7 +54,7 @@ pub fn result_plot(r: &RunResult, lug: &str, stem: &str) -> Result<Option<String
         series: &series,
     }) {
         Ok(svg) => Ok(Some(svg)),
-        Err(crate::report::ReportError::NoData(_)) => Ok(None),
+        Err(crate::render::ReportError::NoData(_)) => Ok(None),
         Err(e) => Err(e.into()),
     }
 }

@@ -111,7 +111,7 @@ pub fn run_blind(
         let (data, _truth_file) = synthesize(&spec, sim, &|_| {}, &|| false)?;
         let report = diagnose(&data, settings, sim, &|_| {}, &|| false)?;
         let name = truth.map_or("control", |t| t.0.name());
-        crate::output::diagnosis::write_diagnosis(&report, &out.join(name))?;
+        crate::artefacts::diagnosis::write_diagnosis(&report, &out.join(name))?;
         let v = &report.verdict;
         let line = BlindLine {
             truth: truth.map(|t| t.0),

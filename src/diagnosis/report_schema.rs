@@ -1,4 +1,5 @@
-//! What a diagnosis reports (report.json, schema `lugdem.diagnosis/1`).
+//! The types of a diagnosis's report.json (schema `lugdem.diagnosis/1`): what a diagnosis
+//! reports. Rendering it as files is [`crate::artefacts::diagnosis`].
 
 use std::collections::BTreeMap;
 

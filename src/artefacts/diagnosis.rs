@@ -12,8 +12,8 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 
-use crate::diagnosis::report::{DiagnosisReport, PointReport};
-use crate::report::{grouped_bar_chart_svg, line_chart_svg, Chart, Series};
+use crate::diagnosis::report_schema::{DiagnosisReport, PointReport};
+use crate::render::{grouped_bar_chart_svg, line_chart_svg, Chart, Series};
 
 /// Writes the report files into `dir` (created if needed).
 pub fn write_diagnosis(report: &DiagnosisReport, dir: &Path) -> Result<()> {
@@ -214,11 +214,12 @@ pub fn plots(r: &DiagnosisReport) -> Vec<(String, String)> {
             if rows.is_empty() {
                 continue;
             }
-            let line = |f: &dyn Fn(&&crate::diagnosis::report::ObservationRow) -> Option<f64>| {
-                rows.iter()
-                    .filter_map(|o| Some((o.at?, f(o)?)))
-                    .collect::<Vec<_>>()
-            };
+            let line =
+                |f: &dyn Fn(&&crate::diagnosis::report_schema::ObservationRow) -> Option<f64>| {
+                    rows.iter()
+                        .filter_map(|o| Some((o.at?, f(o)?)))
+                        .collect::<Vec<_>>()
+                };
             series.push(Series {
                 name: format!("{short} measured"),
                 points: line(&|o| Some(o.measured)),

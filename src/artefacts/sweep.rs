@@ -5,7 +5,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 
-use crate::report::{grouped_bar_chart_svg, line_chart_svg, Chart, Series};
+use crate::render::{grouped_bar_chart_svg, line_chart_svg, Chart, Series};
 use crate::wheel::sweep::Row;
 
 /// The rows as CSV.
