@@ -125,9 +125,9 @@ async fn find(s: &AppState, id: i64) -> Result<Diagnosis, ApiError> {
     responses((status = 202, body = Diagnosis), (status = 422, body = super::error::ErrorBody), (status = 429, body = super::error::ErrorBody)))]
 pub async fn create(
     State(s): State<AppState>,
-    body: Result<Json<NewDiagnosis>, JsonRejection>,
+    body: Result<Json<serde_json::Value>, JsonRejection>,
 ) -> Result<Response, ApiError> {
-    let Json(new) = body?;
+    let new: NewDiagnosis = super::error::object_body(body)?;
     let request = checked(new)?;
     if crate::store::lease::queued_count(&s.store, &diagnoses::TABLE).await? + 1 > s.queue_capacity
     {

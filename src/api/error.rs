@@ -64,6 +64,16 @@ impl ApiError {
         }
     }
 
+    /// 405: the path exists, the method does not.
+    pub fn method_not_allowed() -> ApiError {
+        ApiError {
+            status: StatusCode::METHOD_NOT_ALLOWED,
+            code: "method_not_allowed",
+            message: "this path does not take that method (see /api/openapi.json)".into(),
+            field: None,
+        }
+    }
+
     /// 401: a write without the API token.
     pub fn unauthorized() -> ApiError {
         ApiError {
@@ -134,7 +144,16 @@ impl From<JsonRejection> for ApiError {
             JsonRejection::BytesRejection(_) => (StatusCode::PAYLOAD_TOO_LARGE, "body_too_large"),
             _ => (StatusCode::BAD_REQUEST, "bad_request"),
         };
-        let message = r.body_text();
+        let message = if status == StatusCode::PAYLOAD_TOO_LARGE {
+            format!(
+                "the request body is larger than this endpoint accepts: {} KiB ({} KiB for \
+                 POST /api/diagnoses)",
+                super::BODY_LIMIT / 1024,
+                super::DIAGNOSIS_BODY_LIMIT / 1024
+            )
+        } else {
+            r.body_text()
+        };
         let field = rejected_field(&message);
         ApiError {
             status,
@@ -142,6 +161,45 @@ impl From<JsonRejection> for ApiError {
             message,
             field,
         }
+    }
+}
+
+/// Reads a JSON body as `T` only if it is an object: serde's derived structs also read a
+/// positional array (`[1]` as `{"lug_id": 1}`), which no client means. Answers 422 with the
+/// usual error shape otherwise, naming the field serde refused.
+pub fn object_body<T: serde::de::DeserializeOwned>(
+    body: Result<axum::Json<serde_json::Value>, JsonRejection>,
+) -> Result<T, ApiError> {
+    let axum::Json(value) = body?;
+    if !value.is_object() {
+        return Err(ApiError::invalid(
+            "invalid_body",
+            format!(
+                "the body must be a JSON object of named fields, not {}",
+                kind(&value)
+            ),
+            None,
+        ));
+    }
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let path = e.path().to_string();
+        let message = e.into_inner().to_string();
+        let field = Some(path)
+            .filter(|p| p != ".")
+            .or_else(|| rejected_field(&message));
+        ApiError::invalid("invalid_field", message, field)
+    })
+}
+
+/// What a JSON value is, for messages.
+fn kind(v: &serde_json::Value) -> &'static str {
+    match v {
+        serde_json::Value::Array(_) => "an array",
+        serde_json::Value::String(_) => "a string",
+        serde_json::Value::Number(_) => "a number",
+        serde_json::Value::Bool(_) => "a boolean",
+        serde_json::Value::Null => "null",
+        serde_json::Value::Object(_) => "an object",
     }
 }
 

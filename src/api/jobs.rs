@@ -202,9 +202,9 @@ pub(crate) async fn queue_full(s: &AppState, adding: i64) -> Result<Option<Respo
     responses((status = 202, body = JobView), (status = 200, description = "an identical spec: the existing job", body = JobView), (status = 422, body = super::error::ErrorBody), (status = 429, body = super::error::ErrorBody)))]
 pub async fn create(
     State(s): State<AppState>,
-    body: Result<Json<NewJob>, JsonRejection>,
+    body: Result<Json<serde_json::Value>, JsonRejection>,
 ) -> Result<Response, ApiError> {
-    let Json(new) = body?;
+    let new: NewJob = super::error::object_body(body)?;
     let fields = RunFields {
         preset: new.preset.as_deref(),
         wheel: new.wheel.as_ref(),

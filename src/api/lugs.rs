@@ -29,9 +29,9 @@ pub struct NewLug {
     responses((status = 201, body = Lug), (status = 409, body = super::error::ErrorBody), (status = 422, body = super::error::ErrorBody)))]
 pub async fn create(
     State(s): State<AppState>,
-    body: Result<Json<NewLug>, JsonRejection>,
+    body: Result<Json<serde_json::Value>, JsonRejection>,
 ) -> Result<(StatusCode, Json<Lug>), ApiError> {
-    let Json(new) = body?;
+    let new: NewLug = super::error::object_body(body)?;
     let name = new.name.trim();
     if name.is_empty() || name.chars().count() > 64 {
         return Err(ApiError::invalid(

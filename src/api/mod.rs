@@ -37,6 +37,7 @@ use serde_json::json;
 use tokio::sync::Notify;
 
 use crate::store::Store;
+use error::ApiError;
 
 /// Largest request body (bytes).
 pub const BODY_LIMIT: usize = 64 * 1024;
@@ -86,6 +87,9 @@ pub fn app(state: AppState) -> Router {
         )
         .merge(openapi::routes())
         .merge(static_files::routes())
+        // every answer is the JSON error shape, the router's own too
+        .fallback(|| async { ApiError::not_found("route") })
+        .method_not_allowed_fallback(|| async { ApiError::method_not_allowed() })
         .layer(DefaultBodyLimit::max(BODY_LIMIT))
         .layer(tower_http::trace::TraceLayer::new_for_http())
         .layer(axum::middleware::from_fn_with_state(

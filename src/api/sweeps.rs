@@ -52,9 +52,9 @@ pub struct NewSweep {
 #[utoipa::path(post, path = "/api/sweeps", request_body = NewSweep, tag = "sweeps", responses((status = 202, description = "{id, job_ids}", body = Object), (status = 422, body = super::error::ErrorBody), (status = 429, body = super::error::ErrorBody)))]
 pub async fn create(
     State(s): State<AppState>,
-    body: Result<Json<NewSweep>, JsonRejection>,
+    body: Result<Json<serde_json::Value>, JsonRejection>,
 ) -> Result<Response, ApiError> {
-    let Json(new) = body?;
+    let new: NewSweep = super::error::object_body(body)?;
     if new.lug_ids.is_empty() {
         return Err(ApiError::invalid(
             "invalid_field",

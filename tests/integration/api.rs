@@ -589,3 +589,60 @@ each_backend!(
         assert_eq!(s, StatusCode::NOT_FOUND);
     }
 );
+
+/// A client reading any error gets the JSON error shape: the router's own 404 and 405, and a 413
+/// that states the limit; a body that is an array where an object is meant is refused instead of
+/// being read positionally (`[1]` as `{"lug_id": 1}`), and creates nothing.
+#[tokio::test]
+async fn every_error_is_json_and_a_positional_array_body_is_refused_not_read() {
+    let t = spawn_app("sqlite::memory:", 100).await;
+    let shape = |v: &Value| {
+        v["error"]["code"]
+            .as_str()
+            .map(str::to_string)
+            .zip(v["error"]["message"].as_str().map(str::to_string))
+    };
+    let (s, v, text) = t.call("GET", "/api/no-such-thing", None).await;
+    assert_eq!(s, StatusCode::NOT_FOUND, "{text}");
+    assert_eq!(
+        shape(&v).map(|(c, _)| c).as_deref(),
+        Some("not_found"),
+        "{text}"
+    );
+    let (s, v, text) = t.call("PUT", "/api/lugs", Some("{}")).await;
+    assert_eq!(s, StatusCode::METHOD_NOT_ALLOWED, "{text}");
+    assert_eq!(
+        shape(&v).map(|(c, _)| c).as_deref(),
+        Some("method_not_allowed"),
+        "{text}"
+    );
+    let big = format!(r#"{{"name": "{}", "vertices_m": []}}"#, "x".repeat(100_000));
+    let (s, v, text) = t.call("POST", "/api/lugs", Some(&big)).await;
+    assert_eq!(s, StatusCode::PAYLOAD_TOO_LARGE);
+    let (code, message) = shape(&v).unwrap_or_else(|| panic!("not the error shape: {text}"));
+    assert_eq!(code, "body_too_large");
+    assert!(message.contains("64 KiB"), "{message}");
+    for (path, body) in [
+        ("/api/jobs", "[1]"),
+        ("/api/lugs", r#"["w", [[0, 0], [0.01, 0], [0, 0.02]]]"#),
+        ("/api/sweeps", "[[1], [7.4]]"),
+        ("/api/diagnoses", "[]"),
+        ("/api/jobs", "7"),
+    ] {
+        let (s, v, text) = t.call("POST", path, Some(body)).await;
+        assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY, "{path} {body}: {text}");
+        assert_eq!(v["error"]["code"], "invalid_body", "{path} {body}: {text}");
+    }
+    let (_, v, _) = t.call("GET", "/api/jobs", None).await;
+    assert_eq!(
+        v.as_array().map(Vec::len),
+        Some(0),
+        "no job from a refused body"
+    );
+    let (_, v, _) = t.call("GET", "/api/lugs", None).await;
+    assert_eq!(
+        v.as_array().map(Vec::len),
+        Some(4),
+        "no lug from a refused body"
+    );
+}
