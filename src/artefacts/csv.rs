@@ -32,12 +32,7 @@ mod tests {
 
     #[test]
     fn the_csv_exports_have_one_named_column_per_field_and_one_row_per_record() {
-        let json = std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/tests/fixtures/golden/quick-linear.result.json"
-        ))
-        .unwrap();
-        let r: RunResult = serde_json::from_str(&json).unwrap();
+        let r = crate::artefacts::recorded_result();
         let csv = lug_forces_csv(&r);
         let mut lines = csv.lines();
         assert_eq!(

@@ -59,3 +59,14 @@ pub fn write_run(out: &RunOutput, dir: &Path) -> Result<()> {
     }
     Ok(())
 }
+
+/// A stored result to render in tests: the recorded quick-linear pass of the golden test.
+#[cfg(test)]
+pub(crate) fn recorded_result() -> RunResult {
+    let json = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/golden/quick-linear.result.json"
+    ))
+    .expect("the golden fixture is in the repository");
+    serde_json::from_str(&json).expect("the golden fixture is a result.json")
+}

@@ -134,12 +134,7 @@ mod tests {
 
     #[test]
     fn each_plot_is_drawn_alone_by_its_stem_and_an_unknown_stem_is_none() {
-        let json = std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/tests/fixtures/golden/quick-linear.result.json"
-        ))
-        .unwrap();
-        let r: RunResult = serde_json::from_str(&json).unwrap();
+        let r = crate::artefacts::recorded_result();
         let all = result_plots(&r, "type-1").unwrap();
         assert_eq!(
             all.iter().map(|(s, _)| s.as_str()).collect::<Vec<_>>(),
