@@ -55,11 +55,9 @@ async fn serve(args: Args) -> Result<()> {
         .await
         .with_context(|| format!("opening {}", redact(&args.database)))?;
     let wake = Arc::new(Notify::new());
-    let requeued = reclaim_orphans_of_this_host(&store).await?;
-    if requeued > 0 {
-        eprintln!(
-            "{requeued} job(s) interrupted when a process of this machine died are queued again"
-        );
+    let reclaimed = reclaim_orphans_of_this_host(&store).await?;
+    if reclaimed != Default::default() {
+        eprintln!("{reclaimed}");
     }
     let workers = args.workers.unwrap_or_else(|| {
         std::thread::available_parallelism()

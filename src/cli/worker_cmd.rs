@@ -88,9 +88,9 @@ pub fn run(args: Args) -> Result<()> {
         let store = Store::open(&args.database)
             .await
             .with_context(|| format!("opening {}", super::serve_cmd::redact(&args.database)))?;
-        let requeued = reclaim_orphans_of_this_host(&store).await?;
-        if requeued > 0 {
-            eprintln!("{requeued} job(s) of dead processes of this machine are queued again");
+        let reclaimed = reclaim_orphans_of_this_host(&store).await?;
+        if reclaimed != Default::default() {
+            eprintln!("{reclaimed}");
         }
         let wake = Arc::new(Notify::new());
         wake::listen(&store, wake.clone());

@@ -1,6 +1,8 @@
 //! Handing back the work of dead processes of this machine: a server or worker that crashed and is
 //! started again requeues what its previous life held, so it runs now rather than when the leases
-//! run out.
+//! run out. A row whose holders have died [`lease::MAX_ATTEMPTS`] times is failed instead
+//! ("abandoned after 5 attempts"), so work that kills its process cannot keep a restarted server
+//! in a crash loop.
 
 use crate::store::lease::{self, WorkTable};
 use crate::store::{diagnoses, jobs, Store, StoreError};
@@ -21,27 +23,75 @@ fn holder_is_dead(host: &str, holder: &str) -> bool {
     })
 }
 
-/// Hands back the running jobs and diagnoses of dead processes of this machine. A holder counts as
-/// dead when it names this host and its pid has no `/proc` entry; where there is no `/proc`,
-/// nothing is handed back and leases do the work. Returns how many.
-pub async fn reclaim_orphans_of_this_host(store: &Store) -> Result<u64, StoreError> {
+/// Hands back the running jobs and diagnoses of dead processes of this machine, or fails those at
+/// their last attempt. A holder counts as dead when it names this host and its pid has no `/proc`
+/// entry; where there is no `/proc`, nothing is handed back and leases do the work. Returns how
+/// many were queued again and how many failed.
+pub async fn reclaim_orphans_of_this_host(store: &Store) -> Result<Reclaimed, StoreError> {
+    let mut done = Reclaimed::default();
     if !std::path::Path::new("/proc/self").exists() {
-        return Ok(0);
+        return Ok(done);
     }
     let me = lease::process_name();
     let host = me.rsplit_once(':').map_or(me.as_str(), |(h, _)| h);
-    let mut n = 0;
     for table in TABLES {
         for (id, attempt, holder) in lease::running_by(store, table, &format!("{host}:")).await? {
-            if holder_is_dead(host, &holder) && lease::release(store, table, id, attempt).await? {
+            if !holder_is_dead(host, &holder) {
+                continue;
+            }
+            if attempt >= lease::MAX_ATTEMPTS {
+                let message = lease::abandoned_message();
+                if lease::fail(store, table, id, attempt, &message).await? {
+                    tracing::error!(
+                        table = table.name,
+                        id,
+                        "{holder} died while running it: {message}"
+                    );
+                    done.failed += 1;
+                }
+            } else if lease::release(store, table, id, attempt).await? {
                 tracing::warn!(
                     table = table.name,
                     id,
-                    "{holder} died while running it: queued again"
+                    "{holder} died while running it (attempt {attempt}): queued again"
                 );
-                n += 1;
+                done.requeued += 1;
             }
         }
     }
-    Ok(n)
+    Ok(done)
+}
+
+/// What [`reclaim_orphans_of_this_host`] did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Reclaimed {
+    /// Rows queued again.
+    pub requeued: u64,
+    /// Rows failed at their last attempt.
+    pub failed: u64,
+}
+
+impl std::fmt::Display for Reclaimed {
+    /// The line a starting process prints (empty when nothing was reclaimed).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.requeued > 0 {
+            write!(
+                f,
+                "{} job(s) or diagnoses interrupted when a process of this machine died are queued again",
+                self.requeued
+            )?;
+        }
+        if self.failed > 0 {
+            if self.requeued > 0 {
+                f.write_str("; ")?;
+            }
+            write!(
+                f,
+                "{} failed: {}",
+                self.failed,
+                crate::store::lease::abandoned_message()
+            )?;
+        }
+        Ok(())
+    }
 }

@@ -27,8 +27,13 @@
 //! releasing all say `WHERE id = $1 AND attempt = $2 AND status = 'running'`, so a slow holder
 //! that comes back after its lease was taken over changes nothing. Its late result is refused.
 //!
-//! **Poison work.** A row whose holders died `max_attempts` times is marked failed instead of
-//! claimed again, so one job that kills its workers cannot take the cluster down with it.
+//! **Poison work.** A row whose holders died [`MAX_ATTEMPTS`] times is marked failed instead of
+//! claimed again, so one job that kills its workers cannot take the cluster down with it. Every
+//! path counts: a holder on another machine is noticed when its lease runs out (the claim's
+//! `abandon` statement), one of this machine when a restarted process hands back its dead
+//! predecessors' rows ([`crate::queue::reclaim_orphans_of_this_host`], which fails instead of
+//! requeueing a row at its last attempt). `attempt` counts claims, so a row handed back on a
+//! graceful shutdown spends an attempt too.
 //!
 //! **Written once.** A table of leased work is described by a [`WorkTable`] (built by
 //! [`work_table!`] from the table's name and the columns its claim returns); the functions here
@@ -154,6 +159,14 @@ macro_rules! work_table {
 }
 pub(crate) use work_table;
 
+/// The error of a row given up on: its holders died [`MAX_ATTEMPTS`] times.
+pub fn abandoned_message() -> String {
+    format!(
+        "abandoned after {MAX_ATTEMPTS} attempts: each time the process running it died or stopped \
+         renewing its lease (killed, out of memory, or its machine vanished)"
+    )
+}
+
 /// Fails the rows of `table` abandoned [`MAX_ATTEMPTS`] times, then claims the oldest claimable
 /// row for `terms`; the row type is the table's (its claim returns that row's columns).
 pub(crate) async fn claim<R>(
@@ -164,10 +177,7 @@ pub(crate) async fn claim<R>(
 where
     R: for<'r> FromRow<'r, SqliteRow> + for<'r> FromRow<'r, PgRow> + Send + Unpin,
 {
-    let message = format!(
-        "abandoned after {MAX_ATTEMPTS} attempts: each time its worker stopped renewing its lease \
-         (killed, out of memory, or its machine vanished)"
-    );
+    let message = abandoned_message();
     let (abandon, claim) = (table.abandon.pick(store), table.claim.pick(store));
     let row = on_backend!(store, pool => {
         sqlx::query(abandon)

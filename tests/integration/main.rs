@@ -6,6 +6,7 @@ mod helpers;
 mod api;
 mod api_restart;
 mod cli;
+mod crash_loop;
 mod db_restart;
 mod deadlock;
 mod diagnosis_blind;

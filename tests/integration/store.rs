@@ -338,7 +338,8 @@ each_backend!(
         assert_eq!(
             lugdem::queue::reclaim_orphans_of_this_host(&store)
                 .await
-                .unwrap(),
+                .unwrap()
+                .requeued,
             1
         );
         let status = |id| {
@@ -348,5 +349,43 @@ each_backend!(
         assert_eq!(status(ids[0]).await, Status::Queued);
         assert_eq!(status(ids[1]).await, Status::Running);
         assert_eq!(status(ids[2]).await, Status::Running);
+    }
+);
+
+each_backend!(
+    a_job_whose_process_of_this_machine_died_five_times_is_failed_not_requeued_a_sixth_time,
+    |url| async move {
+        // the crash loop of issue 11: a job that aborts its server, requeued by every restart
+        let store = open(url).await;
+        let me = lugdem::store::lease::process_name();
+        let host = me.rsplit_once(':').unwrap().0.to_string();
+        let dead = format!("{host}:4999999/0");
+        let (job, _) = jobs::submit(&store, &scenario(41.0), 1).await.unwrap();
+        for attempt in 1..=MAX_ATTEMPTS {
+            let c = jobs::claim_next(&store, &terms(&dead, 60_000))
+                .await
+                .unwrap()
+                .expect("claimable while attempts remain");
+            assert_eq!((c.job.id, c.attempt), (job.id, attempt));
+            let r = lugdem::queue::reclaim_orphans_of_this_host(&store)
+                .await
+                .unwrap();
+            let last = attempt == MAX_ATTEMPTS;
+            assert_eq!((r.requeued, r.failed), (u64::from(!last), u64::from(last)));
+        }
+        let j = jobs::get(&store, job.id).await.unwrap().unwrap();
+        assert_eq!(j.status, Status::Failed);
+        assert!(
+            j.error
+                .as_deref()
+                .unwrap_or("")
+                .starts_with("abandoned after 5 attempts"),
+            "{:?}",
+            j.error
+        );
+        assert!(jobs::claim_next(&store, &terms(&dead, 60_000))
+            .await
+            .unwrap()
+            .is_none());
     }
 );
