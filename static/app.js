@@ -110,16 +110,30 @@ async function api(method, path, body) {
   return data;
 }
 
+// A figure for the page: "–" when it is missing or not a finite number (a NaN is stored as null).
+const num = (v, digits, scale = 1) => (typeof v === "number" && Number.isFinite(v) ? (scale * v).toFixed(digits) : "–");
+const percent = (v) => (num(v, 0, 100) === "–" ? "–" : `${num(v, 0, 100)}%`);
+
+// Sorts missing values last whatever the direction, numbers as numbers, names as text.
+function compareBy(key, up) {
+  return (a, b) => {
+    const x = a[key], y = b[key];
+    const missing = (v) => v === null || v === undefined || (typeof v === "number" && !Number.isFinite(v));
+    if (missing(x) || missing(y)) return missing(x) - missing(y);
+    return (x < y ? -1 : x > y ? 1 : 0) * (up ? 1 : -1);
+  };
+}
+
 let rows = [];
 let sortKey = "rank", sortUp = true;
 function renderComparison() {
   const body = document.querySelector("#comparison tbody");
-  const sorted = [...rows].sort((a, b) => (a[sortKey] < b[sortKey] ? -1 : a[sortKey] > b[sortKey] ? 1 : 0) * (sortUp ? 1 : -1));
+  const sorted = [...rows].sort(compareBy(sortKey, sortUp));
   body.innerHTML = "";
   for (const r of sorted) {
     const tr = document.createElement("tr");
-    const cells = [r.rank, r.lug, null, r.thrust_n.toFixed(3), r.rolling_resistance_n.toFixed(3), r.tractive_force_n.toFixed(3),
-      `${(100 * r.tractive_efficiency).toFixed(0)}%`, r.slip.toFixed(3), (1000 * r.sinkage_m).toFixed(1)];
+    const cells = [r.rank ?? "–", r.lug ?? "–", null, num(r.thrust_n, 3), num(r.rolling_resistance_n, 3),
+      num(r.tractive_force_n, 3), percent(r.tractive_efficiency), num(r.slip, 3), num(r.sinkage_m, 1, 1000)];
     cells.forEach((c, i) => {
       const td = document.createElement("td");
       if (i === 2) { const img = document.createElement("img"); img.src = `/api/lugs/${r.lug_id}/preview.svg`; img.width = 120; td.appendChild(img); }
@@ -128,6 +142,19 @@ function renderComparison() {
     });
     body.appendChild(tr);
   }
+}
+
+// The comparison under the condition of job `id`: the condition above the table, and how many
+// done runs were left out for figures that are not finite.
+async function showComparison(id) {
+  const table = await api("GET", `/api/comparison?job_id=${id}`);
+  rows = Array.isArray(table.rows) ? table.rows : [];
+  const c = table.condition || {};
+  document.getElementById("condition").textContent = c.description ? `Condition: ${c.description}` : "";
+  const n = Number(table.left_out) || 0;
+  document.getElementById("left-out").textContent =
+    n > 0 ? `${n} done run${n === 1 ? "" : "s"} left out: figures not finite.` : "";
+  renderComparison();
 }
 document.querySelectorAll("#comparison th[data-key]").forEach((th) => th.addEventListener("click", () => {
   const k = th.dataset.key; sortUp = sortKey === k ? !sortUp : true; sortKey = k; renderComparison();
@@ -147,22 +174,23 @@ document.getElementById("submit").addEventListener("click", async () => {
     });
     let j = job;
     while (j.status === "queued" || j.status === "running") {
-      status.textContent = `${j.status} (${Math.round(100 * j.progress)}%)`;
-      document.getElementById("progress").value = j.progress;
+      status.textContent = `${j.status} (${num(j.progress, 0, 100)}%)`;
+      document.getElementById("progress").value = Number(j.progress) || 0;
       await new Promise((r) => setTimeout(r, 500));
       j = await api("GET", `/api/jobs/${job.id}`);
     }
-    status.textContent = j.status;
+    // "done" only once the page shows everything (a reader waiting for it finds the table filled)
+    status.textContent = j.status === "done" ? "reading the results" : j.status;
     document.getElementById("progress").value = j.status === "done" ? 1 : 0;
     if (j.status !== "done") { err.textContent = j.error || `the job ended ${j.status}`; return; }
-    const l = j.result.lug;
+    const r = j.result || {};
+    const l = r.lug || {};
     document.getElementById("summary").textContent =
-      `slip ${j.result.slip.toFixed(3)}, sinkage ${(1000 * j.result.sinkage_m).toFixed(1)} mm; a single lug: thrust ${l.thrust_n.toFixed(3)} N, ` +
-      `rolling resistance ${l.rolling_resistance_n.toFixed(3)} N, tractive force ${l.tractive_force_n.toFixed(3)} N (${(100 * l.tractive_efficiency).toFixed(0)}%)`;
+      `slip ${num(r.slip, 3)}, sinkage ${num(r.sinkage_m, 1, 1000)} mm; a single lug: thrust ${num(l.thrust_n, 3)} N, ` +
+      `rolling resistance ${num(l.rolling_resistance_n, 3)} N, tractive force ${num(l.tractive_force_n, 3)} N (${percent(l.tractive_efficiency)})`;
     document.getElementById("plot").src = `/api/jobs/${job.id}/plots/lug_forces_world.svg`;
-    const load = Number(document.getElementById("load").value);
-    rows = await api("GET", `/api/comparison?preset=${encodeURIComponent(preset)}&pull_n=${pull}&vertical_load_n=${load}`);
-    renderComparison();
+    // the run is done whatever the comparison answers
+    try { await showComparison(job.id); } catch (e) { err.textContent = `comparison: ${e.message}`; }
     status.textContent = "done";
   } catch (e) {
     err.textContent = e.message;

@@ -1,28 +1,44 @@
-//! `GET /api/comparison?preset=&vertical_load_n=&pull_n=`: the lug sections side by side under one
-//! condition (the latest done job of each lug that matches), ranked by tractive efficiency; as JSON,
-//! CSV (`?format=csv` or `Accept: text/csv`) or an HTML page (`?format=html` or `Accept: text/html`).
+//! `GET /api/comparison`: the lug sections side by side under exactly one condition, or the list
+//! of conditions to choose from; as JSON, CSV (`?format=csv` or `Accept: text/csv`) or an HTML
+//! page (`?format=html` or `Accept: text/html`).
 //!
-//! The matching is the store's ([`crate::store::comparison`]): one query on the jobs' indexed
-//! condition columns, reading only the results it picks, each typed.
+//! Which answer:
+//!
+//! * `?condition=KEY` (a condition key, [`crate::wheel::condition`]) or `?job_id=N` (the condition
+//!   of job N): **the table** of that condition, `{"condition": {…}, "rows": […], "left_out": n}`;
+//! * `?preset=&vertical_load_n=&pull_n=` (any of them): the table of the one condition they match;
+//!   when they match several conditions, or none, **the list**, `{"conditions": […]}`;
+//! * nothing: the list of every condition with a done job.
+//!
+//! A script tells the two apart by the key (`rows` or `conditions`); in CSV by the header line,
+//! where a table's rows carry their `condition_key` and the number left out is in the
+//! `x-lugdem-left-out` header. The table holds the latest done job of each lug whose figures are
+//! all finite, ranked by tractive efficiency (1 = best; ties by lug id); done jobs with a figure
+//! that is not finite are left out and counted. Everything is read from indexed columns
+//! ([`crate::store::comparison`]): no result is parsed.
 
-use std::fmt::Write as _;
+mod render;
 
 use axum::extract::rejection::QueryRejection;
 use axum::extract::{Query, State};
-use axum::http::{header, HeaderMap};
+use axum::http::{header, HeaderMap, HeaderValue};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::{Deserialize, Serialize};
 
 use super::error::ApiError;
 use super::AppState;
-use crate::store::comparison::{self as query, Condition};
-use crate::store::lugs;
+use crate::store::comparison::{self as query, ConditionInfo, Filter};
 
-/// The condition compared.
+/// Which condition, and in what format.
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
 #[serde(deny_unknown_fields)]
 pub struct ComparisonQuery {
+    /// A condition key (64 hex digits, as listed in `conditions[].key`): the table of exactly that
+    /// condition. Not with the other selectors.
+    pub condition: Option<String>,
+    /// The condition of this job: its table. Not with the other selectors.
+    pub job_id: Option<i64>,
     /// Preset of the jobs (default: any).
     pub preset: Option<String>,
     /// Vertical load (N), matched within 1e-9.
@@ -31,6 +47,47 @@ pub struct ComparisonQuery {
     pub pull_n: Option<f64>,
     /// `json` (default), `csv` or `html`.
     pub format: Option<String>,
+}
+
+/// A condition: what every run compared under it shares (the whole scenario but the lug and the
+/// bed seed).
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct ConditionView {
+    /// Its key: SHA-256 of the scenario without lug and seed, canonical JSON.
+    pub key: String,
+    /// What sets it apart: preset, mode, load, pull or slip, and every field changed from the
+    /// preset.
+    pub description: String,
+    /// Preset.
+    pub preset: String,
+    /// `pull` or `slip`.
+    pub mode: String,
+    /// Vertical load (N).
+    pub vertical_load_n: f64,
+    /// Pull (N), in pull mode (else null).
+    pub pull_n: Option<f64>,
+    /// Prescribed slip, in slip mode (else null).
+    pub slip: Option<f64>,
+    /// Lugs with a done job under it.
+    pub lugs: i64,
+    /// Done jobs under it.
+    pub jobs: i64,
+}
+
+impl From<ConditionInfo> for ConditionView {
+    fn from(c: ConditionInfo) -> ConditionView {
+        ConditionView {
+            key: c.key,
+            description: c.description,
+            preset: c.preset,
+            mode: c.mode,
+            vertical_load_n: c.vertical_load_n,
+            pull_n: c.pull_n,
+            slip: c.slip,
+            lugs: c.lugs,
+            jobs: c.jobs,
+        }
+    }
 }
 
 /// One lug's line.
@@ -42,7 +99,7 @@ pub struct ComparisonRow {
     pub lug_id: i64,
     /// Lug name.
     pub lug: String,
-    /// The job the figures come from.
+    /// The job the figures come from (the lug's latest done one with finite figures).
     pub job_id: i64,
     /// A single lug's thrust (N).
     pub thrust_n: f64,
@@ -58,20 +115,78 @@ pub struct ComparisonRow {
     pub sinkage_m: f64,
 }
 
+/// The table of one condition.
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct ComparisonTable {
+    /// The condition compared.
+    pub condition: ConditionView,
+    /// One line per lug, by rank.
+    pub rows: Vec<ComparisonRow>,
+    /// Done jobs of the condition left out because a figure is not finite (null in their result).
+    pub left_out: i64,
+}
+
+/// The conditions to choose from (no selector, or one that matches several or none).
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct ConditionList {
+    /// Each condition with a done job (that the filters match), by preset, mode, load and pull.
+    pub conditions: Vec<ConditionView>,
+}
+
+/// The answer: a table or the list.
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+#[serde(untagged)]
+pub enum ComparisonAnswer {
+    /// `{"condition", "rows", "left_out"}`.
+    Table(ComparisonTable),
+    /// `{"conditions"}`.
+    Conditions(ConditionList),
+}
+
 /// The handler.
-#[utoipa::path(get, path = "/api/comparison", tag = "comparison", params(ComparisonQuery), responses((status = 200, description = "JSON rows ranked by tractive efficiency; CSV or HTML by format or Accept", body = [ComparisonRow]), (status = 422, body = super::error::ErrorBody)))]
+#[utoipa::path(get, path = "/api/comparison", tag = "comparison", params(ComparisonQuery), responses((status = 200, description = "The table of one condition ({condition, rows, left_out}), or the list of conditions ({conditions}) when no condition is named or the filters match several; CSV or HTML by format or Accept", body = ComparisonAnswer), (status = 404, description = "no job has that condition, or no such job", body = super::error::ErrorBody), (status = 422, body = super::error::ErrorBody)))]
 pub async fn comparison(
     State(s): State<AppState>,
     headers: HeaderMap,
     q: Result<Query<ComparisonQuery>, QueryRejection>,
 ) -> Result<Response, ApiError> {
     let Query(q) = q.map_err(|e| ApiError::invalid("invalid_query", e.body_text(), None))?;
-    let format = match q.format.as_deref() {
-        Some(f @ ("json" | "csv" | "html")) => f.to_string(),
+    let format = format_of(&q, &headers)?;
+    let answer = answer(&s, &q).await?;
+    Ok(match format {
+        Format::Csv => {
+            let mut resp = ([(header::CONTENT_TYPE, "text/csv")], render::csv(&answer)).into_response();
+            if let ComparisonAnswer::Table(t) = &answer {
+                resp.headers_mut()
+                    .insert("x-lugdem-left-out", HeaderValue::from(t.left_out));
+            }
+            resp
+        }
+        Format::Html => (
+            [(header::CONTENT_TYPE, "text/html; charset=utf-8")],
+            render::html(&answer),
+        )
+            .into_response(),
+        Format::Json => Json(answer).into_response(),
+    })
+}
+
+/// How the answer is written.
+enum Format {
+    Json,
+    Csv,
+    Html,
+}
+
+fn format_of(q: &ComparisonQuery, headers: &HeaderMap) -> Result<Format, ApiError> {
+    Ok(match q.format.as_deref() {
+        Some("json") => Format::Json,
+        Some("csv") => Format::Csv,
+        Some("html") => Format::Html,
         Some(other) => {
             return Err(ApiError::invalid(
                 "invalid_query",
-                format!("unknown format `{other}`"),
+                format!("unknown format `{other}`: json, csv or html"),
                 Some("format".into()),
             ))
         }
@@ -81,118 +196,133 @@ pub async fn comparison(
                 .and_then(|v| v.to_str().ok())
                 .unwrap_or("");
             if accept.contains("text/csv") {
-                "csv".into()
+                Format::Csv
             } else if accept.contains("text/html") {
-                "html".into()
+                Format::Html
             } else {
-                "json".into()
+                Format::Json
             }
         }
-    };
-    let names: std::collections::HashMap<i64, String> = lugs::list(&s.store)
-        .await?
-        .into_iter()
-        .map(|l| (l.id, l.name))
-        .collect();
-    let condition = Condition {
+    })
+}
+
+/// The table or the list that `q` asks for.
+async fn answer(s: &AppState, q: &ComparisonQuery) -> Result<ComparisonAnswer, ApiError> {
+    let filter = Filter {
         preset: q.preset.clone(),
         vertical_load_n: q.vertical_load_n,
         pull_n: q.pull_n,
     };
-    let mut rows: Vec<ComparisonRow> = query::latest_done(&s.store, &condition)
+    let given: Vec<&str> = [
+        q.condition.as_ref().map(|_| "condition"),
+        q.job_id.map(|_| "job_id"),
+        q.preset
+            .as_ref()
+            .map(|_| "preset")
+            .or(q.vertical_load_n.map(|_| "vertical_load_n"))
+            .or(q.pull_n.map(|_| "pull_n")),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    if let [_, second, ..] = given.as_slice() {
+        return Err(ApiError::invalid(
+            "invalid_query",
+            "name a condition in one way: `condition`, `job_id`, or the filters \
+             `preset`/`vertical_load_n`/`pull_n`",
+            Some((*second).into()),
+        ));
+    }
+    let key = if let Some(key) = &q.condition {
+        if !(key.len() == 64 && key.bytes().all(|b| b.is_ascii_hexdigit())) {
+            return Err(ApiError::invalid(
+                "invalid_query",
+                "a condition key is 64 hex digits, as listed in `conditions[].key`",
+                Some("condition".into()),
+            ));
+        }
+        key.to_ascii_lowercase()
+    } else if let Some(id) = q.job_id {
+        query::condition_of_job(&s.store, id)
+            .await?
+            .ok_or_else(|| ApiError::not_found(&format!("job {id}")))?
+            .ok_or_else(|| {
+                ApiError::invalid(
+                    "unknown_condition",
+                    format!("job {id}'s scenario no longer reads, so its condition is unknown"),
+                    Some("job_id".into()),
+                )
+            })?
+    } else {
+        let mut conditions = query::conditions(&s.store, &filter).await?;
+        if filter.is_empty() || conditions.len() != 1 {
+            return Ok(ComparisonAnswer::Conditions(ConditionList {
+                conditions: conditions.into_iter().map(ConditionView::from).collect(),
+            }));
+        }
+        conditions.remove(0).key
+    };
+    let condition = query::condition(&s.store, &key)
         .await?
+        .ok_or_else(|| ApiError::not_found("condition (no job has it)"))?;
+    let table = query::table(&s.store, &key).await?;
+    Ok(ComparisonAnswer::Table(ComparisonTable {
+        condition: condition.into(),
+        rows: ranked(table.lines),
+        left_out: table.left_out,
+    }))
+}
+
+/// The lines by tractive efficiency, best first (ties by lug id), numbered from 1. Every figure
+/// is finite (the store leaves out the others), so the order is a total one with no NaN in it.
+fn ranked(lines: Vec<query::Line>) -> Vec<ComparisonRow> {
+    let mut rows: Vec<ComparisonRow> = lines
         .into_iter()
-        .map(|j| {
-            let r = &j.result;
+        .map(|l| {
+            let [thrust_n, rolling_resistance_n, tractive_force_n, tractive_efficiency, slip, sinkage_m] =
+                l.figures;
             ComparisonRow {
                 rank: 0,
-                lug_id: j.lug_id,
-                lug: names.get(&j.lug_id).cloned().unwrap_or_default(),
-                job_id: j.id,
-                thrust_n: r.lug.thrust_n,
-                rolling_resistance_n: r.lug.rolling_resistance_n,
-                tractive_force_n: r.lug.tractive_force_n,
-                tractive_efficiency: r.lug.tractive_efficiency,
-                slip: r.slip,
-                sinkage_m: r.sinkage_m,
+                lug_id: l.lug_id,
+                lug: l.lug,
+                job_id: l.job_id,
+                thrust_n,
+                rolling_resistance_n,
+                tractive_force_n,
+                tractive_efficiency,
+                slip,
+                sinkage_m,
             }
         })
         .collect();
-    rows.sort_by(|a, b| b.tractive_efficiency.total_cmp(&a.tractive_efficiency));
+    rows.sort_by(|a, b| {
+        b.tractive_efficiency
+            .total_cmp(&a.tractive_efficiency)
+            .then(a.lug_id.cmp(&b.lug_id))
+    });
     for (i, r) in rows.iter_mut().enumerate() {
         r.rank = i + 1;
     }
-    Ok(match format.as_str() {
-        "csv" => ([(header::CONTENT_TYPE, "text/csv")], to_csv(&rows)).into_response(),
-        "html" => (
-            [(header::CONTENT_TYPE, "text/html; charset=utf-8")],
-            to_html(&rows, &q),
-        )
-            .into_response(),
-        _ => Json(rows).into_response(),
-    })
+    rows
 }
 
-fn to_csv(rows: &[ComparisonRow]) -> String {
-    let mut s = String::from(
-        "rank,lug_id,lug,job_id,thrust_n,rolling_resistance_n,tractive_force_n,tractive_efficiency,slip,sinkage_m\n",
-    );
-    for r in rows {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{}",
-            r.rank,
-            r.lug_id,
-            r.lug.replace([',', '\n'], " "),
-            r.job_id,
-            r.thrust_n,
-            r.rolling_resistance_n,
-            r.tractive_force_n,
-            r.tractive_efficiency,
-            r.slip,
-            r.sinkage_m
-        );
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(lug_id: i64, efficiency: f64) -> query::Line {
+        query::Line {
+            job_id: 10 + lug_id,
+            lug_id,
+            lug: format!("type-{lug_id}"),
+            figures: [1.0, 0.5, 0.5, efficiency, 0.1, 0.01],
+        }
     }
-    s
-}
 
-fn escape(t: &str) -> String {
-    t.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
-fn to_html(rows: &[ComparisonRow], q: &ComparisonQuery) -> String {
-    let cond = format!(
-        "preset {}, vertical load {}, pull {}",
-        q.preset.as_deref().unwrap_or("any"),
-        q.vertical_load_n.map_or("any".into(), |v| format!("{v} N")),
-        q.pull_n.map_or("any".into(), |v| format!("{v} N"))
-    );
-    let mut s = format!(
-        "<!doctype html><html><head><meta charset=\"utf-8\"><title>lug comparison</title></head><body>\
-         <h1>Lug sections compared</h1><p>{}</p><table border=\"1\" cellpadding=\"4\"><thead><tr>\
-         <th>rank</th><th>lug</th><th>section</th><th>thrust T (N)</th><th>rolling resistance R (N)</th>\
-         <th>tractive force F (N)</th><th>F/T</th><th>slip</th><th>sinkage (mm)</th></tr></thead><tbody>",
-        escape(&cond)
-    );
-    for r in rows {
-        let _ = write!(
-            s,
-            "<tr><td>{}</td><td>{}</td><td><img src=\"/api/lugs/{}/preview.svg\" width=\"160\" alt=\"\"></td>\
-             <td>{:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{:.0}%</td><td>{:.3}</td><td>{:.1}</td></tr>",
-            r.rank,
-            escape(&r.lug),
-            r.lug_id,
-            r.thrust_n,
-            r.rolling_resistance_n,
-            r.tractive_force_n,
-            100.0 * r.tractive_efficiency,
-            r.slip,
-            r.sinkage_m * 1e3
-        );
+    #[test]
+    fn lines_rank_by_tractive_efficiency_best_first_ties_by_lug() {
+        let rows = ranked(vec![line(1, 0.2), line(2, 0.9), line(3, -0.4), line(4, 0.9)]);
+        let got: Vec<(usize, i64)> = rows.iter().map(|r| (r.rank, r.lug_id)).collect();
+        assert_eq!(got, [(1, 2), (2, 4), (3, 1), (4, 3)]);
     }
-    s.push_str("</tbody></table></body></html>");
-    s
 }

@@ -329,8 +329,11 @@ pub async fn lug_forces_csv(
 }
 
 /// `GET /api/jobs/{id}/plots/{name}.svg`: a plot of a done job (`lug_forces_world`,
-/// `lug_forces_wheel`, `lug_thrust`, `slip`, `sinkage`, `forces`).
-#[utoipa::path(get, path = "/api/jobs/{id}/plots/{file}", tag = "jobs", params(("id" = i64, Path), ("file" = String, Path, description = "e.g. lug_forces_world.svg")), responses((status = 200, content_type = "image/svg+xml", body = String), (status = 404, body = super::error::ErrorBody)))]
+/// `lug_forces_wheel`, `lug_thrust`, `slip`, `sinkage`, `forces`). Every stored result has all six:
+/// a series plots its finite points, a plot with none says "no finite data"; a result that no
+/// longer reads at all is a 422 naming the job, never a 500. Reading the result and drawing are
+/// CPU work, done on a blocking thread.
+#[utoipa::path(get, path = "/api/jobs/{id}/plots/{file}", tag = "jobs", params(("id" = i64, Path), ("file" = String, Path, description = "e.g. lug_forces_world.svg")), responses((status = 200, content_type = "image/svg+xml", body = String), (status = 404, body = super::error::ErrorBody), (status = 422, description = "the stored result does not read", body = super::error::ErrorBody)))]
 pub async fn plot(
     State(s): State<AppState>,
     p: Result<Path<(i64, String)>, PathRejection>,
@@ -338,17 +341,39 @@ pub async fn plot(
     let Path((id, file)) = p.map_err(|_| ApiError::not_found("plot"))?;
     let name = file
         .strip_suffix(".svg")
-        .ok_or_else(|| ApiError::not_found("plot"))?;
+        .filter(|n| crate::artefacts::plots::PLOTS.contains(n))
+        .ok_or_else(|| ApiError::not_found("plot"))?
+        .to_string();
     let job = find_job(&s, id).await?;
-    let result = jobs::run_result(&s.store, id)
+    let (json, _) = jobs::result(&s.store, id)
         .await?
         .ok_or_else(|| ApiError::not_found("result (the job is not done)"))?;
-    let lug = job.scenario.lug_shape().name();
-    let svg = crate::artefacts::plots::result_plot(&result, lug, name)
-        .map_err(|e| {
-            tracing::error!("plotting job {id}: {e:#}");
-            ApiError::from(crate::store::StoreError::Corrupt("plot failed".into()))
-        })?
-        .ok_or_else(|| ApiError::not_found("plot"))?;
-    Ok(typed("image/svg+xml", svg))
+    let lug = job.scenario.lug_shape().name().to_string();
+    let drawn = tokio::task::spawn_blocking(move || {
+        let result = jobs::parse_result(id, &json)?;
+        Ok::<_, crate::store::StoreError>(crate::artefacts::plots::result_plot(
+            &result, &lug, &name,
+        ))
+    })
+    .await;
+    match drawn {
+        Ok(Ok(Some(svg))) => Ok(typed("image/svg+xml", svg)),
+        Ok(Ok(None)) => Err(ApiError::not_found("plot")),
+        Ok(Err(e)) => {
+            tracing::warn!("plotting job {id}: {e}");
+            Err(ApiError::invalid(
+                "unreadable_result",
+                format!("the stored result of job {id} does not read, so it cannot be plotted"),
+                None,
+            ))
+        }
+        Err(e) => {
+            tracing::error!("plotting job {id}: {e}");
+            Err(ApiError::invalid(
+                "unreadable_result",
+                format!("the stored result of job {id} could not be plotted"),
+                None,
+            ))
+        }
+    }
 }

@@ -41,7 +41,7 @@ pub fn result_files(r: &RunResult, lug: &str) -> Result<Vec<(String, String)>> {
         ("lug_forces.csv".to_string(), csv::lug_forces_csv(r)),
         ("time_series.csv".to_string(), csv::time_series_csv(r)),
     ];
-    for (stem, svg) in plots::result_plots(r, lug)? {
+    for (stem, svg) in plots::result_plots(r, lug) {
         files.push((format!("plots/{stem}.svg"), svg));
     }
     Ok(files)

@@ -4,7 +4,8 @@
 //! Both are drawn with `plotters`' SVG backend into a `String` of fixed size
 //! 800 × 500 px. Text is emitted as SVG `<text>` (the viewer picks the font),
 //! so no font files are needed. Non-finite values are skipped rather than
-//! drawn; a chart with nothing finite to show is [`ReportError::NoData`].
+//! drawn; a chart with nothing finite to show is [`ReportError::NoData`], and
+//! [`notice_svg`] draws a chart's frame that says why it holds no lines.
 
 use std::ops::Range;
 
@@ -118,6 +119,33 @@ pub fn line_chart_svg(chart: &Chart) -> Result<String, ReportError> {
         root.present().map_err(plot_err)?;
     }
     Ok(svg)
+}
+
+/// An 800 × 500 px SVG of the same size as a chart, holding only `title` and
+/// `message` (e.g. "no finite data"): what is served in place of a chart that
+/// cannot be drawn, so that a page showing it still shows something, and
+/// says why. Hand-written text, so it cannot fail.
+pub fn notice_svg(title: &str, message: &str) -> String {
+    let esc = |t: &str| {
+        t.replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+            .replace('"', "&quot;")
+    };
+    let (w, h) = SIZE_PX;
+    format!(
+        "<svg width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" \
+         xmlns=\"http://www.w3.org/2000/svg\">\n\
+         <rect x=\"0\" y=\"0\" width=\"{w}\" height=\"{h}\" fill=\"#FFFFFF\" stroke=\"#000000\"/>\n\
+         <text x=\"{cx}\" y=\"40\" text-anchor=\"middle\" font-family=\"sans-serif\" \
+         font-size=\"24\">{title}</text>\n\
+         <text x=\"{cx}\" y=\"{cy}\" text-anchor=\"middle\" font-family=\"sans-serif\" \
+         font-size=\"18\" fill=\"#7F7F7F\">{message}</text>\n</svg>\n",
+        cx = w / 2,
+        cy = h / 2,
+        title = esc(title),
+        message = esc(message),
+    )
 }
 
 /// Draws an 800 × 500 px SVG bar chart with one cluster of bars per category
@@ -427,6 +455,14 @@ mod tests {
             line_chart_svg(&chart(&s)),
             Err(ReportError::InvalidInput(_))
         ));
+    }
+
+    #[test]
+    fn a_notice_is_a_chart_sized_svg_with_its_title_and_message_escaped() {
+        let svg = notice_svg("Slip — lug <a>", "no finite data");
+        assert!(well_formed(&svg), "{svg}");
+        assert!(svg.contains(r#"width="800" height="500""#));
+        assert!(svg.contains("Slip — lug &lt;a&gt;") && svg.contains(">no finite data<"));
     }
 
     #[test]

@@ -1,14 +1,113 @@
-//! The comparison's query: the latest done job of each lug under one condition, selected in SQL on
-//! the indexed condition columns of `jobs` (migrations `0005`/`0003`), so that only the matching
-//! jobs' results are read and parsed, each through [`RunResult`].
+//! The comparison's queries: the lugs side by side under exactly one condition, and the list of
+//! the conditions there are, both answered from indexed columns of `jobs` (migrations
+//! `0007`/`0005`) without reading any result.json.
+//!
+//! * A job's **condition** is its `condition_key` ([`crate::wheel::condition`]): the whole scenario
+//!   but the lug and the bed seed. It is set on insert; older rows are back-filled when the store
+//!   opens ([`super::backfill`]).
+//! * Its **figures** (a single lug's thrust, rolling resistance, tractive force and efficiency, the
+//!   steady slip and sinkage) are copied from result.json into the job's row once, when it
+//!   finishes ([`Figures::read`]), with `figures_finite` saying whether all six are finite.
+//! * **The table** of a condition holds the latest done job of each lug whose figures are finite;
+//!   the done jobs whose figures are not are counted (`left_out`), never ranked, never a NaN.
+//! * **The list** of conditions: one line per condition that has a done job, optionally only those
+//!   of a preset, a vertical load and a pull.
 
-use super::jobs::parse_result;
+use serde::Deserialize;
+
 use super::{on_backend, Store, StoreError};
-use crate::wheel::run::RunResult;
 
-/// The condition compared; None matches any value.
+/// The figures the comparison ranks by, as read from a result.json.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Figures {
+    /// A single lug's thrust T (N).
+    pub thrust_n: Option<f64>,
+    /// Its rolling resistance R (N).
+    pub rolling_resistance_n: Option<f64>,
+    /// Its tractive force F = T − R (N).
+    pub tractive_force_n: Option<f64>,
+    /// F / T.
+    pub tractive_efficiency: Option<f64>,
+    /// Steady slip.
+    pub slip: Option<f64>,
+    /// Steady sinkage (m).
+    pub sinkage_m: Option<f64>,
+}
+
+/// The part of result.json the figures come from; everything else is skipped unread.
+#[derive(Deserialize)]
+struct FiguresJson {
+    slip: Option<f64>,
+    sinkage_m: Option<f64>,
+    lug: Option<LugJson>,
+}
+
+#[derive(Deserialize)]
+struct LugJson {
+    thrust_n: Option<f64>,
+    rolling_resistance_n: Option<f64>,
+    tractive_force_n: Option<f64>,
+    tractive_efficiency: Option<f64>,
+}
+
+impl Figures {
+    /// The figures of result.json `json`: a value that is `null` (how a NaN is written), missing
+    /// or not finite is None; a text that is not a result has none.
+    pub fn read(json: &str) -> Figures {
+        let Ok(r) = serde_json::from_str::<FiguresJson>(json) else {
+            return Figures::default();
+        };
+        let finite = |v: Option<f64>| v.filter(|x| x.is_finite());
+        let lug = r.lug.unwrap_or(LugJson {
+            thrust_n: None,
+            rolling_resistance_n: None,
+            tractive_force_n: None,
+            tractive_efficiency: None,
+        });
+        Figures {
+            thrust_n: finite(lug.thrust_n),
+            rolling_resistance_n: finite(lug.rolling_resistance_n),
+            tractive_force_n: finite(lug.tractive_force_n),
+            tractive_efficiency: finite(lug.tractive_efficiency),
+            slip: finite(r.slip),
+            sinkage_m: finite(r.sinkage_m),
+        }
+    }
+
+    /// All six, when all six are finite.
+    pub fn all(&self) -> Option<[f64; 6]> {
+        Some([
+            self.thrust_n?,
+            self.rolling_resistance_n?,
+            self.tractive_force_n?,
+            self.tractive_efficiency?,
+            self.slip?,
+            self.sinkage_m?,
+        ])
+    }
+
+    /// The values stored in the figure columns: all six, or none (a job with a non-finite figure
+    /// keeps no partial row), and the `figures_finite` flag.
+    pub(crate) fn columns(&self) -> ([Option<f64>; 6], bool) {
+        match self.all() {
+            Some(v) => (v.map(Some), true),
+            None => ([None; 6], false),
+        }
+    }
+}
+
+/// The figure columns of `jobs`, in the order of [`Figures::columns`].
+macro_rules! figure_columns {
+    () => {
+        "lug_thrust_n, lug_rolling_resistance_n, lug_tractive_force_n, lug_tractive_efficiency, \
+         steady_slip, steady_sinkage_m"
+    };
+}
+pub(crate) use figure_columns;
+
+/// A filter on the conditions; None matches any value.
 #[derive(Debug, Clone, Default)]
-pub struct Condition {
+pub struct Filter {
     /// Preset of the jobs.
     pub preset: Option<String>,
     /// Vertical load (N), matched within 1e-9 (relative, or absolute below 1 N).
@@ -17,52 +116,252 @@ pub struct Condition {
     pub pull_n: Option<f64>,
 }
 
-/// A done job with its typed result.
-#[derive(Debug, Clone)]
-pub struct DoneJob {
-    /// Job id.
-    pub id: i64,
-    /// Lug id.
-    pub lug_id: i64,
-    /// result.json, typed.
-    pub result: RunResult,
+impl Filter {
+    /// True when it filters nothing.
+    pub fn is_empty(&self) -> bool {
+        self.preset.is_none() && self.vertical_load_n.is_none() && self.pull_n.is_none()
+    }
 }
 
-/// The latest done job of each lug under `condition`, with its result, by lug id. A range
-/// (`BETWEEN want - tol AND want + tol`) rather than `abs(…) <= tol`, so the index serves it.
-const LATEST_MATCHING: &str = "SELECT j.id, j.lug_id, r.result FROM jobs j \
-     JOIN results r ON r.job_id = j.id \
-     WHERE j.id IN (SELECT MAX(id) FROM jobs WHERE status = 'done' \
-         AND ($1 IS NULL OR preset = $1) \
-         AND ($2 IS NULL OR vertical_load_n BETWEEN $2 - $3 AND $2 + $3) \
-         AND ($4 IS NULL OR pull_n BETWEEN $4 - $5 AND $4 + $5) \
-         GROUP BY lug_id) \
-     ORDER BY j.lug_id";
+/// One condition, as the list shows it and the table heads it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConditionInfo {
+    /// The condition key (64 hex digits).
+    pub key: String,
+    /// What sets it apart, for people.
+    pub description: String,
+    /// Preset.
+    pub preset: String,
+    /// `pull` or `slip`.
+    pub mode: String,
+    /// Vertical load (N).
+    pub vertical_load_n: f64,
+    /// Pull (N), in pull mode.
+    pub pull_n: Option<f64>,
+    /// Prescribed slip, in slip mode.
+    pub slip: Option<f64>,
+    /// Lugs with a done job under it.
+    pub lugs: i64,
+    /// Its done jobs.
+    pub jobs: i64,
+}
+
+/// A row of the conditions' aggregate (see [`CONDITION_COLUMNS`]).
+type ConditionRow = (
+    Option<String>,
+    Option<String>,
+    Option<String>,
+    Option<String>,
+    Option<f64>,
+    Option<f64>,
+    Option<f64>,
+    i64,
+    i64,
+);
+
+fn condition_info(r: ConditionRow) -> Option<ConditionInfo> {
+    let (key, description, preset, mode, load, pull, slip, lugs, jobs) = r;
+    let mode = mode?;
+    let slip_mode = mode == "slip";
+    Some(ConditionInfo {
+        key: key?,
+        description: description.unwrap_or_default(),
+        preset: preset?,
+        vertical_load_n: load?,
+        pull_n: pull.filter(|_| !slip_mode),
+        slip: slip.filter(|_| slip_mode),
+        mode,
+        lugs,
+        jobs,
+    })
+}
+
+/// The aggregate of a condition's jobs (preset, mode, load, pull and slip are the same for every
+/// job of a condition, being part of its key); lugs and jobs count done jobs only.
+macro_rules! condition_columns {
+    () => {
+        "condition_key, MIN(condition_description), MIN(preset), MIN(mode), \
+         MIN(vertical_load_n), MIN(pull_n), MIN(slip), \
+         COUNT(DISTINCT CASE WHEN status = 'done' THEN lug_id END), \
+         COALESCE(SUM(CASE WHEN status = 'done' THEN 1 ELSE 0 END), 0)"
+    };
+}
+
+/// Every condition with a done job that `filter` matches, by preset, load and pull. A range
+/// (`BETWEEN want - tol AND want + tol`) rather than `abs(…) <= tol`, so an index can serve it.
+const CONDITIONS: &str = concat!(
+    "SELECT ",
+    condition_columns!(),
+    " FROM jobs WHERE status = 'done' AND condition_key IS NOT NULL \
+     AND ($1 IS NULL OR preset = $1) \
+     AND ($2 IS NULL OR vertical_load_n BETWEEN $2 - $3 AND $2 + $3) \
+     AND ($4 IS NULL OR pull_n BETWEEN $4 - $5 AND $4 + $5) \
+     GROUP BY condition_key \
+     ORDER BY MIN(preset), MIN(mode), MIN(vertical_load_n), MIN(pull_n), MIN(slip), condition_key"
+);
 
 /// How far a value may be from `want` and still match it.
 fn tolerance(want: Option<f64>) -> Option<f64> {
     want.map(|w| 1e-9 * w.abs().max(1.0))
 }
 
-/// The latest done job of each lug that matches `condition`, by lug id.
-pub async fn latest_done(store: &Store, condition: &Condition) -> Result<Vec<DoneJob>, StoreError> {
-    let rows: Vec<(i64, i64, String)> = on_backend!(store, pool => {
-        sqlx::query_as(LATEST_MATCHING)
-            .bind(condition.preset.as_deref())
-            .bind(condition.vertical_load_n)
-            .bind(tolerance(condition.vertical_load_n))
-            .bind(condition.pull_n)
-            .bind(tolerance(condition.pull_n))
+/// The conditions with a done job that `filter` matches.
+pub async fn conditions(store: &Store, filter: &Filter) -> Result<Vec<ConditionInfo>, StoreError> {
+    let rows: Vec<ConditionRow> = on_backend!(store, pool => {
+        sqlx::query_as(CONDITIONS)
+            .bind(filter.preset.as_deref())
+            .bind(filter.vertical_load_n)
+            .bind(tolerance(filter.vertical_load_n))
+            .bind(filter.pull_n)
+            .bind(tolerance(filter.pull_n))
             .fetch_all(pool)
             .await?
     });
-    rows.into_iter()
-        .map(|(id, lug_id, json)| {
-            Ok(DoneJob {
-                id,
+    Ok(rows.into_iter().filter_map(condition_info).collect())
+}
+
+/// The condition of `key`, if any job has it (done or not).
+pub async fn condition(store: &Store, key: &str) -> Result<Option<ConditionInfo>, StoreError> {
+    let row: Option<ConditionRow> = on_backend!(store, pool => {
+        sqlx::query_as(concat!(
+            "SELECT ",
+            condition_columns!(),
+            " FROM jobs WHERE condition_key = $1 GROUP BY condition_key"
+        ))
+        .bind(key)
+        .fetch_optional(pool)
+        .await?
+    });
+    Ok(row.and_then(condition_info))
+}
+
+/// The condition key of job `id`: None if there is no such job, Some(None) if its condition is
+/// not known (a row the back-fill could not read).
+pub async fn condition_of_job(store: &Store, id: i64) -> Result<Option<Option<String>>, StoreError> {
+    Ok(on_backend!(store, pool => {
+        sqlx::query_scalar("SELECT condition_key FROM jobs WHERE id = $1")
+            .bind(id)
+            .fetch_optional(pool)
+            .await?
+    }))
+}
+
+/// A lug's line of the table: its latest done job with finite figures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Line {
+    /// The job.
+    pub job_id: i64,
+    /// Its lug.
+    pub lug_id: i64,
+    /// The lug's name.
+    pub lug: String,
+    /// Thrust, rolling resistance, tractive force, efficiency, slip, sinkage (see [`Figures`]).
+    pub figures: [f64; 6],
+}
+
+/// The table of one condition, unranked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// One line per lug, by lug id.
+    pub lines: Vec<Line>,
+    /// Done jobs of the condition whose figures are not all finite (or not read).
+    pub left_out: i64,
+}
+
+type LineRow = (
+    i64,
+    i64,
+    String,
+    Option<f64>,
+    Option<f64>,
+    Option<f64>,
+    Option<f64>,
+    Option<f64>,
+    Option<f64>,
+);
+
+/// The latest done job with finite figures of each lug under condition `$1` (`$2` is TRUE),
+/// with its lug's name: the inner query reads only the condition index.
+const LATEST_FINITE: &str = concat!(
+    "SELECT j.id, j.lug_id, l.name, ",
+    "j.lug_thrust_n, j.lug_rolling_resistance_n, j.lug_tractive_force_n, \
+     j.lug_tractive_efficiency, j.steady_slip, j.steady_sinkage_m \
+     FROM jobs j JOIN lugs l ON l.id = j.lug_id \
+     WHERE j.id IN (SELECT MAX(id) FROM jobs WHERE condition_key = $1 AND status = 'done' \
+         AND figures_finite = $2 GROUP BY lug_id) \
+     ORDER BY j.lug_id"
+);
+
+/// The done jobs of condition `$1` left out of its table.
+const LEFT_OUT: &str = "SELECT COUNT(*) FROM jobs WHERE condition_key = $1 AND status = 'done' \
+     AND figures_finite IS NOT TRUE";
+
+/// The table of condition `key`.
+pub async fn table(store: &Store, key: &str) -> Result<Table, StoreError> {
+    let (rows, left_out): (Vec<LineRow>, i64) = on_backend!(store, pool => {
+        let rows = sqlx::query_as(LATEST_FINITE)
+            .bind(key)
+            .bind(true)
+            .fetch_all(pool)
+            .await?;
+        let left_out = sqlx::query_scalar(LEFT_OUT).bind(key).fetch_one(pool).await?;
+        (rows, left_out)
+    });
+    let mut table = Table {
+        lines: Vec::with_capacity(rows.len()),
+        left_out,
+    };
+    for (job_id, lug_id, lug, t, r, f, e, s, z) in rows {
+        // `figures_finite` promises all six; a row written otherwise is left out, not ranked
+        let figures = Figures {
+            thrust_n: t,
+            rolling_resistance_n: r,
+            tractive_force_n: f,
+            tractive_efficiency: e,
+            slip: s,
+            sinkage_m: z,
+        };
+        match figures.all().filter(|v| v.iter().all(|x| x.is_finite())) {
+            Some(figures) => table.lines.push(Line {
+                job_id,
                 lug_id,
-                result: parse_result(id, &json)?,
-            })
-        })
-        .collect()
+                lug,
+                figures,
+            }),
+            None => table.left_out += 1,
+        }
+    }
+    Ok(table)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn figures_are_read_from_a_result_and_a_null_makes_them_not_finite() {
+        let json = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/fixtures/golden/quick-standard.result.json"
+        ))
+        .unwrap();
+        let f = Figures::read(&json);
+        let all = f.all().unwrap();
+        // the recorded pass: T = 12.166 N, F/T = 0.782, slip 0.0453, sinkage 4.67 mm
+        assert!((all[0] - 12.165628620299149).abs() < 1e-12);
+        assert!((all[3] - 0.7820267104368682).abs() < 1e-12);
+        assert!((all[4] - 0.04527340603088979).abs() < 1e-12);
+        assert!((all[5] - 0.004673022414467462).abs() < 1e-12);
+        assert_eq!(f.columns().1, true);
+
+        let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        v["slip"] = serde_json::Value::Null;
+        let f = Figures::read(&v.to_string());
+        assert_eq!((f.slip, f.all()), (None, None));
+        assert_eq!(f.thrust_n, all.first().copied());
+        assert_eq!(f.columns(), ([None; 6], false));
+        for not_a_result in ["{}", "[1]", "not json", r#"{"lug": 3}"#] {
+            assert_eq!(Figures::read(not_a_result), Figures::default(), "{not_a_result}");
+        }
+    }
 }

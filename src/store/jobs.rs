@@ -13,6 +13,7 @@ use serde::Serialize;
 use sha2::{Digest, Sha256};
 use sqlx::FromRow;
 
+use super::comparison::{figure_columns, Figures};
 use super::lease::{work_table, LeaseTerms, WorkTable};
 use super::status::Status;
 use super::{on_backend, sql, Dialect, Sql, Store, StoreError};
@@ -71,9 +72,13 @@ pub(crate) fn status_of(what: &str, word: &str) -> Result<Status, StoreError> {
     Status::parse(word).ok_or_else(|| StoreError::Corrupt(format!("{what}: status `{word}`")))
 }
 
-/// result.json of job `id`, read through [`RunResult`] (and so its scenario's check).
+/// result.json of job `id`, read through [`RunResult`] (and so its scenario's check). A `null`
+/// where a number belongs is how serde_json wrote a NaN or an infinity (a run that ended done
+/// without a steady part, say): it reads back as NaN ([`super::null_as_nan`]), so that such a
+/// result can still be shown and plotted; the comparison leaves it out by its `figures_finite`.
 pub(crate) fn parse_result(id: i64, json: &str) -> Result<RunResult, StoreError> {
-    serde_json::from_str(json).map_err(|e| StoreError::Corrupt(format!("job {id}: result: {e}")))
+    super::null_as_nan::from_str(json)
+        .map_err(|e| StoreError::Corrupt(format!("job {id}: result: {e}")))
 }
 
 impl TryFrom<Row> for Job {
@@ -130,11 +135,13 @@ pub fn spec_hash(scenario: &Scenario) -> String {
 
 /// Inserts a job unless its spec (`$1`) exists: `$1` spec hash, `$2` scenario JSON, `$3` lug id,
 /// then its condition columns (`$4` preset, `$5` mode, `$6` vertical load, `$7` pull, `$8` slip,
-/// `$9` seed; see [`Condition`]). (`WHERE NOT EXISTS` first, so that a repeated spec does not use
+/// `$9` seed; see [`Condition`]), `$10` its condition key and `$11` its description
+/// ([`crate::wheel::condition`]). (`WHERE NOT EXISTS` first, so that a repeated spec does not use
 /// up an id of PostgreSQL's sequence; `ON CONFLICT` for two submitters racing.)
 pub(crate) const INSERT: &str = "INSERT INTO jobs \
-     (spec_hash, scenario, lug_id, preset, mode, vertical_load_n, pull_n, slip, seed) \
-     SELECT $1, $2, $3, $4, $5, $6, $7, $8, $9 \
+     (spec_hash, scenario, lug_id, preset, mode, vertical_load_n, pull_n, slip, seed, \
+      condition_key, condition_description) \
+     SELECT $1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11 \
      WHERE NOT EXISTS (SELECT 1 FROM jobs WHERE spec_hash = $1) \
      ON CONFLICT DO NOTHING";
 
@@ -184,6 +191,8 @@ macro_rules! bind_insert {
             .bind(c.pull_n)
             .bind(c.slip)
             .bind(c.seed)
+            .bind($crate::wheel::condition::condition_key(scenario))
+            .bind($crate::wheel::condition::describe(scenario))
     }};
 }
 pub(crate) use bind_insert;
@@ -273,15 +282,24 @@ pub async fn claim_next(store: &Store, terms: &LeaseTerms) -> Result<Option<Clai
     }
 }
 
+/// Marks job `$1` of attempt `$2` done, with the comparison's figures of its result (`$3`…`$8`,
+/// see [`Figures::columns`]) and whether they are finite (`$9`).
 const FINISH: Sql = sql!(
     "UPDATE jobs SET status = 'done', progress = 1, lease_expires_ms = NULL, finished_at = ",
     now!(),
-    " WHERE id = $1 AND attempt = $2 AND status = 'running'"
+    ", (",
+    figure_columns!(),
+    ", figures_finite) = ($3, $4, $5, $6, $7, $8, $9) \
+     WHERE id = $1 AND attempt = $2 AND status = 'running'"
 );
 
 /// Stores the result and marks the job done, in one transaction, if `attempt` still holds the
 /// job. Otherwise (cancelled meanwhile, or a slow worker whose lease was taken over; or the job
 /// is already done) nothing changes: the first result stays, and no second one is written.
+///
+/// The comparison's figures are copied from `result_json` into the job's row here, once
+/// ([`Figures::read`] reads six numbers and skips the rest of the text), so that the comparison
+/// never parses a result.
 pub async fn finish(
     store: &Store,
     id: i64,
@@ -290,11 +308,19 @@ pub async fn finish(
     lug_forces_csv: &str,
 ) -> Result<bool, StoreError> {
     let finish = FINISH.pick(store);
+    let (figures, finite) = Figures::read(result_json).columns();
     Ok(on_backend!(store, pool => {
         let mut tx = pool.begin().await?;
         let r = sqlx::query(finish)
             .bind(id)
             .bind(attempt)
+            .bind(figures[0])
+            .bind(figures[1])
+            .bind(figures[2])
+            .bind(figures[3])
+            .bind(figures[4])
+            .bind(figures[5])
+            .bind(finite)
             .execute(&mut *tx)
             .await?;
         if r.rows_affected() != 1 {

@@ -25,12 +25,14 @@
 //! Jobs and diagnoses are both leased work: one set of claim/renew/progress/release/fail/cancel
 //! functions in [`lease`] serves both, each table described by a [`lease::WorkTable`].
 
+pub mod backfill;
 pub mod beds;
 pub mod comparison;
 pub mod diagnoses;
 pub mod jobs;
 pub mod lease;
 pub mod lugs;
+mod null_as_nan;
 pub mod status;
 pub mod sweeps;
 
@@ -174,7 +176,8 @@ pub const JOBS_CHANNEL: &str = "lugdem_jobs";
 
 impl Store {
     /// Opens the database at `url`, applies its backend's migrations and makes sure the built-in
-    /// lugs exist. `sqlite:FILE` creates the file if needed; `postgres://…` needs an existing
+    /// lugs exist, then fills in the columns of older rows that SQL cannot compute ([`backfill`]).
+    /// `sqlite:FILE` creates the file if needed; `postgres://…` needs an existing
     /// database.
     pub async fn open(url: &str) -> Result<Store, StoreError> {
         let backend = if url.starts_with("postgres://") || url.starts_with("postgresql://") {
@@ -186,6 +189,7 @@ impl Store {
         };
         let store = Store { backend };
         lugs::ensure_builtins(&store).await?;
+        backfill::run(&store).await?;
         Ok(store)
     }
 

@@ -3,6 +3,7 @@
 //! Pure: parameters in, results out; no files.
 
 pub mod body;
+pub mod condition;
 pub mod geometry;
 pub mod lug;
 pub mod measure;

@@ -1,38 +1,82 @@
-//! `lugdem bench --scenario api`: latency of `GET /api/comparison` on loopback while two DEM jobs
-//! run on the server's two workers. A bounded loop: `requests` sequential requests, or 60 s, which
-//! ever ends first; each request opens its own connection (as a script's one-off call does).
+//! `lugdem bench --scenario api`: latency of `GET /api/comparison` and of `GET /healthz` on
+//! loopback, on a store holding [`STORED`] done results, while two DEM jobs run on the server's two
+//! workers.
+//!
+//! The store is filled first, directly through it (submit, claim, finish: the rows a worker would
+//! write), with results of the four built-in lugs under [`PULLS_N`]`.len()` conditions (quick-linear
+//! at four pulls), many seeds each, one in [`NON_FINITE_EVERY`] with a null slip (left out by the
+//! comparison). Then two real jobs are queued and, while they run, [`CLIENTS`] clients read the
+//! comparison (in turn: the list of conditions, each condition's table by key, a table by filters)
+//! and one more probes `/healthz` every 2 ms. Every request opens its own connection, as a
+//! script's one-off call does. Bounded: `requests` comparison requests in all, or 60 s.
 
 use std::io::{Read, Write};
-use std::net::TcpStream;
+use std::net::{SocketAddr, TcpStream};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, Context, Result};
 use serde::Serialize;
+use serde_json::Value;
 use tokio::sync::Notify;
 
 use crate::api::{app, AppState};
 use crate::queue::{worker_loop, Queue};
-use crate::store::{jobs, Store};
+use crate::store::lease::LeaseTerms;
+use crate::store::{jobs, Status, Store};
+use crate::wheel::condition::condition_key;
+use crate::wheel::spec::{self, Scenario};
+
+/// Done results stored before the clients start.
+pub const STORED: usize = 1000;
+/// The pulls (N) of the stored conditions (quick-linear, 3 s, built-in lugs 1–4).
+pub const PULLS_N: [f64; 4] = [6.0, 10.0, 14.0, 18.0];
+/// Clients reading the comparison at once.
+pub const CLIENTS: usize = 8;
+/// One stored result in this many has a null slip.
+pub const NON_FINITE_EVERY: usize = 41;
+/// Targets: comparison p99 and /healthz p99 (ms).
+pub const TARGETS_MS: (f64, f64) = (20.0, 5.0);
+
+/// Latencies of one endpoint.
+#[derive(Debug, Serialize)]
+pub struct Latency {
+    /// Requests timed.
+    pub requests: usize,
+    /// Of those, how many started while both jobs were running.
+    pub during_jobs: usize,
+    /// Median (ms).
+    pub p50_ms: f64,
+    /// 99th percentile (ms).
+    pub p99_ms: f64,
+    /// Slowest (ms).
+    pub max_ms: f64,
+}
 
 /// The report line.
 #[derive(Debug, Serialize)]
 pub struct ApiLoadLine {
     /// Scenario name.
     pub scenario: &'static str,
-    /// Requests timed.
-    pub requests: usize,
-    /// Of those, how many were answered while both jobs were still running.
-    pub during_jobs: usize,
-    /// Median latency (ms).
-    pub p50_ms: f64,
-    /// 99th percentile latency (ms).
-    pub p99_ms: f64,
-    /// Slowest (ms).
-    pub max_ms: f64,
+    /// Done results in the store.
+    pub stored_results: usize,
+    /// Conditions among them.
+    pub conditions: usize,
+    /// Clients reading the comparison at once.
+    pub clients: usize,
+    /// Time to store the results (s).
+    pub fill_s: f64,
+    /// `GET /api/comparison`.
+    pub comparison: Latency,
+    /// `GET /healthz`, at the same time.
+    pub healthz: Latency,
+    /// comparison p99 ≤ 20 ms and /healthz p99 ≤ 5 ms.
+    pub targets_met: bool,
 }
 
-fn get(addr: std::net::SocketAddr, path: &str) -> Result<u16> {
+/// (status code, body) of a GET on a connection of its own.
+fn get(addr: SocketAddr, path: &str) -> Result<(u16, String)> {
     let mut s = TcpStream::connect(addr)?;
     s.set_read_timeout(Some(Duration::from_secs(10)))?;
     write!(
@@ -41,10 +85,13 @@ fn get(addr: std::net::SocketAddr, path: &str) -> Result<u16> {
     )?;
     let mut text = String::new();
     s.read_to_string(&mut text)?;
-    text.split(' ')
+    let code = text
+        .split(' ')
         .nth(1)
         .and_then(|c| c.parse().ok())
-        .ok_or_else(|| anyhow!("bad response"))
+        .ok_or_else(|| anyhow!("bad response to {path}"))?;
+    let body = text.split_once("\r\n\r\n").map_or("", |(_, b)| b);
+    Ok((code, body.to_string()))
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -55,9 +102,108 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[i]
 }
 
-/// Runs the benchmark on a throwaway in-memory server.
+/// The latencies of `samples` (start, ms); `during` is when both jobs were running.
+fn latency(samples: &[(Instant, f64)], during: Option<(Instant, Instant)>) -> Latency {
+    let mut ms: Vec<f64> = samples.iter().map(|s| s.1).collect();
+    ms.sort_by(f64::total_cmp);
+    Latency {
+        requests: ms.len(),
+        during_jobs: during.map_or(0, |(a, b)| {
+            samples.iter().filter(|s| s.0 >= a && s.0 <= b).count()
+        }),
+        p50_ms: percentile(&ms, 0.5),
+        p99_ms: percentile(&ms, 0.99),
+        max_ms: ms.last().copied().unwrap_or(f64::NAN),
+    }
+}
+
+/// The scenario of a stored or running job.
+fn scenario(lug: usize, pull_n: f64, seed: Option<u64>) -> Result<Scenario> {
+    let seed = seed.map_or(String::new(), |s| format!(r#", "seed": {s}"#));
+    Ok(spec::parse(&format!(
+        r#"{{"preset": "quick-linear", "lug": "type-{lug}", "wheel": {{"pull_n": {pull_n}}}, "run": {{"duration_s": 3{seed}}}}}"#
+    ))?)
+}
+
+/// Stores [`STORED`] done results through the store, as a worker would write them.
+async fn fill(store: &Store) -> Result<()> {
+    let template: Value = serde_json::from_str(include_str!(
+        "../../../tests/fixtures/golden/quick-linear.result.json"
+    ))
+    .context("the result template")?;
+    let terms = LeaseTerms::new("bench-fill", Duration::from_secs(60));
+    for i in 0..STORED {
+        let pull = PULLS_N[i % PULLS_N.len()];
+        let lug = 1 + (i / PULLS_N.len()) % 4;
+        // seeds far from the presets' own, so no stored job is the spec of a running one
+        let s = scenario(lug, pull, Some(1_000_000 + i as u64))?;
+        let (job, _) = jobs::submit(store, &s, lug as i64).await?;
+        let claim = jobs::claim_next(store, &terms)
+            .await?
+            .filter(|c| c.job.id == job.id)
+            .ok_or_else(|| anyhow!("job {} was not the one claimed", job.id))?;
+        let mut r = template.clone();
+        r["inputs"] = serde_json::to_value(&s)?;
+        let spread = (i % 17) as f64 / 17.0;
+        r["lug"]["thrust_n"] = (10.0 + lug as f64 + spread).into();
+        r["lug"]["tractive_efficiency"] = (0.5 + 0.1 * lug as f64 - 0.05 * spread).into();
+        r["slip"] = if i % NON_FINITE_EVERY == 0 {
+            Value::Null
+        } else {
+            (0.05 * pull / 6.0 + 0.01 * spread).into()
+        };
+        jobs::finish(store, job.id, claim.attempt, &r.to_string(), "").await?;
+    }
+    Ok(())
+}
+
+/// `client`'s share of the comparison requests: (start, ms) of each; stops at `deadline`.
+fn read_comparison(
+    addr: SocketAddr,
+    paths: &[String],
+    client: usize,
+    requests: usize,
+    deadline: Instant,
+) -> Result<Vec<(Instant, f64)>> {
+    let mut out = Vec::with_capacity(requests);
+    for n in 0..requests {
+        if Instant::now() > deadline {
+            break;
+        }
+        let path = &paths[(client + n) % paths.len()];
+        let t = Instant::now();
+        let (code, body) = get(addr, path)?;
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        if code != 200 {
+            return Err(anyhow!("GET {path} answered {code}: {body}"));
+        }
+        out.push((t, ms));
+    }
+    Ok(out)
+}
+
+/// /healthz every 2 ms until `stop`.
+fn probe_health(addr: SocketAddr, stop: &AtomicBool) -> Result<Vec<(Instant, f64)>> {
+    let mut out = Vec::new();
+    while !stop.load(Ordering::Relaxed) {
+        let t = Instant::now();
+        let (code, _) = get(addr, "/healthz")?;
+        out.push((t, t.elapsed().as_secs_f64() * 1e3));
+        if code != 200 {
+            return Err(anyhow!("GET /healthz answered {code}"));
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    Ok(out)
+}
+
+/// Runs the benchmark on a throwaway in-memory server; `requests` comparison requests in all.
 pub async fn api_load(requests: usize, cache_dir: std::path::PathBuf) -> Result<ApiLoadLine> {
     let store = Store::open("sqlite::memory:").await?;
+    let t_fill = Instant::now();
+    fill(&store).await?;
+    let fill_s = t_fill.elapsed().as_secs_f64();
+
     let wake = Arc::new(Notify::new());
     let queue = Queue::new(store.clone(), cache_dir, wake.clone());
     let workers: Vec<_> = (0..2)
@@ -72,62 +218,107 @@ pub async fn api_load(requests: usize, cache_dir: std::path::PathBuf) -> Result<
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await?;
     let addr = listener.local_addr()?;
     let server = tokio::spawn(async move { axum::serve(listener, app(state)).await });
+
+    // what the clients read: the list, each condition's table by key, one table by filters
+    let mut paths = vec!["/api/comparison".to_string()];
+    for pull in PULLS_N {
+        paths.push(format!(
+            "/api/comparison?condition={}",
+            condition_key(&scenario(1, pull, None)?)
+        ));
+    }
+    paths.push("/api/comparison?preset=quick-linear&pull_n=10".into());
+    let checked = paths.clone();
+    let conditions = tokio::task::spawn_blocking(move || check_answers(addr, &checked)).await??;
+
     // two jobs for the workers, submitted through the store as the API would
     let mut ids = Vec::new();
     for lug in [1, 2] {
-        let scenario = crate::wheel::spec::parse(&format!(
-            r#"{{"preset": "quick-linear", "lug": "type-{lug}", "wheel": {{"pull_n": 18}}, "run": {{"duration_s": 3}}}}"#
-        ))?;
-        ids.push(jobs::submit(&store, &scenario, lug).await?.0.id);
+        ids.push(jobs::submit(&store, &scenario(lug, 18.0, None)?, lug as i64).await?.0.id);
     }
     queue.wake.notify_waiters();
+    let both_running = || async {
+        let mut n = 0;
+        for id in &ids {
+            if jobs::get(&store, *id).await?.map(|j| j.status) == Some(Status::Running) {
+                n += 1;
+            }
+        }
+        Ok::<bool, anyhow::Error>(n == 2)
+    };
     let t0 = Instant::now();
-    while jobs::list(&store, Some(crate::store::Status::Running), None)
-        .await?
-        .len()
-        < 2
-    {
+    while !both_running().await? {
         if t0.elapsed() > Duration::from_secs(60) {
             return Err(anyhow!("the jobs did not start"));
         }
         tokio::time::sleep(Duration::from_millis(10)).await;
     }
-    let started = Instant::now();
-    let mut lat = Vec::with_capacity(requests);
-    let mut during = 0;
-    for _ in 0..requests {
-        if started.elapsed() > Duration::from_secs(60) {
-            break;
-        }
-        let running = jobs::list(&store, Some(crate::store::Status::Running), None)
-            .await?
-            .len()
-            == 2;
-        let t = Instant::now();
-        let code = tokio::task::spawn_blocking(move || {
-            get(addr, "/api/comparison?preset=quick-linear&pull_n=18")
+
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let stop = Arc::new(AtomicBool::new(false));
+    let health = {
+        let stop = stop.clone();
+        std::thread::spawn(move || probe_health(addr, &stop))
+    };
+    let per_client = requests.div_ceil(CLIENTS);
+    let clients: Vec<_> = (0..CLIENTS)
+        .map(|c| {
+            let paths = paths.clone();
+            std::thread::spawn(move || read_comparison(addr, &paths, c, per_client, deadline))
         })
-        .await??;
-        let ms = t.elapsed().as_secs_f64() * 1e3;
-        if code != 200 {
-            return Err(anyhow!("GET /api/comparison answered {code}"));
+        .collect();
+    // the window in which both jobs ran, polled while the clients read
+    let mut window: Option<(Instant, Instant)> = None;
+    while clients.iter().any(|c| !c.is_finished()) {
+        let now = Instant::now();
+        if both_running().await? {
+            window = Some((window.map_or(now, |w| w.0), now));
         }
-        if running {
-            during += 1;
-        }
-        lat.push(ms);
+        tokio::time::sleep(Duration::from_millis(20)).await;
     }
+    stop.store(true, Ordering::Relaxed);
+    let mut comparison = Vec::new();
+    for c in clients {
+        comparison.extend(c.join().map_err(|_| anyhow!("a client panicked"))??);
+    }
+    let health = health.join().map_err(|_| anyhow!("the probe panicked"))??;
     server.abort();
     for w in workers {
         w.abort();
     }
-    lat.sort_by(f64::total_cmp);
+    let comparison = latency(&comparison, window);
+    let healthz = latency(&health, window);
     Ok(ApiLoadLine {
-        scenario: "api-comparison-while-2-jobs-run",
-        requests: lat.len(),
-        during_jobs: during,
-        p50_ms: percentile(&lat, 0.5),
-        p99_ms: percentile(&lat, 0.99),
-        max_ms: lat.last().copied().unwrap_or(f64::NAN),
+        scenario: "api-comparison-and-healthz-while-2-jobs-run",
+        stored_results: STORED,
+        conditions,
+        clients: CLIENTS,
+        fill_s,
+        targets_met: comparison.p99_ms <= TARGETS_MS.0 && healthz.p99_ms <= TARGETS_MS.1,
+        comparison,
+        healthz,
     })
+}
+
+/// Checks that every path answers what it should (the list, or a table with every lug ranked and
+/// the null results left out) before timing them; the number of conditions listed.
+fn check_answers(addr: SocketAddr, paths: &[String]) -> Result<usize> {
+    let mut conditions = 0;
+    for path in paths {
+        let (code, body) = get(addr, path)?;
+        let v: Value = serde_json::from_str(&body).with_context(|| format!("GET {path}"))?;
+        match (code, v.get("conditions"), v.get("rows")) {
+            (200, Some(list), None) => conditions = list.as_array().map_or(0, Vec::len),
+            (200, None, Some(rows)) if rows.as_array().map_or(0, Vec::len) == 4 => {
+                if v["left_out"].as_i64().unwrap_or(0) == 0 {
+                    return Err(anyhow!("GET {path}: the null results were not left out"));
+                }
+            }
+            _ => return Err(anyhow!("GET {path} answered {code}: {body}")),
+        }
+    }
+    if conditions != PULLS_N.len() {
+        return Err(anyhow!("{conditions} conditions listed, {} stored", PULLS_N.len()));
+    }
+    Ok(conditions)
 }

@@ -20,7 +20,8 @@ pub enum Scenario {
     Kernel,
     /// The seed-scale wheel pass (seed-preliminary, 4 s) from a saved settled bed.
     Seed,
-    /// Latency of GET /api/comparison on loopback while two jobs run.
+    /// Latency of GET /api/comparison (8 clients, 1,000 stored results) and of GET /healthz on
+    /// loopback while two jobs run.
     Api,
     /// The diagnosis's blind tests: one per candidate effect plus a control (hit rate, shrink).
     Diagnosis,

@@ -1,0 +1,156 @@
+//! Columns that SQL cannot compute, filled in from Rust for rows written before they existed: a
+//! job's condition key and description ([`crate::wheel::condition`], a SHA-256 over its scenario)
+//! and the comparison's figures of a done job's result ([`Figures`]).
+//!
+//! Run once when the store opens, after the migrations: a pass over the rows where the column is
+//! still NULL (found through a partial index, so a store with nothing to fill costs two index
+//! probes), in pages of [`PAGE`] rows by id. Parsing is CPU work and runs on a blocking thread,
+//! off the async runtime. Every update says `… IS NULL` again, so two processes opening one
+//! PostgreSQL database at once fill each row once and agree. A scenario that no longer reads is
+//! logged and left NULL (its job is in no comparison); a result that does not read gets
+//! `figures_finite = FALSE` (left out of its comparison, and counted).
+
+use super::comparison::{figure_columns, Figures};
+use super::{on_backend, Store, StoreError};
+use crate::wheel::condition::{condition_key_of, describe_spec};
+use crate::wheel::spec::ScenarioSpec;
+
+/// Rows read and parsed at a time.
+const PAGE: i64 = 200;
+
+/// What a pass filled in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Filled {
+    /// Jobs given their condition.
+    pub conditions: usize,
+    /// Jobs whose scenario did not read (left without a condition).
+    pub unreadable_scenarios: usize,
+    /// Done jobs given their figures.
+    pub figures: usize,
+}
+
+/// Fills every missing condition and figure column.
+pub async fn run(store: &Store) -> Result<Filled, StoreError> {
+    let mut filled = Filled::default();
+    conditions(store, &mut filled).await?;
+    figures(store, &mut filled).await?;
+    if filled != Filled::default() {
+        tracing::info!(
+            "back-filled the condition of {} jobs ({} unreadable) and the figures of {}",
+            filled.conditions,
+            filled.unreadable_scenarios,
+            filled.figures
+        );
+    }
+    Ok(filled)
+}
+
+/// Runs `f` on a blocking thread.
+async fn off_runtime<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> Result<T, StoreError> {
+    tokio::task::spawn_blocking(f)
+        .await
+        .map_err(|e| StoreError::Corrupt(format!("back-fill: {e}")))
+}
+
+async fn conditions(store: &Store, filled: &mut Filled) -> Result<(), StoreError> {
+    let mut after = 0_i64;
+    loop {
+        let rows: Vec<(i64, String)> = on_backend!(store, pool => {
+            sqlx::query_as(
+                "SELECT id, scenario FROM jobs WHERE condition_key IS NULL AND id > $1 \
+                 ORDER BY id LIMIT $2",
+            )
+            .bind(after)
+            .bind(PAGE)
+            .fetch_all(pool)
+            .await?
+        });
+        let Some(&(last, _)) = rows.last() else {
+            return Ok(());
+        };
+        after = last;
+        let keyed = off_runtime(move || {
+            rows.into_iter()
+                .map(|(id, json)| match serde_json::from_str::<ScenarioSpec>(&json) {
+                    Ok(spec) => (id, Ok((condition_key_of(&spec), describe_spec(&spec)))),
+                    Err(e) => (id, Err(e.to_string())),
+                })
+                .collect::<Vec<_>>()
+        })
+        .await?;
+        on_backend!(store, pool => {
+            let mut tx = pool.begin().await?;
+            for (id, keyed) in &keyed {
+                match keyed {
+                    Ok((key, description)) => {
+                        sqlx::query(
+                            "UPDATE jobs SET condition_key = $2, condition_description = $3 \
+                             WHERE id = $1 AND condition_key IS NULL",
+                        )
+                        .bind(id)
+                        .bind(key)
+                        .bind(description)
+                        .execute(&mut *tx)
+                        .await?;
+                        filled.conditions += 1;
+                    }
+                    Err(e) => {
+                        tracing::warn!("job {id}: no condition, its scenario does not read: {e}");
+                        filled.unreadable_scenarios += 1;
+                    }
+                }
+            }
+            tx.commit().await?;
+        });
+    }
+}
+
+async fn figures(store: &Store, filled: &mut Filled) -> Result<(), StoreError> {
+    let mut after = 0_i64;
+    loop {
+        let rows: Vec<(i64, String)> = on_backend!(store, pool => {
+            sqlx::query_as(
+                "SELECT j.id, r.result FROM jobs j JOIN results r ON r.job_id = j.id \
+                 WHERE j.status = 'done' AND j.figures_finite IS NULL AND j.id > $1 \
+                 ORDER BY j.id LIMIT $2",
+            )
+            .bind(after)
+            .bind(PAGE)
+            .fetch_all(pool)
+            .await?
+        });
+        let Some(&(last, _)) = rows.last() else {
+            return Ok(());
+        };
+        after = last;
+        let read = off_runtime(move || {
+            rows.into_iter()
+                .map(|(id, json)| (id, Figures::read(&json).columns()))
+                .collect::<Vec<_>>()
+        })
+        .await?;
+        on_backend!(store, pool => {
+            let mut tx = pool.begin().await?;
+            for (id, (v, finite)) in &read {
+                sqlx::query(concat!(
+                    "UPDATE jobs SET (",
+                    figure_columns!(),
+                    ", figures_finite) = ($2, $3, $4, $5, $6, $7, $8) \
+                     WHERE id = $1 AND figures_finite IS NULL"
+                ))
+                .bind(id)
+                .bind(v[0])
+                .bind(v[1])
+                .bind(v[2])
+                .bind(v[3])
+                .bind(v[4])
+                .bind(v[5])
+                .bind(finite)
+                .execute(&mut *tx)
+                .await?;
+            }
+            tx.commit().await?;
+        });
+        filled.figures += read.len();
+    }
+}
