@@ -155,7 +155,8 @@ pub async fn comparison(
     let answer = answer(&s, &q).await?;
     Ok(match format {
         Format::Csv => {
-            let mut resp = ([(header::CONTENT_TYPE, "text/csv")], render::csv(&answer)).into_response();
+            let mut resp =
+                ([(header::CONTENT_TYPE, "text/csv")], render::csv(&answer)).into_response();
             if let ComparisonAnswer::Table(t) = &answer {
                 resp.headers_mut()
                     .insert("x-lugdem-left-out", HeaderValue::from(t.left_out));
@@ -321,7 +322,12 @@ mod tests {
 
     #[test]
     fn lines_rank_by_tractive_efficiency_best_first_ties_by_lug() {
-        let rows = ranked(vec![line(1, 0.2), line(2, 0.9), line(3, -0.4), line(4, 0.9)]);
+        let rows = ranked(vec![
+            line(1, 0.2),
+            line(2, 0.9),
+            line(3, -0.4),
+            line(4, 0.9),
+        ]);
         let got: Vec<(usize, i64)> = rows.iter().map(|r| (r.rank, r.lug_id)).collect();
         assert_eq!(got, [(1, 2), (2, 4), (3, 1), (4, 3)]);
     }

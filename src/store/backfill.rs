@@ -46,7 +46,9 @@ pub async fn run(store: &Store) -> Result<Filled, StoreError> {
 }
 
 /// Runs `f` on a blocking thread.
-async fn off_runtime<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> Result<T, StoreError> {
+async fn off_runtime<T: Send + 'static>(
+    f: impl FnOnce() -> T + Send + 'static,
+) -> Result<T, StoreError> {
     tokio::task::spawn_blocking(f)
         .await
         .map_err(|e| StoreError::Corrupt(format!("back-fill: {e}")))
@@ -71,10 +73,12 @@ async fn conditions(store: &Store, filled: &mut Filled) -> Result<(), StoreError
         after = last;
         let keyed = off_runtime(move || {
             rows.into_iter()
-                .map(|(id, json)| match serde_json::from_str::<ScenarioSpec>(&json) {
-                    Ok(spec) => (id, Ok((condition_key_of(&spec), describe_spec(&spec)))),
-                    Err(e) => (id, Err(e.to_string())),
-                })
+                .map(
+                    |(id, json)| match serde_json::from_str::<ScenarioSpec>(&json) {
+                        Ok(spec) => (id, Ok((condition_key_of(&spec), describe_spec(&spec)))),
+                        Err(e) => (id, Err(e.to_string())),
+                    },
+                )
                 .collect::<Vec<_>>()
         })
         .await?;

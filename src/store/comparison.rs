@@ -237,7 +237,10 @@ pub async fn condition(store: &Store, key: &str) -> Result<Option<ConditionInfo>
 
 /// The condition key of job `id`: None if there is no such job, Some(None) if its condition is
 /// not known (a row the back-fill could not read).
-pub async fn condition_of_job(store: &Store, id: i64) -> Result<Option<Option<String>>, StoreError> {
+pub async fn condition_of_job(
+    store: &Store,
+    id: i64,
+) -> Result<Option<Option<String>>, StoreError> {
     Ok(on_backend!(store, pool => {
         sqlx::query_scalar("SELECT condition_key FROM jobs WHERE id = $1")
             .bind(id)
@@ -352,7 +355,7 @@ mod tests {
         assert!((all[3] - 0.7820267104368682).abs() < 1e-12);
         assert!((all[4] - 0.04527340603088979).abs() < 1e-12);
         assert!((all[5] - 0.004673022414467462).abs() < 1e-12);
-        assert_eq!(f.columns().1, true);
+        assert!(f.columns().1);
 
         let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
         v["slip"] = serde_json::Value::Null;
@@ -361,7 +364,11 @@ mod tests {
         assert_eq!(f.thrust_n, all.first().copied());
         assert_eq!(f.columns(), ([None; 6], false));
         for not_a_result in ["{}", "[1]", "not json", r#"{"lug": 3}"#] {
-            assert_eq!(Figures::read(not_a_result), Figures::default(), "{not_a_result}");
+            assert_eq!(
+                Figures::read(not_a_result),
+                Figures::default(),
+                "{not_a_result}"
+            );
         }
     }
 }

@@ -181,10 +181,16 @@ mod tests {
     #[test]
     fn a_missing_field_an_unknown_key_or_a_wrong_type_is_still_refused() {
         let missing = r#"{"name": "a", "count": 3, "optional": null, "inner": {"points": []}}"#;
-        assert!(from_str::<Outer>(missing).unwrap_err().to_string().contains("mean"));
+        assert!(from_str::<Outer>(missing)
+            .unwrap_err()
+            .to_string()
+            .contains("mean"));
         let unknown = r#"{"name": "a", "count": 3, "optional": null, "colour": 1,
                           "inner": {"mean": 1, "points": []}}"#;
-        assert!(from_str::<Outer>(unknown).unwrap_err().to_string().contains("colour"));
+        assert!(from_str::<Outer>(unknown)
+            .unwrap_err()
+            .to_string()
+            .contains("colour"));
         let wrong = r#"{"name": null, "count": 3, "optional": null,
                         "inner": {"mean": 1, "points": []}}"#;
         assert!(from_str::<Outer>(wrong).is_err());

@@ -66,9 +66,14 @@ pub fn describe_spec(spec: &ScenarioSpec) -> String {
         "",
         &mut changes,
     );
-    changes.retain(|(path, _)| !matches!(path.as_str(), "wheel.mode" | "wheel.vertical_load_n") && path != stated);
+    changes.retain(|(path, _)| {
+        !matches!(path.as_str(), "wheel.mode" | "wheel.vertical_load_n") && path != stated
+    });
     if !changes.is_empty() {
-        let listed: Vec<String> = changes.into_iter().map(|(p, v)| format!("{p} = {v}")).collect();
+        let listed: Vec<String> = changes
+            .into_iter()
+            .map(|(p, v)| format!("{p} = {v}"))
+            .collect();
         text.push_str("; ");
         text.push_str(&listed.join(", "));
     }
@@ -179,7 +184,9 @@ mod tests {
     fn the_key_is_64_hex_digits_and_stable_for_one_scenario() {
         let k = condition_key(&base());
         assert_eq!(k.len(), 64);
-        assert!(k.chars().all(|c| c.is_ascii_hexdigit() && !c.is_ascii_uppercase()));
+        assert!(k
+            .chars()
+            .all(|c| c.is_ascii_hexdigit() && !c.is_ascii_uppercase()));
         assert_eq!(k, condition_key(&base()));
     }
 
@@ -196,8 +203,7 @@ mod tests {
             })
             .unwrap();
         // replicate beds: seeds run.seed, run.seed + 1, …
-        let replicates: Vec<Scenario> =
-            (0..3).map(|i| b.with_seed(b.run.seed + i)).collect();
+        let replicates: Vec<Scenario> = (0..3).map(|i| b.with_seed(b.run.seed + i)).collect();
         for s in [&other_lug, &polygon].into_iter().chain(&replicates) {
             assert_eq!(condition_key(s), condition_key(&b));
         }
@@ -219,19 +225,29 @@ mod tests {
         assert!(keys.iter().all(|o| *o != k));
         keys.sort();
         keys.dedup();
-        assert_eq!(keys.len(), others.len(), "each change is a condition of its own");
+        assert_eq!(
+            keys.len(),
+            others.len(),
+            "each change is a condition of its own"
+        );
     }
 
     #[test]
     fn the_key_does_not_depend_on_the_order_of_keys() {
         let mut a = String::new();
-        write_canonical(&serde_json::json!({"b": 1, "a": {"d": [1, {"z": 0, "y": 2}], "c": "x"}}), &mut a);
+        write_canonical(
+            &serde_json::json!({"b": 1, "a": {"d": [1, {"z": 0, "y": 2}], "c": "x"}}),
+            &mut a,
+        );
         assert_eq!(a, r#"{"a":{"c":"x","d":[1,{"y":2,"z":0}]},"b":1}"#);
     }
 
     #[test]
     fn the_description_states_the_loads_and_every_field_changed_from_the_preset() {
-        assert_eq!(describe(&base()), "quick-linear, pull mode, 40 N load, 7.4 N pull");
+        assert_eq!(
+            describe(&base()),
+            "quick-linear, pull mode, 40 N load, 7.4 N pull"
+        );
         let far = changed(|s| {
             s.soil.width_m = 1e6;
             s.soil.gravity_m_s2 = 0.0;
@@ -244,7 +260,10 @@ mod tests {
              soil.width_m = 1000000.0"
         );
         let slip = parse(r#"{"preset": "quick-linear", "wheel": {"slip": 0.3}}"#).unwrap();
-        assert_eq!(describe(&slip), "quick-linear, slip mode, 40 N load, slip 0.3");
+        assert_eq!(
+            describe(&slip),
+            "quick-linear, slip mode, 40 N load, slip 0.3"
+        );
         let law = changed(|s| s.soil.contact.law = ContactLaw::Conventional);
         assert!(
             describe_spec(&law).ends_with("; soil.contact.law = conventional"),

@@ -300,7 +300,8 @@ each_backend!(
             )
             .await;
         assert_eq!(s, StatusCode::OK, "{text}");
-        let rows = v.as_array().unwrap();
+        // the filters match exactly one condition: its table
+        let rows = v["rows"].as_array().unwrap();
         assert_eq!(rows.len(), 2);
         assert!(rows[0]["tractive_efficiency"].as_f64() >= rows[1]["tractive_efficiency"].as_f64());
         assert_eq!(
@@ -646,3 +647,278 @@ async fn every_error_is_json_and_a_positional_array_body_is_refused_not_read() {
         "no lug from a refused body"
     );
 }
+
+/// A done job of `lug_id` for `scenario`, stored through the store as a worker writes it, with the
+/// recorded quick-standard result.json (its inputs replaced) changed by `edit`.
+async fn stored_done(
+    t: &crate::helpers::TestApp,
+    scenario: &lugdem::wheel::spec::Scenario,
+    lug_id: i64,
+    edit: impl FnOnce(&mut Value),
+) -> i64 {
+    use lugdem::store::{jobs, lease::LeaseTerms};
+    let store = &t.state.store;
+    // the built-in lug of that id (1–4) in the scenario, as the API puts it there
+    let scenario = &scenario
+        .modified(|s| s.lug = lugdem::wheel::spec::LugSpec::Builtin(format!("type-{lug_id}")))
+        .unwrap();
+    let text = std::fs::read_to_string("tests/fixtures/golden/quick-standard.result.json").unwrap();
+    let mut result: Value = serde_json::from_str(&text).unwrap();
+    result["inputs"] = serde_json::to_value(scenario).unwrap();
+    edit(&mut result);
+    let (job, _) = jobs::submit(store, scenario, lug_id).await.unwrap();
+    let terms = LeaseTerms::new("test", std::time::Duration::from_secs(60));
+    let claim = jobs::claim_next(store, &terms).await.unwrap().unwrap();
+    assert_eq!(claim.job.id, job.id);
+    assert!(jobs::finish(
+        store,
+        job.id,
+        claim.attempt,
+        &result.to_string(),
+        "angle_deg\n"
+    )
+    .await
+    .unwrap());
+    job.id
+}
+
+fn quick_standard(
+    change: impl FnOnce(&mut lugdem::wheel::spec::ScenarioSpec),
+) -> lugdem::wheel::spec::Scenario {
+    lugdem::wheel::spec::preset("quick-standard")
+        .unwrap()
+        .modified(change)
+        .unwrap()
+}
+
+each_backend!(
+    issue_11_a_stored_nan_result_plots_six_svgs_and_is_left_out_of_a_comparison_that_ranks_the_others,
+    |url| async move {
+        // a run that ended done with NaN means (stored as null) broke its plots with a 500 and
+        // ranked first in the comparison
+        let t = spawn_app(url, 100).await;
+        let s = quick_standard(|s| s.wheel.pull_n = 5.0);
+        let good_1 = stored_done(&t, &s, 1, |r| r["lug"]["tractive_efficiency"] = 0.4.into()).await;
+        let nan = stored_done(&t, &s, 2, |r| {
+            for key in ["slip", "sinkage_m", "slip_std"] {
+                r[key] = Value::Null;
+            }
+            r["lug"]["tractive_efficiency"] = Value::Null;
+            r["lug"]["thrust_n"] = Value::Null;
+            for sample in r["time_series"].as_array_mut().unwrap() {
+                sample["slip"] = Value::Null;
+                sample["sinkage_m"] = Value::Null;
+            }
+            for bin in r["lug_forces"].as_array_mut().unwrap() {
+                bin["thrust_n"] = Value::Null;
+            }
+        })
+        .await;
+        let good_3 = stored_done(&t, &s, 3, |r| r["lug"]["tractive_efficiency"] = 0.7.into()).await;
+
+        for plot in ["lug_forces_world", "lug_forces_wheel", "lug_thrust", "slip", "sinkage", "forces"] {
+            let (st, _, svg) = t
+                .call("GET", &format!("/api/jobs/{nan}/plots/{plot}.svg"), None)
+                .await;
+            assert_eq!(st, StatusCode::OK, "{plot}: {svg}");
+            assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"), "{plot}");
+        }
+        let (st, _, svg) = t.call("GET", &format!("/api/jobs/{nan}/plots/slip.svg"), None).await;
+        assert!(st == StatusCode::OK && svg.contains("no finite data"), "{svg}");
+        let (st, _, _) = t.call("GET", &format!("/api/jobs/{nan}/plots/nonsense.svg"), None).await;
+        assert_eq!(st, StatusCode::NOT_FOUND);
+        // the job itself reads, its NaN figures shown as null
+        let (st, v, text) = t.call("GET", &format!("/api/jobs/{nan}"), None).await;
+        assert_eq!(st, StatusCode::OK, "{text}");
+        assert!(v["result"]["slip"].is_null() && v["result"]["lug"]["rolling_resistance_n"].is_f64());
+
+        let (st, v, text) = t.call("GET", &format!("/api/comparison?job_id={nan}"), None).await;
+        assert_eq!(st, StatusCode::OK, "{text}");
+        let ranked: Vec<(i64, i64)> = v["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| (r["rank"].as_i64().unwrap(), r["job_id"].as_i64().unwrap()))
+            .collect();
+        assert_eq!(ranked, [(1, good_3), (2, good_1)], "{text}");
+        assert_eq!(v["left_out"], 1, "{text}");
+        let key = lugdem::wheel::condition::condition_key(&s);
+        assert_eq!(v["condition"]["key"], key.as_str());
+        assert_eq!(
+            v["condition"]["description"],
+            "quick-standard, pull mode, 40 N load, 5 N pull"
+        );
+        assert_eq!((v["condition"]["lugs"].as_i64(), v["condition"]["jobs"].as_i64()), (Some(3), Some(3)));
+        assert!(v["condition"]["slip"].is_null() && v["condition"]["pull_n"] == 5.0);
+        let (_, _, csv) = t
+            .call("GET", &format!("/api/comparison?condition={key}&format=csv"), None)
+            .await;
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 3, "{csv}");
+        assert!(lines[1].starts_with("1,3,type-3,") && lines[1].ends_with(&key), "{csv}");
+        let (_, _, html) = t
+            .call("GET", &format!("/api/comparison?condition={key}&format=html"), None)
+            .await;
+        assert!(html.contains("Condition: quick-standard, pull mode, 40 N load, 5 N pull"), "{html}");
+        assert!(html.contains("1 done job left out"), "{html}");
+        assert_eq!(html.matches("preview.svg").count(), 2);
+    }
+);
+
+each_backend!(
+    two_jobs_of_one_lug_at_different_soil_widths_are_two_conditions_listed_not_mixed,
+    |url| async move {
+        let t = spawn_app(url, 100).await;
+        let narrow = quick_standard(|_| {});
+        let wide = quick_standard(|s| s.soil.width_m = 0.8);
+        stored_done(&t, &narrow, 1, |_| {}).await;
+        stored_done(&t, &wide, 1, |_| {}).await;
+        for query in [
+            "",
+            "?preset=quick-standard",
+            "?pull_n=7.4&vertical_load_n=40",
+        ] {
+            let (st, v, text) = t
+                .call("GET", &format!("/api/comparison{query}"), None)
+                .await;
+            assert_eq!(st, StatusCode::OK, "{query}: {text}");
+            assert!(
+                v.get("rows").is_none(),
+                "{query}: a table mixing two conditions: {text}"
+            );
+            let listed = v["conditions"].as_array().unwrap();
+            assert_eq!(listed.len(), 2, "{query}: {text}");
+            for c in listed {
+                assert_eq!((c["lugs"].as_i64(), c["jobs"].as_i64()), (Some(1), Some(1)));
+                assert_eq!(c["key"].as_str().unwrap().len(), 64);
+            }
+            let descriptions: Vec<&str> = listed
+                .iter()
+                .map(|c| c["description"].as_str().unwrap())
+                .collect();
+            assert!(
+                descriptions.contains(&"quick-standard, pull mode, 40 N load, 7.4 N pull")
+                    && descriptions.contains(
+                        &"quick-standard, pull mode, 40 N load, 7.4 N pull; soil.width_m = 0.8"
+                    ),
+                "{descriptions:?}"
+            );
+        }
+        let wide_key = lugdem::wheel::condition::condition_key(&wide);
+        let (_, v, _) = t
+            .call(
+                "GET",
+                &format!("/api/comparison?condition={wide_key}"),
+                None,
+            )
+            .await;
+        assert_eq!(v["rows"].as_array().map(Vec::len), Some(1));
+        let (_, _, csv) = t.call("GET", "/api/comparison?format=csv", None).await;
+        assert!(
+            csv.starts_with(
+                "condition_key,description,preset,mode,vertical_load_n,pull_n,slip,lugs,jobs\n"
+            ),
+            "{csv}"
+        );
+        assert_eq!(csv.lines().count(), 3);
+        let (_, _, html) = t.call("GET", "/api/comparison?format=html", None).await;
+        assert_eq!(
+            html.matches("<a href=\"/api/comparison?condition=").count(),
+            2,
+            "{html}"
+        );
+        // a preset that matches nothing: an empty list, not an error
+        let (st, v, _) = t
+            .call("GET", "/api/comparison?preset=seed-linear", None)
+            .await;
+        assert_eq!(
+            (st, v["conditions"].as_array().map(Vec::len)),
+            (StatusCode::OK, Some(0))
+        );
+
+        // naming a condition badly
+        let unknown = "0".repeat(64);
+        for (query, status, field) in [
+            (
+                "condition=abc".to_string(),
+                StatusCode::UNPROCESSABLE_ENTITY,
+                Some("condition"),
+            ),
+            (
+                format!("condition={wide_key}&pull_n=7.4"),
+                StatusCode::UNPROCESSABLE_ENTITY,
+                Some("pull_n"),
+            ),
+            (
+                format!("job_id=1&condition={wide_key}"),
+                StatusCode::UNPROCESSABLE_ENTITY,
+                Some("job_id"),
+            ),
+            (format!("condition={unknown}"), StatusCode::NOT_FOUND, None),
+            ("job_id=999".to_string(), StatusCode::NOT_FOUND, None),
+        ] {
+            let (st, v, text) = t
+                .call("GET", &format!("/api/comparison?{query}"), None)
+                .await;
+            assert_eq!(st, status, "{query}: {text}");
+            assert!(v["error"]["code"].is_string(), "{query}: {text}");
+            if let Some(f) = field {
+                assert_eq!(v["error"]["field"], f, "{query}: {text}");
+            }
+        }
+        // both answers are in the OpenAPI document
+        let (_, doc, _) = t.call("GET", "/api/openapi.json", None).await;
+        for schema in [
+            "ComparisonAnswer",
+            "ComparisonTable",
+            "ConditionList",
+            "ConditionView",
+        ] {
+            assert!(doc["components"]["schemas"][schema].is_object(), "{schema}");
+        }
+    }
+);
+
+each_backend!(
+    replicate_jobs_of_one_scenario_on_other_seeds_share_one_condition,
+    |url| async move {
+        let t = spawn_app(url, 100).await;
+        let s = quick_standard(|s| s.wheel.pull_n = 3.0);
+        let mut ids = Vec::new();
+        for seed in 0..3 {
+            ids.push(stored_done(&t, &s.with_seed(s.run.seed + seed), 1, |_| {}).await);
+        }
+        ids.push(stored_done(&t, &s, 2, |_| {}).await);
+        let (_, v, text) = t.call("GET", "/api/comparison", None).await;
+        let listed = v["conditions"].as_array().unwrap();
+        assert_eq!(listed.len(), 1, "{text}");
+        assert_eq!(
+            (listed[0]["lugs"].as_i64(), listed[0]["jobs"].as_i64()),
+            (Some(2), Some(4))
+        );
+        let key = listed[0]["key"].as_str().unwrap().to_string();
+        for id in &ids {
+            let (_, v, text) = t
+                .call("GET", &format!("/api/comparison?job_id={id}"), None)
+                .await;
+            assert_eq!(v["condition"]["key"], key.as_str(), "job {id}: {text}");
+        }
+        // the filters match this one condition: its table, lug 1 by its latest replicate
+        let (_, v, text) = t
+            .call(
+                "GET",
+                "/api/comparison?preset=quick-standard&pull_n=3",
+                None,
+            )
+            .await;
+        let jobs: Vec<(i64, i64)> = v["rows"]
+            .as_array()
+            .unwrap_or_else(|| panic!("{text}"))
+            .iter()
+            .map(|r| (r["lug_id"].as_i64().unwrap(), r["job_id"].as_i64().unwrap()))
+            .collect();
+        let mut by_lug = jobs.clone();
+        by_lug.sort();
+        assert_eq!(by_lug, [(1, ids[2]), (2, ids[3])], "{text}");
+    }
+);

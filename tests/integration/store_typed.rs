@@ -1,15 +1,17 @@
 //! Typed rows and the indexed condition columns, on each backend (a SQLite file, since these tests
 //! write raw rows through a second connection, and a fresh PostgreSQL database when
 //! `LUGDEM_TEST_POSTGRES_URL` is set): a renamed or missing field is a Corrupt error naming the
-//! row, never a NaN; the comparison selects only the matching condition; the migration back-fills
-//! the condition of rows written before it.
+//! row, never a NaN; the comparison selects only the matching condition, from its columns; the
+//! migrations and the back-fill at open fill the condition and the figures of rows written before
+//! them.
 
 use std::path::Path;
 use std::time::Duration;
 
-use lugdem::store::comparison::{self, Condition};
+use lugdem::store::comparison::{self, Filter};
 use lugdem::store::lease::{self, LeaseTerms};
 use lugdem::store::{jobs, Status, Store, StoreError};
+use lugdem::wheel::condition::condition_key;
 use lugdem::wheel::spec::{preset, Scenario};
 use serde_json::Value;
 
@@ -134,39 +136,45 @@ each_backend!(
                 .await
                 .unwrap();
 
-            let cond = Condition {
+            let cond = Filter {
                 preset: Some("quick-standard".into()),
                 vertical_load_n: Some(12.0),
                 pull_n: Some(2.0),
             };
-            let rows = comparison::latest_done(&store, &cond).await.unwrap();
-            let got: Vec<(i64, i64, f64)> = rows
+            let found = comparison::conditions(&store, &cond).await.unwrap();
+            assert_eq!(found.len(), 1, "{url}: {found:?}");
+            assert_eq!(found[0].key, condition_key(&scenario(12.0, 2.0)));
+            assert_eq!((found[0].lugs, found[0].jobs), (2, 3));
+            let table = comparison::table(&store, &found[0].key).await.unwrap();
+            let got: Vec<(i64, i64, f64)> = table
+                .lines
                 .iter()
-                .map(|r| (r.lug_id, r.id, r.result.lug.tractive_efficiency))
+                .map(|r| (r.lug_id, r.job_id, r.figures[3]))
                 .collect();
             assert_eq!(
                 got,
                 vec![(1, want.unwrap(), 0.2), (2, newer_id, 0.8)],
                 "{url}"
             );
-            assert_eq!(rows[0].result.inputs.wheel.vertical_load_n, 12.0);
+            assert_eq!(table.left_out, 0);
+            assert_eq!(table.lines[0].lug, "type-1");
 
-            let other_preset = Condition {
+            let other_preset = Filter {
                 preset: Some("quick-linear".into()),
                 ..cond.clone()
             };
-            assert!(comparison::latest_done(&store, &other_preset)
+            assert!(comparison::conditions(&store, &other_preset)
                 .await
                 .unwrap()
                 .is_empty());
-            let any_load = Condition {
+            let any_load = Filter {
                 vertical_load_n: None,
                 ..cond.clone()
             };
-            // lug 1: the latest of (8, 2) and (12, 2)
-            let rows = comparison::latest_done(&store, &any_load).await.unwrap();
-            assert_eq!(rows.len(), 2, "{url}");
-            assert_eq!(rows[0].result.lug.tractive_efficiency, 0.2);
+            // (8, 2) and (12, 2): two conditions, listed apart, never one table
+            let found = comparison::conditions(&store, &any_load).await.unwrap();
+            let loads: Vec<f64> = found.iter().map(|c| c.vertical_load_n).collect();
+            assert_eq!(loads, [8.0, 12.0], "{url}");
             store.close().await;
         }
     }
@@ -208,10 +216,12 @@ each_backend!(
             corrupt(jobs::get(&store, queued.id).await.map(|_| ()), queued.id);
             corrupt(jobs::list(&store, None, None).await.map(|_| ()), queued.id);
             corrupt(jobs::run_result(&store, done).await.map(|_| ()), done);
-            let all = Condition::default();
-            corrupt(
-                comparison::latest_done(&store, &all).await.map(|_| ()),
-                done,
+            // the comparison reads the figures copied when the job finished, never the JSON
+            let key = condition_key(&scenario(8.0, 2.0));
+            let table = comparison::table(&store, &key).await.unwrap();
+            assert_eq!(
+                table.lines.iter().map(|l| l.job_id).collect::<Vec<_>>(),
+                [done]
             );
             // a worker claiming the unreadable job fails it (it would fail every worker) and goes on
             let terms = LeaseTerms::new("w", Duration::from_secs(60));
@@ -249,6 +259,36 @@ fn first_migrations(backend: &str, n: usize, into: &Path) {
     for f in &files[..n] {
         std::fs::copy(f, into.join(f.file_name().unwrap())).unwrap();
     }
+}
+
+/// How many migrations of `backend` come before the one numbered `version` (whatever numbers
+/// are missing between them).
+fn migrations_before(backend: &str, version: &str) -> usize {
+    std::fs::read_dir(Path::new("migrations").join(backend))
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().as_ref() < version)
+        .count()
+}
+
+/// Opens the database at `url` with the first `before` migrations of `backend` only, and runs
+/// `sql` on it: rows as an older version wrote them.
+async fn older_version(url: &str, backend: &str, before: usize, sql: &str) {
+    let old = tempfile::tempdir().unwrap();
+    first_migrations(backend, before, old.path());
+    let migrator = sqlx::migrate::Migrator::new(old.path()).await.unwrap();
+    if backend == "sqlite" {
+        let opts: sqlx::sqlite::SqliteConnectOptions = url.parse().unwrap();
+        let pool = sqlx::SqlitePool::connect_with(opts.create_if_missing(true))
+            .await
+            .unwrap();
+        migrator.run(&pool).await.unwrap();
+        pool.close().await;
+    } else {
+        let pool = sqlx::PgPool::connect(url).await.unwrap();
+        migrator.run(&pool).await.unwrap();
+        pool.close().await;
+    }
+    raw(url, sql).await;
 }
 
 each_backend!(
@@ -302,13 +342,87 @@ each_backend!(
             assert!(jobs::finish(&store, id, c.attempt, &json, "")
                 .await
                 .unwrap());
-            let cond = Condition {
+            let cond = Filter {
                 preset: Some("quick-standard".into()),
                 vertical_load_n: Some(11.5),
                 pull_n: Some(4.25),
             };
-            let rows = comparison::latest_done(&store, &cond).await.unwrap();
-            assert_eq!(rows.iter().map(|r| r.id).collect::<Vec<_>>(), vec![id]);
+            let found = comparison::conditions(&store, &cond).await.unwrap();
+            assert_eq!(found.len(), 1, "{url}");
+            assert_eq!(found[0].key, condition_key(&spec), "back-filled at open");
+            let table = comparison::table(&store, &found[0].key).await.unwrap();
+            assert_eq!(
+                table.lines.iter().map(|r| r.job_id).collect::<Vec<_>>(),
+                vec![id]
+            );
+            store.close().await;
+        }
+    }
+);
+
+each_backend!(
+    done_jobs_of_an_older_version_get_their_condition_and_figures_when_the_store_opens,
+    |url| async move {
+        let dir = tempfile::tempdir().unwrap();
+        let url = on_file(url, dir.path());
+        {
+            // the schema before the condition key, and rows as that version wrote them: three
+            // done jobs of two lugs under one condition (seeds 1–3), one with a NaN slip (null)
+            let backend = if url.starts_with("sqlite:") {
+                ("sqlite", "0007")
+            } else {
+                ("postgres", "0005")
+            };
+            let before = migrations_before(backend.0, backend.1);
+            let spec = scenario(9.0, 3.0);
+            let mut sql = String::from(
+                "INSERT INTO lugs (name, vertices_m) VALUES ('old-1', '[]'); \
+                 INSERT INTO lugs (name, vertices_m) VALUES ('old-2', '[]'); ",
+            );
+            for (i, (seed, lug, slip)) in [(1, 1, "0.25"), (2, 2, "null"), (3, 1, "0.3")]
+                .into_iter()
+                .enumerate()
+            {
+                let s = spec.with_seed(seed);
+                let mut result: Value = serde_json::from_str(&result_json(&s, 0.5)).unwrap();
+                result["slip"] = serde_json::from_str(slip).unwrap();
+                let q = |v: String| v.replace('\'', "''");
+                sql.push_str(&format!(
+                    "INSERT INTO jobs (spec_hash, scenario, lug_id, status, preset, mode, \
+                     vertical_load_n, pull_n, slip, seed) VALUES ('h{i}', '{}', \
+                     (SELECT id FROM lugs WHERE name = 'old-{lug}'), 'done', 'quick-standard', \
+                     'pull', 9, 3, 0.2, {seed}); \
+                     INSERT INTO results (job_id, result, lug_forces_csv) VALUES \
+                     ((SELECT id FROM jobs WHERE spec_hash = 'h{i}'), '{}', ''); ",
+                    q(serde_json::to_string(&s).unwrap()),
+                    q(result.to_string())
+                ));
+            }
+            older_version(&url, backend.0, before, &sql).await;
+
+            let store = Store::open(&url).await.unwrap();
+            let key = condition_key(&spec);
+            let c = comparison::condition(&store, &key).await.unwrap();
+            let all = comparison::conditions(&store, &Filter::default()).await;
+            let c = c.unwrap_or_else(|| panic!("{url}: no job has condition {key}: {all:?}"));
+            assert_eq!((c.lugs, c.jobs), (2, 3), "{url}");
+            assert_eq!(
+                c.description,
+                "quick-standard, pull mode, 9 N load, 3 N pull"
+            );
+            let table = comparison::table(&store, &key).await.unwrap();
+            let lines: Vec<(&str, f64)> = table
+                .lines
+                .iter()
+                .map(|l| (l.lug.as_str(), l.figures[4]))
+                .collect();
+            // old-1's latest (slip 0.3); old-2's only job has a null slip: left out, counted
+            assert_eq!(lines, [("old-1", 0.3)], "{url}");
+            assert_eq!(table.left_out, 1);
+            // a second open finds nothing left to fill and changes nothing
+            store.close().await;
+            let store = Store::open(&url).await.unwrap();
+            assert_eq!(comparison::table(&store, &key).await.unwrap(), table);
             store.close().await;
         }
     }

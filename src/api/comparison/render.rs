@@ -90,7 +90,8 @@ fn escape(t: &str) -> String {
         .replace('"', "&quot;")
 }
 
-const HEAD: &str = "<!doctype html><html><head><meta charset=\"utf-8\"><title>lug comparison</title>\
+const HEAD: &str =
+    "<!doctype html><html><head><meta charset=\"utf-8\"><title>lug comparison</title>\
                     </head><body><h1>Lug sections compared</h1>";
 
 /// `answer` as an HTML page.
@@ -229,10 +230,16 @@ mod tests {
              1,5,\"wedge, sharp\",9,1.5,0.5,1,0.6666,0.1,0.004,ab\n"
         );
         let page = html(&t);
-        assert!(page.contains("Condition: quick-linear, pull mode"), "{page}");
+        assert!(
+            page.contains("Condition: quick-linear, pull mode"),
+            "{page}"
+        );
         assert!(page.contains("1 done job left out"), "{page}");
         let l = ComparisonAnswer::Conditions(ConditionList {
-            conditions: vec![condition("cd", "quick-linear, pull mode, 40 N load, 7.4 N pull")],
+            conditions: vec![condition(
+                "cd",
+                "quick-linear, pull mode, 40 N load, 7.4 N pull",
+            )],
         });
         assert_eq!(
             csv(&l),

@@ -234,7 +234,12 @@ pub async fn api_load(requests: usize, cache_dir: std::path::PathBuf) -> Result<
     // two jobs for the workers, submitted through the store as the API would
     let mut ids = Vec::new();
     for lug in [1, 2] {
-        ids.push(jobs::submit(&store, &scenario(lug, 18.0, None)?, lug as i64).await?.0.id);
+        ids.push(
+            jobs::submit(&store, &scenario(lug, 18.0, None)?, lug as i64)
+                .await?
+                .0
+                .id,
+        );
     }
     queue.wake.notify_waiters();
     let both_running = || async {
@@ -318,7 +323,10 @@ fn check_answers(addr: SocketAddr, paths: &[String]) -> Result<usize> {
         }
     }
     if conditions != PULLS_N.len() {
-        return Err(anyhow!("{conditions} conditions listed, {} stored", PULLS_N.len()));
+        return Err(anyhow!(
+            "{conditions} conditions listed, {} stored",
+            PULLS_N.len()
+        ));
     }
     Ok(conditions)
 }
