@@ -10,6 +10,7 @@ mod crash_loop;
 mod db_restart;
 mod deadlock;
 mod diagnosis_blind;
+mod fuzz;
 mod golden_results;
 mod scaleout;
 mod shared_beds;
