@@ -14,4 +14,5 @@ pub mod diagnosis;
 pub mod queue;
 pub mod render;
 pub mod store;
+pub mod strict_json;
 pub mod wheel;

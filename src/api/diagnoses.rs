@@ -4,11 +4,14 @@
 //! A request is checked completely before it is queued: the data set (schema, values,
 //! uncertainties, split), the settings, and every operating point's scenario, with the service's
 //! limits on duration and disc count; a refusal names the field (`measured.points[2].slip.sigma`,
-//! `settings.evaluations`). A diagnosis runs as one queue item whose simulations share the
-//! worker's cores.
+//! `settings.evaluations`); arrays where objects are meant and unknown keys are refused at any
+//! depth ([`crate::strict_json`]). The names a data set gives (point ids, the names of polygon
+//! lugs, the split's lug and withheld ids) follow the lugs' name rule
+//! ([`crate::store::lugs::normalise_name`]) and are stored normalised. A diagnosis runs as one
+//! queue item whose simulations share the worker's cores.
 
-use axum::extract::rejection::{JsonRejection, PathRejection};
-use axum::extract::{Path, State};
+use axum::extract::rejection::{JsonRejection, PathRejection, QueryRejection};
+use axum::extract::{Path, Query, State};
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
@@ -17,11 +20,13 @@ use serde_json::{json, Value};
 
 use super::error::ApiError;
 use super::jobs::{MAX_DISCS, MAX_DURATION_S};
+use super::page::{PageQuery, Paged};
 use super::AppState;
 use crate::diagnosis::report_schema::DiagnosisReport;
 use crate::diagnosis::scenarios::point_scenario;
 use crate::diagnosis::{DiagnosisError, MeasuredData, Settings};
 use crate::store::diagnoses::{self, Diagnosis};
+use crate::store::lugs::normalise_name;
 
 /// Most simulations one diagnosis may plan.
 pub const MAX_SIMULATIONS: usize = 5_000;
@@ -53,16 +58,68 @@ fn refuse(e: DiagnosisError, prefix: &str) -> ApiError {
     ApiError::invalid("invalid_diagnosis", e.to_string(), field)
 }
 
+/// Puts the string at `value[key]`, if there is one, through the name rule; 422 on `field`.
+fn normalise_at(value: &mut Value, key: &str, field: String) -> Result<(), ApiError> {
+    let Some(Value::String(raw)) = value.get_mut(key) else {
+        return Ok(());
+    };
+    *raw = normalise_name(raw)
+        .map_err(|e| ApiError::invalid("invalid_diagnosis", e.to_string(), Some(field)))?;
+    Ok(())
+}
+
+/// The names a measured data set gives, normalised in place before it is read (so that the
+/// split's ids and lug match the points' as stored): each point's `id` (an empty one is filled in
+/// later), the `name` of each polygon `lug` (the baseline's too), the split's `lug` and
+/// `withheld` ids.
+fn normalise_names(measured: &mut Value) -> Result<(), ApiError> {
+    if let Some(lug) = measured.get_mut("baseline").and_then(|b| b.get_mut("lug")) {
+        normalise_at(lug, "name", "measured.baseline.lug.name".into())?;
+    }
+    if let Some(Value::Array(points)) = measured.get_mut("points") {
+        for (i, p) in points.iter_mut().enumerate() {
+            if p.get("id").and_then(Value::as_str) != Some("") {
+                normalise_at(p, "id", format!("measured.points[{i}].id"))?;
+            }
+            if let Some(lug) = p.get_mut("lug") {
+                normalise_at(lug, "name", format!("measured.points[{i}].lug.name"))?;
+            }
+        }
+    }
+    if let Some(split) = measured.get_mut("split") {
+        normalise_at(split, "lug", "measured.split.lug".into())?;
+        if let Some(Value::Array(ids)) = split.get_mut("withheld") {
+            for (j, id) in ids.iter_mut().enumerate() {
+                if let Value::String(raw) = id {
+                    *raw = normalise_name(raw).map_err(|e| {
+                        ApiError::invalid(
+                            "invalid_diagnosis",
+                            e.to_string(),
+                            Some(format!("measured.split.withheld[{j}]")),
+                        )
+                    })?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The checked request, as stored.
 fn checked(new: NewDiagnosis) -> Result<Value, ApiError> {
-    let measured = MeasuredData::from_value(new.measured).map_err(|e| refuse(e, "measured."))?;
+    let mut measured = new.measured;
+    normalise_names(&mut measured)?;
+    let measured = MeasuredData::from_value(measured).map_err(|e| refuse(e, "measured."))?;
     let settings: Settings = match new.settings {
         None => Settings::default(),
-        Some(v) => serde_path_to_error::deserialize(v).map_err(|e| {
+        Some(v) => crate::strict_json::from_value(v).map_err(|e| {
             ApiError::invalid(
                 "invalid_diagnosis",
-                e.inner().to_string(),
-                Some(format!("settings.{}", e.path())),
+                e.message(),
+                Some(match e.field() {
+                    Some(f) => format!("settings.{f}"),
+                    None => "settings".to_string(),
+                }),
             )
         })?,
     };
@@ -141,10 +198,19 @@ pub async fn create(
     Ok((StatusCode::ACCEPTED, Json(d)).into_response())
 }
 
-/// `GET /api/diagnoses`: every diagnosis, newest first, without reports.
-#[utoipa::path(get, path = "/api/diagnoses", tag = "diagnoses", responses((status = 200, body = [Diagnosis])))]
-pub async fn list(State(s): State<AppState>) -> Result<Json<Vec<Diagnosis>>, ApiError> {
-    Ok(Json(diagnoses::list(&s.store).await?))
+/// `GET /api/diagnoses?limit=&after=`: the diagnoses by id, without reports, a page at a time
+/// (see [`super::page`]).
+#[utoipa::path(get, path = "/api/diagnoses", tag = "diagnoses", params(PageQuery),
+    responses((status = 200, body = [Diagnosis], headers(("link" = String, description = "`</api/diagnoses?after=N&limit=M>; rel=\"next\"` when the page is full"))),
+        (status = 422, body = super::error::ErrorBody)))]
+pub async fn list(
+    State(s): State<AppState>,
+    q: Result<Query<PageQuery>, QueryRejection>,
+) -> Result<Paged<Diagnosis>, ApiError> {
+    let Query(q) = q.map_err(ApiError::from_query)?;
+    let page = q.page()?;
+    let rows = diagnoses::list(&s.store, page.after, page.limit).await?;
+    Ok(Paged::new(rows, page, "/api/diagnoses", &[], |d| d.id))
 }
 
 /// `GET /api/diagnoses/{id}`: status, progress, and the report (schema `lugdem.diagnosis/1`) once

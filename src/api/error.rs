@@ -1,8 +1,14 @@
 //! The API's one error type: every failure becomes `{"error": {"code", "message", "field"?}}` with a
 //! 4xx status; an unreachable database (restarting, say) is a 503 `database_unavailable`; other
 //! store and internal errors are logged and answered with a plain 500 that echoes nothing.
+//!
+//! Bodies are read by [`object_body`] through [`crate::strict_json`]: an object at the top, an
+//! object wherever the request type has a struct (never an array read by position), no unknown
+//! key at any depth, and the refusal names the field by its path (`settings.evaluations`,
+//! `measured.points[0].slip`). A body over the limit is a 413 stating it; one that does not
+//! arrive within the server's body timeout is a 408.
 
-use axum::extract::rejection::JsonRejection;
+use axum::extract::rejection::{BytesRejection, FailedToBufferBody, JsonRejection, QueryRejection};
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use axum::Json;
@@ -94,6 +100,14 @@ impl ApiError {
         }
     }
 
+    /// A query string that does not read (an unknown key, a wrong type): 422 naming the key when
+    /// serde does.
+    pub fn from_query(r: QueryRejection) -> ApiError {
+        let message = r.body_text();
+        let field = rejected_field(&message);
+        ApiError::invalid("invalid_query", message, field)
+    }
+
     /// 409.
     pub fn conflict(message: impl Into<String>, field: Option<String>) -> ApiError {
         ApiError {
@@ -141,18 +155,26 @@ impl From<JsonRejection> for ApiError {
             JsonRejection::MissingJsonContentType(_) => {
                 (StatusCode::UNSUPPORTED_MEDIA_TYPE, "content_type")
             }
+            JsonRejection::BytesRejection(BytesRejection::FailedToBufferBody(
+                FailedToBufferBody::UnknownBodyError(e),
+            )) if timed_out(e) => (StatusCode::REQUEST_TIMEOUT, "body_timeout"),
+            JsonRejection::BytesRejection(BytesRejection::FailedToBufferBody(
+                FailedToBufferBody::UnknownBodyError(_),
+            )) => (StatusCode::BAD_REQUEST, "body_unreadable"),
             JsonRejection::BytesRejection(_) => (StatusCode::PAYLOAD_TOO_LARGE, "body_too_large"),
             _ => (StatusCode::BAD_REQUEST, "bad_request"),
         };
-        let message = if status == StatusCode::PAYLOAD_TOO_LARGE {
-            format!(
+        let message = match status {
+            StatusCode::PAYLOAD_TOO_LARGE => format!(
                 "the request body is larger than this endpoint accepts: {} KiB ({} KiB for \
                  POST /api/diagnoses)",
                 super::BODY_LIMIT / 1024,
                 super::DIAGNOSIS_BODY_LIMIT / 1024
-            )
-        } else {
-            r.body_text()
+            ),
+            StatusCode::REQUEST_TIMEOUT => {
+                "the request body did not arrive within the server's body timeout".to_string()
+            }
+            _ => r.body_text(),
         };
         let field = rejected_field(&message);
         ApiError {
@@ -164,9 +186,16 @@ impl From<JsonRejection> for ApiError {
     }
 }
 
-/// Reads a JSON body as `T` only if it is an object: serde's derived structs also read a
-/// positional array (`[1]` as `{"lug_id": 1}`), which no client means. Answers 422 with the
-/// usual error shape otherwise, naming the field serde refused.
+/// True when a body error comes from the server's body timeout (tower-http's deadline).
+fn timed_out(e: &(dyn std::error::Error + 'static)) -> bool {
+    std::iter::successors(Some(e), |e| e.source())
+        .any(|e| e.is::<tower_http::timeout::TimeoutError>())
+}
+
+/// Reads a JSON body as `T` strictly (see [`crate::strict_json`]): an object, objects wherever `T`
+/// has a struct, no unknown key. Answers 422 with the usual error shape otherwise: code
+/// `invalid_body` when the body itself is not an object, `invalid_field` naming the field's path
+/// when something inside it is refused.
 pub fn object_body<T: serde::de::DeserializeOwned>(
     body: Result<axum::Json<serde_json::Value>, JsonRejection>,
 ) -> Result<T, ApiError> {
@@ -176,31 +205,15 @@ pub fn object_body<T: serde::de::DeserializeOwned>(
             "invalid_body",
             format!(
                 "the body must be a JSON object of named fields, not {}",
-                kind(&value)
+                crate::strict_json::kind(&value)
             ),
             None,
         ));
     }
-    serde_path_to_error::deserialize(value).map_err(|e| {
-        let path = e.path().to_string();
-        let message = e.into_inner().to_string();
-        let field = Some(path)
-            .filter(|p| p != ".")
-            .or_else(|| rejected_field(&message));
-        ApiError::invalid("invalid_field", message, field)
+    crate::strict_json::from_value(value).map_err(|e| {
+        let field = e.field().map(str::to_string);
+        ApiError::invalid("invalid_field", e.message(), field)
     })
-}
-
-/// What a JSON value is, for messages.
-fn kind(v: &serde_json::Value) -> &'static str {
-    match v {
-        serde_json::Value::Array(_) => "an array",
-        serde_json::Value::String(_) => "a string",
-        serde_json::Value::Number(_) => "a number",
-        serde_json::Value::Bool(_) => "a boolean",
-        serde_json::Value::Null => "null",
-        serde_json::Value::Object(_) => "an object",
-    }
 }
 
 /// The field a serde message names: "unknown field `x`" or "…target type: path.to.x: …".

@@ -239,15 +239,24 @@ pub struct ListQuery {
     pub status: Option<String>,
     /// Only this lug.
     pub lug_id: Option<i64>,
+    /// Most jobs to return, 1 to 1000 (default 1000).
+    #[param(value_type = Option<i64>)]
+    pub limit: Option<String>,
+    /// Return the jobs with an id greater than this (the last id of the previous page).
+    #[param(value_type = Option<i64>)]
+    pub after: Option<String>,
 }
 
-/// `GET /api/jobs?status=&lug_id=`.
-#[utoipa::path(get, path = "/api/jobs", tag = "jobs", params(ListQuery), responses((status = 200, body = [Job]), (status = 422, body = super::error::ErrorBody)))]
+/// `GET /api/jobs?status=&lug_id=&limit=&after=`: the jobs by id, a page at a time (see
+/// [`super::page`]).
+#[utoipa::path(get, path = "/api/jobs", tag = "jobs", params(ListQuery),
+    responses((status = 200, body = [Job], headers(("link" = String, description = "`</api/jobs?…&after=N&limit=M>; rel=\"next\"` when the page is full"))),
+        (status = 422, body = super::error::ErrorBody)))]
 pub async fn list(
     State(s): State<AppState>,
     q: Result<Query<ListQuery>, QueryRejection>,
-) -> Result<Json<Vec<Job>>, ApiError> {
-    let Query(q) = q.map_err(|e| ApiError::invalid("invalid_query", e.body_text(), None))?;
+) -> Result<super::page::Paged<Job>, ApiError> {
+    let Query(q) = q.map_err(ApiError::from_query)?;
     let status = match &q.status {
         None => None,
         Some(st) => Some(Status::parse(st).ok_or_else(|| {
@@ -258,7 +267,22 @@ pub async fn list(
             )
         })?),
     };
-    Ok(Json(jobs::list(&s.store, status, q.lug_id).await?))
+    let page = super::page::Page::parse(q.limit.as_deref(), q.after.as_deref())?;
+    let rows = jobs::list_page(&s.store, status, q.lug_id, page.after, page.limit).await?;
+    let mut filters = Vec::new();
+    if let Some(st) = status {
+        filters.push(("status", st.as_str().to_string()));
+    }
+    if let Some(l) = q.lug_id {
+        filters.push(("lug_id", l.to_string()));
+    }
+    Ok(super::page::Paged::new(
+        rows,
+        page,
+        "/api/jobs",
+        &filters,
+        |j| j.id,
+    ))
 }
 
 /// `GET /api/jobs/{id}`.

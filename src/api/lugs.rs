@@ -1,12 +1,15 @@
-//! `/api/lugs`: lug sections, validated by [`LugShape::new`] before anything is stored.
+//! `/api/lugs`: lug sections, validated by [`LugShape::new`] before anything is stored, under a
+//! name that follows the name rule ([`lugs::normalise_name`]: NFC, trimmed, 1 to 64 characters,
+//! no control, format or separator character, unique regardless of case).
 
-use axum::extract::rejection::{JsonRejection, PathRejection};
-use axum::extract::{Path, State};
+use axum::extract::rejection::{JsonRejection, PathRejection, QueryRejection};
+use axum::extract::{Path, Query, State};
 use axum::http::StatusCode;
 use axum::Json;
 use serde::Deserialize;
 
 use super::error::ApiError;
+use super::page::{PageQuery, Paged};
 use super::AppState;
 use crate::store::lugs::{self, Lug};
 use crate::wheel::lug::LugShape;
@@ -15,7 +18,8 @@ use crate::wheel::lug::LugShape;
 #[derive(Debug, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NewLug {
-    /// Unique name, 1 to 64 characters.
+    /// Unique name regardless of case, 1 to 64 characters; stored NFC-normalised and trimmed;
+    /// control, format (zero-width, bidi) and line/paragraph separator characters are refused.
     pub name: String,
     /// Vertices in the lug frame (m).
     pub vertices_m: Vec<[f64; 2]>,
@@ -32,14 +36,8 @@ pub async fn create(
     body: Result<Json<serde_json::Value>, JsonRejection>,
 ) -> Result<(StatusCode, Json<Lug>), ApiError> {
     let new: NewLug = super::error::object_body(body)?;
-    let name = new.name.trim();
-    if name.is_empty() || name.chars().count() > 64 {
-        return Err(ApiError::invalid(
-            "invalid_field",
-            "name must have 1 to 64 characters",
-            Some("name".into()),
-        ));
-    }
+    let name = lugs::normalise_name(&new.name)
+        .map_err(|e| ApiError::invalid("invalid_field", e.to_string(), Some("name".into())))?;
     if new.description.chars().count() > 1000 {
         return Err(ApiError::invalid(
             "invalid_field",
@@ -47,7 +45,7 @@ pub async fn create(
             Some("description".into()),
         ));
     }
-    let shape = LugShape::new(name, &new.vertices_m).map_err(|e| {
+    let shape = LugShape::new(name.as_str(), &new.vertices_m).map_err(|e| {
         let field = match e.vertex() {
             Some(v) => format!("vertices_m[{v}]"),
             None => "vertices_m".into(),
@@ -58,10 +56,18 @@ pub async fn create(
     Ok((StatusCode::CREATED, Json(lug)))
 }
 
-/// `GET /api/lugs`.
-#[utoipa::path(get, path = "/api/lugs", tag = "lugs", responses((status = 200, body = [Lug])))]
-pub async fn list(State(s): State<AppState>) -> Result<Json<Vec<Lug>>, ApiError> {
-    Ok(Json(lugs::list(&s.store).await?))
+/// `GET /api/lugs?limit=&after=`: the lugs by id, a page at a time (see [`super::page`]).
+#[utoipa::path(get, path = "/api/lugs", tag = "lugs", params(PageQuery),
+    responses((status = 200, body = [Lug], headers(("link" = String, description = "`</api/lugs?after=N&limit=M>; rel=\"next\"` when the page is full"))),
+        (status = 422, body = super::error::ErrorBody)))]
+pub async fn list(
+    State(s): State<AppState>,
+    q: Result<Query<PageQuery>, QueryRejection>,
+) -> Result<Paged<Lug>, ApiError> {
+    let Query(q) = q.map_err(ApiError::from_query)?;
+    let page = q.page()?;
+    let rows = lugs::list_page(&s.store, page.after, page.limit).await?;
+    Ok(Paged::new(rows, page, "/api/lugs", &[], |l| l.id))
 }
 
 /// `GET /api/lugs/{id}`.

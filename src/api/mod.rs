@@ -24,6 +24,8 @@ pub mod error;
 pub mod jobs;
 pub mod lugs;
 pub mod openapi;
+pub mod page;
+pub mod serve;
 pub mod static_files;
 pub mod sweeps;
 

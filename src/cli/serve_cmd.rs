@@ -40,6 +40,15 @@ pub struct Args {
     /// Lease of a running job (s): a job whose worker stops renewing it for this long runs again.
     #[arg(long, env = "LUGDEM_LEASE_S", default_value_t = crate::queue::DEFAULT_LEASE_S)]
     lease_s: f64,
+    /// Time for a request's head, and for an idle kept-alive connection (s).
+    #[arg(long, env = "LUGDEM_HEADER_TIMEOUT_S", default_value_t = 10.0)]
+    header_timeout_s: f64,
+    /// Time for a request's whole body (s).
+    #[arg(long, env = "LUGDEM_BODY_TIMEOUT_S", default_value_t = 30.0)]
+    body_timeout_s: f64,
+    /// Most connections open at once; more wait to be accepted.
+    #[arg(long, env = "LUGDEM_MAX_CONNECTIONS", default_value_t = 1024)]
+    max_connections: usize,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -51,6 +60,11 @@ pub fn run(args: Args) -> Result<()> {
 
 async fn serve(args: Args) -> Result<()> {
     let lease = lease_duration(args.lease_s)?;
+    let limits = crate::api::serve::TransportLimits::new(
+        args.header_timeout_s,
+        args.body_timeout_s,
+        args.max_connections,
+    )?;
     let store = Store::open(&args.database)
         .await
         .with_context(|| format!("opening {}", redact(&args.database)))?;
@@ -90,9 +104,7 @@ async fn serve(args: Args) -> Result<()> {
         workers,
         redact(&args.database)
     );
-    axum::serve(listener, app(state))
-        .with_graceful_shutdown(shutdown_signal())
-        .await?;
+    crate::api::serve::serve(listener, app(state), limits, shutdown_signal()).await?;
     // hand running jobs back rather than leave them to their leases
     queue.shutdown.store(true, Ordering::Relaxed);
     for h in handles {

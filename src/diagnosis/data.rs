@@ -238,13 +238,8 @@ impl MeasuredData {
 
     /// As [`MeasuredData::parse`], from a JSON value; fills in default ids and checks every value.
     pub fn from_value(value: Value) -> Result<MeasuredData, DiagnosisError> {
-        let mut data: MeasuredData = serde_path_to_error::deserialize(value).map_err(|e| {
-            let path = e.path().to_string();
-            invalid(
-                if path == "." { String::new() } else { path },
-                e.into_inner().to_string(),
-            )
-        })?;
+        let mut data: MeasuredData =
+            crate::strict_json::from_value(value).map_err(|e| invalid(e.path(), e.message()))?;
         for (i, p) in data.points.iter_mut().enumerate() {
             if p.id.is_empty() {
                 p.id = format!("p{}", i + 1);

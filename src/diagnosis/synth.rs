@@ -175,13 +175,8 @@ impl SynthSpec {
     pub fn parse(json: &str) -> Result<SynthSpec, DiagnosisError> {
         let v: Value =
             serde_json::from_str(json).map_err(|e| invalid("", format!("not JSON: {e}")))?;
-        let spec: SynthSpec = serde_path_to_error::deserialize(v).map_err(|e| {
-            let p = e.path().to_string();
-            invalid(
-                if p == "." { String::new() } else { p },
-                e.into_inner().to_string(),
-            )
-        })?;
+        let spec: SynthSpec =
+            crate::strict_json::from_value(v).map_err(|e| invalid(e.path(), e.message()))?;
         if spec.schema != SYNTH_SCHEMA {
             return Err(invalid(
                 "schema",

@@ -121,13 +121,21 @@ pub async fn get(store: &Store, id: i64) -> Result<Option<Diagnosis>, StoreError
     row.map(|r| r.into_diagnosis().map(|(d, _)| d)).transpose()
 }
 
-/// Every diagnosis, newest first, without their reports.
-pub async fn list(store: &Store) -> Result<Vec<Diagnosis>, StoreError> {
+/// At most `limit` diagnoses by id, those after the id `after` (keyset pagination), without
+/// their reports.
+pub async fn list(
+    store: &Store,
+    after: Option<i64>,
+    limit: i64,
+) -> Result<Vec<Diagnosis>, StoreError> {
     let rows: Vec<Row> = on_backend!(store, pool => {
         sqlx::query_as(
             "SELECT id, status, progress, error, NULL AS report, created_at, started_at, \
-             finished_at, attempt, '' AS request FROM diagnoses ORDER BY id DESC",
+             finished_at, attempt, '' AS request FROM diagnoses \
+             WHERE ($1 IS NULL OR id > $1) ORDER BY id LIMIT $2",
         )
+        .bind(after)
+        .bind(limit)
         .fetch_all(pool)
         .await?
     });

@@ -234,21 +234,35 @@ pub async fn get(store: &Store, id: i64) -> Result<Option<Job>, StoreError> {
     row.map(Job::try_from).transpose()
 }
 
-/// Jobs, newest first, optionally of one status and one lug.
+/// Jobs by id, optionally of one status and one lug.
 pub async fn list(
     store: &Store,
     status: Option<Status>,
     lug_id: Option<i64>,
+) -> Result<Vec<Job>, StoreError> {
+    list_page(store, status, lug_id, None, i64::MAX).await
+}
+
+/// As [`list`], at most `limit` jobs by id, those after the id `after` (keyset pagination: a
+/// page is the same whatever was added or removed before it).
+pub async fn list_page(
+    store: &Store,
+    status: Option<Status>,
+    lug_id: Option<i64>,
+    after: Option<i64>,
+    limit: i64,
 ) -> Result<Vec<Job>, StoreError> {
     let rows: Vec<Row> = on_backend!(store, pool => {
         sqlx::query_as(concat!(
             "SELECT ",
             columns!(),
             " FROM jobs WHERE ($1 IS NULL OR status = $1) AND ($2 IS NULL OR lug_id = $2) \
-             ORDER BY id DESC"
+             AND ($3 IS NULL OR id > $3) ORDER BY id LIMIT $4"
         ))
         .bind(status.map(Status::as_str))
         .bind(lug_id)
+        .bind(after)
+        .bind(limit)
         .fetch_all(pool)
         .await?
     });

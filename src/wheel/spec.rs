@@ -272,10 +272,8 @@ pub fn from_value(value: Value) -> Result<Scenario, SpecError> {
     let mut merged = serde_json::to_value(&base).expect("scenario serialises");
     merge(&mut merged, &Value::Object(spec), "")?;
     check_lug(&merged["lug"])?;
-    let scenario: ScenarioSpec = serde_path_to_error::deserialize(merged).map_err(|e| {
-        let path = e.path().to_string();
-        field(&path, e.into_inner().to_string())
-    })?;
+    let scenario: ScenarioSpec =
+        crate::strict_json::from_value(merged).map_err(|e| field(e.path(), e.message()))?;
     Scenario::new(scenario)
 }
 
