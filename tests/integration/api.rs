@@ -646,3 +646,291 @@ async fn every_error_is_json_and_a_positional_array_body_is_refused_not_read() {
         "no lug from a refused body"
     );
 }
+
+/// Issue 11, parts 6–8 and 10's lists: objects only and unknown keys refused at any depth, the
+/// name rule, and paginated lists.
+mod hardening {
+    use axum::body::Body;
+    use axum::http::{HeaderMap, Request};
+    use http_body_util::BodyExt;
+    use lugdem::api::app;
+    use tower::ServiceExt;
+
+    use super::*;
+    use crate::helpers::TestApp;
+
+    /// (status, headers, JSON body) of a GET through the router.
+    async fn get(t: &TestApp, uri: &str) -> (StatusCode, HeaderMap, Value) {
+        let req = Request::get(uri).body(Body::empty()).unwrap();
+        let resp = app(t.state.clone()).oneshot(req).await.unwrap();
+        let (parts, body) = resp.into_parts();
+        let bytes = body.collect().await.unwrap().to_bytes();
+        let v = serde_json::from_slice(&bytes).unwrap_or(Value::Null);
+        (parts.status, parts.headers, v)
+    }
+
+    fn ids(v: &Value) -> Vec<i64> {
+        v.as_array()
+            .unwrap_or_else(|| panic!("not an array: {v}"))
+            .iter()
+            .map(|r| r["id"].as_i64().unwrap())
+            .collect()
+    }
+
+    /// The target of a `Link: <…>; rel="next"` header, if any.
+    fn next(h: &HeaderMap) -> Option<String> {
+        let link = h.get("link")?.to_str().unwrap();
+        assert!(link.ends_with(r#">; rel="next""#), "{link}");
+        Some(link[1..link.find('>').unwrap()].to_string())
+    }
+
+    each_backend!(
+        arrays_where_objects_are_meant_and_unknown_keys_are_refused_at_any_depth,
+        |url| async move {
+            let t = spawn_app(url, 100).await;
+            let positional_slip = {
+                let mut m = measured(0.01);
+                m["points"][0]["slip"] = json!([0.08, 0.02]);
+                m
+            };
+            let typo = {
+                let mut m = measured(0.01);
+                m["uncertainty"] = json!({"slipp": 0.01});
+                m
+            };
+            let cases: Vec<(&str, String, &str, Option<&str>)> = vec![
+                ("/api/jobs", "[1]".into(), "invalid_body", None),
+                (
+                    "/api/jobs",
+                    r#"{"lug_id": 1, "wheel": [8, 6]}"#.into(),
+                    "invalid_spec",
+                    Some("wheel"),
+                ),
+                (
+                    "/api/diagnoses",
+                    json!({"measured": measured(0.01), "settings": []}).to_string(),
+                    "invalid_diagnosis",
+                    Some("settings"),
+                ),
+                (
+                    "/api/diagnoses",
+                    json!({"measured": positional_slip}).to_string(),
+                    "invalid_diagnosis",
+                    Some("measured.points[0].slip"),
+                ),
+                (
+                    "/api/diagnoses",
+                    json!({"measured": measured(0.01), "settings": {"evaluationz": 3}})
+                        .to_string(),
+                    "invalid_diagnosis",
+                    Some("settings.evaluationz"),
+                ),
+                (
+                    "/api/diagnoses",
+                    json!({"measured": typo}).to_string(),
+                    "invalid_diagnosis",
+                    Some("measured.uncertainty.slipp"),
+                ),
+                (
+                    "/api/sweeps",
+                    r#"{"lug_ids": {"first": 1}, "pulls_n": [2]}"#.into(),
+                    "invalid_field",
+                    Some("lug_ids"),
+                ),
+                (
+                    "/api/lugs",
+                    r#"{"name": "w", "vertices_m": {"0": [0, 0]}}"#.into(),
+                    "invalid_field",
+                    Some("vertices_m"),
+                ),
+            ];
+            for (path, body, code, field) in cases {
+                let (s, v, text) = t.call("POST", path, Some(&body)).await;
+                assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY, "{path} {body}: {text}");
+                assert_eq!(v["error"]["code"], code, "{path} {body}: {text}");
+                assert_eq!(
+                    v["error"]["field"].as_str(),
+                    field,
+                    "{path} {body}: {text}"
+                );
+            }
+            let (_, jobs, _) = t.call("GET", "/api/jobs", None).await;
+            let (_, diagnoses, _) = t.call("GET", "/api/diagnoses", None).await;
+            assert_eq!((jobs, diagnoses), (json!([]), json!([])), "nothing queued");
+        }
+    );
+
+    each_backend!(
+        lug_names_are_normalised_refused_with_the_character_and_unique_regardless_of_case,
+        |url| async move {
+            let t = spawn_app(url, 100).await;
+            let lug = |name: &str| {
+                json!({"name": name, "vertices_m": [[-0.005, 0], [0.005, 0], [0, 0.02]]})
+                    .to_string()
+            };
+            for (name, code_point, at) in [
+                ("a\u{0}b", "U+0000", "character 2"),
+                ("wedge\u{200B}", "U+200B", "character 6"),
+                ("\u{202E}1-epyt", "U+202E", "character 1"),
+                ("\u{1B}[31mred", "U+001B", "character 1"),
+            ] {
+                let (s, v, text) = t.call("POST", "/api/lugs", Some(&lug(name))).await;
+                assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY, "{name:?}: {text}");
+                assert_eq!(v["error"]["field"], "name", "{text}");
+                let message = v["error"]["message"].as_str().unwrap();
+                assert!(
+                    message.contains(code_point) && message.contains(at),
+                    "{name:?}: {message}"
+                );
+            }
+            let (s, v, text) = t.call("POST", "/api/lugs", Some(&lug("TYPE-1"))).await;
+            assert_eq!(s, StatusCode::CONFLICT, "{text}");
+            assert_eq!(v["error"]["field"], "name");
+            assert!(text.contains("`type-1`"), "names the lug it clashes with: {text}");
+
+            // composed, trimmed; then the decomposed spelling in capitals is the same name
+            let (s, v, text) = t.call("POST", "/api/lugs", Some(&lug("  Caf\u{e9} "))).await;
+            assert_eq!(s, StatusCode::CREATED, "{text}");
+            assert_eq!(v["name"], "Caf\u{e9}");
+            let (s, v, text) = t
+                .call("POST", "/api/lugs", Some(&lug("CAFE\u{301}")))
+                .await;
+            assert_eq!(s, StatusCode::CONFLICT, "{text}");
+            assert_eq!(v["error"]["field"], "name");
+            let (_, all, _) = t.call("GET", "/api/lugs", None).await;
+            assert_eq!(ids(&all), [1, 2, 3, 4, 5], "only the one new lug");
+
+            // a diagnosis's names follow the rule too, by their path
+            let mut m = measured(0.01);
+            m["points"][1]["id"] = json!("p\u{2066}2");
+            let body = json!({ "measured": m }).to_string();
+            let (s, v, text) = t.call("POST", "/api/diagnoses", Some(&body)).await;
+            assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY, "{text}");
+            assert_eq!(v["error"]["field"], "measured.points[1].id", "{text}");
+        }
+    );
+
+    each_backend!(
+        a_client_pages_through_a_list_by_its_next_links,
+        |url| async move {
+            let t = spawn_app(url, 100).await;
+            let (s, _, text) = t.call("POST", "/api/lugs", Some(WEDGE)).await;
+            assert_eq!(s, StatusCode::CREATED, "{text}");
+            // five lugs (the four built-ins and the wedge), two a page
+            let mut uri = "/api/lugs?limit=2".to_string();
+            let mut pages = Vec::new();
+            let mut links = Vec::new();
+            loop {
+                let (s, h, v) = get(&t, &uri).await;
+                assert_eq!(s, StatusCode::OK, "{uri}: {v}");
+                pages.push(ids(&v));
+                match next(&h) {
+                    Some(n) => {
+                        links.push(n.clone());
+                        uri = n;
+                    }
+                    None => break,
+                }
+            }
+            assert_eq!(pages, [vec![1, 2], vec![3, 4], vec![5]]);
+            assert_eq!(
+                links,
+                ["/api/lugs?after=2&limit=2", "/api/lugs?after=4&limit=2"]
+            );
+            let (_, h, v) = get(&t, "/api/lugs").await;
+            assert_eq!((ids(&v).len(), next(&h)), (5, None), "all by default");
+
+            // jobs: the link keeps the filters
+            for seed in 1..=3 {
+                let body = format!(r#"{{"lug_id": 1, "seed": {seed}}}"#);
+                let (s, _, text) = t.call("POST", "/api/jobs", Some(&body)).await;
+                assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+            }
+            let body = r#"{"lug_id": 2, "seed": 1}"#;
+            assert_eq!(t.call("POST", "/api/jobs", Some(body)).await.0, StatusCode::ACCEPTED);
+            let (_, h, v) = get(&t, "/api/jobs?lug_id=1&limit=2").await;
+            assert_eq!(ids(&v), [1, 2]);
+            let n = next(&h).unwrap();
+            assert_eq!(n, "/api/jobs?lug_id=1&after=2&limit=2");
+            let (_, h, v) = get(&t, &n).await;
+            assert_eq!((ids(&v), next(&h)), (vec![3], None));
+            let (_, _, v) = get(&t, "/api/jobs?status=queued&after=1").await;
+            assert_eq!(ids(&v), [2, 3, 4]);
+            let (_, h, v) = get(&t, "/api/diagnoses?limit=1").await;
+            assert_eq!((v, next(&h)), (json!([]), None));
+
+            for (uri, field) in [
+                ("/api/lugs?limit=0", "limit"),
+                ("/api/lugs?limit=1001", "limit"),
+                ("/api/jobs?limit=1001", "limit"),
+                ("/api/diagnoses?limit=0", "limit"),
+                ("/api/jobs?limit=ten", "limit"),
+                ("/api/lugs?after=last", "after"),
+                ("/api/lugs?page=2", "page"),
+            ] {
+                let (s, _, v) = get(&t, uri).await;
+                assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY, "{uri}: {v}");
+                assert_eq!(v["error"]["field"], field, "{uri}: {v}");
+            }
+        }
+    );
+
+    /// The lug names of a database written before the name rule: case twins and a non-ASCII
+    /// name that SQLite's `lower()` cannot key.
+    #[tokio::test]
+    async fn the_name_key_migration_keeps_the_oldest_of_case_twins_and_keys_unicode_names() {
+        let dir = tempfile::tempdir().unwrap();
+        let url = format!("sqlite:{}", dir.path().join("old.db").display());
+        {
+            let old = tempfile::tempdir().unwrap();
+            let mut files: Vec<_> = std::fs::read_dir("migrations/sqlite")
+                .unwrap()
+                .map(|e| e.unwrap().path())
+                .filter(|p| !p.to_string_lossy().contains("0006_"))
+                .collect();
+            files.sort();
+            for f in &files {
+                std::fs::copy(f, old.path().join(f.file_name().unwrap())).unwrap();
+            }
+            let migrator = sqlx::migrate::Migrator::new(old.path()).await.unwrap();
+            let opts: sqlx::sqlite::SqliteConnectOptions = url.parse().unwrap();
+            let pool = sqlx::SqlitePool::connect_with(opts.create_if_missing(true))
+                .await
+                .unwrap();
+            migrator.run(&pool).await.unwrap();
+            let v = "[[-0.005, 0], [0.005, 0], [0, 0.02]]";
+            for name in ["Wedge", "wedge", "\u{c9}t\u{c9}"] {
+                sqlx::query("INSERT INTO lugs (name, vertices_m) VALUES ($1, $2)")
+                    .bind(name)
+                    .bind(v)
+                    .execute(&pool)
+                    .await
+                    .unwrap();
+            }
+            pool.close().await;
+        }
+        let t = spawn_app(&url, 100).await;
+        let keys: Vec<(String, String)> =
+            sqlx::query_as("SELECT name, name_key FROM lugs WHERE id <= 3 ORDER BY id")
+                .fetch_all(&sqlx::SqlitePool::connect(&url).await.unwrap())
+                .await
+                .unwrap();
+        assert_eq!(
+            keys,
+            [
+                ("Wedge".to_string(), "wedge".to_string()),
+                ("wedge".to_string(), "wedge#2".to_string()),
+                ("\u{c9}t\u{c9}".to_string(), "\u{e9}t\u{e9}".to_string()),
+            ]
+        );
+        let lug = |name: &str| {
+            json!({"name": name, "vertices_m": [[-0.005, 0], [0.005, 0], [0, 0.02]]}).to_string()
+        };
+        for name in ["WEDGE", "\u{e9}t\u{e9}"] {
+            let (s, _, text) = t.call("POST", "/api/lugs", Some(&lug(name))).await;
+            assert_eq!(s, StatusCode::CONFLICT, "{name}: {text}");
+        }
+        let (_, all, _) = t.call("GET", "/api/lugs", None).await;
+        assert_eq!(ids(&all).len(), 7, "three old lugs and the four built-ins");
+    }
+}

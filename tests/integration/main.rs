@@ -15,6 +15,7 @@ mod shared_beds;
 mod store;
 mod store_typed;
 mod testbed;
+mod transport;
 mod wake;
 mod wheel_pass;
 mod worker_shutdown;
