@@ -343,7 +343,10 @@ impl<'p> Entries<'p> {
 impl<'de> MapAccess<'de> for Entries<'_> {
     type Error = Error;
 
-    fn next_key_seed<K: DeserializeSeed<'de>>(&mut self, seed: K) -> Result<Option<K::Value>, Error> {
+    fn next_key_seed<K: DeserializeSeed<'de>>(
+        &mut self,
+        seed: K,
+    ) -> Result<Option<K::Value>, Error> {
         let Some((key, value)) = self.entries.next() else {
             return Ok(None);
         };
@@ -383,7 +386,10 @@ impl<'de, 'p> de::EnumAccess<'de> for Variant<'p> {
     type Error = Error;
     type Variant = Content<'p>;
 
-    fn variant_seed<T: DeserializeSeed<'de>>(self, seed: T) -> Result<(T::Value, Content<'p>), Error> {
+    fn variant_seed<T: DeserializeSeed<'de>>(
+        self,
+        seed: T,
+    ) -> Result<(T::Value, Content<'p>), Error> {
         let v = seed.deserialize(self.variant.as_str().into_deserializer())?;
         Ok((
             v,
@@ -419,7 +425,10 @@ impl<'de> de::VariantAccess<'de> for Content<'_> {
     fn unit_variant(self) -> Result<(), Error> {
         match self.content {
             None | Some(Value::Null) => Ok(()),
-            Some(other) => Err(de::Error::invalid_type(unexpected(&other), &"a unit variant")),
+            Some(other) => Err(de::Error::invalid_type(
+                unexpected(&other),
+                &"a unit variant",
+            )),
         }
     }
 
@@ -539,7 +548,11 @@ mod tests {
         let e = refused(json!({"points": [], "laws": [{"exponential": [2.0]}]}));
         assert_eq!(e.path(), "laws[0].exponential");
         let e = refused(json!({"points": [], "split": ["explicit", ["p2"]]}));
-        assert_eq!(e.path(), "split", "an internally tagged enum from an array: {e}");
+        assert_eq!(
+            e.path(),
+            "split",
+            "an internally tagged enum from an array: {e}"
+        );
     }
 
     #[test]

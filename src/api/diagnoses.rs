@@ -105,6 +105,41 @@ fn normalise_names(measured: &mut Value) -> Result<(), ApiError> {
     Ok(())
 }
 
+/// Refuses a candidate that serde would read loosely: `CandidateSpec` is an untagged enum, whose
+/// struct variant serde reads from an array by position and with unknown keys ignored, beyond
+/// the reach of [`crate::strict_json`]. A candidate is a name or `{"effect", "form"?}`.
+fn check_candidates(settings: &Value) -> Result<(), ApiError> {
+    let Some(Value::Array(candidates)) = settings.get("candidates") else {
+        return Ok(());
+    };
+    for (i, c) in candidates.iter().enumerate() {
+        let at = format!("settings.candidates[{i}]");
+        let refused = match c {
+            Value::String(_) => None,
+            Value::Object(o) => o
+                .keys()
+                .find(|k| !matches!(k.as_str(), "effect" | "form"))
+                .map(|k| {
+                    (
+                        format!("{at}.{k}"),
+                        format!("unknown field `{k}`, expected `effect` or `form`"),
+                    )
+                }),
+            other => Some((
+                at,
+                format!(
+                    "a candidate is an effect's name or {{\"effect\", \"form\"}}, not {}",
+                    crate::strict_json::kind(other)
+                ),
+            )),
+        };
+        if let Some((field, message)) = refused {
+            return Err(ApiError::invalid("invalid_diagnosis", message, Some(field)));
+        }
+    }
+    Ok(())
+}
+
 /// The checked request, as stored.
 fn checked(new: NewDiagnosis) -> Result<Value, ApiError> {
     let mut measured = new.measured;
@@ -112,16 +147,19 @@ fn checked(new: NewDiagnosis) -> Result<Value, ApiError> {
     let measured = MeasuredData::from_value(measured).map_err(|e| refuse(e, "measured."))?;
     let settings: Settings = match new.settings {
         None => Settings::default(),
-        Some(v) => crate::strict_json::from_value(v).map_err(|e| {
-            ApiError::invalid(
-                "invalid_diagnosis",
-                e.message(),
-                Some(match e.field() {
-                    Some(f) => format!("settings.{f}"),
-                    None => "settings".to_string(),
-                }),
-            )
-        })?,
+        Some(v) => {
+            check_candidates(&v)?;
+            crate::strict_json::from_value(v).map_err(|e| {
+                ApiError::invalid(
+                    "invalid_diagnosis",
+                    e.message(),
+                    Some(match e.field() {
+                        Some(f) => format!("settings.{f}"),
+                        None => "settings".to_string(),
+                    }),
+                )
+            })?
+        }
     };
     settings.validate().map_err(|e| refuse(e, ""))?;
     for (i, p) in measured.points.iter().enumerate() {

@@ -146,7 +146,13 @@ mod tests {
             limit: 2,
             after: None,
         };
-        let p = Paged::new(vec![3, 5], page, "/api/jobs", &[("status", "done".into())], |&i| i);
+        let p = Paged::new(
+            vec![3, 5],
+            page,
+            "/api/jobs",
+            &[("status", "done".into())],
+            |&i| i,
+        );
         assert_eq!(
             p.next.unwrap(),
             "</api/jobs?status=done&after=5&limit=2>; rel=\"next\""

@@ -322,11 +322,19 @@ mod tests {
     fn names_hiding_or_reordering_text_are_refused_naming_the_character_and_where() {
         assert_eq!(refused("a\u{0}b"), (0, 2), "NUL");
         assert_eq!(refused("wedge\u{200B}"), (0x200B, 6), "zero-width space");
-        assert_eq!(refused("\u{202E}1-epyt"), (0x202E, 1), "right-to-left override");
+        assert_eq!(
+            refused("\u{202E}1-epyt"),
+            (0x202E, 1),
+            "right-to-left override"
+        );
         assert_eq!(refused("x\u{2066}y\u{2069}"), (0x2066, 2), "bidi isolate");
         assert_eq!(refused("\u{1B}[31mred"), (0x1B, 1), "ESC of an ANSI colour");
         assert_eq!(refused("two\u{2028}lines"), (0x2028, 4), "line separator");
-        assert_eq!(refused("tab\there"), (9, 4), "a control inside is not trimmed");
+        assert_eq!(
+            refused("tab\there"),
+            (9, 4),
+            "a control inside is not trimmed"
+        );
         let e = normalise_name("a\u{0}b").unwrap_err().to_string();
         assert!(e.contains("U+0000") && e.contains("character 2"), "{e}");
     }

@@ -720,8 +720,7 @@ mod hardening {
                 ),
                 (
                     "/api/diagnoses",
-                    json!({"measured": measured(0.01), "settings": {"evaluationz": 3}})
-                        .to_string(),
+                    json!({"measured": measured(0.01), "settings": {"evaluationz": 3}}).to_string(),
                     "invalid_diagnosis",
                     Some("settings.evaluationz"),
                 ),
@@ -730,6 +729,22 @@ mod hardening {
                     json!({"measured": typo}).to_string(),
                     "invalid_diagnosis",
                     Some("measured.uncertainty.slipp"),
+                ),
+                (
+                    "/api/diagnoses",
+                    json!({"measured": measured(0.01),
+                           "settings": {"candidates": [{"effect": "wheel_friction", "from": 1}]}})
+                    .to_string(),
+                    "invalid_diagnosis",
+                    Some("settings.candidates[0].from"),
+                ),
+                (
+                    "/api/diagnoses",
+                    json!({"measured": measured(0.01),
+                           "settings": {"candidates": [["depth_profile", "exponential"]]}})
+                    .to_string(),
+                    "invalid_diagnosis",
+                    Some("settings.candidates[0]"),
                 ),
                 (
                     "/api/sweeps",
@@ -748,11 +763,7 @@ mod hardening {
                 let (s, v, text) = t.call("POST", path, Some(&body)).await;
                 assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY, "{path} {body}: {text}");
                 assert_eq!(v["error"]["code"], code, "{path} {body}: {text}");
-                assert_eq!(
-                    v["error"]["field"].as_str(),
-                    field,
-                    "{path} {body}: {text}"
-                );
+                assert_eq!(v["error"]["field"].as_str(), field, "{path} {body}: {text}");
             }
             let (_, jobs, _) = t.call("GET", "/api/jobs", None).await;
             let (_, diagnoses, _) = t.call("GET", "/api/diagnoses", None).await;
@@ -786,19 +797,33 @@ mod hardening {
             let (s, v, text) = t.call("POST", "/api/lugs", Some(&lug("TYPE-1"))).await;
             assert_eq!(s, StatusCode::CONFLICT, "{text}");
             assert_eq!(v["error"]["field"], "name");
-            assert!(text.contains("`type-1`"), "names the lug it clashes with: {text}");
+            assert!(
+                text.contains("`type-1`"),
+                "names the lug it clashes with: {text}"
+            );
 
             // composed, trimmed; then the decomposed spelling in capitals is the same name
-            let (s, v, text) = t.call("POST", "/api/lugs", Some(&lug("  Caf\u{e9} "))).await;
+            let (s, v, text) = t
+                .call("POST", "/api/lugs", Some(&lug("  Caf\u{e9} ")))
+                .await;
             assert_eq!(s, StatusCode::CREATED, "{text}");
             assert_eq!(v["name"], "Caf\u{e9}");
-            let (s, v, text) = t
-                .call("POST", "/api/lugs", Some(&lug("CAFE\u{301}")))
-                .await;
+            let (s, v, text) = t.call("POST", "/api/lugs", Some(&lug("CAFE\u{301}"))).await;
             assert_eq!(s, StatusCode::CONFLICT, "{text}");
             assert_eq!(v["error"]["field"], "name");
             let (_, all, _) = t.call("GET", "/api/lugs", None).await;
-            assert_eq!(ids(&all), [1, 2, 3, 4, 5], "only the one new lug");
+            let names: Vec<&str> = all
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|l| l["name"].as_str().unwrap())
+                .collect();
+            // (PostgreSQL spends an id on each refused insert: names, not ids)
+            assert_eq!(
+                names,
+                ["type-1", "type-2", "type-3", "type-4", "Caf\u{e9}"],
+                "only the one new lug"
+            );
 
             // a diagnosis's names follow the rule too, by their path
             let mut m = measured(0.01);
@@ -847,7 +872,10 @@ mod hardening {
                 assert_eq!(s, StatusCode::ACCEPTED, "{text}");
             }
             let body = r#"{"lug_id": 2, "seed": 1}"#;
-            assert_eq!(t.call("POST", "/api/jobs", Some(body)).await.0, StatusCode::ACCEPTED);
+            assert_eq!(
+                t.call("POST", "/api/jobs", Some(body)).await.0,
+                StatusCode::ACCEPTED
+            );
             let (_, h, v) = get(&t, "/api/jobs?lug_id=1&limit=2").await;
             assert_eq!(ids(&v), [1, 2]);
             let n = next(&h).unwrap();

@@ -86,7 +86,11 @@ fn two_thousand_idle_connections_leave_healthz_answering_and_close_after_the_hea
     let t = Instant::now();
     let health = http(server.port, "GET", "/healthz", None);
     let health_ms = t.elapsed().as_secs_f64() * 1e3;
-    assert_eq!(health.map(|(s, _)| s), Some(200), "with {n} idle connections");
+    assert_eq!(
+        health.map(|(s, _)| s),
+        Some(200),
+        "with {n} idle connections"
+    );
     assert!(health_ms < 1000.0, "/healthz took {health_ms:.0} ms");
 
     // a fresh connection, and a kept-alive one that has had its answer, each watched by a thread
@@ -118,17 +122,26 @@ fn two_thousand_idle_connections_leave_healthz_answering_and_close_after_the_hea
     for (i, s) in idle.iter_mut().enumerate() {
         let left = deadline.saturating_sub(opened.elapsed()) + Duration::from_millis(10);
         closed_within(s, left).unwrap_or_else(|| {
-            panic!("idle connection {i} still open {:?} after it was opened", opened.elapsed())
+            panic!(
+                "idle connection {i} still open {:?} after it was opened",
+                opened.elapsed()
+            )
         });
         latest = latest.max(opened.elapsed());
     }
     let window = HEADER_TIMEOUT_S - 0.1..HEADER_TIMEOUT_S + 1.0;
-    let first_closed = fresh.join().unwrap().expect("a fresh idle connection closes");
+    let first_closed = fresh
+        .join()
+        .unwrap()
+        .expect("a fresh idle connection closes");
     assert!(
         window.contains(&first_closed),
         "an idle connection was closed after {first_closed:.2} s (header timeout {HEADER_TIMEOUT_S} s)"
     );
-    let kept_s = kept.join().unwrap().expect("the kept-alive connection closes");
+    let kept_s = kept
+        .join()
+        .unwrap()
+        .expect("the kept-alive connection closes");
     assert!(
         window.contains(&kept_s),
         "a kept-alive connection was closed {kept_s:.2} s after its answer"
@@ -161,7 +174,10 @@ fn connections_beyond_the_limit_wait_until_an_idle_one_is_closed() {
         http(server.port, "GET", "/healthz", None).map(|(s, _)| s),
         Some(200)
     );
-    assert!(t.elapsed() < Duration::from_secs(1), "below the limit again");
+    assert!(
+        t.elapsed() < Duration::from_secs(1),
+        "below the limit again"
+    );
 }
 
 #[test]
