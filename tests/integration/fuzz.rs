@@ -506,20 +506,22 @@ fn edge_job() -> impl Strategy<Value = Value> {
         prop_oneof![Just(0.0), 0.01f64..3.0],
         prop_oneof![Just(1e-3), 0.2f64..1.0],
     )
-        .prop_map(|(slip_mode, load, pull, slip, omega, lugs, friction, duration)| {
-            let mut wheel = json!({
-                "vertical_load_n": load, "angular_velocity_deg_s": omega,
-                "lug_count": lugs, "friction": friction
-            });
-            if slip_mode {
-                wheel["mode"] = json!("slip");
-                wheel["slip"] = json!(slip);
-            } else {
-                wheel["pull_n"] = json!(pull);
-            }
-            json!({"lug_id": 1, "preset": "quick-preliminary", "wheel": wheel,
+        .prop_map(
+            |(slip_mode, load, pull, slip, omega, lugs, friction, duration)| {
+                let mut wheel = json!({
+                    "vertical_load_n": load, "angular_velocity_deg_s": omega,
+                    "lug_count": lugs, "friction": friction
+                });
+                if slip_mode {
+                    wheel["mode"] = json!("slip");
+                    wheel["slip"] = json!(slip);
+                } else {
+                    wheel["pull_n"] = json!(pull);
+                }
+                json!({"lug_id": 1, "preset": "quick-preliminary", "wheel": wheel,
                    "duration_s": duration, "seed": 1})
-        })
+            },
+        )
 }
 
 /// The figures of a done job a user reads, as (object or "" for the top level, key).
