@@ -2,8 +2,8 @@
 //! jobs.
 //!
 //! A request is checked completely before it is queued: the data set (schema, values,
-//! uncertainties, split), the settings, and every operating point's scenario, with the service's
-//! limits on duration and disc count; a refusal names the field (`measured.points[2].slip.sigma`,
+//! uncertainties, split), the settings, and every operating point's scenario, within the service's
+//! ceilings ([`crate::wheel::cost`]) and measuring window; a refusal names the field (`measured.points[2].slip.sigma`,
 //! `settings.evaluations`). A diagnosis runs as one queue item whose simulations share the
 //! worker's cores.
 
@@ -16,12 +16,13 @@ use serde::Deserialize;
 use serde_json::{json, Value};
 
 use super::error::ApiError;
-use super::jobs::{MAX_DISCS, MAX_DURATION_S};
+use super::jobs::within_service;
 use super::AppState;
 use crate::diagnosis::report_schema::DiagnosisReport;
 use crate::diagnosis::scenarios::point_scenario;
 use crate::diagnosis::{DiagnosisError, MeasuredData, Settings};
 use crate::store::diagnoses::{self, Diagnosis};
+use crate::wheel::cost::Ceilings;
 
 /// Most simulations one diagnosis may plan.
 pub const MAX_SIMULATIONS: usize = 5_000;
@@ -53,8 +54,8 @@ fn refuse(e: DiagnosisError, prefix: &str) -> ApiError {
     ApiError::invalid("invalid_diagnosis", e.to_string(), field)
 }
 
-/// The checked request, as stored.
-fn checked(new: NewDiagnosis) -> Result<Value, ApiError> {
+/// The checked request, as stored: every point's scenario within the service's `ceilings`.
+fn checked(new: NewDiagnosis, ceilings: &Ceilings) -> Result<Value, ApiError> {
     let measured = MeasuredData::from_value(new.measured).map_err(|e| refuse(e, "measured."))?;
     let settings: Settings = match new.settings {
         None => Settings::default(),
@@ -78,20 +79,9 @@ fn checked(new: NewDiagnosis) -> Result<Value, ApiError> {
             &at,
         )
         .map_err(|e| refuse(e, "measured."))?;
-        if sc.run.duration_s > MAX_DURATION_S {
-            return Err(ApiError::invalid(
-                "out_of_range",
-                format!("run.duration_s is at most {MAX_DURATION_S} s in the service"),
-                Some(format!("measured.{at}")),
-            ));
-        }
-        if sc.bed_spec().disc_count > MAX_DISCS {
-            return Err(ApiError::invalid(
-                "out_of_range",
-                format!("a bed may have at most {MAX_DISCS} discs in the service"),
-                Some(format!("measured.{at}")),
-            ));
-        }
+        within_service(&sc, ceilings).map_err(|r| {
+            ApiError::invalid(r.code, r.message, Some(format!("measured.{at}: {}", r.field)))
+        })?;
     }
     let planned = settings.seeds
         * (measured.points.len()
@@ -128,7 +118,7 @@ pub async fn create(
     body: Result<Json<serde_json::Value>, JsonRejection>,
 ) -> Result<Response, ApiError> {
     let new: NewDiagnosis = super::error::object_body(body)?;
-    let request = checked(new)?;
+    let request = checked(new, &s.ceilings)?;
     if crate::store::lease::queued_count(&s.store, &diagnoses::TABLE).await? + 1 > s.queue_capacity
     {
         let mut r = ApiError::too_busy().into_response();

@@ -13,12 +13,9 @@ use super::AppState;
 use crate::store::jobs::{self, Job};
 use crate::store::{lease, lugs, Status};
 use crate::wheel::run::RunResult;
-use crate::wheel::spec::{self, LugSpec};
-
-/// Longest run the service accepts (s).
-pub const MAX_DURATION_S: f64 = 10.0;
-/// Most discs the service accepts in one bed.
-pub const MAX_DISCS: usize = 20_000;
+use crate::wheel::bounds::{self, MEASURING_PASSAGES};
+use crate::wheel::cost::{Ceilings, Cost};
+use crate::wheel::spec::{self, LugSpec, Scenario, SpecError};
 
 /// Body of `POST /api/jobs`.
 #[derive(Debug, Deserialize, utoipa::ToSchema)]
@@ -167,23 +164,53 @@ pub(crate) async fn scenario_for(
         run.insert("seed".into(), json!(seed));
     }
     spec.insert("run".into(), Value::Object(run));
-    let scenario = spec::from_value(Value::Object(spec))
-        .map_err(|e| ApiError::invalid("invalid_spec", e.to_string(), e.field().map(api_field)))?;
-    if scenario.run.duration_s > MAX_DURATION_S {
-        return Err(ApiError::invalid(
-            "out_of_range",
-            format!("duration_s is at most {MAX_DURATION_S} s in the service"),
-            Some("duration_s".into()),
-        ));
-    }
-    if scenario.bed_spec().disc_count > MAX_DISCS {
-        return Err(ApiError::invalid(
-            "out_of_range",
-            format!("a bed may have at most {MAX_DISCS} discs in the service"),
-            Some("soil.disc_count".into()),
-        ));
-    }
+    let scenario = spec::from_value(Value::Object(spec)).map_err(|e| {
+        let field = e.field().map(|f| {
+            if f == "lug" || f.starts_with("lug.") {
+                lug_field.to_string()
+            } else {
+                api_field(f)
+            }
+        });
+        ApiError::invalid("invalid_spec", e.to_string(), field)
+    })?;
+    within_service(&scenario, &s.ceilings)
+        .map_err(|r| ApiError::invalid(r.code, r.message, Some(api_field(r.field))))?;
     Ok(scenario)
+}
+
+/// Why the service refuses a run that is physically sound: its API code, message and the
+/// scenario's field.
+pub(crate) struct Refusal {
+    pub code: &'static str,
+    pub message: String,
+    pub field: String,
+}
+
+impl Refusal {
+    fn of(code: &'static str, e: SpecError) -> Refusal {
+        Refusal {
+            code,
+            field: e.field().unwrap_or_default(),
+            message: e.to_string(),
+        }
+    }
+}
+
+/// What the service asks of a checked scenario beyond its physical bounds: a measuring window of
+/// a whole lug passage (the service's runs are measurements), the cost `ceilings`, and a stable
+/// time step, checked last as it fills the bed, which the disc ceiling has bounded by then.
+pub(crate) fn within_service(scenario: &Scenario, ceilings: &Ceilings) -> Result<(), Refusal> {
+    bounds::require_passages(scenario, MEASURING_PASSAGES)
+        .map_err(|e| Refusal::of("out_of_range", e))?;
+    ceilings
+        .check(&Cost::of(scenario))
+        .map_err(|e| Refusal {
+            code: "out_of_range",
+            field: e.field.to_string(),
+            message: format!("{e} of this service"),
+        })?;
+    bounds::time_step(scenario).map_err(|e| Refusal::of("invalid_spec", e))
 }
 
 /// 429 with `Retry-After` when `adding` more jobs would overfill the queue.

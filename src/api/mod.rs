@@ -37,6 +37,7 @@ use serde_json::json;
 use tokio::sync::Notify;
 
 use crate::store::Store;
+use crate::wheel::cost::Ceilings;
 use error::ApiError;
 
 /// Largest request body (bytes).
@@ -55,6 +56,9 @@ pub struct AppState {
     pub queue_capacity: i64,
     /// When set, writes need `Authorization: Bearer <token>`.
     pub api_token: Option<String>,
+    /// The most a submitted run may cost (discs, cells, steps, simulated time, memory); a run
+    /// above one is refused with 422 `out_of_range` naming the field that drives it.
+    pub ceilings: Ceilings,
 }
 
 /// The router.

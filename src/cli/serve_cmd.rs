@@ -6,13 +6,14 @@ use std::sync::atomic::Ordering;
 use std::sync::Arc;
 use std::time::Duration;
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use tokio::sync::Notify;
 
 use super::worker_cmd::{lease_duration, shutdown_signal};
 use crate::api::{app, AppState};
 use crate::queue::{reclaim_orphans_of_this_host, wake, worker_loop, Queue};
 use crate::store::Store;
+use crate::wheel::cost::Ceilings;
 
 /// Arguments of `lugdem serve`.
 #[derive(Debug, clap::Args)]
@@ -40,6 +41,25 @@ pub struct Args {
     /// Lease of a running job (s): a job whose worker stops renewing it for this long runs again.
     #[arg(long, env = "LUGDEM_LEASE_S", default_value_t = crate::queue::DEFAULT_LEASE_S)]
     lease_s: f64,
+    /// Most discs in the bed of a run the service accepts (and its workers run).
+    #[arg(long, env = "LUGDEM_MAX_DISCS", default_value_t = Ceilings::DEFAULT.max_discs,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    max_discs: u64,
+    /// Most cells of a run's neighbour grid (the bin's width × height in cells of 2·r_max + skin).
+    #[arg(long, env = "LUGDEM_MAX_CELLS", default_value_t = Ceilings::DEFAULT.max_cells,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    max_cells: u64,
+    /// Most time steps of a run, the bound of its bed's settling included.
+    #[arg(long, env = "LUGDEM_MAX_STEPS", default_value_t = Ceilings::DEFAULT.max_steps,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    max_steps: u64,
+    /// Most simulated time of a run, static phase and drive (s).
+    #[arg(long, env = "LUGDEM_MAX_SIMULATED_S", default_value_t = Ceilings::DEFAULT.max_simulated_s)]
+    max_simulated_s: f64,
+    /// Most memory a run may take, by the estimate (MiB).
+    #[arg(long, env = "LUGDEM_MAX_MEMORY_MIB", default_value_t = Ceilings::DEFAULT.max_memory_bytes >> 20,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    max_memory_mib: u64,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -51,6 +71,19 @@ pub fn run(args: Args) -> Result<()> {
 
 async fn serve(args: Args) -> Result<()> {
     let lease = lease_duration(args.lease_s)?;
+    if !(args.max_simulated_s.is_finite() && args.max_simulated_s > 0.0) {
+        bail!(
+            "--max-simulated-s must be a number of seconds > 0 (got {})",
+            args.max_simulated_s
+        );
+    }
+    let ceilings = Ceilings {
+        max_discs: args.max_discs,
+        max_cells: args.max_cells,
+        max_steps: args.max_steps,
+        max_simulated_s: args.max_simulated_s,
+        max_memory_bytes: args.max_memory_mib << 20,
+    };
     let store = Store::open(&args.database)
         .await
         .with_context(|| format!("opening {}", redact(&args.database)))?;
@@ -68,6 +101,7 @@ async fn serve(args: Args) -> Result<()> {
     });
     let mut queue = Queue::new(store.clone(), args.cache.clone(), wake.clone());
     queue.lease.duration = lease;
+    queue.ceilings = ceilings;
     let handles: Vec<_> = (0..workers)
         .map(|n| tokio::spawn(worker_loop(queue.worker(n))))
         .collect();
@@ -80,6 +114,7 @@ async fn serve(args: Args) -> Result<()> {
         wake,
         queue_capacity: args.queue_capacity,
         api_token: args.api_token.clone().filter(|t| !t.is_empty()),
+        ceilings,
     };
     let listener = tokio::net::TcpListener::bind(&args.addr)
         .await

@@ -32,10 +32,22 @@
 //! * Lug force angles are from bottom dead centre, entry side positive, as in `lugdem run`.
 //! * The rut profile gives, at positions x along the bin, the depth of the surface below its level
 //!   before the pass (m).
+//!
+//! Bounds (each refused naming its path, e.g. `points[3].slip.value`): every number finite; a
+//! point's `vertical_load_n` > 0 and `pull_n` ≥ 0; slip in [−1, 1] (1 − v/(ω·R): beyond, the
+//! wheel would have travelled backwards or at more than twice its rim speed; slightly negative
+//! values are a measurement at low pull); sinkage in [0, R] and a rut depth within ±R, R the
+//! point's rim radius (an axle below the surface is no sinkage); rut positions inside the bin;
+//! lug force components within 10 times the point's vertical load; uncertainties > 0 and at most
+//! the observable's own scale (slip 1, lengths R, forces 10 times the load); ids non-empty, at
+//! most [`MAX_ID_CHARS`] characters, without control characters, unique; at most [`MAX_POINTS`]
+//! points and [`MAX_SAMPLES`] force or rut samples per point. The `split` object is checked key
+//! by key for its rule (serde does not refuse unknown keys inside an internally tagged enum).
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use super::scenarios::point_scenario;
 use super::DiagnosisError;
 
 /// The schema tag of a measured data set.
@@ -43,6 +55,12 @@ pub const MEASURED_SCHEMA: &str = "lugdem.measured/1";
 
 /// Most operating points in one data set.
 pub const MAX_POINTS: usize = 200;
+/// Most lug-force samples, and most rut samples, of one point.
+pub const MAX_SAMPLES: usize = 1000;
+/// Longest point id (characters).
+pub const MAX_ID_CHARS: usize = 64;
+/// A lug force component may be at most this many times the point's vertical load.
+pub const MAX_FORCE_OVER_LOAD: f64 = 10.0;
 
 /// A measured data set.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
@@ -210,11 +228,14 @@ fn invalid(field: impl Into<String>, message: impl Into<String>) -> DiagnosisErr
     }
 }
 
-fn check_sigma(field: String, sigma: Option<f64>) -> Result<(), DiagnosisError> {
+fn check_sigma(field: String, sigma: Option<f64>, scale: f64) -> Result<(), DiagnosisError> {
     match sigma {
-        Some(s) if !(s.is_finite() && s > 0.0) => Err(invalid(
+        Some(s) if !(s.is_finite() && s > 0.0 && s <= scale) => Err(invalid(
             field,
-            format!("an uncertainty must be a finite number > 0, got {s}"),
+            format!(
+                "an uncertainty must be a finite number > 0 and at most {scale} (the \
+                 observable's own scale), got {s}"
+            ),
         )),
         _ => Ok(()),
     }
@@ -228,6 +249,65 @@ fn check_finite(field: String, v: f64) -> Result<(), DiagnosisError> {
     }
 }
 
+fn check_within(field: String, v: f64, lo: f64, hi: f64, why: &str) -> Result<(), DiagnosisError> {
+    check_finite(field.clone(), v)?;
+    if (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            format!("must be between {lo} and {hi} ({why}), got {v}"),
+        ))
+    }
+}
+
+/// Refuses an id that is empty, longer than [`MAX_ID_CHARS`] or holds a control character.
+fn check_id(field: String, id: &str) -> Result<(), DiagnosisError> {
+    if id.trim().is_empty() {
+        return Err(invalid(field, "must not be empty (leave `id` out for p1, p2, …)"));
+    }
+    let n = id.chars().count();
+    if n > MAX_ID_CHARS {
+        return Err(invalid(
+            field,
+            format!("at most {MAX_ID_CHARS} characters, got {n}"),
+        ));
+    }
+    if id.chars().any(char::is_control) {
+        return Err(invalid(
+            field,
+            "must be printable: no control characters (newlines, tabs, …)",
+        ));
+    }
+    Ok(())
+}
+
+/// Refuses a key of the `split` object that its rule does not have (serde ignores
+/// `deny_unknown_fields` inside an internally tagged enum).
+fn check_split_keys(split: &Value) -> Result<(), DiagnosisError> {
+    let Value::Object(o) = split else {
+        return Ok(());
+    };
+    let allowed: &[&str] = match o.get("rule").and_then(Value::as_str) {
+        Some("pull_extremes") => &["rule"],
+        Some("explicit") => &["rule", "withheld"],
+        Some("lug") => &["rule", "lug"],
+        // a missing or unknown rule is serde's to refuse, with the rules it knows
+        _ => return Ok(()),
+    };
+    match o.keys().find(|k| !allowed.contains(&k.as_str())) {
+        Some(k) => Err(invalid(
+            format!("split.{k}"),
+            format!(
+                "unknown key for rule `{}`; its keys are: {}",
+                o["rule"].as_str().unwrap_or_default(),
+                allowed.join(", ")
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
 impl MeasuredData {
     /// Reads a data set from JSON, refusing unknown keys by their dotted path.
     pub fn parse(json: &str) -> Result<MeasuredData, DiagnosisError> {
@@ -238,6 +318,17 @@ impl MeasuredData {
 
     /// As [`MeasuredData::parse`], from a JSON value; fills in default ids and checks every value.
     pub fn from_value(value: Value) -> Result<MeasuredData, DiagnosisError> {
+        if let Some(split) = value.get("split") {
+            check_split_keys(split)?;
+        }
+        // an id given empty is refused, not replaced by the default
+        if let Some(Value::Array(points)) = value.get("points") {
+            for (i, p) in points.iter().enumerate() {
+                if let Some(Value::String(id)) = p.get("id") {
+                    check_id(format!("points[{i}].id"), id)?;
+                }
+            }
+        }
         let mut data: MeasuredData = serde_path_to_error::deserialize(value).map_err(|e| {
             let path = e.path().to_string();
             invalid(
@@ -269,13 +360,13 @@ impl MeasuredData {
             ));
         }
         let u = &self.uncertainty;
-        for (name, v) in [
-            ("slip", u.slip),
-            ("sinkage_m", u.sinkage_m),
-            ("force_n", u.force_n),
-            ("rut_m", u.rut_m),
+        for (name, v, scale) in [
+            ("slip", u.slip, 1.0),
+            ("sinkage_m", u.sinkage_m, 1.0),
+            ("force_n", u.force_n, 1e4),
+            ("rut_m", u.rut_m, 1.0),
         ] {
-            check_sigma(format!("uncertainty.{name}"), Some(v))?;
+            check_sigma(format!("uncertainty.{name}"), Some(v), scale)?;
         }
         if self.points.is_empty() {
             return Err(invalid("points", "give at least one operating point"));
@@ -289,11 +380,24 @@ impl MeasuredData {
         let mut ids = std::collections::HashSet::new();
         for (i, p) in self.points.iter().enumerate() {
             let at = |f: &str| format!("points[{i}].{f}");
+            check_id(at("id"), &p.id)?;
             if !ids.insert(p.id.as_str()) {
                 return Err(invalid(at("id"), format!("the id `{}` is repeated", p.id)));
             }
             check_finite(at("vertical_load_n"), p.vertical_load_n)?;
+            if p.vertical_load_n <= 0.0 {
+                return Err(invalid(
+                    at("vertical_load_n"),
+                    format!("must be > 0 N, got {}", p.vertical_load_n),
+                ));
+            }
             check_finite(at("pull_n"), p.pull_n)?;
+            if p.pull_n < 0.0 {
+                return Err(invalid(
+                    at("pull_n"),
+                    format!("must be ≥ 0 N (a pull resists travel), got {}", p.pull_n),
+                ));
+            }
             if !(1..=100).contains(&p.repeats) {
                 return Err(invalid(at("repeats"), "must be between 1 and 100"));
             }
@@ -308,13 +412,47 @@ impl MeasuredData {
                     return Err(invalid(at("conditions"), "must be an object of overrides"));
                 }
             }
+            for (name, n) in [
+                ("lug_forces", p.lug_forces.as_ref().map_or(0, Vec::len)),
+                ("rut_profile", p.rut_profile.as_ref().map_or(0, Vec::len)),
+            ] {
+                if n > MAX_SAMPLES {
+                    return Err(invalid(
+                        at(name),
+                        format!("at most {MAX_SAMPLES} samples, got {n}"),
+                    ));
+                }
+            }
+            // the point's wheel and bin set the scales of its sinkage, rut and forces
+            let sc = point_scenario(
+                &self.baseline,
+                p.lug.as_ref(),
+                p.vertical_load_n,
+                p.pull_n,
+                p.conditions.as_ref(),
+                &format!("points[{i}]"),
+            )?;
+            let (rim, width) = (sc.wheel.rim_radius_m, sc.soil.width_m);
+            let force = MAX_FORCE_OVER_LOAD * p.vertical_load_n;
             if let Some(m) = p.slip {
-                check_finite(at("slip.value"), m.value)?;
-                check_sigma(at("slip.sigma"), m.sigma)?;
+                check_within(
+                    at("slip.value"),
+                    m.value,
+                    -1.0,
+                    1.0,
+                    "slip 1 − v/(ω·R) of a wheel travelling forwards at most twice its rim speed",
+                )?;
+                check_sigma(at("slip.sigma"), m.sigma, 1.0)?;
             }
             if let Some(m) = p.sinkage_m {
-                check_finite(at("sinkage_m.value"), m.value)?;
-                check_sigma(at("sinkage_m.sigma"), m.sigma)?;
+                check_within(
+                    at("sinkage_m.value"),
+                    m.value,
+                    0.0,
+                    rim,
+                    "at most the rim radius of the point's wheel",
+                )?;
+                check_sigma(at("sinkage_m.sigma"), m.sigma, rim)?;
             }
             for (j, f) in p.lug_forces.iter().flatten().enumerate() {
                 let at = |g: &str| format!("points[{i}].lug_forces[{j}].{g}");
@@ -322,15 +460,30 @@ impl MeasuredData {
                 if f.angle_deg.abs() > 90.0 {
                     return Err(invalid(at("angle_deg"), "must be within ±90°"));
                 }
-                check_finite(at("horizontal_n"), f.horizontal_n)?;
-                check_finite(at("vertical_n"), f.vertical_n)?;
-                check_sigma(at("sigma_n"), f.sigma_n)?;
+                let why = "a lug's reaction within 10 times the point's vertical load";
+                check_within(at("horizontal_n"), f.horizontal_n, -force, force, why)?;
+                check_within(at("vertical_n"), f.vertical_n, -force, force, why)?;
+                check_sigma(at("sigma_n"), f.sigma_n, force)?;
             }
             for (j, r) in p.rut_profile.iter().flatten().enumerate() {
                 let at = |g: &str| format!("points[{i}].rut_profile[{j}].{g}");
-                check_finite(at("x_m"), r.x_m)?;
-                check_finite(at("depth_m"), r.depth_m)?;
-                check_sigma(at("sigma_m"), r.sigma_m)?;
+                check_within(at("x_m"), r.x_m, 0.0, width, "inside the point's bin")?;
+                check_within(
+                    at("depth_m"),
+                    r.depth_m,
+                    -rim,
+                    rim,
+                    "within the rim radius of the point's wheel",
+                )?;
+                check_sigma(at("sigma_m"), r.sigma_m, rim)?;
+            }
+        }
+        if let Split::Explicit { withheld } = &self.split {
+            if withheld.len() > MAX_POINTS {
+                return Err(invalid(
+                    "split.withheld",
+                    format!("at most {MAX_POINTS} ids"),
+                ));
             }
         }
         let withheld = self.withheld()?;
@@ -481,5 +634,75 @@ mod tests {
         v["split"] = json!({"rule": "lug", "lug": "type-3"});
         let d = MeasuredData::from_value(v).unwrap();
         assert_eq!(d.withheld().unwrap(), vec![true, false, false]);
+    }
+
+    #[test]
+    fn an_unknown_key_inside_split_is_refused_by_its_path() {
+        let base = || data(json!([point(4.0), point(8.0), point(12.0)]));
+        for (split, path) in [
+            (json!({"rule": "pull_extremes", "withheld": ["p1"]}), "split.withheld"),
+            (json!({"rule": "explicit", "withheld": ["p2"], "bogus": 1}), "split.bogus"),
+            (json!({"rule": "lug", "lug": "type-1", "withheld": ["p2"]}), "split.withheld"),
+        ] {
+            let mut v = base();
+            v["split"] = split.clone();
+            let e = MeasuredData::from_value(v).unwrap_err();
+            assert_eq!(e.field().as_deref(), Some(path), "{split}: {e}");
+            assert!(e.to_string().contains("its keys are"), "{e}");
+        }
+        let mut v = base();
+        v["split"] = json!({"rule": "explicit", "withheld": ["p2"]});
+        MeasuredData::from_value(v).unwrap();
+    }
+
+    /// Each row: a change to a valid data set and the path its refusal names.
+    #[test]
+    fn each_implausible_measurement_is_refused_by_its_path() {
+        let long_id = "x".repeat(5000);
+        let rows: Vec<(&str, Value, &str)> = vec![
+            ("/points/1/slip/value", json!(1e308), "points[1].slip.value"),
+            ("/points/1/slip/value", json!(-1.5), "points[1].slip.value"),
+            ("/points/1/slip/sigma", json!(1e308), "points[1].slip.sigma"),
+            ("/points/0/sinkage_m", json!({"value": -1.0}), "points[0].sinkage_m.value"),
+            // the quick presets' rim is 0.21 m
+            ("/points/0/sinkage_m", json!({"value": 0.5}), "points[0].sinkage_m.value"),
+            ("/points/0/id", json!(""), "points[0].id"),
+            ("/points/0/id", json!(long_id), "points[0].id"),
+            ("/points/0/id", json!("p\u{0007}1"), "points[0].id"),
+            ("/points/2/vertical_load_n", json!(0.0), "points[2].vertical_load_n"),
+            ("/points/2/pull_n", json!(-1.0), "points[2].pull_n"),
+            (
+                "/points/0/lug_forces",
+                json!([{"angle_deg": 0, "horizontal_n": 1e6, "vertical_n": 1}]),
+                "points[0].lug_forces[0].horizontal_n",
+            ),
+            (
+                "/points/0/lug_forces",
+                Value::Array(vec![json!({"angle_deg": 0, "horizontal_n": 1, "vertical_n": 1}); 1001]),
+                "points[0].lug_forces",
+            ),
+            (
+                "/points/0/rut_profile",
+                json!([{"x_m": 5.0, "depth_m": 0.001}]),
+                "points[0].rut_profile[0].x_m",
+            ),
+            (
+                "/points/0/rut_profile",
+                json!([{"x_m": 0.3, "depth_m": 0.4}]),
+                "points[0].rut_profile[0].depth_m",
+            ),
+            ("/uncertainty", json!({"slip": 2.0}), "uncertainty.slip"),
+        ];
+        for (pointer, value, path) in rows {
+            let mut v = data(json!([point(4.0), point(8.0), point(12.0)]));
+            let (parent, key) = pointer.rsplit_once('/').unwrap();
+            v.pointer_mut(parent).unwrap()[key] = value;
+            let e = MeasuredData::from_value(v).unwrap_err();
+            assert_eq!(e.field().as_deref(), Some(path), "{pointer}: {e}");
+        }
+        // a measured slip a little below zero, at low pull, is a measurement
+        let mut v = data(json!([point(4.0), point(8.0), point(12.0)]));
+        v["points"][0]["slip"]["value"] = json!(-0.01);
+        MeasuredData::from_value(v).unwrap();
     }
 }

@@ -1,5 +1,6 @@
-//! A job as a kind of [`Work`]: its bed from the file cache, the store or settling ([`super::beds`]),
-//! then the wheel pass on the rayon pool, then result.json and lug_forces.csv stored once.
+//! A job as a kind of [`Work`]: its cost checked against the worker's ceilings, its bed from the
+//! file cache, the store or settling ([`super::beds`]), then the wheel pass on the rayon pool, then
+//! result.json and lug_forces.csv stored once.
 
 use std::time::Duration;
 
@@ -7,6 +8,7 @@ use super::worker::{run_one, Outcome, Prepared, Queue, Ran, Work};
 use crate::dem::World;
 use crate::store::lease::WorkTable;
 use crate::store::{jobs, Store, StoreError};
+use crate::wheel::cost::Cost;
 use crate::wheel::run::RunError;
 use crate::wheel::spec::Scenario;
 
@@ -33,6 +35,13 @@ impl Work for JobWork {
         q: &Queue,
         scenario: Scenario,
     ) -> Result<Prepared<(Scenario, World)>, StoreError> {
+        // checked again here, before anything is allocated: the row may have been queued by an
+        // older version or under higher ceilings, and must not take the process down
+        if let Err(e) = q.ceilings.check(&Cost::of(&scenario)) {
+            return Ok(Prepared::Refused(format!(
+                "refused by this worker's ceilings: {e}"
+            )));
+        }
         // a job's progress is its run's; settling a bed (once per bed) shows in the logs
         let settling = |f: f64| tracing::debug!("settling the bed: {:.0} %", 100.0 * f);
         match super::beds::obtain(&q.store, &q.cache_dir, &scenario.bed_spec(), &settling).await {

@@ -18,6 +18,7 @@ use tokio::sync::Notify;
 use super::lease_keeper::{keep_lease, ProgressWriter};
 use crate::store::lease::{self, LeaseTerms, WorkTable};
 use crate::store::{Store, StoreError};
+use crate::wheel::cost::Ceilings;
 
 /// The lease a worker asks for unless told otherwise (s).
 pub const DEFAULT_LEASE_S: f64 = 20.0;
@@ -46,10 +47,13 @@ pub struct Queue {
     pub lease: LeaseTerms,
     /// Set to stop: running work is handed back, no new work is claimed.
     pub shutdown: Arc<AtomicBool>,
+    /// The most a claimed job may cost; one above them is failed before its bed is prepared
+    /// (a row queued by an older version, or by a server with higher ceilings).
+    pub ceilings: Ceilings,
 }
 
 impl Queue {
-    /// A queue on `store` with the default lease, named after this process.
+    /// A queue on `store` with the default lease and ceilings, named after this process.
     pub fn new(store: Store, cache_dir: PathBuf, wake: Arc<Notify>) -> Queue {
         Queue {
             store,
@@ -60,6 +64,7 @@ impl Queue {
                 Duration::from_secs_f64(DEFAULT_LEASE_S),
             ),
             shutdown: Arc::new(AtomicBool::new(false)),
+            ceilings: Ceilings::default(),
         }
     }
 

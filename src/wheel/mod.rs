@@ -3,6 +3,8 @@
 //! Pure: parameters in, results out; no files.
 
 pub mod body;
+pub mod bounds;
+pub mod cost;
 pub mod geometry;
 pub mod lug;
 pub mod measure;

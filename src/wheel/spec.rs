@@ -13,6 +13,7 @@ use thiserror::Error;
 
 use crate::dem::{presets, BedSpec, Bin, ContactParams, DepthProfile, SettleParams, WorldParams};
 
+use super::bounds;
 use super::geometry::WheelShape;
 use super::lug::{LugError, LugShape};
 
@@ -186,7 +187,7 @@ impl SpecError {
     }
 }
 
-fn field(path: &str, message: impl Into<String>) -> SpecError {
+pub(super) fn field(path: &str, message: impl Into<String>) -> SpecError {
     SpecError::Field {
         path: path.into(),
         message: message.into(),
@@ -399,128 +400,22 @@ fn is_optional(path: &str) -> bool {
 }
 
 /// Packing fraction assumed when a disc count is derived from a fill height.
-const FILL_PACKING: f64 = 0.84;
+pub(super) const FILL_PACKING: f64 = 0.84;
 
 impl ScenarioSpec {
-    /// Checks ranges, naming the first bad field, and builds the wheel's shape.
+    /// Checks every field against its physical bounds ([`super::bounds`]), naming the first bad
+    /// one, and builds the wheel's shape.
     fn validate(&self) -> Result<WheelShape, SpecError> {
-        let positive = |path: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(field(path, format!("must be a finite number > 0, got {v}")))
-            }
-        };
-        let w = &self.wheel;
-        positive("wheel.rim_radius_m", w.rim_radius_m)?;
-        if w.rim_radius_m > 1.0 {
-            return Err(field("wheel.rim_radius_m", "at most 1 m"));
-        }
-        positive("wheel.mass_kg", w.mass_kg)?;
-        if !(0.01..=1000.0).contains(&w.mass_kg) {
-            return Err(field("wheel.mass_kg", "must be between 0.01 and 1000 kg"));
-        }
-        positive("wheel.angular_velocity_deg_s", w.angular_velocity_deg_s)?;
-        if w.angular_velocity_deg_s > 3600.0 {
-            return Err(field("wheel.angular_velocity_deg_s", "at most 3600 °/s"));
-        }
-        if !(w.vertical_load_n.is_finite() && (0.0..=10_000.0).contains(&w.vertical_load_n)) {
-            return Err(field(
-                "wheel.vertical_load_n",
-                "must be between 0 and 10000 N",
-            ));
-        }
-        if !(w.pull_n.is_finite() && w.pull_n.abs() <= 10_000.0) {
-            return Err(field("wheel.pull_n", "must be between −10000 and 10000 N"));
-        }
-        if !(w.slip.is_finite() && (-1.0..=1.0).contains(&w.slip)) {
-            return Err(field("wheel.slip", "must be between −1 and 1"));
-        }
-        if !(w.friction.is_finite() && (0.0..=10.0).contains(&w.friction)) {
-            return Err(field("wheel.friction", "must be between 0 and 10"));
-        }
-        if w.lug_count > 360 {
-            return Err(field("wheel.lug_count", "at most 360"));
-        }
-        if !(w.start_x_m.is_finite() && w.start_x_m > 0.0 && w.start_x_m < self.soil.width_m) {
-            return Err(field("wheel.start_x_m", "must lie inside the bin"));
-        }
-        if let Some(z) = w.damping_ratio {
-            crate::dem::params::damping_ratio("wheel.damping_ratio", z)
-                .map_err(|e| field("wheel.damping_ratio", e.to_string()))?;
-        }
-        let r = &self.run;
-        positive("run.duration_s", r.duration_s)?;
-        if r.duration_s > 60.0 {
-            return Err(field("run.duration_s", "at most 60 s"));
-        }
-        positive("run.time_step_s", r.time_step_s)?;
-        positive("run.sample_interval_s", r.sample_interval_s)?;
-        if r.sample_interval_s < r.time_step_s || r.duration_s / r.sample_interval_s > 100_000.0 {
-            return Err(field(
-                "run.sample_interval_s",
-                "must be at least one time step, and give at most 100000 samples",
-            ));
-        }
-        if !(r.snapshot_interval_s.is_finite() && r.snapshot_interval_s >= 0.0) {
-            return Err(field("run.snapshot_interval_s", "must be ≥ 0"));
-        }
-        if r.snapshot_interval_s > 0.0 && r.duration_s / r.snapshot_interval_s > 1000.0 {
-            return Err(field(
-                "run.snapshot_interval_s",
-                "would take more than 1000 snapshots",
-            ));
-        }
-        if let Some(t) = r.transient_s {
-            if !(t.is_finite() && t >= 0.0 && t < r.duration_s) {
-                return Err(field(
-                    "run.transient_s",
-                    "must be ≥ 0 and shorter than the run",
-                ));
-            }
-        }
-        if let Some(d) = r.transient_m {
-            if r.transient_s.is_some() {
-                return Err(field(
-                    "run.transient_m",
-                    "give either `run.transient_s` (the transient as a time) or \
-                     `run.transient_m` (as a travel distance), not both",
-                ));
-            }
-            let room = self.soil.width_m - w.start_x_m;
-            if !(d.is_finite() && d >= 0.0 && d < room) {
-                return Err(field(
-                    "run.transient_m",
-                    format!("must be ≥ 0 m and shorter than the bin ahead of the wheel ({room} m)"),
-                ));
-            }
-        }
-        if let Some(st) = r.static_s {
-            if !(st.is_finite() && (0.0..=60.0).contains(&st)) {
-                return Err(field("run.static_s", "must be between 0 and 60 s"));
-            }
-            let total = st + r.duration_s;
-            if total / r.sample_interval_s > 100_000.0
-                || (r.snapshot_interval_s > 0.0 && total / r.snapshot_interval_s > 1000.0)
-            {
-                return Err(field(
-                    "run.static_s",
-                    "with the drive, would give more than 100000 samples or 1000 snapshots",
-                ));
-            }
-        }
-        if let Some(h) = self.soil.fill_height_m {
-            positive("soil.fill_height_m", h)?;
-        }
+        bounds::wheel(self)?;
+        bounds::run(self)?;
+        bounds::soil(self)?;
         let shape = self.wheel_shape()?;
-        // The time step is checked where the discs exist (settling the bed, starting the run),
-        // and refused there as `run.time_step_s` with the largest step accepted.
-        self.bed_spec().validate().map_err(|e| match e {
-            crate::dem::DemError::InvalidParameter { field: f, reason } => {
-                field(&format!("soil.{f}"), reason)
-            }
-            other => field("soil", other.to_string()),
-        })?;
+        self.bed_spec().validate().map_err(bounds::soil_error)?;
+        bounds::wheel_on_bed(self, &shape)?;
+        bounds::require_passages(self, bounds::MIN_PASSAGES)?;
+        // The time step needs the discs: it is checked at submission (`bounds::time_step`) and
+        // where the discs exist (settling the bed, starting the run), and refused as
+        // `run.time_step_s` with the largest step accepted.
         Ok(shape)
     }
 

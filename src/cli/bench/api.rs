@@ -68,6 +68,7 @@ pub async fn api_load(requests: usize, cache_dir: std::path::PathBuf) -> Result<
         wake,
         queue_capacity: 100,
         api_token: None,
+        ceilings: crate::wheel::cost::Ceilings::default(),
     };
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await?;
     let addr = listener.local_addr()?;

@@ -10,6 +10,7 @@ use http_body_util::BodyExt;
 use lugdem::api::{app, AppState};
 use lugdem::queue::Queue;
 use lugdem::store::Store;
+use lugdem::wheel::cost::Ceilings;
 use serde_json::Value;
 use tokio::sync::Notify;
 use tower::ServiceExt;
@@ -39,6 +40,7 @@ pub async fn spawn_app_with_token(url: &str, capacity: i64, token: Option<&str>)
             wake: wake.clone(),
             queue_capacity: capacity,
             api_token: token.map(str::to_string),
+            ceilings: Ceilings::default(),
         },
         queue: Queue::new(store, cache.path().to_path_buf(), wake),
         _cache: cache,
