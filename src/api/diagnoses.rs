@@ -80,7 +80,11 @@ fn checked(new: NewDiagnosis, ceilings: &Ceilings) -> Result<Value, ApiError> {
         )
         .map_err(|e| refuse(e, "measured."))?;
         within_service(&sc, ceilings).map_err(|r| {
-            ApiError::invalid(r.code, r.message, Some(format!("measured.{at}: {}", r.field)))
+            ApiError::invalid(
+                r.code,
+                r.message,
+                Some(format!("measured.{at}: {}", r.field)),
+            )
         })?;
     }
     let planned = settings.seeds

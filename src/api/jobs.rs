@@ -12,9 +12,9 @@ use super::error::ApiError;
 use super::AppState;
 use crate::store::jobs::{self, Job};
 use crate::store::{lease, lugs, Status};
-use crate::wheel::run::RunResult;
 use crate::wheel::bounds::{self, MEASURING_PASSAGES};
 use crate::wheel::cost::{Ceilings, Cost};
+use crate::wheel::run::RunResult;
 use crate::wheel::spec::{self, LugSpec, Scenario, SpecError};
 
 /// Body of `POST /api/jobs`.
@@ -203,13 +203,11 @@ impl Refusal {
 pub(crate) fn within_service(scenario: &Scenario, ceilings: &Ceilings) -> Result<(), Refusal> {
     bounds::require_passages(scenario, MEASURING_PASSAGES)
         .map_err(|e| Refusal::of("out_of_range", e))?;
-    ceilings
-        .check(&Cost::of(scenario))
-        .map_err(|e| Refusal {
-            code: "out_of_range",
-            field: e.field.to_string(),
-            message: format!("{e} of this service"),
-        })?;
+    ceilings.check(&Cost::of(scenario)).map_err(|e| Refusal {
+        code: "out_of_range",
+        field: e.field.to_string(),
+        message: format!("{e} of this service"),
+    })?;
     bounds::time_step(scenario).map_err(|e| Refusal::of("invalid_spec", e))
 }
 

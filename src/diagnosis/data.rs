@@ -264,7 +264,10 @@ fn check_within(field: String, v: f64, lo: f64, hi: f64, why: &str) -> Result<()
 /// Refuses an id that is empty, longer than [`MAX_ID_CHARS`] or holds a control character.
 fn check_id(field: String, id: &str) -> Result<(), DiagnosisError> {
     if id.trim().is_empty() {
-        return Err(invalid(field, "must not be empty (leave `id` out for p1, p2, …)"));
+        return Err(invalid(
+            field,
+            "must not be empty (leave `id` out for p1, p2, …)",
+        ));
     }
     let n = id.chars().count();
     if n > MAX_ID_CHARS {
@@ -640,9 +643,18 @@ mod tests {
     fn an_unknown_key_inside_split_is_refused_by_its_path() {
         let base = || data(json!([point(4.0), point(8.0), point(12.0)]));
         for (split, path) in [
-            (json!({"rule": "pull_extremes", "withheld": ["p1"]}), "split.withheld"),
-            (json!({"rule": "explicit", "withheld": ["p2"], "bogus": 1}), "split.bogus"),
-            (json!({"rule": "lug", "lug": "type-1", "withheld": ["p2"]}), "split.withheld"),
+            (
+                json!({"rule": "pull_extremes", "withheld": ["p1"]}),
+                "split.withheld",
+            ),
+            (
+                json!({"rule": "explicit", "withheld": ["p2"], "bogus": 1}),
+                "split.bogus",
+            ),
+            (
+                json!({"rule": "lug", "lug": "type-1", "withheld": ["p2"]}),
+                "split.withheld",
+            ),
         ] {
             let mut v = base();
             v["split"] = split.clone();
@@ -663,13 +675,25 @@ mod tests {
             ("/points/1/slip/value", json!(1e308), "points[1].slip.value"),
             ("/points/1/slip/value", json!(-1.5), "points[1].slip.value"),
             ("/points/1/slip/sigma", json!(1e308), "points[1].slip.sigma"),
-            ("/points/0/sinkage_m", json!({"value": -1.0}), "points[0].sinkage_m.value"),
+            (
+                "/points/0/sinkage_m",
+                json!({"value": -1.0}),
+                "points[0].sinkage_m.value",
+            ),
             // the quick presets' rim is 0.21 m
-            ("/points/0/sinkage_m", json!({"value": 0.5}), "points[0].sinkage_m.value"),
+            (
+                "/points/0/sinkage_m",
+                json!({"value": 0.5}),
+                "points[0].sinkage_m.value",
+            ),
             ("/points/0/id", json!(""), "points[0].id"),
             ("/points/0/id", json!(long_id), "points[0].id"),
             ("/points/0/id", json!("p\u{0007}1"), "points[0].id"),
-            ("/points/2/vertical_load_n", json!(0.0), "points[2].vertical_load_n"),
+            (
+                "/points/2/vertical_load_n",
+                json!(0.0),
+                "points[2].vertical_load_n",
+            ),
             ("/points/2/pull_n", json!(-1.0), "points[2].pull_n"),
             (
                 "/points/0/lug_forces",
@@ -678,7 +702,10 @@ mod tests {
             ),
             (
                 "/points/0/lug_forces",
-                Value::Array(vec![json!({"angle_deg": 0, "horizontal_n": 1, "vertical_n": 1}); 1001]),
+                Value::Array(vec![
+                    json!({"angle_deg": 0, "horizontal_n": 1, "vertical_n": 1});
+                    1001
+                ]),
                 "points[0].lug_forces",
             ),
             (

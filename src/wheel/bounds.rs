@@ -8,6 +8,7 @@
 //! 0.84 the packing a fill height assumes, N the lug count, R the rim radius and R_out the wheel's
 //! outer radius:
 //!
+//! * In pull mode, 0 ≤ pull ≤ the vertical load ([`MAX_TRACTION_COEFFICIENT`]).
 //! * ω ∈ [1, 360] °/s, and the lug tip no faster than v_max = ½·sqrt(kn/(π·ρ·t)) (the least
 //!   kn/ρ of the bed): a disc of mass m = ρ·π·r²·t struck at v by a rigid face overlaps it by
 //!   δ = v·sqrt(m/kn) before it rebounds, so v_max is the speed at which δ reaches half a radius,
@@ -66,6 +67,10 @@ pub const MIN_PASSAGES: f64 = 0.25;
 pub const MEASURING_PASSAGES: f64 = 1.0;
 /// Largest accepted vertical load and pull (N).
 pub const MAX_FORCE_N: f64 = 10_000.0;
+/// Largest pull over vertical load in pull mode. Soils give a driven wheel a net traction
+/// coefficient of 0.3–0.8; the DEM bin, whose walls hold the soil, does not stop there: a pull of
+/// 100 N on the quick bed's 40 N wheel ran "done" at slip 0.009 with F/T 109%.
+pub const MAX_TRACTION_COEFFICIENT: f64 = 1.0;
 
 /// Checks `v` is finite and in `[lo, hi]`, naming `path` and the range.
 fn within(path: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), SpecError> {
@@ -113,11 +118,35 @@ pub(super) fn wheel(s: &ScenarioSpec) -> Result<(), SpecError> {
         " °/s (the seed turns at 80 °/s)",
     )?;
     // a load of 0 leaves the wheel floating on the surface, and it slides back off the bin
-    positive_up_to("wheel.vertical_load_n", w.vertical_load_n, MAX_FORCE_N, " N")?;
+    positive_up_to(
+        "wheel.vertical_load_n",
+        w.vertical_load_n,
+        MAX_FORCE_N,
+        " N",
+    )?;
     match w.mode {
         // a negative pull pushes the wheel forward: it is then not driving but driven
-        Mode::Pull => within("wheel.pull_n", w.pull_n, 0.0, MAX_FORCE_N, " N in pull mode")?,
+        Mode::Pull => within(
+            "wheel.pull_n",
+            w.pull_n,
+            0.0,
+            MAX_FORCE_N,
+            " N in pull mode",
+        )?,
         Mode::Slip => within("wheel.pull_n", w.pull_n, -MAX_FORCE_N, MAX_FORCE_N, " N")?,
+    }
+    if w.mode == Mode::Pull && w.pull_n > MAX_TRACTION_COEFFICIENT * w.vertical_load_n {
+        return Err(field(
+            "wheel.pull_n",
+            format!(
+                "a pull of {} N on a vertical load of {} N asks for a net traction coefficient \
+                 above {MAX_TRACTION_COEFFICIENT}; soils give a driven wheel 0.3–0.8, and in this \
+                 bin the walls would carry the rest: at most {} N",
+                w.pull_n,
+                w.vertical_load_n,
+                MAX_TRACTION_COEFFICIENT * w.vertical_load_n
+            ),
+        ));
     }
     match w.mode {
         // 1 is a wheel spinning in place: no travel, no measurement; below 0 it is braked
@@ -291,9 +320,11 @@ fn lug_size(shape: &WheelShape, r_mean: f64) -> Result<f64, SpecError> {
             ),
         ));
     }
-    let (x0, x1) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-        (a.min(p[0]), b.max(p[0]))
-    });
+    let (x0, x1) = v
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p[0]), b.max(p[0]))
+        });
     let least = MIN_LUG_DIAMETERS * 2.0 * r_mean;
     for (what, size) in [("high", top), ("wide", x1 - x0)] {
         if size < least {
@@ -362,8 +393,8 @@ fn least_stiffness_over_density(s: &ScenarioSpec) -> f64 {
 /// Refuses a lug tip faster than the impact speed at which a struck disc overlaps it by
 /// [`MAX_IMPACT_OVERLAP`] of its radius (module docs).
 fn tip_speed(s: &ScenarioSpec, shape: &WheelShape) -> Result<(), SpecError> {
-    let v_max = MAX_IMPACT_OVERLAP
-        * (least_stiffness_over_density(s) / (PI * s.soil.thickness_m)).sqrt();
+    let v_max =
+        MAX_IMPACT_OVERLAP * (least_stiffness_over_density(s) / (PI * s.soil.thickness_m)).sqrt();
     let r_out = if shape.lug_count > 0 {
         shape.outer_radius_m()
     } else {
@@ -564,6 +595,11 @@ mod tests {
                 "> 0",
             ),
             (r#"{"wheel": {"pull_n": -3}}"#, "wheel.pull_n", "pull mode"),
+            (
+                r#"{"wheel": {"pull_n": 100}}"#,
+                "wheel.pull_n",
+                "traction coefficient",
+            ),
             (r#"{"wheel": {"slip": -1}}"#, "wheel.slip", "[0, 1)"),
             (r#"{"wheel": {"slip": 1}}"#, "wheel.slip", "[0, 1)"),
             (r#"{"wheel": {"friction": 0}}"#, "wheel.friction", "0.05"),

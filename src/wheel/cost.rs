@@ -171,8 +171,7 @@ impl Cost {
                 .saturating_mul(8)
                 .saturating_add(surface_columns.saturating_mul(64)),
             snapshot_bytes: snapshots.saturating_mul(discs * size_of::<Disc>() as u64),
-            sample_bytes: samples
-                .saturating_mul(size_of::<Sample>() as u64 + SAMPLE_TEXT_BYTES),
+            sample_bytes: samples.saturating_mul(size_of::<Sample>() as u64 + SAMPLE_TEXT_BYTES),
         }
     }
 
@@ -291,7 +290,10 @@ impl fmt::Display for CostError {
                 format!("{:.1} MiB", self.estimate / MIB),
                 format!("{:.0} MiB", self.ceiling / MIB),
             ),
-            _ => (format!("{:.0}", self.estimate), format!("{:.0}", self.ceiling)),
+            _ => (
+                format!("{:.0}", self.estimate),
+                format!("{:.0}", self.ceiling),
+            ),
         };
         write!(
             f,
@@ -445,7 +447,11 @@ mod tests {
             let mut spec = preset("quick-preliminary").unwrap().into_spec();
             spec.soil.width_m = width;
             let e = Ceilings::default().check(&Cost::of(&spec)).unwrap_err();
-            assert_eq!((e.field, e.measure), ("soil.width_m", Measure::Cells), "{e}");
+            assert_eq!(
+                (e.field, e.measure),
+                ("soil.width_m", Measure::Cells),
+                "{e}"
+            );
             let text = e.to_string();
             assert!(text.contains("above the ceiling of 1000000"), "{text}");
             // width/5.5 mm + 1 cells along the bin, 1 m/5.5 mm + 1 = 182 up it
@@ -510,8 +516,9 @@ mod tests {
 
     /// A checked scenario and its settled bed, shared by the comparisons with the simulator.
     fn quick_bed() -> (Scenario, crate::dem::World) {
-        let s = parse(r#"{"preset": "quick-standard", "run": {"duration_s": 0.35, "static_s": 0.05}}"#)
-            .unwrap();
+        let s =
+            parse(r#"{"preset": "quick-standard", "run": {"duration_s": 0.35, "static_s": 0.05}}"#)
+                .unwrap();
         let (world, _) = s.bed_spec().prepare().unwrap();
         (s, world)
     }
@@ -547,7 +554,8 @@ mod tests {
         let settled = world.neighbour_pairs() as f64 / n;
         // the list a wheel pass builds on this bed: skin 0.5·r_min
         let skin = crate::wheel::run::WHEEL_SKIN_FRACTION * 0.002;
-        let pass = NeighbourList::build(world.discs(), skin, &NeighbourList::default()).len() as f64 / n;
+        let pass =
+            NeighbourList::build(world.discs(), skin, &NeighbourList::default()).len() as f64 / n;
         assert!(settled < pass, "{settled} vs {pass}");
         assert!(pass <= PAIRS_PER_DISC as f64, "{pass} pairs per disc");
         eprintln!("pairs per disc: settled {settled:.3}, pass {pass:.3}");
@@ -589,16 +597,33 @@ mod tests {
             r#"{"preset": "quick-standard", "run": {"duration_s": 0.4, "snapshot_interval_s": 0.0004}}"#,
         ] {
             let out = std::process::Command::new(std::env::current_exe().unwrap())
-                .args(["--exact", "wheel::cost::tests::memory_probe", "--ignored", "--nocapture"])
+                .args([
+                    "--exact",
+                    "wheel::cost::tests::memory_probe",
+                    "--ignored",
+                    "--nocapture",
+                ])
                 .env(PROBE_SPEC, spec)
                 .output()
                 .unwrap();
             let text = String::from_utf8_lossy(&out.stdout);
-            assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
+            assert!(
+                out.status.success(),
+                "{text}{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
             let line = text.lines().find(|l| l.starts_with("PROBE ")).unwrap();
-            let v: Vec<f64> = line.split(' ').skip(1).map(|x| x.parse().unwrap()).collect();
+            let v: Vec<f64> = line
+                .split(' ')
+                .skip(1)
+                .map(|x| x.parse().unwrap())
+                .collect();
             let (measured, estimate) = (v[0], v[1]);
-            eprintln!("{spec}: measured {:.1} MiB, estimated {:.1} MiB", measured / MIB, estimate / MIB);
+            eprintln!(
+                "{spec}: measured {:.1} MiB, estimated {:.1} MiB",
+                measured / MIB,
+                estimate / MIB
+            );
             assert!(
                 measured <= estimate && estimate <= MEMORY_FACTOR * measured,
                 "{spec}: measured {measured} B, estimated {estimate} B"

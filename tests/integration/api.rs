@@ -329,7 +329,7 @@ each_backend!(
     a_sweep_queues_lugs_times_pulls_and_reports_the_pull_slip_curves_as_jobs_finish,
     |url| async move {
         let t = spawn_app(url, 100).await;
-        let body = r#"{"lug_ids": [1, 2], "pulls_n": [2, 6], "duration_s": 0.3}"#;
+        let body = r#"{"lug_ids": [1, 2], "pulls_n": [2, 6], "duration_s": 0.35}"#;
         let (s, v, text) = t.call("POST", "/api/sweeps", Some(body)).await;
         assert_eq!(s, StatusCode::ACCEPTED, "{text}");
         let id = v["id"].as_i64().unwrap();
@@ -436,8 +436,9 @@ each_backend!(
     a_job_whose_simulation_fails_is_marked_failed_with_its_message_and_the_worker_goes_on,
     |url| async move {
         let t = spawn_app(url, 100).await;
-        // valid as a spec, refused by the DEM core: ζ = 9 needs a step below 1e-4 s for this soil
-        let bad = r#"{"lug_id": 1, "soil": {"contact": {"damping_ratio": 9}}, "duration_s": 0.3}"#;
+        // valid as a spec, but a smooth rim of friction 0.05 cannot carry a pull of 30 N: the
+        // wheel is dragged back off the bin before any steady part
+        let bad = r#"{"lug_id": 1, "wheel": {"lug_count": 0, "friction": 0.05, "pull_n": 30}, "duration_s": 0.35}"#;
         let (s, v, text) = t.call("POST", "/api/jobs", Some(bad)).await;
         assert_eq!(s, StatusCode::ACCEPTED, "{text}");
         let bad_id = v["id"].as_i64().unwrap();
@@ -445,7 +446,7 @@ each_backend!(
             .call(
                 "POST",
                 "/api/jobs",
-                Some(r#"{"lug_id": 2, "duration_s": 0.3}"#),
+                Some(r#"{"lug_id": 2, "duration_s": 0.35}"#),
             )
             .await;
         let good_id = v["id"].as_i64().unwrap();
@@ -454,7 +455,7 @@ each_backend!(
         let (_, v, _) = t.call("GET", &format!("/api/jobs/{bad_id}"), None).await;
         assert_eq!(v["status"], "failed");
         assert!(
-            v["error"].as_str().unwrap().contains("time step"),
+            v["error"].as_str().unwrap().contains("end of the bin"),
             "{}",
             v["error"]
         );
@@ -563,7 +564,7 @@ each_backend!(
         refused(json!({"measured": m}), "measured.points[0]: wheel.frction").await;
         let mut m = measured(0.01);
         m["baseline"]["run"]["duration_s"] = json!(60.0);
-        refused(json!({"measured": m}), "measured.points[0]").await;
+        refused(json!({"measured": m}), "measured.points[0]: run.duration_s").await;
         let (s, _, _) = t.call("GET", "/api/diagnoses/999", None).await;
         assert_eq!(s, StatusCode::NOT_FOUND);
 
@@ -644,5 +645,122 @@ async fn every_error_is_json_and_a_positional_array_body_is_refused_not_read() {
         v.as_array().map(Vec::len),
         Some(4),
         "no lug from a refused body"
+    );
+}
+
+/// Issue 11: each of the issue's reproductions (absurd physics, unbounded work) is refused with a
+/// 422 naming its field before anything is queued, and the ceilings are the operator's: a server
+/// started with a low `--max-discs` refuses a preset that it accepted with the defaults.
+#[tokio::test]
+async fn issue_11_absurd_or_unbounded_runs_are_refused_by_field_and_the_operator_sets_the_ceilings()
+{
+    let t = spawn_app("sqlite::memory:", 100).await;
+    // a 1 µm section is a valid polygon on its own; it is refused against a bed's discs
+    let micro =
+        r#"{"name": "micro", "vertices_m": [[-5e-7, 0], [5e-7, 0], [5e-7, 1e-6], [-5e-7, 1e-6]]}"#;
+    let (s, v, text) = t.call("POST", "/api/lugs", Some(micro)).await;
+    assert_eq!(s, StatusCode::CREATED, "{text}");
+    let micro_id = v["id"].as_i64().unwrap();
+    let cases = [
+        (
+            r#"{"lug_id": 1, "preset": "quick-preliminary", "soil": {"width_m": 1e7}}"#.to_string(),
+            "soil.width_m",
+        ),
+        (
+            r#"{"lug_id": 1, "wheel": {"angular_velocity_deg_s": 1e-9}}"#.into(),
+            "wheel.angular_velocity_deg_s",
+        ),
+        (format!(r#"{{"lug_id": {micro_id}}}"#), "lug_id"),
+        (
+            r#"{"lug_id": 1, "soil": {"gravity_m_s2": 0}}"#.into(),
+            "soil.gravity_m_s2",
+        ),
+        (
+            r#"{"lug_id": 1, "wheel": {"vertical_load_n": 0}}"#.into(),
+            "wheel.vertical_load_n",
+        ),
+        (
+            r#"{"lug_id": 1, "wheel": {"pull_n": -3}}"#.into(),
+            "wheel.pull_n",
+        ),
+        (r#"{"lug_id": 1, "duration_s": 1e-9}"#.into(), "duration_s"),
+        (
+            r#"{"lug_id": 1, "wheel": {"slip": -1}}"#.into(),
+            "wheel.slip",
+        ),
+        // the service's own: a measuring window of one lug passage (0.3 s covers 0.89)
+        (r#"{"lug_id": 1, "duration_s": 0.3}"#.into(), "duration_s"),
+        // the time step, checked at submission with the wheel's and the soil's ζ = 9
+        (
+            r#"{"lug_id": 1, "soil": {"contact": {"damping_ratio": 9}}}"#.into(),
+            "run.time_step_s",
+        ),
+    ];
+    for (body, field) in &cases {
+        let (s, v, text) = t.call("POST", "/api/jobs", Some(body)).await;
+        assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY, "{body}: {text}");
+        assert_eq!(v["error"]["field"], *field, "{body}: {text}");
+    }
+    let (_, v, _) = t.call("GET", "/api/jobs", None).await;
+    assert_eq!(v, json!([]), "nothing was queued");
+
+    // the ceilings of a real server: its defaults, then a low --max-discs (quick-standard: 1,500)
+    let cache = tempfile::tempdir().unwrap();
+    let preset = r#"{"lug_id": 1, "preset": "quick-standard"}"#;
+    let start = |extra: &[&str]| {
+        let port = crate::helpers::free_port();
+        let addr = format!("127.0.0.1:{port}");
+        let mut args = vec!["serve", "--database", "sqlite::memory:", "--addr", &addr];
+        args.extend_from_slice(&["--workers", "0"]);
+        args.extend_from_slice(extra);
+        let proc = crate::helpers::spawn(&args, cache.path(), None, &[]);
+        crate::helpers::wait_until(
+            "`lugdem serve` answers /healthz",
+            std::time::Duration::from_secs(30),
+            std::time::Duration::from_millis(50),
+            || crate::helpers::http(port, "GET", "/healthz", None),
+        );
+        (proc, port)
+    };
+    let (server, port) = start(&[]);
+    let (s, v) = crate::helpers::http(port, "POST", "/api/jobs", Some(preset)).unwrap();
+    assert_eq!(s, 202, "{v}");
+    drop(server);
+    let (_server, port) = start(&["--max-discs", "1000"]);
+    let (s, v) = crate::helpers::http(port, "POST", "/api/jobs", Some(preset)).unwrap();
+    assert_eq!(s, 422, "{v}");
+    assert_eq!(v["error"]["code"], "out_of_range", "{v}");
+    assert_eq!(v["error"]["field"], "soil.disc_count", "{v}");
+    let message = v["error"]["message"].as_str().unwrap();
+    assert!(
+        message.contains("estimate is 1500") && message.contains("ceiling of 1000"),
+        "{message}"
+    );
+}
+
+/// A job queued under higher ceilings (or by an older version) is failed by a worker with lower
+/// ones, with the cost message, instead of being run.
+#[tokio::test]
+async fn a_worker_fails_a_job_above_its_own_ceilings_with_the_cost_message() {
+    let mut t = spawn_app("sqlite::memory:", 100).await;
+    let (s, v, text) = t
+        .call(
+            "POST",
+            "/api/jobs",
+            Some(r#"{"lug_id": 1, "duration_s": 0.35}"#),
+        )
+        .await;
+    assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+    let id = v["id"].as_i64().unwrap();
+    t.queue.ceilings.max_discs = 1000;
+    assert_eq!(run_next_job(&t.queue).await.unwrap(), Outcome::Ran(id));
+    let (_, v, _) = t.call("GET", &format!("/api/jobs/{id}"), None).await;
+    assert_eq!(v["status"], "failed", "{v}");
+    let error = v["error"].as_str().unwrap();
+    assert!(
+        error.contains("worker's ceilings")
+            && error.contains("soil.disc_count")
+            && error.contains("ceiling of 1000"),
+        "{error}"
     );
 }

@@ -43,7 +43,7 @@ fn a_job_running_when_the_server_is_killed_runs_again_after_a_restart() {
         .http(
             "POST",
             "/api/jobs",
-            Some(r#"{"lug_id": 2, "duration_s": 0.3}"#),
+            Some(r#"{"lug_id": 2, "duration_s": 0.35}"#),
         )
         .unwrap();
     let (a, b) = (

@@ -158,7 +158,7 @@ fn presets_piped_into_a_reader_that_stops_after_one_line_exits_quietly_with_succ
 fn bed_takes_an_inline_spec_and_a_settle_law_and_refuses_an_unknown_law_by_its_option() {
     let tmp = tempfile::tempdir().unwrap();
     let bed = tmp.path().join("small.bed");
-    let spec = r#"{"preset": "quick-standard", "soil": {"disc_count": 60}}"#;
+    let spec = r#"{"preset": "quick-standard", "soil": {"disc_count": 1000}}"#;
     let out = lugdem(
         &[
             "bed",

@@ -35,7 +35,7 @@ fn deadlock_a_diagnosis_next_to_a_job_settling_the_same_bed_does_not_hang_the_ra
     );
     let job = json!({
         "lug_id": 1, "preset": "quick-standard", "seed": 1,
-        "soil": {"disc_count": DISCS}, "wheel": {"pull_n": 4}, "duration_s": 0.3
+        "soil": {"disc_count": DISCS}, "wheel": {"pull_n": 4}, "duration_s": 0.35
     });
     let (s, v) = server
         .http("POST", "/api/jobs", Some(&job.to_string()))
@@ -67,7 +67,7 @@ fn deadlock_a_diagnosis_next_to_a_job_settling_the_same_bed_does_not_hang_the_ra
             "baseline": {
                 "preset": "quick-standard",
                 "soil": {"disc_count": DISCS},
-                "run": {"duration_s": 0.3, "seed": 1}
+                "run": {"duration_s": 0.35, "seed": 1}
             },
             "points": points
         },
