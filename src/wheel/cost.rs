@@ -42,9 +42,10 @@ use super::spec::ScenarioSpec;
 /// settled bed and the pass's copy of it, a neighbour-list rebuild beside the old list, a sort by
 /// cell (every array permuted into a new one), and what the allocator keeps of freed blocks
 /// across the pool's threads. Measured with `memory_probe` (settling and a 0.4 s pass): a peak
-/// growth of 2.2, 2.6, 3.8 and 3.3 kB per disc on quick beds of 1,500, 3,000, 5,000 and 8,000
-/// discs, against 4.3 kB by the estimate.
-pub const WORLD_COPIES: u64 = 10;
+/// growth of 2.2–2.4, 2.6–3.3, 3.8 and 3.3 kB per disc on quick beds of 1,500, 3,000, 5,000 and
+/// 8,000 discs (the spread between runs of one bed is the allocator's), against 12 × 432 B =
+/// 5.2 kB by the estimate.
+pub const WORLD_COPIES: u64 = 12;
 /// Listed neighbour pairs per disc: 2.33 measured on the settled quick bed with a wheel pass's
 /// skin (2.12 with the settling skin), rounded up.
 pub const PAIRS_PER_DISC: u64 = 3;
@@ -53,8 +54,8 @@ pub const SAMPLE_TEXT_BYTES: u64 = 512;
 /// A run's fixed overhead: the wheel, the lug-force bins, the result, the threads' working sets.
 pub const BASE_BYTES: u64 = 2 << 20;
 /// The estimate of memory is an upper bound within this factor of a run's measured peak (the
-/// quick preset: 2.5–2.7 over five runs, as [`BASE_BYTES`] weighs on so small a bed; 1.3–1.6 on
-/// beds of 3,000 to 8,000 discs).
+/// quick preset: 2.8–3.1 over five runs, as [`BASE_BYTES`] weighs on so small a bed; 1.5–2.4 on
+/// beds of 3,000 to 8,000 discs; 1.06 with 1,000 snapshots of the quick bed).
 pub const MEMORY_FACTOR: f64 = 4.0;
 /// The time step (s) that a step count is compared at to tell whether the step drives it: the
 /// seed's.
@@ -438,11 +439,29 @@ mod tests {
     fn every_preset_fits_the_default_ceilings_and_a_1e6_or_1e7_m_bin_does_not() {
         for name in crate::dem::presets::NAMES {
             let s = preset(name).unwrap();
-            Ceilings::default().check(&Cost::of(&s)).unwrap();
+            let c = Cost::of(&s);
+            Ceilings::default().check(&c).unwrap();
+            eprintln!(
+                "{name}: {} discs, {} cells, {} steps ({} settling at most), {:.1} MiB",
+                c.discs,
+                c.grid_cells(),
+                c.steps(),
+                c.settle_steps,
+                c.memory_bytes() as f64 / MIB
+            );
             // the service's longest run before the ceilings: 10 s
             let long = s.modified(|sp| sp.run.duration_s = 10.0).unwrap();
             Ceilings::default().check(&Cost::of(&long)).unwrap();
         }
+        // the figures in the ceilings' docs: 20,000 discs for 10 s, and a seed preset
+        let big = parse(
+            r#"{"soil": {"disc_count": 20000, "bin_height_m": 2}, "run": {"duration_s": 10}}"#,
+        )
+        .unwrap();
+        let mib = Cost::of(&big).memory_bytes() as f64 / MIB;
+        assert!((100.0..110.0).contains(&mib), "{mib} MiB");
+        let seed = Cost::of(&preset("seed-standard").unwrap()).memory_bytes() as f64 / MIB;
+        assert!((40.0..50.0).contains(&seed), "{seed} MiB");
         for width in [1e6, 1e7] {
             let mut spec = preset("quick-preliminary").unwrap().into_spec();
             spec.soil.width_m = width;
