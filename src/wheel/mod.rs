@@ -3,7 +3,9 @@
 //! Pure: parameters in, results out; no files.
 
 pub mod body;
+pub mod bounds;
 pub mod condition;
+pub mod cost;
 pub mod geometry;
 pub mod lug;
 pub mod measure;
