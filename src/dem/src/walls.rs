@@ -5,6 +5,24 @@
 //! δ = r − y > 0 (n = (0, −1)). The wall at rest gives v_rel = −(v + ω·r·t), t = (−n_y, n_x), and the
 //! force is the conventional law of [`crate::contact::disc_wall`] with the disc–wall friction and
 //! the disc–wall damping ratio ζ_wall (`damping_ratio_wall`, default `damping_ratio`).
+//!
+//! # No wall lets a disc through
+//! The spring is a penalty model of an impenetrable wall: it holds a disc as long as the overlap
+//! it needs stays below the radius (the settled beds reach 0.37·r at most). Something that pushes
+//! harder than kn·r — a rigid body with a prescribed motion pressing a disc against a wall, or an
+//! explicit step that carries a fast disc across — would otherwise take the disc's centre past the
+//! wall's plane, and then through. So after each step's integration ([`keep_inside`]):
+//!
+//! x < 0 → x = 0, v_x ← max(v_x, 0);   x > W → x = W, v_x ← min(v_x, 0);   y < 0 → y = 0, v_y ← max(v_y, 0)
+//!
+//! the centre is put back on the plane it crossed and its velocity into the wall is removed (a
+//! perfectly inelastic stop: no energy is created; tangential velocity and spin are kept). The
+//! next step meets an overlap of exactly r and the spring–dashpot pushes out as before. For
+//! overlaps up to the radius, the only ones a sound run meets, nothing changes (the analytic and
+//! bed tests and the golden results are bit-identical); the stop's impulse is not part of
+//! [`crate::WallReactions`], and every stop is counted ([`crate::World::wall_stops`]) so that a
+//! caller can tell a run that leaned on it. The open top stays open: a disc thrown above
+//! `height_m` is reported as a blow-up.
 
 use serde::{Deserialize, Serialize};
 
@@ -38,6 +56,29 @@ pub const LEFT: usize = 0;
 pub const RIGHT: usize = 1;
 /// Floor.
 pub const FLOOR: usize = 2;
+
+/// Keeps the centre of `d` inside the bin `[0, width_m] × [0, ∞)` after a step's integration (see
+/// the module docs); returns whether it had to. A non-finite position fails every comparison and
+/// is left for the world's blow-up check.
+#[inline(always)]
+pub fn keep_inside(d: &mut Disc, width_m: f64) -> bool {
+    let mut stopped = false;
+    if d.x < 0.0 {
+        d.x = 0.0;
+        d.vx = d.vx.max(0.0);
+        stopped = true;
+    } else if d.x > width_m {
+        d.x = width_m;
+        d.vx = d.vx.min(0.0);
+        stopped = true;
+    }
+    if d.y < 0.0 {
+        d.y = 0.0;
+        d.vy = d.vy.max(0.0);
+        stopped = true;
+    }
+    stopped
+}
 
 /// Force of the three walls on one disc: (floor fx, fy, sides fx, fy, torque) — the first four are
 /// kept per disc for the reaction report.
@@ -89,4 +130,82 @@ pub fn wall_forces(
         out[4] += d.r * f.ft_n;
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::boundary::{BodyHistory, Boundary};
+    use crate::{Disc, DiscInit, World, WorldParams};
+
+    /// A body that pushes every disc with a constant force, touching or not.
+    struct Press([f64; 2]);
+
+    impl Boundary for Press {
+        type Output = ();
+        fn disc_force(
+            &self,
+            _disc: &Disc,
+            _kn_n_m: f64,
+            _history: &mut BodyHistory,
+            _dt_s: f64,
+        ) -> Option<([f64; 3], ())> {
+            Some(([self.0[0], self.0[1], 0.0], ()))
+        }
+    }
+
+    #[test]
+    fn a_disc_driven_into_a_wall_far_beyond_the_springs_capacity_stays_inside_the_bin() {
+        let (r, kn) = (0.002, 1.0e4);
+        // 1000·kn·r: the spring would need an overlap of a thousand radii to hold it, and one
+        // step of it moves a free disc some 50 radii
+        let push = 1000.0 * kn * r;
+        let params = WorldParams {
+            time_step_s: 1e-5,
+            ..WorldParams::default()
+        };
+        let width = params.bin.width_m;
+        for (name, at, force) in [
+            ("left wall", [r, 0.5], [-push, 0.0]),
+            ("right wall", [width - r, 0.5], [push, 0.0]),
+            ("floor", [0.5, r], [0.0, -push]),
+            ("floor corner", [r, r], [-push, -push]),
+        ] {
+            let disc = DiscInit::at_rest(at[0], at[1], r, 2650.0, kn);
+            let mut world = World::new(params, &[disc]).unwrap();
+            let mut out = Vec::new();
+            for step in 0..2000 {
+                world
+                    .step_with(&Press(force), &mut out)
+                    .unwrap_or_else(|e| panic!("{name}, step {step}: {e}"));
+                let d = world.discs()[0];
+                assert!(
+                    (0.0..=width).contains(&d.x) && d.y >= 0.0,
+                    "{name}, step {step}: the centre left the bin at ({}, {})",
+                    d.x,
+                    d.y
+                );
+            }
+            assert!(world.wall_stops() > 0, "{name}: the stop acted");
+        }
+    }
+
+    #[test]
+    fn a_disc_at_rest_against_a_wall_under_a_load_the_spring_holds_is_never_stopped() {
+        // half the spring's capacity: the overlap settles at r/2 and the plane is never reached
+        let (r, kn) = (0.002, 1.0e4);
+        let params = WorldParams {
+            time_step_s: 1e-5,
+            gravity_m_s2: 0.0,
+            ..WorldParams::default()
+        };
+        let disc = DiscInit::at_rest(r, 0.5, r, 2650.0, kn);
+        let mut world = World::new(params, &[disc]).unwrap();
+        let mut out = Vec::new();
+        for _ in 0..20_000 {
+            world.step_with(&Press([-0.5 * kn * r, 0.0]), &mut out).unwrap();
+        }
+        let x = world.discs()[0].x;
+        assert!((x - 0.5 * r).abs() < 1e-3 * r, "the spring holds it at r/2: x = {x}");
+        assert_eq!(world.wall_stops(), 0);
+    }
 }

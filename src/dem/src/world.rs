@@ -10,7 +10,10 @@
 //! 3. Disc pass, in parallel over discs: sum the forces of the disc's pairs in a fixed order (its own
 //!    row, then the reverse row), add the walls, the boundary (e.g. the wheel) and gravity, then
 //!
-//!    v ← v + dt·F/m,   ω ← ω + dt·τ/I,   x ← x + dt·v.
+//!    v ← v + dt·F/m,   ω ← ω + dt·τ/I,   x ← x + dt·v,
+//!
+//!    and a centre that this took past a side wall or the floor is put back on the wall's plane
+//!    ([`crate::walls`]: no wall lets a disc through).
 //!
 //! Nothing is ever accumulated across threads, so 1 and 2 threads give bitwise identical states.
 //!
@@ -38,7 +41,7 @@ use crate::error::{non_negative, positive, DemError};
 use crate::neighbour::NeighbourList;
 use crate::parallel::det_sum;
 use crate::params::ContactParams;
-use crate::walls::{wall_forces, Bin};
+use crate::walls::{keep_inside, wall_forces, Bin};
 
 /// Pairs per parallel task in the pair pass.
 const PAIR_CHUNK: usize = 2048;
@@ -213,6 +216,9 @@ pub struct World {
     full_rebuilds: u64,
     /// Partial updates since the last full build.
     partial_since_full: u64,
+    /// Discs stopped on a wall's plane (see [`crate::walls`]) since the world was built or read.
+    #[serde(skip)]
+    wall_stops: u64,
     needs_rebuild: bool,
 }
 
@@ -285,6 +291,7 @@ impl World {
             rebuilds: 0,
             full_rebuilds: 0,
             partial_since_full: 0,
+            wall_stops: 0,
             needs_rebuild: true,
         };
         world.check_time_step(params.time_step_s, 0.0)?;
@@ -426,6 +433,13 @@ impl World {
         self.rebuilds
     }
 
+    /// Discs whose centre a step had carried past a side wall or the floor and that were put back
+    /// on its plane ([`crate::walls`]), counted since this world was built or read from bytes: 0
+    /// in every sound run.
+    pub fn wall_stops(&self) -> u64 {
+        self.wall_stops
+    }
+
     /// Listed neighbour pairs.
     pub fn neighbour_pairs(&self) -> usize {
         self.nl.len()
@@ -510,7 +524,8 @@ impl World {
         }
         out.clear();
         self.pair_pass();
-        let (first_bad, moved_far) = self.disc_pass(body, out);
+        let (first_bad, moved_far, stops) = self.disc_pass(body, out);
+        self.wall_stops += stops;
         self.time_s += self.params.time_step_s;
         self.steps += 1;
         if let Some(slot) = first_bad {
@@ -726,12 +741,12 @@ impl World {
     }
 
     /// Gathers, integrates, and returns (first slot that blew up, whether any disc moved more than
-    /// skin/2 since the last neighbour build).
+    /// skin/2 since the last neighbour build, how many discs were stopped at a wall).
     fn disc_pass<B: Boundary>(
         &mut self,
         body: &B,
         out: &mut Vec<(u32, B::Output)>,
-    ) -> (Option<usize>, bool) {
+    ) -> (Option<usize>, bool, u64) {
         let rebuild_disp2 = 0.25 * self.skin_m * self.skin_m;
         let nl = &self.nl;
         let pf = &self.pair_force;
@@ -753,6 +768,7 @@ impl World {
                 let base = c * DISC_CHUNK;
                 let mut bad: Option<usize> = None;
                 let mut moved_far = false;
+                let mut stops = 0u64;
                 let mut wall_acc = [0.0; 4];
                 let (start, rev_start) = (&nl.start[base..], &nl.rev_start[base..]);
                 let x_ref = &nl.x_ref[base..];
@@ -794,6 +810,9 @@ impl World {
                     d.w += dt * tq * d.inv_i;
                     d.x += dt * d.vx;
                     d.y += dt * d.vy;
+                    // no wall lets a disc through (`crate::walls`): a centre past a wall's plane is
+                    // put back on it, its approach velocity removed
+                    stops += u64::from(keep_inside(d, width));
 
                     // NaN fails every comparison, so this also catches a non-finite position (and a
                     // non-finite velocity, which makes the position non-finite in the same step)
@@ -805,13 +824,13 @@ impl World {
                     moved_far |= (d.x - x0) * (d.x - x0) + (d.y - y0) * (d.y - y0) > rebuild_disp2;
                 }
                 *wall_sum = wall_acc;
-                (bad, moved_far, records)
+                (bad, moved_far, stops, records)
             })
             .collect::<Vec<_>>()
             .into_iter()
-            .fold((None, false), |(bad, moved), (b, m, records)| {
+            .fold((None, false, 0), |(bad, moved, n), (b, m, k, records)| {
                 out.extend(records);
-                (bad.or(b), moved || m)
+                (bad.or(b), moved || m, n + k)
             })
     }
 
