@@ -1,5 +1,7 @@
 //! `/api/sweeps`: lug sections × pulls as one request; its jobs run on the same queue, and the
-//! sweep reports each job's status and, as they finish, the pull–slip and sinkage–pull curves.
+//! sweep reports each job's status and, as they finish, the pull–slip and sinkage–pull curves. A
+//! job whose wheel could not hold its pull is done, not failed: its point says `pull_held: false`,
+//! and each curve gives the largest pull its lug held.
 
 use axum::extract::rejection::{JsonRejection, PathRejection};
 use axum::extract::{Path, State};
@@ -126,11 +128,14 @@ struct CurvePoint {
     pull_n: f64,
     slip: f64,
     sinkage_m: f64,
+    /// False when the wheel was dragged back: slip and sinkage are then those of the short pass.
+    pull_held: bool,
     job_id: i64,
 }
 
 /// `GET /api/sweeps/{id}`: each job's status, and per lug the pull–slip and sinkage–pull points of
-/// the finished ones (sorted by pull).
+/// the finished ones (sorted by pull, each with `pull_held`), with the largest pull the lug held
+/// and the smallest it did not (`null` when none) among them.
 #[utoipa::path(get, path = "/api/sweeps/{id}", tag = "sweeps", params(("id" = i64, Path)), responses((status = 200, description = "jobs, done, total, curves", body = Object), (status = 404, body = super::error::ErrorBody)))]
 pub async fn get_one(
     State(s): State<AppState>,
@@ -154,6 +159,7 @@ pub async fn get_one(
                 pull_n: pull,
                 slip: r.slip,
                 sinkage_m: r.sinkage_m,
+                pull_held: r.pull_held,
                 job_id: job.id,
             });
         }
@@ -162,7 +168,14 @@ pub async fn get_one(
         .into_iter()
         .map(|(lug_id, mut pts)| {
             pts.sort_by(|a, b| a.pull_n.total_cmp(&b.pull_n));
-            json!({"lug_id": lug_id, "points": pts})
+            let largest_held = pts.iter().filter(|p| p.pull_held).map(|p| p.pull_n).last();
+            let smallest_not_held = pts.iter().find(|p| !p.pull_held).map(|p| p.pull_n);
+            json!({
+                "lug_id": lug_id,
+                "points": pts,
+                "largest_pull_held_n": largest_held,
+                "smallest_pull_not_held_n": smallest_not_held,
+            })
         })
         .collect();
     Ok(Json(

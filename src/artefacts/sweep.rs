@@ -1,4 +1,9 @@
 //! A sweep's tables and plots: pull–slip and sinkage–pull per lug, and the lug comparison.
+//!
+//! A point whose wheel could not hold its pull is a result, marked as such: `pull_held` false in
+//! sweep.csv, "not held" in table.md (with the drag-back and the slip of the short pass, not the
+//! lug's partial figures), its own "… not held" series in the pull–slip and sinkage–pull plots, a
+//! gap in the lug bars. table.md ends with the largest pull each lug held.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -6,7 +11,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 use crate::render::{grouped_bar_chart_svg, line_chart_svg, Chart, Series};
-use crate::wheel::sweep::Row;
+use crate::wheel::sweep::{held_pulls, Row};
 
 /// The rows as CSV.
 pub fn rows_csv(rows: &[Row]) -> String {
@@ -19,6 +24,17 @@ pub fn rows_table(rows: &[Row]) -> String {
         "| lug | pull (N) | slip | sinkage (mm) | thrust T (N) | rolling resistance R (N) | tractive force F (N) | F/T |\n|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
+        if !r.pull_held {
+            let _ = writeln!(
+                s,
+                "| {} | {} | not held: dragged back {:.3} m, slip {:.2} | | | | | |",
+                r.lug,
+                r.pull_n,
+                r.dragged_back_m.unwrap_or(f64::NAN),
+                r.slip
+            );
+            continue;
+        }
         let _ = writeln!(
             s,
             "| {} | {} | {:.3} ± {:.3} | {:.1} ± {:.1} | {:.3} | {:.3} | {:.3} | {:.0}% |",
@@ -33,6 +49,19 @@ pub fn rows_table(rows: &[Row]) -> String {
             r.tractive_force_n,
             100.0 * r.tractive_efficiency
         );
+    }
+    if rows.iter().any(|r| !r.pull_held) {
+        s.push_str("\n| lug | largest pull held (N) | smallest pull not held (N) |\n|---|---|---|\n");
+        let pull = |p: Option<f64>| p.map_or("none".to_string(), |p| p.to_string());
+        for h in held_pulls(rows) {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} |",
+                h.lug,
+                pull(h.largest_held_n),
+                pull(h.smallest_not_held_n)
+            );
+        }
     }
     s
 }
@@ -53,13 +82,27 @@ pub fn write(rows: &[Row], dir: &Path) -> Result<()> {
             lugs.push(r.lug.clone());
         }
     }
+    // per lug a series of the points it held, and one of those it did not (if any)
     let per_lug = |f: &dyn Fn(&Row) -> (f64, f64)| -> Vec<Series> {
-        lugs.iter()
-            .map(|l| Series {
-                name: l.clone(),
-                points: rows.iter().filter(|r| &r.lug == l).map(f).collect(),
-            })
-            .collect()
+        let mut series = Vec::new();
+        for l in &lugs {
+            for held in [true, false] {
+                let points: Vec<(f64, f64)> = rows
+                    .iter()
+                    .filter(|r| &r.lug == l && r.pull_held == held)
+                    .map(f)
+                    .collect();
+                if !points.is_empty() {
+                    let name = if held {
+                        l.clone()
+                    } else {
+                        format!("{l} not held")
+                    };
+                    series.push(Series { name, points });
+                }
+            }
+        }
+        series
     };
     let pulls: Vec<f64> = {
         let mut p: Vec<f64> = rows.iter().map(|r| r.pull_n).collect();
@@ -91,21 +134,36 @@ pub fn write(rows: &[Row], dir: &Path) -> Result<()> {
     }
     for pull in pulls {
         let at: Vec<&Row> = rows.iter().filter(|r| r.pull_n == pull).collect();
-        let cats: Vec<String> = at.iter().map(|r| r.lug.clone()).collect();
+        let cats: Vec<String> = at
+            .iter()
+            .map(|r| {
+                if r.pull_held {
+                    r.lug.clone()
+                } else {
+                    format!("{} (not held)", r.lug)
+                }
+            })
+            .collect();
+        // a wheel that did not hold has no lug passage figures to compare: a gap
+        let bar = |r: &&Row, v: f64| if r.pull_held { v } else { f64::NAN };
         let groups = vec![
             (
                 "thrust T".to_string(),
-                at.iter().map(|r| r.thrust_n).collect(),
+                at.iter().map(|r| bar(r, r.thrust_n)).collect(),
             ),
             (
                 "rolling resistance R".to_string(),
-                at.iter().map(|r| r.rolling_resistance_n).collect(),
+                at.iter().map(|r| bar(r, r.rolling_resistance_n)).collect(),
             ),
             (
                 "tractive force F".to_string(),
-                at.iter().map(|r| r.tractive_force_n).collect(),
+                at.iter().map(|r| bar(r, r.tractive_force_n)).collect(),
             ),
         ];
+        if at.iter().all(|r| !r.pull_held) {
+            // no lug held this pull: nothing to draw
+            continue;
+        }
         write(
             &format!("plots/lugs_at_{pull}N.svg"),
             grouped_bar_chart_svg(

@@ -1,4 +1,5 @@
-//! `lugdem run SPEC.json --out DIR`: one wheel pass, with its result files.
+//! `lugdem run SPEC.json --out DIR`: one wheel pass, with its result files. A wheel that could not
+//! hold its pull is a result: its files are written, one line says so, and the exit code is 0.
 
 use std::path::PathBuf;
 
@@ -47,6 +48,20 @@ pub fn run(args: Args) -> Result<()> {
     let out = out?;
     artefacts::write_run(&out, &args.out)?;
     let r = &out.result;
+    if !r.pull_held {
+        // a result, not an error: the exit code stays 0
+        outln!(
+            "the wheel could not hold {} N: dragged back {:.3} m, slip {:.2}  ({})  [{} discs, {} steps, {:.1} s]",
+            r.wheel.pull_n,
+            r.dragged_back_m.unwrap_or(f64::NAN),
+            r.slip,
+            r.stopped_reason.as_deref().unwrap_or("stopped early"),
+            r.performance.particles,
+            r.performance.steps,
+            r.performance.wall_s
+        )?;
+        return Ok(());
+    }
     outln!(
         "slip {:.3}  sinkage {:.4} m  lug: thrust {:.3} N, rolling resistance {:.3} N, tractive force {:.3} N ({:.0}%)  net traction {:.3} N  [{} discs, {} steps, {:.1} s]",
         r.slip,
@@ -60,5 +75,11 @@ pub fn run(args: Args) -> Result<()> {
         r.performance.steps,
         r.performance.wall_s
     )?;
+    if r.meaningful_figures.is_some() {
+        outln!(
+            "less than one lug passage measured ({:.2}): the lug's figures are means over part of a passage",
+            r.lug_passages
+        )?;
+    }
     Ok(())
 }

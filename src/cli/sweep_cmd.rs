@@ -1,5 +1,6 @@
 //! `lugdem sweep`: every lug section at every pull, in parallel, with pull–slip and sinkage–pull
-//! tables and plots.
+//! tables and plots. A point whose wheel could not hold its pull is a result (marked "not held",
+//! and table.md ends with the largest pull each lug held); only a run that errs is a failure.
 
 use std::path::PathBuf;
 use std::sync::Mutex;
@@ -65,6 +66,13 @@ pub fn run(args: Args) -> Result<()> {
     for (p, r) in points.iter().zip(results) {
         match r {
             Ok(out) => {
+                if !out.result.pull_held {
+                    eprintln!(
+                        "{}: not held: {}",
+                        p.label,
+                        out.result.stopped_reason.as_deref().unwrap_or("dragged back")
+                    );
+                }
                 if args.runs {
                     artefacts::write_run(&out, &args.out.join("runs").join(&p.label))?;
                 }

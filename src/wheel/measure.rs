@@ -27,8 +27,27 @@
 //!   efficiency F/T.
 //! * the lugs' shares plus the rim's horizontal force add up to the wheel's net traction; the
 //!   result reports both sides of that sum, summed independently.
+//!
+//! # The means, and when they are not figures
+//! Every figure is the mean over the window's steps of its per-step value (standard deviations
+//! from Σx and Σx²), F/T = mean F / mean T, and the power efficiency P·v/(T_drive·ω) from the mean
+//! speed and drive torque. They are checked before they become a result ([`Steady::means`]): a
+//! non-finite figure is an error naming it and the reason — the window held no step (so no lug
+//! passage either), the lugs' mean thrust is 0 N (no lug pushed on the soil: F/T undefined), or
+//! the mean drive torque is ≤ 0 N·m (the soil turned the wheel and no drive power went in: the
+//! power efficiency undefined).
+//!
+//! A lug's passage figures (T, R, F, F/T, the force distribution) equal a lug's mean over its
+//! passage only over whole passages; over less than one they are means over part of a passage
+//! and the result says so (`meaningful_figures`, [`MEANINGFUL_WITHOUT_A_PASSAGE`]). Slip (the
+//! mean of 1 − v/(ω·R) is 1 − Δx/(ω·R·Δt) over any window), sinkage and the wheel's forces are
+//! means over any window. Only for a wheel that could not hold its pull, whose short pass is a
+//! result all the same, an F/T left undefined by a zero thrust is reported as 0 (it is not among
+//! the meaningful figures then).
 
 use serde::{Deserialize, Serialize};
+
+use super::geometry::WheelShape;
 
 /// Angle bins of the lug force distributions (degrees): [−90°, 90°) in 2° bins.
 pub const BIN_DEG: f64 = 2.0;
@@ -115,6 +134,141 @@ impl Steady {
         (thrust, rolling)
     }
 
+    /// Adds one driven step: each lug's reaction `lug_force[k]` (world frame) at the wheel's turn
+    /// `theta_rad`, and the wheel's readings.
+    pub fn add_step(
+        &mut self,
+        shape: &WheelShape,
+        theta_rad: f64,
+        lug_force: &[[f64; 2]],
+        r: &StepReadings,
+    ) {
+        self.steps += 1;
+        for (k, lf) in lug_force.iter().enumerate() {
+            let alpha = shape.lug_direction_rad(k, theta_rad);
+            let phi = shape.lug_angle_from_bdc_rad(k, theta_rad);
+            let (tk, rk) = self.add_lug(*lf, alpha, phi);
+            self.thrust += tk;
+            self.rolling += rk;
+        }
+        self.net_traction += r.net_traction_n;
+        self.rim_traction += r.rim_traction_n;
+        self.vertical += r.vertical_n;
+        self.torque += r.drive_torque_nm;
+        self.slip[0] += r.slip;
+        self.slip[1] += r.slip * r.slip;
+        self.sinkage[0] += r.sinkage_m;
+        self.sinkage[1] += r.sinkage_m * r.sinkage_m;
+        self.sinkage_bed_mean[0] += r.sinkage_bed_mean_m;
+        self.sinkage_bed_mean[1] += r.sinkage_bed_mean_m * r.sinkage_bed_mean_m;
+        self.speed += r.speed_m_s;
+    }
+
+    /// Lug passages in the window: its steps of `dt_s` turned at `omega_rad_s`, over the pitch.
+    pub fn lug_passages(&self, dt_s: f64, omega_rad_s: f64, pitch_rad: f64) -> f64 {
+        self.steps as f64 * dt_s * omega_rad_s / pitch_rad
+    }
+
+    /// The window's means (module docs), with `pull_n` the applied pull in mode `pull` (`None` in
+    /// mode `slip`: the drawbar pull is the net traction) and the wheel turning at `omega_rad_s`.
+    /// `short_pass_result`: the pass is a result however short (a wheel dragged back), so an F/T
+    /// left undefined by a zero thrust is 0. Refuses the first non-finite figure, in result.json
+    /// order.
+    pub fn means(
+        &self,
+        pull_n: Option<f64>,
+        omega_rad_s: f64,
+        short_pass_result: bool,
+    ) -> Result<Means, NotFinite> {
+        let n = self.steps.max(1) as f64;
+        let (slip, slip_std) = mean_std(self.slip, self.steps);
+        let (sinkage_m, sinkage_std_m) = mean_std(self.sinkage, self.steps);
+        let (sinkage_bed_mean_m, _) = mean_std(self.sinkage_bed_mean, self.steps);
+        let thrust_n = self.thrust / n;
+        let rolling_resistance_n = self.rolling / n;
+        let tractive_force_n = thrust_n - rolling_resistance_n;
+        let net_traction_n = self.net_traction / n;
+        let speed_m_s = self.speed / n;
+        let drive_torque_nm = self.torque / n;
+        let pull_n = pull_n.unwrap_or(net_traction_n);
+        let tractive_efficiency = if thrust_n != 0.0 {
+            tractive_force_n / thrust_n
+        } else if short_pass_result {
+            0.0
+        } else {
+            f64::NAN
+        };
+        let m = Means {
+            slip,
+            slip_std,
+            sinkage_m,
+            sinkage_std_m,
+            sinkage_bed_mean_m,
+            thrust_n,
+            rolling_resistance_n,
+            tractive_force_n,
+            tractive_efficiency,
+            net_traction_n,
+            rim_traction_n: self.rim_traction / n,
+            pull_n,
+            vertical_reaction_n: self.vertical / n,
+            drive_torque_nm,
+            speed_m_s,
+            power_efficiency: if drive_torque_nm > 0.0 {
+                pull_n * speed_m_s / (drive_torque_nm * omega_rad_s)
+            } else {
+                f64::NAN
+            },
+        };
+        let figures = [
+            ("slip", m.slip),
+            ("slip_std", m.slip_std),
+            ("sinkage_m", m.sinkage_m),
+            ("sinkage_std_m", m.sinkage_std_m),
+            ("sinkage_bed_mean_m", m.sinkage_bed_mean_m),
+            ("lug.thrust_n", m.thrust_n),
+            ("lug.rolling_resistance_n", m.rolling_resistance_n),
+            ("lug.tractive_force_n", m.tractive_force_n),
+            ("lug.tractive_efficiency", m.tractive_efficiency),
+            ("wheel.net_traction_n", m.net_traction_n),
+            ("wheel.rim_traction_n", m.rim_traction_n),
+            ("wheel.pull_n", m.pull_n),
+            ("wheel.vertical_reaction_n", m.vertical_reaction_n),
+            ("wheel.drive_torque_nm", m.drive_torque_nm),
+            ("wheel.speed_m_s", m.speed_m_s),
+            ("wheel.power_efficiency", m.power_efficiency),
+        ];
+        match figures.into_iter().find(|(_, v)| !v.is_finite()) {
+            None => Ok(m),
+            Some((figure, _)) => Err(NotFinite {
+                figure,
+                reason: self.why_not_finite(figure, &m),
+            }),
+        }
+    }
+
+    /// Why `figure` of `m` is not finite.
+    fn why_not_finite(&self, figure: &str, m: &Means) -> String {
+        if self.steps == 0 {
+            return "the measuring window held no step, so no lug passage: the pass ended before \
+                    its transient did"
+                .into();
+        }
+        match figure {
+            "lug.tractive_efficiency" if m.thrust_n == 0.0 => format!(
+                "the lugs' mean thrust over the measuring window ({} steps) is 0 N: no lug pushed \
+                 on the soil (the window held no lug passage), so F/T is undefined",
+                self.steps
+            ),
+            "wheel.power_efficiency" if m.drive_torque_nm <= 0.0 => format!(
+                "the mean drive torque over the measuring window is {:.4} N·m: the soil turned \
+                 the wheel and no drive power went in, so P·v/(T·ω) is undefined",
+                m.drive_torque_nm
+            ),
+            _ => "a non-finite force or motion entered the measuring window's sums".into(),
+        }
+    }
+
     /// The mean distributions, bins with samples only.
     pub fn distribution(&self) -> Vec<LugForceBin> {
         self.bins
@@ -136,6 +290,92 @@ impl Steady {
             })
             .collect()
     }
+}
+
+/// The window's figures that are means over any window (result.json paths): what stays meaningful
+/// when the window holds less than one lug passage (with the static phase's figures, which do not
+/// depend on the window).
+pub const MEANINGFUL_WITHOUT_A_PASSAGE: [&str; 13] = [
+    "slip",
+    "slip_std",
+    "sinkage_m",
+    "sinkage_std_m",
+    "sinkage_bed_mean_m",
+    "wheel.net_traction_n",
+    "wheel.rim_traction_n",
+    "wheel.lugs_plus_rim_n",
+    "wheel.pull_n",
+    "wheel.vertical_reaction_n",
+    "wheel.drive_torque_nm",
+    "wheel.speed_m_s",
+    "wheel.power_efficiency",
+];
+
+/// One driven step's readings of the wheel, as they are summed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReadings {
+    /// Horizontal force of the soil on the wheel (N).
+    pub net_traction_n: f64,
+    /// Horizontal force on the rim alone (N).
+    pub rim_traction_n: f64,
+    /// Vertical force of the soil on the wheel (N).
+    pub vertical_n: f64,
+    /// Drive torque (N·m).
+    pub drive_torque_nm: f64,
+    /// Slip 1 − v/(ω·R).
+    pub slip: f64,
+    /// Sinkage, local definition (m).
+    pub sinkage_m: f64,
+    /// Sinkage below the bed-mean surface (m).
+    pub sinkage_bed_mean_m: f64,
+    /// Forward speed (m/s).
+    pub speed_m_s: f64,
+}
+
+/// The means of a window, checked finite ([`Steady::means`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Means {
+    /// Slip and its standard deviation.
+    pub slip: f64,
+    /// See `slip`.
+    pub slip_std: f64,
+    /// Sinkage (m), local definition, and its standard deviation (m).
+    pub sinkage_m: f64,
+    /// See `sinkage_m`.
+    pub sinkage_std_m: f64,
+    /// Sinkage below the bed-mean surface (m).
+    pub sinkage_bed_mean_m: f64,
+    /// A single lug's thrust T (N).
+    pub thrust_n: f64,
+    /// A single lug's rolling resistance R (N).
+    pub rolling_resistance_n: f64,
+    /// A single lug's tractive force F = T − R (N).
+    pub tractive_force_n: f64,
+    /// F/T.
+    pub tractive_efficiency: f64,
+    /// Net traction (N).
+    pub net_traction_n: f64,
+    /// Rim traction (N).
+    pub rim_traction_n: f64,
+    /// Drawbar pull: the applied pull (mode `pull`) or the net traction (mode `slip`) (N).
+    pub pull_n: f64,
+    /// Vertical reaction (N).
+    pub vertical_reaction_n: f64,
+    /// Drive torque (N·m).
+    pub drive_torque_nm: f64,
+    /// Forward speed (m/s).
+    pub speed_m_s: f64,
+    /// P·v/(T_drive·ω).
+    pub power_efficiency: f64,
+}
+
+/// A figure that came out non-finite, and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NotFinite {
+    /// Its result.json path.
+    pub figure: &'static str,
+    /// Why.
+    pub reason: String,
 }
 
 /// Mean and standard deviation from Σx and Σx² over n samples.

@@ -4,6 +4,7 @@
 
 pub mod body;
 pub mod geometry;
+pub mod hold;
 pub mod lug;
 pub mod measure;
 pub mod pass;

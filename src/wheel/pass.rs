@@ -30,13 +30,22 @@
 //! `static_s + duration_s`, or when the wheel centre comes within a quarter of the outer radius of
 //! the far wall once it has been averaging for at least half the transient (or half the drive,
 //! if shorter); earlier is refused: no usable steady part.
+//!
+//! # Dragged back
+//! In mode `pull`, a wheel that slides back past its contact patch, or to the wall line near the
+//! left wall ([`super::hold`]), cannot hold the pull: the pass stops at that step, before the wheel
+//! reaches the wall, and is a result with `pull_held: false`. Its figures are the means over the
+//! window if it holds at least one lug passage, else over the whole drive (from the end of the
+//! static phase); its slip, over what was measured, is above 1. To have them, the drive's sums are
+//! kept beside the window's until the window holds a lug passage.
 
 use std::time::Instant;
 
 use crate::dem::{Disc, World};
 
 use super::body::{WheelBody, WheelRecord, NO_LUG};
-use super::measure::{mean_std, Steady};
+use super::hold::{DragBack, HoldLimits};
+use super::measure::{Steady, StepReadings, MEANINGFUL_WITHOUT_A_PASSAGE};
 use super::placement::{place, Surface, SINKAGE_HALF_WIDTH_M};
 use super::polygon::P2;
 use super::run::{
@@ -95,6 +104,12 @@ pub struct WheelPass<'a> {
     records: Vec<(u32, WheelRecord)>,
     lug_force: Vec<[f64; 2]>,
     steady: Steady,
+    /// The sums of the whole drive, kept until the window holds a lug passage (a wheel dragged
+    /// back before then is measured over them).
+    drive: Option<Steady>,
+    /// Mode `pull`: the limits of a held pull.
+    hold: Option<HoldLimits>,
+    dragged: Option<DragBack>,
     series: Vec<Sample>,
     initial: Snapshot,
     dt: f64,
@@ -122,6 +137,7 @@ pub struct WheelPass<'a> {
     ended: Option<(EndedBy, f64)>,
     t0: Instant,
     rebuilds0: u64,
+    wall_stops0: u64,
 }
 
 impl<'a> WheelPass<'a> {
@@ -163,12 +179,17 @@ impl<'a> WheelPass<'a> {
             wheel_theta_rad: start.theta_rad,
         };
         let rebuilds0 = world.rebuilds();
+        let r_max = world.discs().iter().map(|d| d.r).fold(0.0, f64::max);
+        let hold = (wp.mode == Mode::Pull).then(|| HoldLimits::new(shape, r_max));
         Ok(WheelPass {
             scenario,
             body,
             records: Vec::new(),
             lug_force: vec![[0.0; 2]; shape.lug_count],
             steady: Steady::new(),
+            drive: Some(Steady::new()),
+            hold,
+            dragged: None,
             series: Vec::new(),
             initial,
             dt,
@@ -200,6 +221,7 @@ impl<'a> WheelPass<'a> {
             ended: None,
             t0: Instant::now(),
             rebuilds0,
+            wall_stops0: world.wall_stops(),
             world,
         })
     }
@@ -270,28 +292,28 @@ impl<'a> WheelPass<'a> {
                 self.averaging_from_s = Some(t_drive - dt);
             }
         }
-        if self.averaging_from_s.is_some() {
-            let bed_sinkage = self.bed_mean_surface_m - (c[1] - r_rim);
-            let steady = &mut self.steady;
-            steady.steps += 1;
-            for (k, lf) in self.lug_force.iter().enumerate() {
-                let alpha = shape.lug_direction_rad(k, theta);
-                let phi = shape.lug_angle_from_bdc_rad(k, theta);
-                let (tk, rk) = steady.add_lug(*lf, alpha, phi);
-                steady.thrust += tk;
-                steady.rolling += rk;
+        if !held {
+            let readings = StepReadings {
+                net_traction_n: f[0],
+                rim_traction_n: rim_fx,
+                vertical_n: f[1],
+                drive_torque_nm: drive_torque,
+                slip: slip_now,
+                sinkage_m: sinkage_now,
+                sinkage_bed_mean_m: self.bed_mean_surface_m - (c[1] - r_rim),
+                speed_m_s: v[0],
+            };
+            if self.averaging_from_s.is_some() {
+                self.steady
+                    .add_step(shape, theta, &self.lug_force, &readings);
             }
-            steady.net_traction += f[0];
-            steady.rim_traction += rim_fx;
-            steady.vertical += f[1];
-            steady.torque += drive_torque;
-            steady.slip[0] += slip_now;
-            steady.slip[1] += slip_now * slip_now;
-            steady.sinkage[0] += sinkage_now;
-            steady.sinkage[1] += sinkage_now * sinkage_now;
-            steady.sinkage_bed_mean[0] += bed_sinkage;
-            steady.sinkage_bed_mean[1] += bed_sinkage * bed_sinkage;
-            steady.speed += v[0];
+            if let Some(drive) = &mut self.drive {
+                drive.add_step(shape, theta, &self.lug_force, &readings);
+                // the window alone will do once it holds a lug passage
+                if self.steady.lug_passages(dt, self.omega, shape.pitch_rad()) >= 1.0 {
+                    self.drive = None;
+                }
+            }
         }
         if step.is_multiple_of(self.sample_every) || step + 1 == self.steps {
             self.series.push(Sample {
@@ -333,6 +355,15 @@ impl<'a> WheelPass<'a> {
         if !(c[0].is_finite() && c[1].is_finite() && v[0].is_finite() && v[1].is_finite()) {
             return Err(RunError::WheelBlowUp { time_s: t });
         }
+        if let Some(drag) = self
+            .hold
+            .filter(|_| !held)
+            .and_then(|h| h.check(self.start_x_m, c[0]))
+        {
+            self.dragged = Some(drag);
+            self.ended = Some((EndedBy::DraggedBack, t));
+            return Ok(Stepped::Over(EndedBy::DraggedBack));
+        }
         if c[0] > self.reach_end || c[0] < 0.0 {
             let too_early = match (sc.run.transient_m, self.averaging_from_s) {
                 (_, None) => true,
@@ -346,13 +377,14 @@ impl<'a> WheelPass<'a> {
                 return Err(RunError::EndOfBin {
                     time_s: t,
                     x_m: c[0],
+                    rear: c[0] < 0.0,
                 });
             }
             self.ended = Some((EndedBy::EndOfBin, t));
             return Ok(Stepped::Over(EndedBy::EndOfBin));
         }
         if self.step >= self.steps {
-            self.ended = Some((EndedBy::Duration, self.steps as f64 * dt));
+            self.ended = Some((EndedBy::Duration, self.step as f64 * dt));
             return Ok(Stepped::Over(EndedBy::Duration));
         }
         Ok(Stepped::Running)
@@ -394,9 +426,11 @@ impl<'a> WheelPass<'a> {
         &self.initial
     }
 
-    /// The summary of the steps run (the means over the steady part), with the bed before and
-    /// after; `snapshots` is left empty for the caller to fill.
-    pub fn finish(self) -> RunOutput {
+    /// The summary of the steps run (the means over the steady part, or over the whole drive
+    /// for a wheel dragged back before the window held a lug passage), with the bed before and
+    /// after; `snapshots` is left empty for the caller to fill. A figure that is not finite is an
+    /// error naming it ([`RunError::NotFinite`]).
+    pub fn finish(self) -> Result<RunOutput, RunError> {
         let wall_s = self.t0.elapsed().as_secs_f64();
         let sc = self.scenario;
         let wp = &sc.wheel;
@@ -404,23 +438,49 @@ impl<'a> WheelPass<'a> {
         let (ended_by, ended_at) = self
             .ended
             .unwrap_or((EndedBy::Duration, self.step as f64 * self.dt));
-        let steady = &self.steady;
-        let n = steady.steps.max(1) as f64;
-        let (slip, slip_std) = mean_std(steady.slip, steady.steps);
-        let (sinkage, sinkage_std) = mean_std(steady.sinkage, steady.steps);
-        let (sinkage_bed_mean, _) = mean_std(steady.sinkage_bed_mean, steady.steps);
-        let thrust = steady.thrust / n;
-        let rolling = steady.rolling / n;
-        let tractive = thrust - rolling;
-        let net = steady.net_traction / n;
-        let rim = steady.rim_traction / n;
-        let speed = steady.speed / n;
-        let torque = steady.torque / n;
-        let pull = match wp.mode {
-            Mode::Pull => wp.pull_n,
-            Mode::Slip => net,
+        let dragged = self.dragged;
+        let window = match (&self.drive, dragged) {
+            (Some(drive), Some(_)) => drive,
+            _ => &self.steady,
         };
+        let pull = match wp.mode {
+            Mode::Pull => Some(wp.pull_n),
+            Mode::Slip => None,
+        };
+        let m = window
+            .means(pull, self.omega, dragged.is_some())
+            .map_err(|e| RunError::NotFinite {
+                figure: e.figure,
+                reason: e.reason,
+            })?;
+        let n = window.steps.max(1) as f64;
         let steady_s = n * self.dt;
+        let lug_passages = steady_s * self.omega / shape.pitch_rad();
+        let static_sinkage_m = self.static_end.map(|s| s.sinkage_m);
+        let static_vertical_reaction_n = self.static_end.map(|s| s.vertical_reaction_n);
+        for (figure, v) in [
+            ("static_sinkage_m", static_sinkage_m),
+            ("static_vertical_reaction_n", static_vertical_reaction_n),
+        ] {
+            if v.is_some_and(|v| !v.is_finite()) {
+                return Err(RunError::NotFinite {
+                    figure,
+                    reason: "a non-finite force or motion entered the static phase's sums".into(),
+                });
+            }
+        }
+        let meaningful_figures = (window.lug_passages(self.dt, self.omega, shape.pitch_rad())
+            < 1.0)
+            .then(|| {
+                let mut list: Vec<String> = MEANINGFUL_WITHOUT_A_PASSAGE
+                    .iter()
+                    .map(|f| f.to_string())
+                    .collect();
+                if self.static_end.is_some() {
+                    list.extend(["static_sinkage_m".into(), "static_vertical_reaction_n".into()]);
+                }
+                list
+            });
         let last = Snapshot {
             time_s: ended_at,
             discs: self.world.discs_by_id(),
@@ -430,55 +490,52 @@ impl<'a> WheelPass<'a> {
         let result = RunResult {
             schema: SCHEMA.into(),
             inputs: sc.clone(),
-            slip,
-            slip_std,
-            sinkage_m: sinkage,
-            sinkage_std_m: sinkage_std,
-            sinkage_bed_mean_m: Some(sinkage_bed_mean),
-            static_sinkage_m: self.static_end.map(|s| s.sinkage_m),
-            static_vertical_reaction_n: self.static_end.map(|s| s.vertical_reaction_n),
+            slip: m.slip,
+            slip_std: m.slip_std,
+            sinkage_m: m.sinkage_m,
+            sinkage_std_m: m.sinkage_std_m,
+            sinkage_bed_mean_m: Some(m.sinkage_bed_mean_m),
+            static_sinkage_m,
+            static_vertical_reaction_n,
             lug: LugShare {
-                thrust_n: thrust,
-                rolling_resistance_n: rolling,
-                tractive_force_n: tractive,
-                tractive_efficiency: if thrust != 0.0 {
-                    tractive / thrust
-                } else {
-                    f64::NAN
-                },
+                thrust_n: m.thrust_n,
+                rolling_resistance_n: m.rolling_resistance_n,
+                tractive_force_n: m.tractive_force_n,
+                tractive_efficiency: m.tractive_efficiency,
             },
             wheel: WheelSummary {
-                net_traction_n: net,
-                rim_traction_n: rim,
-                lugs_plus_rim_n: tractive + rim,
-                pull_n: pull,
-                vertical_reaction_n: steady.vertical / n,
-                drive_torque_nm: torque,
-                speed_m_s: speed,
-                power_efficiency: if torque > 0.0 {
-                    pull * speed / (torque * self.omega)
-                } else {
-                    f64::NAN
-                },
+                net_traction_n: m.net_traction_n,
+                rim_traction_n: m.rim_traction_n,
+                lugs_plus_rim_n: m.tractive_force_n + m.rim_traction_n,
+                pull_n: m.pull_n,
+                vertical_reaction_n: m.vertical_reaction_n,
+                drive_torque_nm: m.drive_torque_nm,
+                speed_m_s: m.speed_m_s,
+                power_efficiency: m.power_efficiency,
             },
             steady_window_s: [ended_at - steady_s, ended_at],
             ended_by,
-            lug_passages: steady_s * self.omega / shape.pitch_rad(),
-            lug_forces: steady.distribution(),
+            pull_held: dragged.is_none(),
+            stopped_reason: dragged.map(|d| d.reason(wp.pull_n)),
+            dragged_back_m: dragged.map(|d| d.back_m()),
+            meaningful_figures,
+            lug_passages,
+            lug_forces: window.distribution(),
             time_series: self.series,
             performance: Performance {
                 particles: self.world.discs().len(),
                 steps: self.step,
                 wall_s,
                 rebuilds: self.world.rebuilds() - self.rebuilds0,
+                wall_stops: self.world.wall_stops() - self.wall_stops0,
             },
         };
-        RunOutput {
+        Ok(RunOutput {
             result,
             initial: self.initial,
             last,
             snapshots: Vec::new(),
             shape: shape.clone(),
-        }
+        })
     }
 }

@@ -1,6 +1,16 @@
 //! One wheel pass over a settled bed: the result types and [`run`], the loop around a
 //! [`WheelPass`] (`super::pass`, which holds the wheel's dynamics and the placement it starts
 //! from) that reports progress, takes snapshots and honours cancellation.
+//!
+//! # What a result promises
+//! Every figure of a [`RunResult`] is finite: a pass whose steady means are not is an error
+//! ([`RunError::NotFinite`], naming the figure and why), never a result with nulls. A wheel that
+//! could not hold its pull is a result, not an error: `pull_held: false`, `ended_by:
+//! "dragged_back"`, `stopped_reason` and `dragged_back_m` say what happened (criterion in
+//! [`super::hold`]), and the slip over what was measured is above 1. When the figures' window
+//! holds less than one lug passage, the lug's passage figures (`lug.*`, `lug_forces`) are means
+//! over part of a passage, not a lug's passage average: `meaningful_figures` then lists the figures
+//! that are (see [`super::measure`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -60,8 +70,12 @@ pub enum EndedBy {
     /// The set duration.
     Duration,
     /// The wheel reached the far end of the bin (within a quarter of its radius of the wall) after
-    /// the transient and at least half as long again; the means cover what was run.
+    /// the transient and at least half as long again; the means cover what was run. In slip mode
+    /// the wall line at the rear ([`super::hold`]) is an end of the bin too.
     EndOfBin,
+    /// Pull mode: the wheel could not hold the pull and was stopped being dragged backwards
+    /// ([`super::hold`]); `pull_held` is false.
+    DraggedBack,
 }
 
 /// One sample of the time series.
@@ -120,8 +134,25 @@ pub struct RunResult {
     pub wheel: WheelSummary,
     /// Start and end of the averaging window (s).
     pub steady_window_s: [f64; 2],
-    /// Why the pass ended: the set duration, or the wheel reaching the far end of the bin.
+    /// Why the pass ended: the set duration, the wheel reaching the far end of the bin, or the
+    /// wheel dragged back.
     pub ended_by: EndedBy,
+    /// Whether the wheel held its pull (mode `pull`; always true in mode `slip`). Results recorded
+    /// before it was judged read as held.
+    #[serde(default = "held")]
+    pub pull_held: bool,
+    /// Why the pass stopped before its end, in words; only when it did (dragged back).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopped_reason: Option<String>,
+    /// How far the wheel's centre was dragged back from where it was set down (m, positive); only
+    /// when `pull_held` is false.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dragged_back_m: Option<f64>,
+    /// The figures that are meaningful, by their result.json paths, when some are not: with less
+    /// than one lug passage in the window the lug's passage figures are left out of it (their
+    /// values are means over part of a passage). Absent when every figure is meaningful.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub meaningful_figures: Option<Vec<String>>,
     /// Lug passages in the window.
     pub lug_passages: f64,
     /// Mean reaction on a lug against its angle from bottom dead centre.
@@ -143,6 +174,15 @@ pub struct Performance {
     pub wall_s: f64,
     /// Neighbour-list rebuilds during the pass.
     pub rebuilds: u64,
+    /// Discs stopped on a wall's plane during the pass (`lugdem_dem::walls`): something pressed
+    /// them harder than the wall's spring holds. 0 in results recorded before it was counted.
+    #[serde(default)]
+    pub wall_stops: u64,
+}
+
+/// `pull_held` of a result recorded before it was judged.
+fn held() -> bool {
+    true
 }
 
 /// Disc states at one time, by disc id.
@@ -184,20 +224,32 @@ pub enum RunError {
     Dem(#[from] DemError),
     /// The wheel reached the end of the bin before a usable steady part.
     #[error(
-        "the wheel reached the end of the bin at t = {time_s:.3} s (x = {x_m:.3} m), too early for a \
-         steady part: shorten the transient, widen the bin or start the wheel further back"
+        "the wheel reached {} end of the bin at t = {time_s:.3} s (x = {x_m:.3} m), too early for a \
+         steady part: shorten the transient, widen the bin or start the wheel {}",
+        if *rear { "the rear" } else { "the far" },
+        if *rear { "further forward" } else { "further back" }
     )]
     EndOfBin {
         /// Time.
         time_s: f64,
         /// Wheel centre x.
         x_m: f64,
+        /// The rear end (the wall line at the left wall, slip mode driving backwards).
+        rear: bool,
     },
     /// The wheel's state became non-finite.
     #[error("the wheel's motion blew up at t = {time_s:.4} s (non-finite position or velocity): lower the time step or the loads")]
     WheelBlowUp {
         /// Time.
         time_s: f64,
+    },
+    /// A figure of the result came out non-finite: the pass is no result.
+    #[error("`{figure}` is not finite: {reason}")]
+    NotFinite {
+        /// The figure's path in result.json, e.g. `lug.tractive_efficiency`.
+        figure: &'static str,
+        /// Why, e.g. "the measuring window held no step".
+        reason: String,
     },
     /// Cancelled by the caller.
     #[error("cancelled")]
@@ -236,7 +288,7 @@ pub fn run(
         }
     }
     progress(1.0);
-    let mut out = pass.finish();
+    let mut out = pass.finish()?;
     out.snapshots = snapshots;
     Ok(out)
 }

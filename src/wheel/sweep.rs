@@ -1,4 +1,8 @@
 //! Sweeps: one base scenario run for every (lug section, pull) pair, in parallel, on one bed.
+//!
+//! A point whose wheel could not hold its pull (`pull_held: false`, [`super::hold`]) is a result
+//! of the sweep, not a failure: its row says so, and [`held_pulls`] gives per lug the largest pull
+//! it held and the smallest it did not.
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -84,6 +88,49 @@ pub struct Row {
     pub tractive_efficiency: f64,
     /// Wheel net traction (N).
     pub net_traction_n: f64,
+    /// Whether the wheel held the pull; when not, the figures are those of the short pass that
+    /// stopped it (slip above 1) and the lug's figures are partial.
+    pub pull_held: bool,
+    /// How far the wheel was dragged back (m); only when it did not hold.
+    pub dragged_back_m: Option<f64>,
+}
+
+/// Per lug, the pulls it held and did not hold.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HeldPulls {
+    /// Lug section.
+    pub lug: String,
+    /// The largest pull it held (N); `None` when it held none of the sweep's pulls.
+    pub largest_held_n: Option<f64>,
+    /// The smallest pull it did not hold (N); `None` when it held them all.
+    pub smallest_not_held_n: Option<f64>,
+}
+
+/// Per lug, in the rows' order of first appearance: the largest pull held and the smallest not
+/// held.
+pub fn held_pulls(rows: &[Row]) -> Vec<HeldPulls> {
+    let mut out: Vec<HeldPulls> = Vec::new();
+    for r in rows {
+        let i = match out.iter().position(|h| h.lug == r.lug) {
+            Some(i) => i,
+            None => {
+                out.push(HeldPulls {
+                    lug: r.lug.clone(),
+                    largest_held_n: None,
+                    smallest_not_held_n: None,
+                });
+                out.len() - 1
+            }
+        };
+        let h = &mut out[i];
+        if r.pull_held {
+            h.largest_held_n = Some(h.largest_held_n.map_or(r.pull_n, |p| p.max(r.pull_n)));
+        } else {
+            h.smallest_not_held_n =
+                Some(h.smallest_not_held_n.map_or(r.pull_n, |p| p.min(r.pull_n)));
+        }
+    }
+    out
 }
 
 impl Row {
@@ -102,6 +149,8 @@ impl Row {
             tractive_force_n: r.lug.tractive_force_n,
             tractive_efficiency: r.lug.tractive_efficiency,
             net_traction_n: r.wheel.net_traction_n,
+            pull_held: r.pull_held,
+            dragged_back_m: r.dragged_back_m,
         }
     }
 }
@@ -122,5 +171,48 @@ mod tests {
         assert_eq!(p[4].label, "type-3_7.4N");
         assert_eq!(p[4].scenario.wheel.pull_n, 7.4);
         assert_eq!(p[0].scenario.soil, base.soil, "one bed for all");
+    }
+
+    fn row(lug: &str, pull_n: f64, pull_held: bool) -> Row {
+        Row {
+            lug: lug.into(),
+            pull_n,
+            slip: if pull_held { 0.3 } else { 2.0 },
+            slip_std: 0.1,
+            sinkage_m: 0.01,
+            sinkage_std_m: 0.001,
+            thrust_n: 1.0,
+            rolling_resistance_n: 0.1,
+            tractive_force_n: 0.9,
+            tractive_efficiency: 0.9,
+            net_traction_n: pull_n,
+            pull_held,
+            dragged_back_m: (!pull_held).then_some(0.04),
+        }
+    }
+
+    #[test]
+    fn held_pulls_give_per_lug_the_largest_pull_held_and_the_smallest_not_held() {
+        let rows = [
+            row("type-1", 3.0, true),
+            row("type-1", 12.0, false),
+            row("type-1", 6.0, true),
+            row("type-1", 9.0, false),
+            row("type-3", 3.0, false),
+            row("type-4", 3.0, true),
+        ];
+        let h = held_pulls(&rows);
+        let got: Vec<(&str, Option<f64>, Option<f64>)> = h
+            .iter()
+            .map(|h| (h.lug.as_str(), h.largest_held_n, h.smallest_not_held_n))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                ("type-1", Some(6.0), Some(9.0)),
+                ("type-3", None, Some(3.0)),
+                ("type-4", Some(3.0), None)
+            ]
+        );
     }
 }
