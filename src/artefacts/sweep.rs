@@ -176,3 +176,75 @@ pub fn write(rows: &[Row], dir: &Path) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(lug: &str, pull_n: f64, pull_held: bool) -> Row {
+        Row {
+            lug: lug.into(),
+            pull_n,
+            slip: if pull_held { 0.25 } else { 2.28 },
+            slip_std: 0.05,
+            sinkage_m: 0.012,
+            sinkage_std_m: 0.001,
+            thrust_n: 7.0,
+            rolling_resistance_n: 0.5,
+            tractive_force_n: 6.5,
+            tractive_efficiency: 6.5 / 7.0,
+            net_traction_n: pull_n,
+            pull_held,
+            dragged_back_m: (!pull_held).then_some(0.0389),
+        }
+    }
+
+    #[test]
+    fn a_point_not_held_is_marked_in_the_table_and_csv_and_the_table_gives_the_largest_pull_held() {
+        let rows = [
+            row("type-1", 6.0, true),
+            row("type-1", 12.0, false),
+            row("type-3", 6.0, true),
+        ];
+        let t = rows_table(&rows);
+        assert!(
+            t.contains("| type-1 | 12 | not held: dragged back 0.039 m, slip 2.28 |"),
+            "{t}"
+        );
+        assert!(t.contains("| type-1 | 6 | 0.250 ± 0.050 |"), "{t}");
+        assert!(t.contains("| type-1 | 6 | 12 |"), "{t}");
+        assert!(t.contains("| type-3 | 6 | none |"), "{t}");
+        let csv = rows_csv(&rows);
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        let col = header.iter().position(|h| *h == "pull_held").unwrap();
+        let held: Vec<&str> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(col).unwrap())
+            .collect();
+        assert_eq!(held, ["true", "false", "true"]);
+    }
+
+    #[test]
+    fn a_sweep_where_every_point_held_has_no_held_pulls_table() {
+        let t = rows_table(&[row("type-1", 6.0, true)]);
+        assert!(!t.contains("largest pull held"), "{t}");
+    }
+
+    #[test]
+    fn the_points_not_held_are_their_own_series_in_the_plots_and_a_gap_in_the_bars() {
+        let dir = tempfile::tempdir().unwrap();
+        let rows = [
+            row("type-1", 6.0, true),
+            row("type-1", 9.0, true),
+            row("type-1", 12.0, false),
+            row("type-3", 12.0, true),
+        ];
+        write(&rows, dir.path()).unwrap();
+        let read = |f: &str| std::fs::read_to_string(dir.path().join(f)).unwrap();
+        assert!(read("plots/pull_slip.svg").contains("type-1 not held"));
+        assert!(read("plots/sinkage_pull.svg").contains("type-1 not held"));
+        assert!(read("plots/lugs_at_12N.svg").contains("type-1 (not held)"));
+        assert!(!read("plots/lugs_at_6N.svg").contains("not held"));
+    }
+}

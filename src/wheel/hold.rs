@@ -30,8 +30,8 @@
 //! `start_x_m`) may slide back by the margin alone: the line is then min(b + m, x_0 − m), m the
 //! margin. In slip mode the travel is prescribed (slip ≤ 1: never backwards) and nothing is judged.
 //!
-//! For the presets (R = 0.21 m, type-1 lugs 2 cm high, R_o = 0.2305 m, N = 20, discs up to 5 mm):
-//! a = 0.095 m, b = R_o·sin 18° = 0.071 m, the wall line at x = 0.081 m. Set down at
+//! For the presets (R = 0.21 m, type-1 lugs 2 cm high, R_o = 0.2301 m, N = 20, discs up to 5 mm):
+//! a = 0.094 m, b = R_o·sin 18° = 0.071 m, the wall line at x = 0.081 m. Set down at
 //! x_0 = 0.12 m, the wheel may slide back 39 mm: the seed's preliminary run (6 N on 8 N) slides
 //! 30 mm on its 1 m bin and 27 mm on the quick bin and holds; at 12 N both reach the line (the
 //! quick bin's wheel after 0.1 s) and would otherwise press discs through the wall at x_C ≈ 0.066 m.
@@ -147,7 +147,7 @@ mod tests {
         let lim = HoldLimits::new(&w, 0.0025);
         let patch = (r_o * r_o - 0.21f64 * 0.21).sqrt();
         assert!((lim.slide_m - patch).abs() < 1e-12, "{lim:?}");
-        assert!((0.094..0.096).contains(&lim.slide_m), "{lim:?}");
+        assert!((0.093..0.095).contains(&lim.slide_m), "{lim:?}");
         // the pitch (18°) is inside the patch angle (acos(R/R_o) ≈ 24°): the bite is R_o·sin 18°
         let bite = r_o * 18f64.to_radians().sin();
         assert!((lim.wall_line_m - (bite + 0.01)).abs() < 1e-12, "{lim:?}");

@@ -416,6 +416,73 @@ mod tests {
         assert!((d[0].horizontal_n + 1.0).abs() < 1e-12);
     }
 
+    fn readings(torque: f64) -> StepReadings {
+        StepReadings {
+            net_traction_n: 2.0,
+            rim_traction_n: 0.5,
+            vertical_n: 8.0,
+            drive_torque_nm: torque,
+            slip: 0.3,
+            sinkage_m: 0.01,
+            sinkage_bed_mean_m: 0.011,
+            speed_m_s: 0.2,
+        }
+    }
+
+    fn wheel() -> WheelShape {
+        WheelShape::new(0.21, 20, crate::wheel::lug::LugShape::builtin("type-1").unwrap()).unwrap()
+    }
+
+    #[test]
+    fn a_window_with_no_step_is_refused_naming_slip_as_holding_no_lug_passage() {
+        let e = Steady::new().means(Some(6.0), 1.4, false).unwrap_err();
+        assert_eq!(e.figure, "slip");
+        assert!(e.reason.contains("held no step, so no lug passage"), "{}", e.reason);
+        // a wheel dragged back is a result only if something was measured
+        let e = Steady::new().means(Some(6.0), 1.4, true).unwrap_err();
+        assert_eq!(e.figure, "slip");
+    }
+
+    #[test]
+    fn a_window_where_no_lug_touched_the_soil_refuses_tractive_efficiency_unless_dragged_back() {
+        let mut s = Steady::new();
+        // no lug force: the lugs' thrust is exactly 0 N
+        s.add_step(&wheel(), 0.0, &[[0.0; 2]; 20], &readings(0.3));
+        let e = s.means(Some(6.0), 1.4, false).unwrap_err();
+        assert_eq!(e.figure, "lug.tractive_efficiency");
+        assert!(e.reason.contains("mean thrust") && e.reason.contains("0 N"), "{}", e.reason);
+        let m = s.means(Some(6.0), 1.4, true).unwrap();
+        assert_eq!(m.tractive_efficiency, 0.0, "documented value of a short dragged-back pass");
+    }
+
+    #[test]
+    fn a_drive_torque_of_zero_or_less_refuses_power_efficiency_with_the_torque_in_the_reason() {
+        let mut s = Steady::new();
+        let mut lugs = [[0.0; 2]; 20];
+        lugs[0] = [3.0, 0.0]; // lug 0 at bottom dead centre pushed forward: pure thrust
+        s.add_step(&wheel(), 0.0, &lugs, &readings(-0.25));
+        let e = s.means(None, 1.4, false).unwrap_err();
+        assert_eq!(e.figure, "wheel.power_efficiency");
+        assert!(e.reason.contains("-0.2500 N·m"), "{}", e.reason);
+        let mut s = Steady::new();
+        s.add_step(&wheel(), 0.0, &lugs, &readings(0.25));
+        let m = s.means(Some(6.0), 1.4, false).unwrap();
+        // P·v/(T·ω) = 6·0.2/(0.25·1.4)
+        assert!((m.power_efficiency - 6.0 * 0.2 / (0.25 * 1.4)).abs() < 1e-12);
+        assert!((m.thrust_n - 3.0).abs() < 1e-12 && (m.tractive_efficiency - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn lug_passages_are_the_windows_turn_over_the_pitch() {
+        let mut s = Steady::new();
+        for _ in 0..10 {
+            s.add_step(&wheel(), 0.0, &[[0.0; 2]; 20], &readings(0.3));
+        }
+        // 10 steps of 1e-3 s at π/10 rad/s over a pitch of π/10: 0.01 passage
+        let p = s.lug_passages(1e-3, std::f64::consts::PI / 10.0, std::f64::consts::PI / 10.0);
+        assert!((p - 0.01).abs() < 1e-12, "{p}");
+    }
+
     #[test]
     fn mean_and_standard_deviation_of_sums() {
         let (m, s) = mean_std([6.0, 14.0], 3); // 1, 2, 3

@@ -539,3 +539,127 @@ impl<'a> WheelPass<'a> {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::OnceLock;
+
+    use super::*;
+    use crate::wheel::hold::HoldLimits;
+    use crate::wheel::run::run;
+    use crate::wheel::spec::parse;
+
+    /// The quick-preliminary bed, settled once for these tests (8 N load, the seed's soil).
+    fn quick_preliminary_bed() -> &'static World {
+        static BED: OnceLock<World> = OnceLock::new();
+        BED.get_or_init(|| {
+            let sc = parse(r#"{"preset": "quick-preliminary"}"#).unwrap();
+            sc.bed_spec().prepare().unwrap().0
+        })
+    }
+
+    fn quick_preliminary(spec_wheel: &str, run_json: &str) -> Result<RunOutput, RunError> {
+        let sc = parse(&format!(
+            r#"{{"preset": "quick-preliminary", "wheel": {spec_wheel}, "run": {run_json}}}"#
+        ))
+        .unwrap();
+        run(&sc, quick_preliminary_bed(), &mut |_| true)
+    }
+
+    /// Every number of the result, by path, as JSON writes them (a NaN would be a null).
+    fn non_finite_figures(r: &RunResult) -> Vec<String> {
+        fn walk(path: &str, v: &serde_json::Value, out: &mut Vec<String>) {
+            match v {
+                serde_json::Value::Null => out.push(path.to_string()),
+                serde_json::Value::Object(m) => {
+                    for (k, v) in m {
+                        walk(&format!("{path}.{k}"), v, out);
+                    }
+                }
+                serde_json::Value::Array(a) => {
+                    for (i, v) in a.iter().enumerate() {
+                        walk(&format!("{path}[{i}]"), v, out);
+                    }
+                }
+                _ => {}
+            }
+        }
+        let mut out = Vec::new();
+        let mut v = serde_json::to_value(r).unwrap();
+        // the scenario's optional keys are absent, not null; only the figures matter here
+        v.as_object_mut().unwrap().remove("inputs");
+        walk("", &v, &mut out);
+        out
+    }
+
+    #[test]
+    fn a_wheel_that_cannot_hold_12_n_on_the_quick_preliminary_bed_is_stopped_dragged_back_before_the_wall(
+    ) {
+        // issue 11: this pass used to end "disc 1419 left the bin" at the left wall
+        let out = quick_preliminary(r#"{"pull_n": 12}"#, "{}").expect("a result, not an error");
+        let r = &out.result;
+        assert!(!r.pull_held);
+        assert_eq!(r.ended_by, EndedBy::DraggedBack);
+        assert!(r.slip > 1.0, "dragged back: slip {} > 1", r.slip);
+        let lim = HoldLimits::new(out_shape(&out), 0.0025);
+        let back = r.dragged_back_m.unwrap();
+        // stopped at the wall line, within the step's travel (< 0.1 mm at 0.6 m/s and 1e-4 s)
+        assert!(
+            (back - (0.12 - lim.wall_line_m)).abs() < 1e-4,
+            "dragged back {back} m, the line is {} m from the wall",
+            lim.wall_line_m
+        );
+        assert!(out.last.wheel_centre_m[0] > lim.wall_line_m - 1e-4);
+        assert!(r.stopped_reason.as_deref().unwrap().contains("12 N"));
+        assert_eq!(r.performance.wall_stops, 0, "no disc needed the walls' stop");
+        assert!(
+            r.performance.steps < 2_000,
+            "stopped in the first 0.2 s: {} steps",
+            r.performance.steps
+        );
+        // less than one lug passage: the lug's figures are flagged, the others are figures
+        assert!(r.lug_passages < 1.0);
+        let meaningful = r.meaningful_figures.as_ref().unwrap();
+        assert!(meaningful.iter().any(|f| f == "slip"));
+        assert!(!meaningful.iter().any(|f| f.starts_with("lug.")));
+        assert_eq!(non_finite_figures(r), Vec::<String>::new());
+        // slip over what was measured: 1 − Δx/(ω·R·Δt) over the drive
+        let w = &r.inputs.wheel;
+        let t = r.steady_window_s[1] - r.steady_window_s[0];
+        let travel_slip = 1.0 + back / (w.angular_velocity_deg_s.to_radians() * w.rim_radius_m * t);
+        assert!(
+            (r.slip - travel_slip).abs() < 0.02,
+            "mean slip {} against 1 − Δx/(ωRΔt) = {travel_slip}",
+            r.slip
+        );
+    }
+
+    fn out_shape(out: &RunOutput) -> &crate::wheel::geometry::WheelShape {
+        &out.shape
+    }
+
+    #[test]
+    fn a_wheel_that_holds_6_n_on_the_quick_preliminary_bed_reports_pull_held() {
+        let out = quick_preliminary(r#"{"pull_n": 6}"#, r#"{"duration_s": 0.3}"#).unwrap();
+        let r = &out.result;
+        assert!(r.pull_held);
+        assert_eq!(r.ended_by, EndedBy::Duration);
+        assert_eq!((r.stopped_reason.as_ref(), r.dragged_back_m), (None, None));
+        assert!(r.slip < 1.0, "slip {}", r.slip);
+        assert_eq!(non_finite_figures(r), Vec::<String>::new());
+    }
+
+    #[test]
+    fn a_pass_whose_window_holds_one_step_with_no_lug_in_the_soil_is_an_error_naming_the_figure() {
+        // one step (0.5 of a step rounds to 1): the wheel is still in the air above the bed
+        let e = quick_preliminary(r#"{"pull_n": 6}"#, r#"{"duration_s": 1.5e-4}"#).unwrap_err();
+        match &e {
+            RunError::NotFinite { figure, reason } => {
+                assert_eq!(*figure, "lug.tractive_efficiency");
+                assert!(reason.contains("no lug passage"), "{reason}");
+            }
+            other => panic!("{other}"),
+        }
+        assert!(e.to_string().starts_with("`lug.tractive_efficiency` is not finite"), "{e}");
+    }
+}

@@ -292,3 +292,48 @@ pub fn run(
     out.snapshots = snapshots;
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn recorded(preset: &str) -> String {
+        std::fs::read_to_string(format!(
+            "{}/tests/fixtures/golden/{preset}.result.json",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap()
+    }
+
+    #[test]
+    fn a_result_recorded_before_the_hold_was_judged_reads_as_held_with_no_stop() {
+        let json = recorded("quick-preliminary");
+        assert!(!json.contains("pull_held"), "the fixture predates the field");
+        let r: RunResult = serde_json::from_str(&json).unwrap();
+        assert!(r.pull_held);
+        assert_eq!(r.stopped_reason, None);
+        assert_eq!(r.dragged_back_m, None);
+        assert_eq!(r.meaningful_figures, None);
+        assert_eq!(r.performance.wall_stops, 0);
+    }
+
+    #[test]
+    fn pull_held_is_always_written_and_the_stop_fields_only_for_a_pass_stopped_early() {
+        let mut r: RunResult = serde_json::from_str(&recorded("quick-linear")).unwrap();
+        let v = serde_json::to_value(&r).unwrap();
+        assert_eq!(v["pull_held"], true);
+        for absent in ["stopped_reason", "dragged_back_m", "meaningful_figures"] {
+            assert!(v.get(absent).is_none(), "{absent}");
+        }
+        r.pull_held = false;
+        r.ended_by = EndedBy::DraggedBack;
+        r.stopped_reason = Some("dragged back".into());
+        r.dragged_back_m = Some(0.039);
+        let v = serde_json::to_value(&r).unwrap();
+        assert_eq!(v["pull_held"], false);
+        assert_eq!(v["ended_by"], "dragged_back");
+        assert_eq!(v["dragged_back_m"], 0.039);
+        let back: RunResult = serde_json::from_value(v).unwrap();
+        assert_eq!(back, r);
+    }
+}

@@ -234,3 +234,30 @@ fn a_time_step_above_the_stable_limit_is_refused_as_run_time_step_s_with_the_lar
         "stated {stated} s vs 0.1·2·sqrt(m/k) = {limit} s"
     );
 }
+
+#[test]
+fn run_of_a_wheel_that_cannot_hold_12_n_is_a_result_with_exit_0_and_pull_held_false() {
+    // issue 11: `lugdem run` of this spec used to end "simulation blew up … left the bin"
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("out");
+    let spec = r#"{"preset": "quick-preliminary", "lug": "type-1", "wheel": {"pull_n": 12}}"#;
+    let out = lugdem(&["run", spec, "--out", dir.to_str().unwrap()], tmp.path());
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("the wheel could not hold 12 N: dragged back 0.0"),
+        "{stdout}"
+    );
+    let result: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("result.json")).unwrap()).unwrap();
+    assert_eq!(result["pull_held"], false);
+    assert_eq!(result["ended_by"], "dragged_back");
+    assert!(result["slip"].as_f64().unwrap() > 1.0, "{}", result["slip"]);
+    assert!(result["stopped_reason"].as_str().unwrap().contains("12 N"));
+    assert!(dir.join("plots/slip.svg").exists(), "the run's files are written");
+}
