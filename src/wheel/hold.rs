@@ -35,9 +35,9 @@
 //! x_0 = 0.12 m, the wheel may slide back 39 mm: the seed's preliminary run (6 N on 8 N) slides
 //! 30 mm on its 1 m bin and 27 mm on the quick bin and holds; at 12 N both reach the line (the
 //! quick bin's wheel after 0.1 s) and would otherwise press discs through the wall at x_C ≈ 0.066 m.
-//! With R_o ≥ x_0, the rear lugs already sweep the wall's plane at set-down; a disc they scrape
-//! there is kept in the bin by the wall's stop (`lugdem_dem::walls`), counted in
-//! `performance.wall_stops`.
+//! With R_o ≥ x_0, the rear lugs already sweep the wall's plane at set-down and scrape discs
+//! along it (the spring holds them, up to 0.21·r past the plane); a disc pressed deeper is kept in
+//! the bin by the wall's stop (`lugdem_dem::walls`), counted in `performance.wall_stops`.
 
 use super::geometry::WheelShape;
 

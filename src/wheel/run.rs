@@ -174,8 +174,9 @@ pub struct Performance {
     pub wall_s: f64,
     /// Neighbour-list rebuilds during the pass.
     pub rebuilds: u64,
-    /// Discs stopped on a wall's plane during the pass (`lugdem_dem::walls`): something pressed
-    /// them harder than the wall's spring holds. 0 in results recorded before it was counted.
+    /// Discs stopped at a wall during the pass, more than half a radius past its plane
+    /// (`lugdem_dem::walls`): something pressed them harder than the wall's spring holds. 0 in
+    /// results recorded before it was counted.
     #[serde(default)]
     pub wall_stops: u64,
 }

@@ -7,22 +7,30 @@
 //! the disc–wall damping ratio ζ_wall (`damping_ratio_wall`, default `damping_ratio`).
 //!
 //! # No wall lets a disc through
-//! The spring is a penalty model of an impenetrable wall: it holds a disc as long as the overlap
-//! it needs stays below the radius (the settled beds reach 0.37·r at most). Something that pushes
-//! harder than kn·r — a rigid body with a prescribed motion pressing a disc against a wall, or an
-//! explicit step that carries a fast disc across — would otherwise take the disc's centre past the
-//! wall's plane, and then through. So after each step's integration ([`keep_inside`]):
+//! The spring is a penalty model of an impenetrable wall. It holds a disc at an overlap of
+//! (force)/kn: the settled beds reach 0.37·r at the floor, and a disc scraped along a wall's plane
+//! by a rigid lug (the seed's wheel set down 0.12 m from the left wall, whose rear lugs sweep the
+//! wall's plane) is pushed up to 0.21·r past the plane and comes back under the spring alone.
+//! Something that pushes harder still — a rigid body with a prescribed motion pressing a disc
+//! into a wall, or a step that carries a fast disc across — would take the disc through. So after
+//! each step's integration ([`keep_inside`]), with s = [`STOP_DEPTH_RADII`]·r:
 //!
-//! x < 0 → x = 0, v_x ← max(v_x, 0);   x > W → x = W, v_x ← min(v_x, 0);   y < 0 → y = 0, v_y ← max(v_y, 0)
+//! x < −s → x = −s, v_x ← max(v_x, 0);   x > W + s → x = W + s, v_x ← min(v_x, 0);
+//! y < −s → y = −s, v_y ← max(v_y, 0)
 //!
-//! the centre is put back on the plane it crossed and its velocity into the wall is removed (a
-//! perfectly inelastic stop: no energy is created; tangential velocity and spin are kept). The
-//! next step meets an overlap of exactly r and the spring–dashpot pushes out as before. For
-//! overlaps up to the radius, the only ones a sound run meets, nothing changes (the analytic and
-//! bed tests and the golden results are bit-identical); the stop's impulse is not part of
-//! [`crate::WallReactions`], and every stop is counted ([`crate::World::wall_stops`]) so that a
-//! caller can tell a run that leaned on it. The open top stays open: a disc thrown above
-//! `height_m` is reported as a blow-up.
+//! a centre is never more than half a radius past a wall's plane (an overlap of 1.5·r, the disc
+//! still mostly in the bin): it is put back at that depth and its velocity into the wall is
+//! removed (a perfectly inelastic stop: no energy is created; tangential velocity and spin are
+//! kept), and the spring–dashpot, unchanged, pushes it out from there. Below that depth nothing
+//! changes: every run that finished before the stop existed gives bit-identical results (the
+//! analytic and bed tests, the golden results, the Fig. 4 passes). The stop's impulse is not part of
+//! [`crate::WallReactions`]; every stop is counted ([`crate::World::wall_stops`]) so that a caller
+//! can tell a run that leaned on it. The open top stays open: a disc thrown above `height_m` is
+//! reported as a blow-up.
+//!
+//! Why not at the plane itself: a stop at x = 0 is a change of the physics for the scraped disc
+//! above (0.21·r past the plane), which changes that whole chaotic pass (slip 0.620 → 0.596 on the
+//! conventional-law quick-preliminary pass) for no disc that would have been lost.
 
 use serde::{Deserialize, Serialize};
 
@@ -57,23 +65,27 @@ pub const RIGHT: usize = 1;
 /// Floor.
 pub const FLOOR: usize = 2;
 
-/// Keeps the centre of `d` inside the bin `[0, width_m] × [0, ∞)` after a step's integration (see
-/// the module docs); returns whether it had to. A non-finite position fails every comparison and
-/// is left for the world's blow-up check.
+/// How far past a wall's plane a disc's centre may go, in radii (module docs).
+pub const STOP_DEPTH_RADII: f64 = 0.5;
+
+/// Keeps the centre of `d` within [`STOP_DEPTH_RADII`]·r of the bin `[0, width_m] × [0, ∞)` after a
+/// step's integration (see the module docs); returns whether it had to. A non-finite position
+/// fails every comparison and is left for the world's blow-up check.
 #[inline(always)]
 pub fn keep_inside(d: &mut Disc, width_m: f64) -> bool {
+    let s = STOP_DEPTH_RADII * d.r;
     let mut stopped = false;
-    if d.x < 0.0 {
-        d.x = 0.0;
+    if d.x < -s {
+        d.x = -s;
         d.vx = d.vx.max(0.0);
         stopped = true;
-    } else if d.x > width_m {
-        d.x = width_m;
+    } else if d.x > width_m + s {
+        d.x = width_m + s;
         d.vx = d.vx.min(0.0);
         stopped = true;
     }
-    if d.y < 0.0 {
-        d.y = 0.0;
+    if d.y < -s {
+        d.y = -s;
         d.vy = d.vy.max(0.0);
         stopped = true;
     }
@@ -154,7 +166,7 @@ mod tests {
     }
 
     #[test]
-    fn a_disc_driven_into_a_wall_far_beyond_the_springs_capacity_stays_inside_the_bin() {
+    fn a_disc_driven_into_a_wall_far_beyond_the_springs_capacity_stays_within_half_a_radius_of_it() {
         let (r, kn) = (0.002, 1.0e4);
         // 1000·kn·r: the spring would need an overlap of a thousand radii to hold it, and one
         // step of it moves a free disc some 50 radii
@@ -178,9 +190,10 @@ mod tests {
                     .step_with(&Press(force), &mut out)
                     .unwrap_or_else(|e| panic!("{name}, step {step}: {e}"));
                 let d = world.discs()[0];
+                let s = super::STOP_DEPTH_RADII * r;
                 assert!(
-                    (0.0..=width).contains(&d.x) && d.y >= 0.0,
-                    "{name}, step {step}: the centre left the bin at ({}, {})",
+                    (-s..=width + s).contains(&d.x) && d.y >= -s,
+                    "{name}, step {step}: the centre went past a wall at ({}, {})",
                     d.x,
                     d.y
                 );
@@ -190,22 +203,30 @@ mod tests {
     }
 
     #[test]
-    fn a_disc_at_rest_against_a_wall_under_a_load_the_spring_holds_is_never_stopped() {
-        // half the spring's capacity: the overlap settles at r/2 and the plane is never reached
+    fn below_the_stop_depth_the_wall_is_the_spring_alone_even_past_the_plane() {
+        // 1.2·kn·r: the spring holds the disc at an overlap of 1.2·r, its centre 0.2·r past the
+        // plane (as a lug scraping a disc along a wall does), and the stop never acts
         let (r, kn) = (0.002, 1.0e4);
         let params = WorldParams {
             time_step_s: 1e-5,
             gravity_m_s2: 0.0,
             ..WorldParams::default()
         };
-        let disc = DiscInit::at_rest(r, 0.5, r, 2650.0, kn);
-        let mut world = World::new(params, &[disc]).unwrap();
-        let mut out = Vec::new();
-        for _ in 0..20_000 {
-            world.step_with(&Press([-0.5 * kn * r, 0.0]), &mut out).unwrap();
+        for (load, overlap) in [(0.5, 0.5), (1.2, 1.2)] {
+            let disc = DiscInit::at_rest(r, 0.5, r, 2650.0, kn);
+            let mut world = World::new(params, &[disc]).unwrap();
+            let mut out = Vec::new();
+            for _ in 0..20_000 {
+                world
+                    .step_with(&Press([-load * kn * r, 0.0]), &mut out)
+                    .unwrap();
+            }
+            let x = world.discs()[0].x;
+            assert!(
+                (x - (r - overlap * r)).abs() < 1e-3 * r,
+                "kn·δ = {load}·kn·r holds it at δ = {overlap}·r: x = {x}"
+            );
+            assert_eq!(world.wall_stops(), 0);
         }
-        let x = world.discs()[0].x;
-        assert!((x - 0.5 * r).abs() < 1e-3 * r, "the spring holds it at r/2: x = {x}");
-        assert_eq!(world.wall_stops(), 0);
     }
 }

@@ -12,8 +12,8 @@
 //!
 //!    v ← v + dt·F/m,   ω ← ω + dt·τ/I,   x ← x + dt·v,
 //!
-//!    and a centre that this took past a side wall or the floor is put back on the wall's plane
-//!    ([`crate::walls`]: no wall lets a disc through).
+//!    and a centre that this took more than half a radius past a side wall or the floor is put
+//!    back at that depth ([`crate::walls`]: no wall lets a disc through).
 //!
 //! Nothing is ever accumulated across threads, so 1 and 2 threads give bitwise identical states.
 //!
@@ -216,7 +216,7 @@ pub struct World {
     full_rebuilds: u64,
     /// Partial updates since the last full build.
     partial_since_full: u64,
-    /// Discs stopped on a wall's plane (see [`crate::walls`]) since the world was built or read.
+    /// Discs stopped at a wall (see [`crate::walls`]) since the world was built or read.
     #[serde(skip)]
     wall_stops: u64,
     needs_rebuild: bool,
@@ -433,9 +433,9 @@ impl World {
         self.rebuilds
     }
 
-    /// Discs whose centre a step had carried past a side wall or the floor and that were put back
-    /// on its plane ([`crate::walls`]), counted since this world was built or read from bytes: 0
-    /// in every sound run.
+    /// Discs whose centre a step had carried more than half a radius past a side wall or the floor
+    /// and that were put back ([`crate::walls`]), counted since this world was built or read from
+    /// bytes: 0 in every run that finished before the stop existed.
     pub fn wall_stops(&self) -> u64 {
         self.wall_stops
     }
@@ -810,8 +810,8 @@ impl World {
                     d.w += dt * tq * d.inv_i;
                     d.x += dt * d.vx;
                     d.y += dt * d.vy;
-                    // no wall lets a disc through (`crate::walls`): a centre past a wall's plane is
-                    // put back on it, its approach velocity removed
+                    // no wall lets a disc through (`crate::walls`): a centre too far past a wall's
+                    // plane is put back, its approach velocity removed
                     stops += u64::from(keep_inside(d, width));
 
                     // NaN fails every comparison, so this also catches a non-finite position (and a
