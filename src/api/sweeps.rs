@@ -168,7 +168,7 @@ pub async fn get_one(
         .into_iter()
         .map(|(lug_id, mut pts)| {
             pts.sort_by(|a, b| a.pull_n.total_cmp(&b.pull_n));
-            let largest_held = pts.iter().filter(|p| p.pull_held).map(|p| p.pull_n).last();
+            let largest_held = pts.iter().rev().find(|p| p.pull_held).map(|p| p.pull_n);
             let smallest_not_held = pts.iter().find(|p| !p.pull_held).map(|p| p.pull_n);
             json!({
                 "lug_id": lug_id,

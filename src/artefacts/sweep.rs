@@ -51,7 +51,9 @@ pub fn rows_table(rows: &[Row]) -> String {
         );
     }
     if rows.iter().any(|r| !r.pull_held) {
-        s.push_str("\n| lug | largest pull held (N) | smallest pull not held (N) |\n|---|---|---|\n");
+        s.push_str(
+            "\n| lug | largest pull held (N) | smallest pull not held (N) |\n|---|---|---|\n",
+        );
         let pull = |p: Option<f64>| p.map_or("none".to_string(), |p| p.to_string());
         for h in held_pulls(rows) {
             let _ = writeln!(

@@ -51,15 +51,17 @@ pub fn run(args: Args) -> Result<()> {
     if !r.pull_held {
         // a result, not an error: the exit code stays 0
         outln!(
-            "the wheel could not hold {} N: dragged back {:.3} m, slip {:.2}  ({})  [{} discs, {} steps, {:.1} s]",
+            "the wheel could not hold {} N: dragged back {:.3} m, slip {:.2}  [{} discs, {} steps, {:.1} s]",
             r.wheel.pull_n,
             r.dragged_back_m.unwrap_or(f64::NAN),
             r.slip,
-            r.stopped_reason.as_deref().unwrap_or("stopped early"),
             r.performance.particles,
             r.performance.steps,
             r.performance.wall_s
         )?;
+        if let Some(reason) = &r.stopped_reason {
+            outln!("{reason}")?;
+        }
         return Ok(());
     }
     outln!(

@@ -70,7 +70,10 @@ pub fn run(args: Args) -> Result<()> {
                     eprintln!(
                         "{}: not held: {}",
                         p.label,
-                        out.result.stopped_reason.as_deref().unwrap_or("dragged back")
+                        out.result
+                            .stopped_reason
+                            .as_deref()
+                            .unwrap_or("dragged back")
                     );
                 }
                 if args.runs {

@@ -141,7 +141,8 @@ mod tests {
     }
 
     #[test]
-    fn preset_wheel_limits_are_the_patch_half_length_and_the_biting_lugs_reach_plus_two_diameters() {
+    fn preset_wheel_limits_are_the_patch_half_length_and_the_biting_lugs_reach_plus_two_diameters()
+    {
         let w = preset_wheel();
         let r_o = w.outer_radius_m();
         let lim = HoldLimits::new(&w, 0.0025);
@@ -169,7 +170,11 @@ mod tests {
     #[test]
     fn a_wheel_set_down_inside_the_wall_line_may_slide_back_by_the_margin() {
         let lim = HoldLimits::new(&preset_wheel(), 0.0025);
-        assert_eq!(lim.check(0.05, 0.05), None, "not at the wall for being set down there");
+        assert_eq!(
+            lim.check(0.05, 0.05),
+            None,
+            "not at the wall for being set down there"
+        );
         assert_eq!(lim.check(0.05, 0.045), None);
         assert!(matches!(
             lim.check(0.05, 0.039),

@@ -33,9 +33,13 @@
 //! from Σx and Σx²), F/T = mean F / mean T, and the power efficiency P·v/(T_drive·ω) from the mean
 //! speed and drive torque. They are checked before they become a result ([`Steady::means`]): a
 //! non-finite figure is an error naming it and the reason — the window held no step (so no lug
-//! passage either), the lugs' mean thrust is 0 N (no lug pushed on the soil: F/T undefined), or
-//! the mean drive torque is ≤ 0 N·m (the soil turned the wheel and no drive power went in: the
-//! power efficiency undefined).
+//! passage either), or the lugs' mean thrust is 0 N (no lug pushed on the soil: F/T undefined).
+//!
+//! The power efficiency is not a figure of a wheel that takes no drive power: with a mean drive
+//! torque ≤ 0 N·m (a towed or over-run wheel, slip < 0 in mode `slip`: the soil turns it) it is
+//! reported as 0 and left out of `meaningful_figures` — a result all the same, since its slip,
+//! pull, torque and lug forces are what such a run is for (at slip −0.1 on quick-standard the
+//! torque is −0.02 N·m).
 //!
 //! A lug's passage figures (T, R, F, F/T, the force distribution) equal a lug's mean over its
 //! passage only over whole passages; over less than one they are means over part of a passage
@@ -217,8 +221,9 @@ impl Steady {
             power_efficiency: if drive_torque_nm > 0.0 {
                 pull_n * speed_m_s / (drive_torque_nm * omega_rad_s)
             } else {
-                f64::NAN
+                0.0
             },
+            power_defined: drive_torque_nm > 0.0,
         };
         let figures = [
             ("slip", m.slip),
@@ -256,14 +261,10 @@ impl Steady {
         }
         match figure {
             "lug.tractive_efficiency" if m.thrust_n == 0.0 => format!(
-                "the lugs' mean thrust over the measuring window ({} steps) is 0 N: no lug pushed \
+                "the lugs' mean thrust over the measuring window ({} step{}) is 0 N: no lug pushed \
                  on the soil (the window held no lug passage), so F/T is undefined",
-                self.steps
-            ),
-            "wheel.power_efficiency" if m.drive_torque_nm <= 0.0 => format!(
-                "the mean drive torque over the measuring window is {:.4} N·m: the soil turned \
-                 the wheel and no drive power went in, so P·v/(T·ω) is undefined",
-                m.drive_torque_nm
+                self.steps,
+                if self.steps == 1 { "" } else { "s" }
             ),
             _ => "a non-finite force or motion entered the measuring window's sums".into(),
         }
@@ -291,6 +292,27 @@ impl Steady {
             .collect()
     }
 }
+
+/// The figures of a window, by their result.json paths, in result.json order.
+pub const FIGURES: [&str; 17] = [
+    "slip",
+    "slip_std",
+    "sinkage_m",
+    "sinkage_std_m",
+    "sinkage_bed_mean_m",
+    "lug.thrust_n",
+    "lug.rolling_resistance_n",
+    "lug.tractive_force_n",
+    "lug.tractive_efficiency",
+    "wheel.net_traction_n",
+    "wheel.rim_traction_n",
+    "wheel.lugs_plus_rim_n",
+    "wheel.pull_n",
+    "wheel.vertical_reaction_n",
+    "wheel.drive_torque_nm",
+    "wheel.speed_m_s",
+    "wheel.power_efficiency",
+];
 
 /// The window's figures that are means over any window (result.json paths): what stays meaningful
 /// when the window holds less than one lug passage (with the static phase's figures, which do not
@@ -365,8 +387,44 @@ pub struct Means {
     pub drive_torque_nm: f64,
     /// Forward speed (m/s).
     pub speed_m_s: f64,
-    /// P·v/(T_drive·ω).
+    /// P·v/(T_drive·ω); 0 when the drive torque is ≤ 0 (`power_defined` false).
     pub power_efficiency: f64,
+    /// Whether the wheel took drive power (mean drive torque > 0), so that the power efficiency
+    /// is a figure.
+    pub power_defined: bool,
+}
+
+impl Means {
+    /// `meaningful_figures` of the result (module docs): `None` when every figure is meaningful,
+    /// else those that are, with the static phase's when the pass had one; `lug_passages` those of
+    /// the window.
+    pub fn meaningful_figures(&self, lug_passages: f64, static_phase: bool) -> Option<Vec<String>> {
+        let partial = lug_passages < 1.0;
+        if !partial && self.power_defined {
+            return None;
+        }
+        let mut list: Vec<String> = if partial {
+            MEANINGFUL_WITHOUT_A_PASSAGE
+                .iter()
+                .map(|f| f.to_string())
+                .collect()
+        } else {
+            FIGURES.iter().map(|f| f.to_string()).collect()
+        };
+        if !partial {
+            list.push("lug_forces".into());
+        }
+        if !self.power_defined {
+            list.retain(|f| f != "wheel.power_efficiency");
+        }
+        if static_phase {
+            list.extend([
+                "static_sinkage_m".into(),
+                "static_vertical_reaction_n".into(),
+            ]);
+        }
+        Some(list)
+    }
 }
 
 /// A figure that came out non-finite, and why.
@@ -430,14 +488,23 @@ mod tests {
     }
 
     fn wheel() -> WheelShape {
-        WheelShape::new(0.21, 20, crate::wheel::lug::LugShape::builtin("type-1").unwrap()).unwrap()
+        WheelShape::new(
+            0.21,
+            20,
+            crate::wheel::lug::LugShape::builtin("type-1").unwrap(),
+        )
+        .unwrap()
     }
 
     #[test]
     fn a_window_with_no_step_is_refused_naming_slip_as_holding_no_lug_passage() {
         let e = Steady::new().means(Some(6.0), 1.4, false).unwrap_err();
         assert_eq!(e.figure, "slip");
-        assert!(e.reason.contains("held no step, so no lug passage"), "{}", e.reason);
+        assert!(
+            e.reason.contains("held no step, so no lug passage"),
+            "{}",
+            e.reason
+        );
         // a wheel dragged back is a result only if something was measured
         let e = Steady::new().means(Some(6.0), 1.4, true).unwrap_err();
         assert_eq!(e.figure, "slip");
@@ -450,26 +517,50 @@ mod tests {
         s.add_step(&wheel(), 0.0, &[[0.0; 2]; 20], &readings(0.3));
         let e = s.means(Some(6.0), 1.4, false).unwrap_err();
         assert_eq!(e.figure, "lug.tractive_efficiency");
-        assert!(e.reason.contains("mean thrust") && e.reason.contains("0 N"), "{}", e.reason);
+        assert!(
+            e.reason.contains("mean thrust") && e.reason.contains("0 N"),
+            "{}",
+            e.reason
+        );
         let m = s.means(Some(6.0), 1.4, true).unwrap();
-        assert_eq!(m.tractive_efficiency, 0.0, "documented value of a short dragged-back pass");
+        assert_eq!(
+            m.tractive_efficiency, 0.0,
+            "documented value of a short dragged-back pass"
+        );
     }
 
     #[test]
-    fn a_drive_torque_of_zero_or_less_refuses_power_efficiency_with_the_torque_in_the_reason() {
-        let mut s = Steady::new();
+    fn a_wheel_that_takes_no_drive_power_has_power_efficiency_0_and_not_among_its_figures() {
         let mut lugs = [[0.0; 2]; 20];
         lugs[0] = [3.0, 0.0]; // lug 0 at bottom dead centre pushed forward: pure thrust
-        s.add_step(&wheel(), 0.0, &lugs, &readings(-0.25));
-        let e = s.means(None, 1.4, false).unwrap_err();
-        assert_eq!(e.figure, "wheel.power_efficiency");
-        assert!(e.reason.contains("-0.2500 N·m"), "{}", e.reason);
+        let mut s = Steady::new();
+        for _ in 0..20_000 {
+            s.add_step(&wheel(), 0.0, &lugs, &readings(-0.25));
+        }
+        let m = s.means(None, 1.4, false).unwrap();
+        assert_eq!((m.power_efficiency, m.power_defined), (0.0, false));
+        // 20,000 steps of 1e-4 s at 1.4 rad/s: 8.9 passages, so only the power is left out
+        let f = m.meaningful_figures(s.lug_passages(1e-4, 1.4, 0.1 * std::f64::consts::PI), false);
+        let f = f.unwrap();
+        assert!(!f.iter().any(|f| f == "wheel.power_efficiency"));
+        assert!(
+            f.iter().any(|f| f == "lug.tractive_efficiency") && f.iter().any(|f| f == "lug_forces")
+        );
+        assert_eq!(f.len(), FIGURES.len());
         let mut s = Steady::new();
         s.add_step(&wheel(), 0.0, &lugs, &readings(0.25));
         let m = s.means(Some(6.0), 1.4, false).unwrap();
         // P·v/(T·ω) = 6·0.2/(0.25·1.4)
         assert!((m.power_efficiency - 6.0 * 0.2 / (0.25 * 1.4)).abs() < 1e-12);
         assert!((m.thrust_n - 3.0).abs() < 1e-12 && (m.tractive_efficiency - 1.0).abs() < 1e-12);
+        assert_eq!(
+            m.meaningful_figures(8.9, false),
+            None,
+            "every figure meaningful"
+        );
+        let f = m.meaningful_figures(0.5, true).unwrap();
+        assert!(!f.iter().any(|f| f.starts_with("lug")), "{f:?}");
+        assert!(f.iter().any(|f| f == "static_sinkage_m"));
     }
 
     #[test]
@@ -479,7 +570,11 @@ mod tests {
             s.add_step(&wheel(), 0.0, &[[0.0; 2]; 20], &readings(0.3));
         }
         // 10 steps of 1e-3 s at π/10 rad/s over a pitch of π/10: 0.01 passage
-        let p = s.lug_passages(1e-3, std::f64::consts::PI / 10.0, std::f64::consts::PI / 10.0);
+        let p = s.lug_passages(
+            1e-3,
+            std::f64::consts::PI / 10.0,
+            std::f64::consts::PI / 10.0,
+        );
         assert!((p - 0.01).abs() < 1e-12, "{p}");
     }
 

@@ -45,7 +45,7 @@ use crate::dem::{Disc, World};
 
 use super::body::{WheelBody, WheelRecord, NO_LUG};
 use super::hold::{DragBack, HoldLimits};
-use super::measure::{Steady, StepReadings, MEANINGFUL_WITHOUT_A_PASSAGE};
+use super::measure::{Steady, StepReadings};
 use super::placement::{place, Surface, SINKAGE_HALF_WIDTH_M};
 use super::polygon::P2;
 use super::run::{
@@ -469,18 +469,53 @@ impl<'a> WheelPass<'a> {
                 });
             }
         }
-        let meaningful_figures = (window.lug_passages(self.dt, self.omega, shape.pitch_rad())
-            < 1.0)
-            .then(|| {
-                let mut list: Vec<String> = MEANINGFUL_WITHOUT_A_PASSAGE
-                    .iter()
-                    .map(|f| f.to_string())
-                    .collect();
-                if self.static_end.is_some() {
-                    list.extend(["static_sinkage_m".into(), "static_vertical_reaction_n".into()]);
-                }
-                list
+        let lug_forces = window.distribution();
+        let bad_sample = self.series.iter().position(|s| {
+            [
+                s.time_s,
+                s.x_m,
+                s.y_m,
+                s.speed_m_s,
+                s.slip,
+                s.sinkage_m,
+                s.net_traction_n,
+                s.vertical_n,
+                s.drive_torque_nm,
+            ]
+            .iter()
+            .any(|v| !v.is_finite())
+        });
+        let bad_bin = lug_forces.iter().position(|b| {
+            [
+                b.radial_n,
+                b.tangential_n,
+                b.horizontal_n,
+                b.vertical_n,
+                b.thrust_n,
+                b.rolling_resistance_n,
+            ]
+            .iter()
+            .any(|v| !v.is_finite())
+        });
+        if let Some(i) = bad_sample {
+            return Err(RunError::NotFinite {
+                figure: "time_series",
+                reason: format!("sample {i} holds a non-finite force or motion"),
             });
+        }
+        if let Some(i) = bad_bin {
+            return Err(RunError::NotFinite {
+                figure: "lug_forces",
+                reason: format!(
+                    "the band at {} ° holds a non-finite force",
+                    lug_forces[i].angle_deg
+                ),
+            });
+        }
+        let meaningful_figures = m.meaningful_figures(
+            window.lug_passages(self.dt, self.omega, shape.pitch_rad()),
+            self.static_end.is_some(),
+        );
         let last = Snapshot {
             time_s: ended_at,
             discs: self.world.discs_by_id(),
@@ -520,7 +555,7 @@ impl<'a> WheelPass<'a> {
             dragged_back_m: dragged.map(|d| d.back_m()),
             meaningful_figures,
             lug_passages,
-            lug_forces: window.distribution(),
+            lug_forces,
             time_series: self.series,
             performance: Performance {
                 particles: self.world.discs().len(),
@@ -611,7 +646,10 @@ mod tests {
         );
         assert!(out.last.wheel_centre_m[0] > lim.wall_line_m - 1e-4);
         assert!(r.stopped_reason.as_deref().unwrap().contains("12 N"));
-        assert_eq!(r.performance.wall_stops, 0, "no disc needed the walls' stop");
+        assert_eq!(
+            r.performance.wall_stops, 0,
+            "no disc needed the walls' stop"
+        );
         assert!(
             r.performance.steps < 2_000,
             "stopped in the first 0.2 s: {} steps",
@@ -660,6 +698,10 @@ mod tests {
             }
             other => panic!("{other}"),
         }
-        assert!(e.to_string().starts_with("`lug.tractive_efficiency` is not finite"), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("`lug.tractive_efficiency` is not finite"),
+            "{e}"
+        );
     }
 }

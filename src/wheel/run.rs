@@ -9,8 +9,9 @@
 //! "dragged_back"`, `stopped_reason` and `dragged_back_m` say what happened (criterion in
 //! [`super::hold`]), and the slip over what was measured is above 1. When the figures' window
 //! holds less than one lug passage, the lug's passage figures (`lug.*`, `lug_forces`) are means
-//! over part of a passage, not a lug's passage average: `meaningful_figures` then lists the figures
-//! that are (see [`super::measure`]).
+//! over part of a passage, not a lug's passage average, and a wheel that takes no drive power has
+//! no power efficiency (reported as 0): `meaningful_figures` then lists the figures that are
+//! meaningful (see [`super::measure`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -149,8 +150,9 @@ pub struct RunResult {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dragged_back_m: Option<f64>,
     /// The figures that are meaningful, by their result.json paths, when some are not: with less
-    /// than one lug passage in the window the lug's passage figures are left out of it (their
-    /// values are means over part of a passage). Absent when every figure is meaningful.
+    /// than one lug passage in the window the lug's passage figures are left out (their values are
+    /// means over part of a passage), and with a drive torque ≤ 0 the power efficiency (0). Absent
+    /// when every figure is meaningful.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub meaningful_figures: Option<Vec<String>>,
     /// Lug passages in the window.
@@ -309,7 +311,10 @@ mod tests {
     #[test]
     fn a_result_recorded_before_the_hold_was_judged_reads_as_held_with_no_stop() {
         let json = recorded("quick-preliminary");
-        assert!(!json.contains("pull_held"), "the fixture predates the field");
+        assert!(
+            !json.contains("pull_held"),
+            "the fixture predates the field"
+        );
         let r: RunResult = serde_json::from_str(&json).unwrap();
         assert!(r.pull_held);
         assert_eq!(r.stopped_reason, None);

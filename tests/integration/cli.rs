@@ -259,5 +259,8 @@ fn run_of_a_wheel_that_cannot_hold_12_n_is_a_result_with_exit_0_and_pull_held_fa
     assert_eq!(result["ended_by"], "dragged_back");
     assert!(result["slip"].as_f64().unwrap() > 1.0, "{}", result["slip"]);
     assert!(result["stopped_reason"].as_str().unwrap().contains("12 N"));
-    assert!(dir.join("plots/slip.svg").exists(), "the run's files are written");
+    assert!(
+        dir.join("plots/slip.svg").exists(),
+        "the run's files are written"
+    );
 }

@@ -166,7 +166,8 @@ mod tests {
     }
 
     #[test]
-    fn a_disc_driven_into_a_wall_far_beyond_the_springs_capacity_stays_within_half_a_radius_of_it() {
+    fn a_disc_driven_into_a_wall_far_beyond_the_springs_capacity_stays_within_half_a_radius_of_it()
+    {
         let (r, kn) = (0.002, 1.0e4);
         // 1000·kn·r: the spring would need an overlap of a thousand radii to hold it, and one
         // step of it moves a free disc some 50 radii
