@@ -45,7 +45,7 @@ use crate::dem::{Disc, World};
 
 use super::body::{WheelBody, WheelRecord, NO_LUG};
 use super::hold::{DragBack, HoldLimits};
-use super::measure::{Steady, StepReadings};
+use super::measure::{LugForceBin, Steady, StepReadings};
 use super::placement::{place, Surface, SINKAGE_HALF_WIDTH_M};
 use super::polygon::P2;
 use super::run::{
@@ -470,48 +470,7 @@ impl<'a> WheelPass<'a> {
             }
         }
         let lug_forces = window.distribution();
-        let bad_sample = self.series.iter().position(|s| {
-            [
-                s.time_s,
-                s.x_m,
-                s.y_m,
-                s.speed_m_s,
-                s.slip,
-                s.sinkage_m,
-                s.net_traction_n,
-                s.vertical_n,
-                s.drive_torque_nm,
-            ]
-            .iter()
-            .any(|v| !v.is_finite())
-        });
-        let bad_bin = lug_forces.iter().position(|b| {
-            [
-                b.radial_n,
-                b.tangential_n,
-                b.horizontal_n,
-                b.vertical_n,
-                b.thrust_n,
-                b.rolling_resistance_n,
-            ]
-            .iter()
-            .any(|v| !v.is_finite())
-        });
-        if let Some(i) = bad_sample {
-            return Err(RunError::NotFinite {
-                figure: "time_series",
-                reason: format!("sample {i} holds a non-finite force or motion"),
-            });
-        }
-        if let Some(i) = bad_bin {
-            return Err(RunError::NotFinite {
-                figure: "lug_forces",
-                reason: format!(
-                    "the band at {} ° holds a non-finite force",
-                    lug_forces[i].angle_deg
-                ),
-            });
-        }
+        check_series_and_bands(&self.series, &lug_forces)?;
         let meaningful_figures = m.meaningful_figures(
             window.lug_passages(self.dt, self.omega, shape.pitch_rad()),
             self.static_end.is_some(),
@@ -573,6 +532,54 @@ impl<'a> WheelPass<'a> {
             shape: shape.clone(),
         })
     }
+}
+
+/// The time series and the lug force bands, checked finite: defence in depth behind the blow-up
+/// checks, so that a result never holds a NaN.
+fn check_series_and_bands(series: &[Sample], bands: &[LugForceBin]) -> Result<(), RunError> {
+    let bad_sample = series.iter().position(|s| {
+        [
+            s.time_s,
+            s.x_m,
+            s.y_m,
+            s.speed_m_s,
+            s.slip,
+            s.sinkage_m,
+            s.net_traction_n,
+            s.vertical_n,
+            s.drive_torque_nm,
+        ]
+        .iter()
+        .any(|v| !v.is_finite())
+    });
+    let bad_bin = bands.iter().position(|b| {
+        [
+            b.radial_n,
+            b.tangential_n,
+            b.horizontal_n,
+            b.vertical_n,
+            b.thrust_n,
+            b.rolling_resistance_n,
+        ]
+        .iter()
+        .any(|v| !v.is_finite())
+    });
+    if let Some(i) = bad_sample {
+        return Err(RunError::NotFinite {
+            figure: "time_series",
+            reason: format!("sample {i} holds a non-finite force or motion"),
+        });
+    }
+    if let Some(i) = bad_bin {
+        return Err(RunError::NotFinite {
+            figure: "lug_forces",
+            reason: format!(
+                "the band at {} ° holds a non-finite force",
+                bands[i].angle_deg
+            ),
+        });
+    }
+    Ok(())
 }
 
 #[cfg(test)]
