@@ -1,4 +1,9 @@
 //! A sweep's tables and plots: pull–slip and sinkage–pull per lug, and the lug comparison.
+//!
+//! A point whose wheel could not hold its pull is a result, marked as such: `pull_held` false in
+//! sweep.csv, "not held" in table.md (with the drag-back and the slip of the short pass, not the
+//! lug's partial figures), its own "… not held" series in the pull–slip and sinkage–pull plots, a
+//! gap in the lug bars. table.md ends with the largest pull each lug held.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -6,7 +11,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 use crate::render::{grouped_bar_chart_svg, line_chart_svg, Chart, Series};
-use crate::wheel::sweep::Row;
+use crate::wheel::sweep::{held_pulls, Row};
 
 /// The rows as CSV.
 pub fn rows_csv(rows: &[Row]) -> String {
@@ -19,6 +24,17 @@ pub fn rows_table(rows: &[Row]) -> String {
         "| lug | pull (N) | slip | sinkage (mm) | thrust T (N) | rolling resistance R (N) | tractive force F (N) | F/T |\n|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
+        if !r.pull_held {
+            let _ = writeln!(
+                s,
+                "| {} | {} | not held: dragged back {:.3} m, slip {:.2} | | | | | |",
+                r.lug,
+                r.pull_n,
+                r.dragged_back_m.unwrap_or(f64::NAN),
+                r.slip
+            );
+            continue;
+        }
         let _ = writeln!(
             s,
             "| {} | {} | {:.3} ± {:.3} | {:.1} ± {:.1} | {:.3} | {:.3} | {:.3} | {:.0}% |",
@@ -33,6 +49,21 @@ pub fn rows_table(rows: &[Row]) -> String {
             r.tractive_force_n,
             100.0 * r.tractive_efficiency
         );
+    }
+    if rows.iter().any(|r| !r.pull_held) {
+        s.push_str(
+            "\n| lug | largest pull held (N) | smallest pull not held (N) |\n|---|---|---|\n",
+        );
+        let pull = |p: Option<f64>| p.map_or("none".to_string(), |p| p.to_string());
+        for h in held_pulls(rows) {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} |",
+                h.lug,
+                pull(h.largest_held_n),
+                pull(h.smallest_not_held_n)
+            );
+        }
     }
     s
 }
@@ -53,13 +84,27 @@ pub fn write(rows: &[Row], dir: &Path) -> Result<()> {
             lugs.push(r.lug.clone());
         }
     }
+    // per lug a series of the points it held, and one of those it did not (if any)
     let per_lug = |f: &dyn Fn(&Row) -> (f64, f64)| -> Vec<Series> {
-        lugs.iter()
-            .map(|l| Series {
-                name: l.clone(),
-                points: rows.iter().filter(|r| &r.lug == l).map(f).collect(),
-            })
-            .collect()
+        let mut series = Vec::new();
+        for l in &lugs {
+            for held in [true, false] {
+                let points: Vec<(f64, f64)> = rows
+                    .iter()
+                    .filter(|r| &r.lug == l && r.pull_held == held)
+                    .map(f)
+                    .collect();
+                if !points.is_empty() {
+                    let name = if held {
+                        l.clone()
+                    } else {
+                        format!("{l} not held")
+                    };
+                    series.push(Series { name, points });
+                }
+            }
+        }
+        series
     };
     let pulls: Vec<f64> = {
         let mut p: Vec<f64> = rows.iter().map(|r| r.pull_n).collect();
@@ -91,21 +136,36 @@ pub fn write(rows: &[Row], dir: &Path) -> Result<()> {
     }
     for pull in pulls {
         let at: Vec<&Row> = rows.iter().filter(|r| r.pull_n == pull).collect();
-        let cats: Vec<String> = at.iter().map(|r| r.lug.clone()).collect();
+        let cats: Vec<String> = at
+            .iter()
+            .map(|r| {
+                if r.pull_held {
+                    r.lug.clone()
+                } else {
+                    format!("{} (not held)", r.lug)
+                }
+            })
+            .collect();
+        // a wheel that did not hold has no lug passage figures to compare: a gap
+        let bar = |r: &&Row, v: f64| if r.pull_held { v } else { f64::NAN };
         let groups = vec![
             (
                 "thrust T".to_string(),
-                at.iter().map(|r| r.thrust_n).collect(),
+                at.iter().map(|r| bar(r, r.thrust_n)).collect(),
             ),
             (
                 "rolling resistance R".to_string(),
-                at.iter().map(|r| r.rolling_resistance_n).collect(),
+                at.iter().map(|r| bar(r, r.rolling_resistance_n)).collect(),
             ),
             (
                 "tractive force F".to_string(),
-                at.iter().map(|r| r.tractive_force_n).collect(),
+                at.iter().map(|r| bar(r, r.tractive_force_n)).collect(),
             ),
         ];
+        if at.iter().all(|r| !r.pull_held) {
+            // no lug held this pull: nothing to draw
+            continue;
+        }
         write(
             &format!("plots/lugs_at_{pull}N.svg"),
             grouped_bar_chart_svg(
@@ -117,4 +177,76 @@ pub fn write(rows: &[Row], dir: &Path) -> Result<()> {
         )?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(lug: &str, pull_n: f64, pull_held: bool) -> Row {
+        Row {
+            lug: lug.into(),
+            pull_n,
+            slip: if pull_held { 0.25 } else { 2.28 },
+            slip_std: 0.05,
+            sinkage_m: 0.012,
+            sinkage_std_m: 0.001,
+            thrust_n: 7.0,
+            rolling_resistance_n: 0.5,
+            tractive_force_n: 6.5,
+            tractive_efficiency: 6.5 / 7.0,
+            net_traction_n: pull_n,
+            pull_held,
+            dragged_back_m: (!pull_held).then_some(0.0389),
+        }
+    }
+
+    #[test]
+    fn a_point_not_held_is_marked_in_the_table_and_csv_and_the_table_gives_the_largest_pull_held() {
+        let rows = [
+            row("type-1", 6.0, true),
+            row("type-1", 12.0, false),
+            row("type-3", 6.0, true),
+        ];
+        let t = rows_table(&rows);
+        assert!(
+            t.contains("| type-1 | 12 | not held: dragged back 0.039 m, slip 2.28 |"),
+            "{t}"
+        );
+        assert!(t.contains("| type-1 | 6 | 0.250 ± 0.050 |"), "{t}");
+        assert!(t.contains("| type-1 | 6 | 12 |"), "{t}");
+        assert!(t.contains("| type-3 | 6 | none |"), "{t}");
+        let csv = rows_csv(&rows);
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        let col = header.iter().position(|h| *h == "pull_held").unwrap();
+        let held: Vec<&str> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(col).unwrap())
+            .collect();
+        assert_eq!(held, ["true", "false", "true"]);
+    }
+
+    #[test]
+    fn a_sweep_where_every_point_held_has_no_held_pulls_table() {
+        let t = rows_table(&[row("type-1", 6.0, true)]);
+        assert!(!t.contains("largest pull held"), "{t}");
+    }
+
+    #[test]
+    fn the_points_not_held_are_their_own_series_in_the_plots_and_a_gap_in_the_bars() {
+        let dir = tempfile::tempdir().unwrap();
+        let rows = [
+            row("type-1", 6.0, true),
+            row("type-1", 9.0, true),
+            row("type-1", 12.0, false),
+            row("type-3", 12.0, true),
+        ];
+        write(&rows, dir.path()).unwrap();
+        let read = |f: &str| std::fs::read_to_string(dir.path().join(f)).unwrap();
+        assert!(read("plots/pull_slip.svg").contains("type-1 not held"));
+        assert!(read("plots/sinkage_pull.svg").contains("type-1 not held"));
+        assert!(read("plots/lugs_at_12N.svg").contains("type-1 (not held)"));
+        assert!(!read("plots/lugs_at_6N.svg").contains("not held"));
+    }
 }

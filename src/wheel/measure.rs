@@ -27,8 +27,31 @@
 //!   efficiency F/T.
 //! * the lugs' shares plus the rim's horizontal force add up to the wheel's net traction; the
 //!   result reports both sides of that sum, summed independently.
+//!
+//! # The means, and when they are not figures
+//! Every figure is the mean over the window's steps of its per-step value (standard deviations
+//! from Σx and Σx²), F/T = mean F / mean T, and the power efficiency P·v/(T_drive·ω) from the mean
+//! speed and drive torque. They are checked before they become a result ([`Steady::means`]): a
+//! non-finite figure is an error naming it and the reason — the window held no step (so no lug
+//! passage either), or the lugs' mean thrust is 0 N (no lug pushed on the soil: F/T undefined).
+//!
+//! The power efficiency is not a figure of a wheel that takes no drive power: with a mean drive
+//! torque ≤ 0 N·m (a towed or over-run wheel, slip < 0 in mode `slip`: the soil turns it) it is
+//! reported as 0 and left out of `meaningful_figures` — a result all the same, since its slip,
+//! pull, torque and lug forces are what such a run is for (at slip −0.1 on quick-standard the
+//! torque is −0.02 N·m).
+//!
+//! A lug's passage figures (T, R, F, F/T, the force distribution) equal a lug's mean over its
+//! passage only over whole passages; over less than one they are means over part of a passage
+//! and the result says so (`meaningful_figures`, [`MEANINGFUL_WITHOUT_A_PASSAGE`]). Slip (the
+//! mean of 1 − v/(ω·R) is 1 − Δx/(ω·R·Δt) over any window), sinkage and the wheel's forces are
+//! means over any window. Only for a wheel that could not hold its pull, whose short pass is a
+//! result all the same, an F/T left undefined by a zero thrust is reported as 0 (it is not among
+//! the meaningful figures then).
 
 use serde::{Deserialize, Serialize};
+
+use super::geometry::WheelShape;
 
 /// Angle bins of the lug force distributions (degrees): [−90°, 90°) in 2° bins.
 pub const BIN_DEG: f64 = 2.0;
@@ -115,6 +138,138 @@ impl Steady {
         (thrust, rolling)
     }
 
+    /// Adds one driven step: each lug's reaction `lug_force[k]` (world frame) at the wheel's turn
+    /// `theta_rad`, and the wheel's readings.
+    pub fn add_step(
+        &mut self,
+        shape: &WheelShape,
+        theta_rad: f64,
+        lug_force: &[[f64; 2]],
+        r: &StepReadings,
+    ) {
+        self.steps += 1;
+        for (k, lf) in lug_force.iter().enumerate() {
+            let alpha = shape.lug_direction_rad(k, theta_rad);
+            let phi = shape.lug_angle_from_bdc_rad(k, theta_rad);
+            let (tk, rk) = self.add_lug(*lf, alpha, phi);
+            self.thrust += tk;
+            self.rolling += rk;
+        }
+        self.net_traction += r.net_traction_n;
+        self.rim_traction += r.rim_traction_n;
+        self.vertical += r.vertical_n;
+        self.torque += r.drive_torque_nm;
+        self.slip[0] += r.slip;
+        self.slip[1] += r.slip * r.slip;
+        self.sinkage[0] += r.sinkage_m;
+        self.sinkage[1] += r.sinkage_m * r.sinkage_m;
+        self.sinkage_bed_mean[0] += r.sinkage_bed_mean_m;
+        self.sinkage_bed_mean[1] += r.sinkage_bed_mean_m * r.sinkage_bed_mean_m;
+        self.speed += r.speed_m_s;
+    }
+
+    /// Lug passages in the window: its steps of `dt_s` turned at `omega_rad_s`, over the pitch.
+    pub fn lug_passages(&self, dt_s: f64, omega_rad_s: f64, pitch_rad: f64) -> f64 {
+        self.steps as f64 * dt_s * omega_rad_s / pitch_rad
+    }
+
+    /// The window's means (module docs), with `pull_n` the applied pull in mode `pull` (`None` in
+    /// mode `slip`: the drawbar pull is the net traction) and the wheel turning at `omega_rad_s`.
+    /// `short_pass_result`: the pass is a result however short (a wheel dragged back), so an F/T
+    /// left undefined by a zero thrust is 0. Refuses the first non-finite figure, in result.json
+    /// order.
+    pub fn means(
+        &self,
+        pull_n: Option<f64>,
+        omega_rad_s: f64,
+        short_pass_result: bool,
+    ) -> Result<Means, NotFinite> {
+        let n = self.steps.max(1) as f64;
+        let (slip, slip_std) = mean_std(self.slip, self.steps);
+        let (sinkage_m, sinkage_std_m) = mean_std(self.sinkage, self.steps);
+        let (sinkage_bed_mean_m, _) = mean_std(self.sinkage_bed_mean, self.steps);
+        let thrust_n = self.thrust / n;
+        let rolling_resistance_n = self.rolling / n;
+        let tractive_force_n = thrust_n - rolling_resistance_n;
+        let net_traction_n = self.net_traction / n;
+        let speed_m_s = self.speed / n;
+        let drive_torque_nm = self.torque / n;
+        let pull_n = pull_n.unwrap_or(net_traction_n);
+        let tractive_efficiency = if thrust_n != 0.0 {
+            tractive_force_n / thrust_n
+        } else if short_pass_result {
+            0.0
+        } else {
+            f64::NAN
+        };
+        let m = Means {
+            slip,
+            slip_std,
+            sinkage_m,
+            sinkage_std_m,
+            sinkage_bed_mean_m,
+            thrust_n,
+            rolling_resistance_n,
+            tractive_force_n,
+            tractive_efficiency,
+            net_traction_n,
+            rim_traction_n: self.rim_traction / n,
+            pull_n,
+            vertical_reaction_n: self.vertical / n,
+            drive_torque_nm,
+            speed_m_s,
+            power_efficiency: if drive_torque_nm > 0.0 {
+                pull_n * speed_m_s / (drive_torque_nm * omega_rad_s)
+            } else {
+                0.0
+            },
+            power_defined: drive_torque_nm > 0.0,
+        };
+        let figures = [
+            ("slip", m.slip),
+            ("slip_std", m.slip_std),
+            ("sinkage_m", m.sinkage_m),
+            ("sinkage_std_m", m.sinkage_std_m),
+            ("sinkage_bed_mean_m", m.sinkage_bed_mean_m),
+            ("lug.thrust_n", m.thrust_n),
+            ("lug.rolling_resistance_n", m.rolling_resistance_n),
+            ("lug.tractive_force_n", m.tractive_force_n),
+            ("lug.tractive_efficiency", m.tractive_efficiency),
+            ("wheel.net_traction_n", m.net_traction_n),
+            ("wheel.rim_traction_n", m.rim_traction_n),
+            ("wheel.pull_n", m.pull_n),
+            ("wheel.vertical_reaction_n", m.vertical_reaction_n),
+            ("wheel.drive_torque_nm", m.drive_torque_nm),
+            ("wheel.speed_m_s", m.speed_m_s),
+            ("wheel.power_efficiency", m.power_efficiency),
+        ];
+        match figures.into_iter().find(|(_, v)| !v.is_finite()) {
+            None => Ok(m),
+            Some((figure, _)) => Err(NotFinite {
+                figure,
+                reason: self.why_not_finite(figure, &m),
+            }),
+        }
+    }
+
+    /// Why `figure` of `m` is not finite.
+    fn why_not_finite(&self, figure: &str, m: &Means) -> String {
+        if self.steps == 0 {
+            return "the measuring window held no step, so no lug passage: the pass ended before \
+                    its transient did"
+                .into();
+        }
+        match figure {
+            "lug.tractive_efficiency" if m.thrust_n == 0.0 => format!(
+                "the lugs' mean thrust over the measuring window ({} step{}) is 0 N: no lug pushed \
+                 on the soil (the window held no lug passage), so F/T is undefined",
+                self.steps,
+                if self.steps == 1 { "" } else { "s" }
+            ),
+            _ => "a non-finite force or motion entered the measuring window's sums".into(),
+        }
+    }
+
     /// The mean distributions, bins with samples only.
     pub fn distribution(&self) -> Vec<LugForceBin> {
         self.bins
@@ -136,6 +291,149 @@ impl Steady {
             })
             .collect()
     }
+}
+
+/// The figures of a window, by their result.json paths, in result.json order.
+pub const FIGURES: [&str; 17] = [
+    "slip",
+    "slip_std",
+    "sinkage_m",
+    "sinkage_std_m",
+    "sinkage_bed_mean_m",
+    "lug.thrust_n",
+    "lug.rolling_resistance_n",
+    "lug.tractive_force_n",
+    "lug.tractive_efficiency",
+    "wheel.net_traction_n",
+    "wheel.rim_traction_n",
+    "wheel.lugs_plus_rim_n",
+    "wheel.pull_n",
+    "wheel.vertical_reaction_n",
+    "wheel.drive_torque_nm",
+    "wheel.speed_m_s",
+    "wheel.power_efficiency",
+];
+
+/// The window's figures that are means over any window (result.json paths): what stays meaningful
+/// when the window holds less than one lug passage (with the static phase's figures, which do not
+/// depend on the window).
+pub const MEANINGFUL_WITHOUT_A_PASSAGE: [&str; 13] = [
+    "slip",
+    "slip_std",
+    "sinkage_m",
+    "sinkage_std_m",
+    "sinkage_bed_mean_m",
+    "wheel.net_traction_n",
+    "wheel.rim_traction_n",
+    "wheel.lugs_plus_rim_n",
+    "wheel.pull_n",
+    "wheel.vertical_reaction_n",
+    "wheel.drive_torque_nm",
+    "wheel.speed_m_s",
+    "wheel.power_efficiency",
+];
+
+/// One driven step's readings of the wheel, as they are summed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReadings {
+    /// Horizontal force of the soil on the wheel (N).
+    pub net_traction_n: f64,
+    /// Horizontal force on the rim alone (N).
+    pub rim_traction_n: f64,
+    /// Vertical force of the soil on the wheel (N).
+    pub vertical_n: f64,
+    /// Drive torque (N·m).
+    pub drive_torque_nm: f64,
+    /// Slip 1 − v/(ω·R).
+    pub slip: f64,
+    /// Sinkage, local definition (m).
+    pub sinkage_m: f64,
+    /// Sinkage below the bed-mean surface (m).
+    pub sinkage_bed_mean_m: f64,
+    /// Forward speed (m/s).
+    pub speed_m_s: f64,
+}
+
+/// The means of a window, checked finite ([`Steady::means`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Means {
+    /// Slip and its standard deviation.
+    pub slip: f64,
+    /// See `slip`.
+    pub slip_std: f64,
+    /// Sinkage (m), local definition, and its standard deviation (m).
+    pub sinkage_m: f64,
+    /// See `sinkage_m`.
+    pub sinkage_std_m: f64,
+    /// Sinkage below the bed-mean surface (m).
+    pub sinkage_bed_mean_m: f64,
+    /// A single lug's thrust T (N).
+    pub thrust_n: f64,
+    /// A single lug's rolling resistance R (N).
+    pub rolling_resistance_n: f64,
+    /// A single lug's tractive force F = T − R (N).
+    pub tractive_force_n: f64,
+    /// F/T.
+    pub tractive_efficiency: f64,
+    /// Net traction (N).
+    pub net_traction_n: f64,
+    /// Rim traction (N).
+    pub rim_traction_n: f64,
+    /// Drawbar pull: the applied pull (mode `pull`) or the net traction (mode `slip`) (N).
+    pub pull_n: f64,
+    /// Vertical reaction (N).
+    pub vertical_reaction_n: f64,
+    /// Drive torque (N·m).
+    pub drive_torque_nm: f64,
+    /// Forward speed (m/s).
+    pub speed_m_s: f64,
+    /// P·v/(T_drive·ω); 0 when the drive torque is ≤ 0 (`power_defined` false).
+    pub power_efficiency: f64,
+    /// Whether the wheel took drive power (mean drive torque > 0), so that the power efficiency
+    /// is a figure.
+    pub power_defined: bool,
+}
+
+impl Means {
+    /// `meaningful_figures` of the result (module docs): `None` when every figure is meaningful,
+    /// else those that are, with the static phase's when the pass had one; `lug_passages` those of
+    /// the window.
+    pub fn meaningful_figures(&self, lug_passages: f64, static_phase: bool) -> Option<Vec<String>> {
+        let partial = lug_passages < 1.0;
+        if !partial && self.power_defined {
+            return None;
+        }
+        let mut list: Vec<String> = if partial {
+            MEANINGFUL_WITHOUT_A_PASSAGE
+                .iter()
+                .map(|f| f.to_string())
+                .collect()
+        } else {
+            FIGURES.iter().map(|f| f.to_string()).collect()
+        };
+        if !partial {
+            list.push("lug_forces".into());
+        }
+        if !self.power_defined {
+            list.retain(|f| f != "wheel.power_efficiency");
+        }
+        if static_phase {
+            list.extend([
+                "static_sinkage_m".into(),
+                "static_vertical_reaction_n".into(),
+            ]);
+        }
+        Some(list)
+    }
+}
+
+/// A figure that came out non-finite, and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NotFinite {
+    /// Its result.json path.
+    pub figure: &'static str,
+    /// Why.
+    pub reason: String,
 }
 
 /// Mean and standard deviation from Σx and Σx² over n samples.
@@ -174,6 +472,110 @@ mod tests {
         assert_eq!(d.len(), 1);
         assert!((d[0].angle_deg - 31.0).abs() < 1e-12);
         assert!((d[0].horizontal_n + 1.0).abs() < 1e-12);
+    }
+
+    fn readings(torque: f64) -> StepReadings {
+        StepReadings {
+            net_traction_n: 2.0,
+            rim_traction_n: 0.5,
+            vertical_n: 8.0,
+            drive_torque_nm: torque,
+            slip: 0.3,
+            sinkage_m: 0.01,
+            sinkage_bed_mean_m: 0.011,
+            speed_m_s: 0.2,
+        }
+    }
+
+    fn wheel() -> WheelShape {
+        WheelShape::new(
+            0.21,
+            20,
+            crate::wheel::lug::LugShape::builtin("type-1").unwrap(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn a_window_with_no_step_is_refused_naming_slip_as_holding_no_lug_passage() {
+        let e = Steady::new().means(Some(6.0), 1.4, false).unwrap_err();
+        assert_eq!(e.figure, "slip");
+        assert!(
+            e.reason.contains("held no step, so no lug passage"),
+            "{}",
+            e.reason
+        );
+        // a wheel dragged back is a result only if something was measured
+        let e = Steady::new().means(Some(6.0), 1.4, true).unwrap_err();
+        assert_eq!(e.figure, "slip");
+    }
+
+    #[test]
+    fn a_window_where_no_lug_touched_the_soil_refuses_tractive_efficiency_unless_dragged_back() {
+        let mut s = Steady::new();
+        // no lug force: the lugs' thrust is exactly 0 N
+        s.add_step(&wheel(), 0.0, &[[0.0; 2]; 20], &readings(0.3));
+        let e = s.means(Some(6.0), 1.4, false).unwrap_err();
+        assert_eq!(e.figure, "lug.tractive_efficiency");
+        assert!(
+            e.reason.contains("mean thrust") && e.reason.contains("0 N"),
+            "{}",
+            e.reason
+        );
+        let m = s.means(Some(6.0), 1.4, true).unwrap();
+        assert_eq!(
+            m.tractive_efficiency, 0.0,
+            "documented value of a short dragged-back pass"
+        );
+    }
+
+    #[test]
+    fn a_wheel_that_takes_no_drive_power_has_power_efficiency_0_and_not_among_its_figures() {
+        let mut lugs = [[0.0; 2]; 20];
+        lugs[0] = [3.0, 0.0]; // lug 0 at bottom dead centre pushed forward: pure thrust
+        let mut s = Steady::new();
+        for _ in 0..20_000 {
+            s.add_step(&wheel(), 0.0, &lugs, &readings(-0.25));
+        }
+        let m = s.means(None, 1.4, false).unwrap();
+        assert_eq!((m.power_efficiency, m.power_defined), (0.0, false));
+        // 20,000 steps of 1e-4 s at 1.4 rad/s: 8.9 passages, so only the power is left out
+        let f = m.meaningful_figures(s.lug_passages(1e-4, 1.4, 0.1 * std::f64::consts::PI), false);
+        let f = f.unwrap();
+        assert!(!f.iter().any(|f| f == "wheel.power_efficiency"));
+        assert!(
+            f.iter().any(|f| f == "lug.tractive_efficiency") && f.iter().any(|f| f == "lug_forces")
+        );
+        assert_eq!(f.len(), FIGURES.len());
+        let mut s = Steady::new();
+        s.add_step(&wheel(), 0.0, &lugs, &readings(0.25));
+        let m = s.means(Some(6.0), 1.4, false).unwrap();
+        // P·v/(T·ω) = 6·0.2/(0.25·1.4)
+        assert!((m.power_efficiency - 6.0 * 0.2 / (0.25 * 1.4)).abs() < 1e-12);
+        assert!((m.thrust_n - 3.0).abs() < 1e-12 && (m.tractive_efficiency - 1.0).abs() < 1e-12);
+        assert_eq!(
+            m.meaningful_figures(8.9, false),
+            None,
+            "every figure meaningful"
+        );
+        let f = m.meaningful_figures(0.5, true).unwrap();
+        assert!(!f.iter().any(|f| f.starts_with("lug")), "{f:?}");
+        assert!(f.iter().any(|f| f == "static_sinkage_m"));
+    }
+
+    #[test]
+    fn lug_passages_are_the_windows_turn_over_the_pitch() {
+        let mut s = Steady::new();
+        for _ in 0..10 {
+            s.add_step(&wheel(), 0.0, &[[0.0; 2]; 20], &readings(0.3));
+        }
+        // 10 steps of 1e-3 s at π/10 rad/s over a pitch of π/10: 0.01 passage
+        let p = s.lug_passages(
+            1e-3,
+            std::f64::consts::PI / 10.0,
+            std::f64::consts::PI / 10.0,
+        );
+        assert!((p - 0.01).abs() < 1e-12, "{p}");
     }
 
     #[test]

@@ -7,6 +7,7 @@ pub mod bounds;
 pub mod condition;
 pub mod cost;
 pub mod geometry;
+pub mod hold;
 pub mod lug;
 pub mod measure;
 pub mod pass;
