@@ -12,6 +12,10 @@
 --
 -- SQL cannot hash, so rows of earlier versions are back-filled from Rust when the store opens
 -- (src/store/backfill.rs), found through the two partial indexes.
+--
+-- `conditions` sums up the done jobs of each condition, so that listing the conditions reads one
+-- row per condition however many jobs there are: written with each finished job (in its
+-- transaction) and recomputed from `jobs` whenever the store opens.
 ALTER TABLE jobs
     ADD COLUMN condition_key            TEXT,
     ADD COLUMN condition_description    TEXT,
@@ -23,8 +27,23 @@ ALTER TABLE jobs
     ADD COLUMN steady_sinkage_m         DOUBLE PRECISION,
     ADD COLUMN figures_finite           BOOLEAN;
 
--- the comparison: the latest done, finite job of each lug under one condition, and the list of
--- conditions, both read from this index
+-- the comparison's table: the latest done, finite job of each lug under one condition, read from
+-- this index alone
 CREATE INDEX jobs_by_condition_key ON jobs (condition_key, status, figures_finite, lug_id, id);
 CREATE INDEX jobs_without_condition_key ON jobs (id) WHERE condition_key IS NULL;
 CREATE INDEX jobs_with_unread_figures ON jobs (id) WHERE status = 'done' AND figures_finite IS NULL;
+
+CREATE TABLE conditions (
+    condition_key   TEXT PRIMARY KEY,
+    -- as in `jobs` (the same for every job of a condition)
+    description     TEXT,
+    preset          TEXT,
+    mode            TEXT,
+    vertical_load_n DOUBLE PRECISION,
+    pull_n          DOUBLE PRECISION,
+    slip            DOUBLE PRECISION,
+    -- lugs with a done job, done jobs, done jobs whose figures are not all finite
+    lugs            BIGINT NOT NULL,
+    jobs            BIGINT NOT NULL,
+    left_out        BIGINT NOT NULL
+);

@@ -266,7 +266,7 @@ async fn answer(s: &AppState, q: &ComparisonQuery) -> Result<ComparisonAnswer, A
     let condition = query::condition(&s.store, &key)
         .await?
         .ok_or_else(|| ApiError::not_found("condition (no job has it)"))?;
-    let table = query::table(&s.store, &key).await?;
+    let table = query::table(&s.store, &condition).await?;
     Ok(ComparisonAnswer::Table(ComparisonTable {
         condition: condition.into(),
         rows: ranked(table.lines),

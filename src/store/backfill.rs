@@ -10,7 +10,7 @@
 //! logged and left NULL (its job is in no comparison); a result that does not read gets
 //! `figures_finite = FALSE` (left out of its comparison, and counted).
 
-use super::comparison::{figure_columns, Figures};
+use super::comparison::{figure_columns, Figures, SUMMARISE_ALL};
 use super::{on_backend, Store, StoreError};
 use crate::wheel::condition::{condition_key_of, describe_spec};
 use crate::wheel::spec::ScenarioSpec;
@@ -34,6 +34,9 @@ pub async fn run(store: &Store) -> Result<Filled, StoreError> {
     let mut filled = Filled::default();
     conditions(store, &mut filled).await?;
     figures(store, &mut filled).await?;
+    on_backend!(store, pool => {
+        sqlx::query(SUMMARISE_ALL).execute(pool).await?;
+    });
     if filled != Filled::default() {
         tracing::info!(
             "back-filled the condition of {} jobs ({} unreadable) and the figures of {}",

@@ -11,7 +11,10 @@
 //! * **The table** of a condition holds the latest done job of each lug whose figures are finite;
 //!   the done jobs whose figures are not are counted (`left_out`), never ranked, never a NaN.
 //! * **The list** of conditions: one line per condition that has a done job, optionally only those
-//!   of a preset, a vertical load and a pull.
+//!   of a preset, a vertical load and a pull, read from the table `conditions`, which sums up each
+//!   condition's done jobs (lugs, jobs, left out): written with every finished job, in its
+//!   transaction, and recomputed whenever the store opens. Listing costs one row per condition,
+//!   however many jobs there are.
 
 use serde::Deserialize;
 
@@ -144,27 +147,32 @@ pub struct ConditionInfo {
     pub lugs: i64,
     /// Its done jobs.
     pub jobs: i64,
+    /// Of those, the jobs whose figures are not all finite.
+    pub left_out: i64,
 }
 
-/// A row of the conditions' aggregate (see [`CONDITION_COLUMNS`]).
+/// A row of `conditions` (see [`SUMMARY_COLUMNS`]).
 type ConditionRow = (
-    Option<String>,
+    String,
     Option<String>,
     Option<String>,
     Option<String>,
     Option<f64>,
     Option<f64>,
     Option<f64>,
+    i64,
     i64,
     i64,
 );
 
+/// A condition from its row; None for a row that lacks what every insert writes (a foreign
+/// write), which is then not shown rather than shown half.
 fn condition_info(r: ConditionRow) -> Option<ConditionInfo> {
-    let (key, description, preset, mode, load, pull, slip, lugs, jobs) = r;
+    let (key, description, preset, mode, load, pull, slip, lugs, jobs, left_out) = r;
     let mode = mode?;
     let slip_mode = mode == "slip";
     Some(ConditionInfo {
-        key: key?,
+        key,
         description: description.unwrap_or_default(),
         preset: preset?,
         vertical_load_n: load?,
@@ -173,31 +181,55 @@ fn condition_info(r: ConditionRow) -> Option<ConditionInfo> {
         mode,
         lugs,
         jobs,
+        left_out,
     })
 }
 
-/// The aggregate of a condition's jobs (preset, mode, load, pull and slip are the same for every
-/// job of a condition, being part of its key); lugs and jobs count done jobs only.
-macro_rules! condition_columns {
+/// The columns of `conditions`, in the order of [`ConditionRow`].
+macro_rules! summary_columns {
     () => {
-        "condition_key, MIN(condition_description), MIN(preset), MIN(mode), \
-         MIN(vertical_load_n), MIN(pull_n), MIN(slip), \
-         COUNT(DISTINCT CASE WHEN status = 'done' THEN lug_id END), \
-         COALESCE(SUM(CASE WHEN status = 'done' THEN 1 ELSE 0 END), 0)"
+        "condition_key, description, preset, mode, vertical_load_n, pull_n, slip, lugs, jobs, \
+         left_out"
     };
 }
+
+/// Writes the `conditions` row of the done jobs that `$where` selects (on `jobs`), replacing the
+/// one there: preset, mode, load, pull and slip are the same for every job of a condition (they
+/// are part of its key); the counts are recomputed from the condition index.
+macro_rules! summarise {
+    ($where:expr) => {
+        concat!(
+            "INSERT INTO conditions (",
+            summary_columns!(),
+            ") SELECT condition_key, MIN(condition_description), MIN(preset), MIN(mode), \
+             MIN(vertical_load_n), MIN(pull_n), MIN(slip), COUNT(DISTINCT lug_id), COUNT(*), \
+             SUM(CASE WHEN figures_finite IS NOT TRUE THEN 1 ELSE 0 END) \
+             FROM jobs WHERE status = 'done' AND ",
+            $where,
+            " GROUP BY condition_key \
+             ON CONFLICT (condition_key) DO UPDATE SET lugs = excluded.lugs, \
+             jobs = excluded.jobs, left_out = excluded.left_out"
+        )
+    };
+}
+
+/// The summary of the condition of job `$1`, written when it finishes (in the same transaction).
+pub(crate) const SUMMARISE_JOB: &str =
+    summarise!("condition_key = (SELECT condition_key FROM jobs WHERE id = $1)");
+
+/// Every condition's summary, recomputed when the store opens (after the back-fill): a job
+/// finished by an older version, which did not write it, is counted again.
+pub(crate) const SUMMARISE_ALL: &str = summarise!("condition_key IS NOT NULL");
 
 /// Every condition with a done job that `filter` matches, by preset, load and pull. A range
 /// (`BETWEEN want - tol AND want + tol`) rather than `abs(…) <= tol`, so an index can serve it.
 const CONDITIONS: &str = concat!(
     "SELECT ",
-    condition_columns!(),
-    " FROM jobs WHERE status = 'done' AND condition_key IS NOT NULL \
-     AND ($1 IS NULL OR preset = $1) \
+    summary_columns!(),
+    " FROM conditions WHERE ($1 IS NULL OR preset = $1) \
      AND ($2 IS NULL OR vertical_load_n BETWEEN $2 - $3 AND $2 + $3) \
      AND ($4 IS NULL OR pull_n BETWEEN $4 - $5 AND $4 + $5) \
-     GROUP BY condition_key \
-     ORDER BY MIN(preset), MIN(mode), MIN(vertical_load_n), MIN(pull_n), MIN(slip), condition_key"
+     ORDER BY preset, mode, vertical_load_n, pull_n, slip, condition_key"
 );
 
 /// How far a value may be from `want` and still match it.
@@ -205,7 +237,7 @@ fn tolerance(want: Option<f64>) -> Option<f64> {
     want.map(|w| 1e-9 * w.abs().max(1.0))
 }
 
-/// The conditions with a done job that `filter` matches.
+/// The conditions with a done job that `filter` matches: one row read per condition.
 pub async fn conditions(store: &Store, filter: &Filter) -> Result<Vec<ConditionInfo>, StoreError> {
     let rows: Vec<ConditionRow> = on_backend!(store, pool => {
         sqlx::query_as(CONDITIONS)
@@ -220,17 +252,28 @@ pub async fn conditions(store: &Store, filter: &Filter) -> Result<Vec<ConditionI
     Ok(rows.into_iter().filter_map(condition_info).collect())
 }
 
-/// The condition of `key`, if any job has it (done or not).
+/// The condition of `key`, if any job has it: its summary, or (no job of it is done yet) what one
+/// of its jobs says, with nothing counted.
 pub async fn condition(store: &Store, key: &str) -> Result<Option<ConditionInfo>, StoreError> {
     let row: Option<ConditionRow> = on_backend!(store, pool => {
-        sqlx::query_as(concat!(
+        let summary: Option<ConditionRow> = sqlx::query_as(concat!(
             "SELECT ",
-            condition_columns!(),
-            " FROM jobs WHERE condition_key = $1 GROUP BY condition_key"
+            summary_columns!(),
+            " FROM conditions WHERE condition_key = $1"
         ))
         .bind(key)
         .fetch_optional(pool)
-        .await?
+        .await?;
+        match summary {
+            Some(s) => Some(s),
+            None => sqlx::query_as(
+                "SELECT condition_key, condition_description, preset, mode, vertical_load_n, \
+                 pull_n, slip, 0, 0, 0 FROM jobs WHERE condition_key = $1 LIMIT 1",
+            )
+            .bind(key)
+            .fetch_optional(pool)
+            .await?,
+        }
     });
     Ok(row.and_then(condition_info))
 }
@@ -295,20 +338,15 @@ const LATEST_FINITE: &str = concat!(
      ORDER BY j.lug_id"
 );
 
-/// The done jobs of condition `$1` left out of its table.
-const LEFT_OUT: &str = "SELECT COUNT(*) FROM jobs WHERE condition_key = $1 AND status = 'done' \
-     AND figures_finite IS NOT TRUE";
-
-/// The table of condition `key`.
-pub async fn table(store: &Store, key: &str) -> Result<Table, StoreError> {
-    let (rows, left_out): (Vec<LineRow>, i64) = on_backend!(store, pool => {
-        let rows = sqlx::query_as(LATEST_FINITE)
-            .bind(key)
+/// The table of `condition` (from [`condition`] or [`conditions`]).
+pub async fn table(store: &Store, condition: &ConditionInfo) -> Result<Table, StoreError> {
+    let left_out = condition.left_out;
+    let rows: Vec<LineRow> = on_backend!(store, pool => {
+        sqlx::query_as(LATEST_FINITE)
+            .bind(&condition.key)
             .bind(true)
             .fetch_all(pool)
-            .await?;
-        let left_out = sqlx::query_scalar(LEFT_OUT).bind(key).fetch_one(pool).await?;
-        (rows, left_out)
+            .await?
     });
     let mut table = Table {
         lines: Vec::with_capacity(rows.len()),

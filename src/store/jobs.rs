@@ -13,7 +13,7 @@ use serde::Serialize;
 use sha2::{Digest, Sha256};
 use sqlx::FromRow;
 
-use super::comparison::{figure_columns, Figures};
+use super::comparison::{figure_columns, Figures, SUMMARISE_JOB};
 use super::lease::{work_table, LeaseTerms, WorkTable};
 use super::status::Status;
 use super::{on_backend, sql, Dialect, Sql, Store, StoreError};
@@ -299,7 +299,7 @@ const FINISH: Sql = sql!(
 ///
 /// The comparison's figures are copied from `result_json` into the job's row here, once
 /// ([`Figures::read`] reads six numbers and skips the rest of the text), so that the comparison
-/// never parses a result.
+/// never parses a result; and its condition's summary (lugs, jobs, left out) is written anew.
 pub async fn finish(
     store: &Store,
     id: i64,
@@ -341,6 +341,7 @@ pub async fn finish(
                 tx.rollback().await?;
                 return Err(StoreError::Corrupt(format!("job {id} already has a result")));
             }
+            sqlx::query(SUMMARISE_JOB).bind(id).execute(&mut *tx).await?;
             tx.commit().await?;
             true
         }

@@ -145,7 +145,7 @@ each_backend!(
             assert_eq!(found.len(), 1, "{url}: {found:?}");
             assert_eq!(found[0].key, condition_key(&scenario(12.0, 2.0)));
             assert_eq!((found[0].lugs, found[0].jobs), (2, 3));
-            let table = comparison::table(&store, &found[0].key).await.unwrap();
+            let table = comparison::table(&store, &found[0]).await.unwrap();
             let got: Vec<(i64, i64, f64)> = table
                 .lines
                 .iter()
@@ -218,7 +218,8 @@ each_backend!(
             corrupt(jobs::run_result(&store, done).await.map(|_| ()), done);
             // the comparison reads the figures copied when the job finished, never the JSON
             let key = condition_key(&scenario(8.0, 2.0));
-            let table = comparison::table(&store, &key).await.unwrap();
+            let c = comparison::condition(&store, &key).await.unwrap().unwrap();
+            let table = comparison::table(&store, &c).await.unwrap();
             assert_eq!(
                 table.lines.iter().map(|l| l.job_id).collect::<Vec<_>>(),
                 [done]
@@ -350,7 +351,7 @@ each_backend!(
             let found = comparison::conditions(&store, &cond).await.unwrap();
             assert_eq!(found.len(), 1, "{url}");
             assert_eq!(found[0].key, condition_key(&spec), "back-filled at open");
-            let table = comparison::table(&store, &found[0].key).await.unwrap();
+            let table = comparison::table(&store, &found[0]).await.unwrap();
             assert_eq!(
                 table.lines.iter().map(|r| r.job_id).collect::<Vec<_>>(),
                 vec![id]
@@ -405,12 +406,12 @@ each_backend!(
             let c = comparison::condition(&store, &key).await.unwrap();
             let all = comparison::conditions(&store, &Filter::default()).await;
             let c = c.unwrap_or_else(|| panic!("{url}: no job has condition {key}: {all:?}"));
-            assert_eq!((c.lugs, c.jobs), (2, 3), "{url}");
+            assert_eq!((c.lugs, c.jobs, c.left_out), (2, 3, 1), "{url}");
             assert_eq!(
                 c.description,
                 "quick-standard, pull mode, 9 N load, 3 N pull"
             );
-            let table = comparison::table(&store, &key).await.unwrap();
+            let table = comparison::table(&store, &c).await.unwrap();
             let lines: Vec<(&str, f64)> = table
                 .lines
                 .iter()
@@ -422,7 +423,9 @@ each_backend!(
             // a second open finds nothing left to fill and changes nothing
             store.close().await;
             let store = Store::open(&url).await.unwrap();
-            assert_eq!(comparison::table(&store, &key).await.unwrap(), table);
+            let again = comparison::condition(&store, &key).await.unwrap().unwrap();
+            assert_eq!(again, c);
+            assert_eq!(comparison::table(&store, &again).await.unwrap(), table);
             store.close().await;
         }
     }
