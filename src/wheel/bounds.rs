@@ -8,7 +8,9 @@
 //! 0.84 the packing a fill height assumes, N the lug count, R the rim radius and R_out the wheel's
 //! outer radius:
 //!
-//! * In pull mode, 0 ≤ pull ≤ the vertical load ([`MAX_TRACTION_COEFFICIENT`]).
+//! * In pull mode, 0 ≤ pull ≤ twice the vertical load ([`MAX_TRACTION_COEFFICIENT`]). A pull the
+//!   wheel cannot hold is a result (it is dragged back, [`super::hold`]), so the bound only keeps
+//!   out pulls whose verdict is foregone.
 //! * ω ∈ [1, 360] °/s, and the lug tip no faster than v_max = ½·sqrt(kn/(π·ρ·t)) (the least
 //!   kn/ρ of the bed): a disc of mass m = ρ·π·r²·t struck at v by a rigid face overlaps it by
 //!   δ = v·sqrt(m/kn) before it rebounds, so v_max is the speed at which δ reaches half a radius,
@@ -68,9 +70,10 @@ pub const MEASURING_PASSAGES: f64 = 1.0;
 /// Largest accepted vertical load and pull (N).
 pub const MAX_FORCE_N: f64 = 10_000.0;
 /// Largest pull over vertical load in pull mode. Soils give a driven wheel a net traction
-/// coefficient of 0.3–0.8; the DEM bin, whose walls hold the soil, does not stop there: a pull of
-/// 100 N on the quick bed's 40 N wheel ran "done" at slip 0.009 with F/T 109%.
-pub const MAX_TRACTION_COEFFICIENT: f64 = 1.0;
+/// coefficient of 0.3–0.8, so a pull above the load is one the wheel cannot hold — a result (the
+/// wheel is dragged back and the pass stops, [`super::hold`]), which the issue's 12 N on the 8 N
+/// quick-preliminary wheel must give; beyond twice the load that verdict is foregone.
+pub const MAX_TRACTION_COEFFICIENT: f64 = 2.0;
 
 /// Checks `v` is finite and in `[lo, hi]`, naming `path` and the range.
 fn within(path: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), SpecError> {
@@ -140,8 +143,8 @@ pub(super) fn wheel(s: &ScenarioSpec) -> Result<(), SpecError> {
             "wheel.pull_n",
             format!(
                 "a pull of {} N on a vertical load of {} N asks for a net traction coefficient \
-                 above {MAX_TRACTION_COEFFICIENT}; soils give a driven wheel 0.3–0.8, and in this \
-                 bin the walls would carry the rest: at most {} N",
+                 above {MAX_TRACTION_COEFFICIENT}; soils give a driven wheel 0.3–0.8, so it would \
+                 only be dragged back: at most {} N",
                 w.pull_n,
                 w.vertical_load_n,
                 MAX_TRACTION_COEFFICIENT * w.vertical_load_n

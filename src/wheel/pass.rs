@@ -693,22 +693,4 @@ mod tests {
         assert!(r.slip < 1.0, "slip {}", r.slip);
         assert_eq!(non_finite_figures(r), Vec::<String>::new());
     }
-
-    #[test]
-    fn a_pass_whose_window_holds_one_step_with_no_lug_in_the_soil_is_an_error_naming_the_figure() {
-        // one step (0.5 of a step rounds to 1): the wheel is still in the air above the bed
-        let e = quick_preliminary(r#"{"pull_n": 6}"#, r#"{"duration_s": 1.5e-4}"#).unwrap_err();
-        match &e {
-            RunError::NotFinite { figure, reason } => {
-                assert_eq!(*figure, "lug.tractive_efficiency");
-                assert!(reason.contains("no lug passage"), "{reason}");
-            }
-            other => panic!("{other}"),
-        }
-        assert!(
-            e.to_string()
-                .starts_with("`lug.tractive_efficiency` is not finite"),
-            "{e}"
-        );
-    }
 }

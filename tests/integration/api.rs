@@ -437,9 +437,9 @@ each_backend!(
     a_job_whose_simulation_fails_is_marked_failed_with_its_message_and_the_worker_goes_on,
     |url| async move {
         let t = spawn_app(url, 100).await;
-        // valid as a spec, but a smooth rim of friction 0.05 cannot carry a pull of 30 N: the
-        // wheel is dragged back off the bin before any steady part
-        let bad = r#"{"lug_id": 1, "wheel": {"lug_count": 0, "friction": 0.05, "pull_n": 30}, "duration_s": 0.35}"#;
+        // valid as a spec, but its bed cannot settle in the 0.05 s it is given: the simulation
+        // fails (a wheel that cannot hold its pull is a result now, not a failure)
+        let bad = r#"{"lug_id": 1, "soil": {"settle": {"min_time_s": 0.01, "max_time_s": 0.05}}, "duration_s": 0.35}"#;
         let (s, v, text) = t.call("POST", "/api/jobs", Some(bad)).await;
         assert_eq!(s, StatusCode::ACCEPTED, "{text}");
         let bad_id = v["id"].as_i64().unwrap();
@@ -456,7 +456,7 @@ each_backend!(
         let (_, v, _) = t.call("GET", &format!("/api/jobs/{bad_id}"), None).await;
         assert_eq!(v["status"], "failed");
         assert!(
-            v["error"].as_str().unwrap().contains("end of the bin"),
+            v["error"].as_str().unwrap().contains("did not settle"),
             "{}",
             v["error"]
         );

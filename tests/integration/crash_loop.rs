@@ -59,7 +59,7 @@ fn a_job_that_kills_its_server_five_times_ends_failed_and_the_server_stays_up() 
         .http(
             "POST",
             "/api/jobs",
-            Some(r#"{"lug_id": 2, "duration_s": 0.3}"#),
+            Some(r#"{"lug_id": 2, "duration_s": 0.35}"#),
         )
         .unwrap();
     assert_eq!(s, 202, "{other}");
