@@ -28,7 +28,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::ApiError;
 use super::AppState;
-use crate::store::comparison::{self as query, ConditionInfo, Filter};
+use crate::store::comparison::{self as query, ConditionInfo, Filter, Found, Selector};
 
 /// Which condition, and in what format.
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
@@ -234,7 +234,7 @@ async fn answer(s: &AppState, q: &ComparisonQuery) -> Result<ComparisonAnswer, A
             Some((*second).into()),
         ));
     }
-    let key = if let Some(key) = &q.condition {
+    let selector = if let Some(key) = &q.condition {
         if !(key.len() == 64 && key.bytes().all(|b| b.is_ascii_hexdigit())) {
             return Err(ApiError::invalid(
                 "invalid_query",
@@ -242,36 +242,31 @@ async fn answer(s: &AppState, q: &ComparisonQuery) -> Result<ComparisonAnswer, A
                 Some("condition".into()),
             ));
         }
-        key.to_ascii_lowercase()
+        Selector::Key(key.to_ascii_lowercase())
     } else if let Some(id) = q.job_id {
-        query::condition_of_job(&s.store, id)
-            .await?
-            .ok_or_else(|| ApiError::not_found(&format!("job {id}")))?
-            .ok_or_else(|| {
-                ApiError::invalid(
-                    "unknown_condition",
-                    format!("job {id}'s scenario no longer reads, so its condition is unknown"),
-                    Some("job_id".into()),
-                )
-            })?
+        Selector::Job(id)
     } else {
-        let mut conditions = query::conditions(&s.store, &filter).await?;
-        if filter.is_empty() || conditions.len() != 1 {
-            return Ok(ComparisonAnswer::Conditions(ConditionList {
-                conditions: conditions.into_iter().map(ConditionView::from).collect(),
-            }));
-        }
-        conditions.remove(0).key
+        Selector::Filter(filter)
     };
-    let condition = query::condition(&s.store, &key)
-        .await?
-        .ok_or_else(|| ApiError::not_found("condition (no job has it)"))?;
-    let table = query::table(&s.store, &condition).await?;
-    Ok(ComparisonAnswer::Table(ComparisonTable {
-        condition: condition.into(),
-        rows: ranked(table.lines),
-        left_out: table.left_out,
-    }))
+    Ok(match query::lookup(&s.store, &selector).await? {
+        Found::Table(condition, table) => ComparisonAnswer::Table(ComparisonTable {
+            condition: condition.into(),
+            rows: ranked(table.lines),
+            left_out: table.left_out,
+        }),
+        Found::Conditions(found) => ComparisonAnswer::Conditions(ConditionList {
+            conditions: found.into_iter().map(ConditionView::from).collect(),
+        }),
+        Found::UnknownCondition => return Err(ApiError::not_found("condition (no job has it)")),
+        Found::NoSuchJob => return Err(ApiError::not_found("job")),
+        Found::JobWithoutCondition => {
+            return Err(ApiError::invalid(
+                "unknown_condition",
+                "the job's scenario no longer reads, so its condition is unknown",
+                Some("job_id".into()),
+            ))
+        }
+    })
 }
 
 /// The lines by tractive efficiency, best first (ties by lug id), numbered from 1. Every figure

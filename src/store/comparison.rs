@@ -237,61 +237,6 @@ fn tolerance(want: Option<f64>) -> Option<f64> {
     want.map(|w| 1e-9 * w.abs().max(1.0))
 }
 
-/// The conditions with a done job that `filter` matches: one row read per condition.
-pub async fn conditions(store: &Store, filter: &Filter) -> Result<Vec<ConditionInfo>, StoreError> {
-    let rows: Vec<ConditionRow> = on_backend!(store, pool => {
-        sqlx::query_as(CONDITIONS)
-            .bind(filter.preset.as_deref())
-            .bind(filter.vertical_load_n)
-            .bind(tolerance(filter.vertical_load_n))
-            .bind(filter.pull_n)
-            .bind(tolerance(filter.pull_n))
-            .fetch_all(pool)
-            .await?
-    });
-    Ok(rows.into_iter().filter_map(condition_info).collect())
-}
-
-/// The condition of `key`, if any job has it: its summary, or (no job of it is done yet) what one
-/// of its jobs says, with nothing counted.
-pub async fn condition(store: &Store, key: &str) -> Result<Option<ConditionInfo>, StoreError> {
-    let row: Option<ConditionRow> = on_backend!(store, pool => {
-        let summary: Option<ConditionRow> = sqlx::query_as(concat!(
-            "SELECT ",
-            summary_columns!(),
-            " FROM conditions WHERE condition_key = $1"
-        ))
-        .bind(key)
-        .fetch_optional(pool)
-        .await?;
-        match summary {
-            Some(s) => Some(s),
-            None => sqlx::query_as(
-                "SELECT condition_key, condition_description, preset, mode, vertical_load_n, \
-                 pull_n, slip, 0, 0, 0 FROM jobs WHERE condition_key = $1 LIMIT 1",
-            )
-            .bind(key)
-            .fetch_optional(pool)
-            .await?,
-        }
-    });
-    Ok(row.and_then(condition_info))
-}
-
-/// The condition key of job `id`: None if there is no such job, Some(None) if its condition is
-/// not known (a row the back-fill could not read).
-pub async fn condition_of_job(
-    store: &Store,
-    id: i64,
-) -> Result<Option<Option<String>>, StoreError> {
-    Ok(on_backend!(store, pool => {
-        sqlx::query_scalar("SELECT condition_key FROM jobs WHERE id = $1")
-            .bind(id)
-            .fetch_optional(pool)
-            .await?
-    }))
-}
-
 /// A lug's line of the table: its latest done job with finite figures.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Line {
@@ -338,16 +283,115 @@ const LATEST_FINITE: &str = concat!(
      ORDER BY j.lug_id"
 );
 
-/// The table of `condition` (from [`condition`] or [`conditions`]).
-pub async fn table(store: &Store, condition: &ConditionInfo) -> Result<Table, StoreError> {
-    let left_out = condition.left_out;
-    let rows: Vec<LineRow> = on_backend!(store, pool => {
-        sqlx::query_as(LATEST_FINITE)
-            .bind(&condition.key)
+/// What the comparison is asked for.
+#[derive(Debug, Clone)]
+pub enum Selector {
+    /// A condition key: its table.
+    Key(String),
+    /// The condition of this job: its table.
+    Job(i64),
+    /// The table of the one condition the filter matches, or the list when it matches several or
+    /// none, or is empty.
+    Filter(Filter),
+}
+
+/// What the store found.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Found {
+    /// The table of one condition.
+    Table(ConditionInfo, Table),
+    /// The conditions to choose from, by preset, mode, load, pull and slip.
+    Conditions(Vec<ConditionInfo>),
+    /// No job has that condition key.
+    UnknownCondition,
+    /// There is no such job.
+    NoSuchJob,
+    /// The job's condition is not known (its scenario no longer reads, see [`super::backfill`]).
+    JobWithoutCondition,
+}
+
+/// The condition of `$1` from its summary.
+const SUMMARY: &str = concat!(
+    "SELECT ",
+    summary_columns!(),
+    " FROM conditions WHERE condition_key = $1"
+);
+
+/// The condition of `$1` from one of its jobs, when none is done yet (and so none counted).
+const UNCOUNTED: &str = "SELECT condition_key, condition_description, preset, mode, \
+     vertical_load_n, pull_n, slip, CAST(0 AS BIGINT), CAST(0 AS BIGINT), CAST(0 AS BIGINT) \
+     FROM jobs WHERE condition_key = $1 LIMIT 1";
+
+/// Answers `selector` on one connection of the pool, taken once: under load a request then waits
+/// for the database once, not once per statement. At most two statements, each served by an
+/// index or the summary: the condition (or the list), then the table's lines.
+pub async fn lookup(store: &Store, selector: &Selector) -> Result<Found, StoreError> {
+    on_backend!(store, pool => {
+        let mut c = pool.acquire().await?;
+        // the key asked for, and its condition when the list gave it already
+        let (key, listed) = match selector {
+            Selector::Key(key) => (key.clone(), None),
+            Selector::Job(id) => {
+                let key: Option<Option<String>> =
+                    sqlx::query_scalar("SELECT condition_key FROM jobs WHERE id = $1")
+                        .bind(id)
+                        .fetch_optional(&mut *c)
+                        .await?;
+                match key {
+                    None => return Ok(Found::NoSuchJob),
+                    Some(None) => return Ok(Found::JobWithoutCondition),
+                    Some(Some(key)) => (key, None),
+                }
+            }
+            Selector::Filter(filter) => {
+                let rows: Vec<ConditionRow> = sqlx::query_as(CONDITIONS)
+                    .bind(filter.preset.as_deref())
+                    .bind(filter.vertical_load_n)
+                    .bind(tolerance(filter.vertical_load_n))
+                    .bind(filter.pull_n)
+                    .bind(tolerance(filter.pull_n))
+                    .fetch_all(&mut *c)
+                    .await?;
+                let mut found: Vec<ConditionInfo> =
+                    rows.into_iter().filter_map(condition_info).collect();
+                if filter.is_empty() || found.len() != 1 {
+                    return Ok(Found::Conditions(found));
+                }
+                let info = found.remove(0);
+                (info.key.clone(), Some(info))
+            }
+        };
+        let info = match listed {
+            Some(info) => info,
+            None => {
+                let mut row: Option<ConditionRow> = sqlx::query_as(SUMMARY)
+                    .bind(&key)
+                    .fetch_optional(&mut *c)
+                    .await?;
+                if row.is_none() {
+                    row = sqlx::query_as(UNCOUNTED)
+                        .bind(&key)
+                        .fetch_optional(&mut *c)
+                        .await?;
+                }
+                match row.and_then(condition_info) {
+                    Some(info) => info,
+                    None => return Ok(Found::UnknownCondition),
+                }
+            }
+        };
+        let rows: Vec<LineRow> = sqlx::query_as(LATEST_FINITE)
+            .bind(&key)
             .bind(true)
-            .fetch_all(pool)
-            .await?
-    });
+            .fetch_all(&mut *c)
+            .await?;
+        let table = table_of(info.left_out, rows);
+        Ok(Found::Table(info, table))
+    })
+}
+
+/// The table from its lines' rows, with `left_out` done jobs counted out by the summary.
+fn table_of(left_out: i64, rows: Vec<LineRow>) -> Table {
     let mut table = Table {
         lines: Vec::with_capacity(rows.len()),
         left_out,
@@ -372,7 +416,7 @@ pub async fn table(store: &Store, condition: &ConditionInfo) -> Result<Table, St
             None => table.left_out += 1,
         }
     }
-    Ok(table)
+    table
 }
 
 #[cfg(test)]

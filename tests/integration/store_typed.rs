@@ -8,7 +8,7 @@
 use std::path::Path;
 use std::time::Duration;
 
-use lugdem::store::comparison::{self, Filter};
+use lugdem::store::comparison::{self, ConditionInfo, Filter, Found, Selector, Table};
 use lugdem::store::lease::{self, LeaseTerms};
 use lugdem::store::{jobs, Status, Store, StoreError};
 use lugdem::wheel::condition::condition_key;
@@ -95,6 +95,25 @@ fn result_json(scenario: &Scenario, marker: f64) -> String {
     v.to_string()
 }
 
+/// The table that `selector` finds; panics naming what was found instead.
+async fn found_table(store: &Store, selector: Selector) -> (ConditionInfo, Table) {
+    match comparison::lookup(store, &selector).await.unwrap() {
+        Found::Table(c, t) => (c, t),
+        other => panic!("{selector:?}: not a table but {other:?}"),
+    }
+}
+
+/// The conditions listed for `filter`; panics naming what was found instead.
+async fn listed(store: &Store, filter: &Filter) -> Vec<ConditionInfo> {
+    match comparison::lookup(store, &Selector::Filter(filter.clone()))
+        .await
+        .unwrap()
+    {
+        Found::Conditions(c) => c,
+        other => panic!("{filter:?}: not a list but {other:?}"),
+    }
+}
+
 /// Submits, claims and finishes `scenario` of lug `lug_id` with a result marked `marker`.
 async fn done_job(store: &Store, scenario: &Scenario, lug_id: i64, marker: f64) -> i64 {
     let (job, _) = jobs::submit(store, scenario, lug_id).await.unwrap();
@@ -141,11 +160,10 @@ each_backend!(
                 vertical_load_n: Some(12.0),
                 pull_n: Some(2.0),
             };
-            let found = comparison::conditions(&store, &cond).await.unwrap();
-            assert_eq!(found.len(), 1, "{url}: {found:?}");
-            assert_eq!(found[0].key, condition_key(&scenario(12.0, 2.0)));
-            assert_eq!((found[0].lugs, found[0].jobs), (2, 3));
-            let table = comparison::table(&store, &found[0]).await.unwrap();
+            // the filters match one condition: its table
+            let (found, table) = found_table(&store, Selector::Filter(cond.clone())).await;
+            assert_eq!(found.key, condition_key(&scenario(12.0, 2.0)), "{url}");
+            assert_eq!((found.lugs, found.jobs), (2, 3));
             let got: Vec<(i64, i64, f64)> = table
                 .lines
                 .iter()
@@ -163,16 +181,13 @@ each_backend!(
                 preset: Some("quick-linear".into()),
                 ..cond.clone()
             };
-            assert!(comparison::conditions(&store, &other_preset)
-                .await
-                .unwrap()
-                .is_empty());
+            assert!(listed(&store, &other_preset).await.is_empty());
             let any_load = Filter {
                 vertical_load_n: None,
                 ..cond.clone()
             };
             // (8, 2) and (12, 2): two conditions, listed apart, never one table
-            let found = comparison::conditions(&store, &any_load).await.unwrap();
+            let found = listed(&store, &any_load).await;
             let loads: Vec<f64> = found.iter().map(|c| c.vertical_load_n).collect();
             assert_eq!(loads, [8.0, 12.0], "{url}");
             store.close().await;
@@ -218,8 +233,7 @@ each_backend!(
             corrupt(jobs::run_result(&store, done).await.map(|_| ()), done);
             // the comparison reads the figures copied when the job finished, never the JSON
             let key = condition_key(&scenario(8.0, 2.0));
-            let c = comparison::condition(&store, &key).await.unwrap().unwrap();
-            let table = comparison::table(&store, &c).await.unwrap();
+            let (_, table) = found_table(&store, Selector::Key(key)).await;
             assert_eq!(
                 table.lines.iter().map(|l| l.job_id).collect::<Vec<_>>(),
                 [done]
@@ -348,10 +362,8 @@ each_backend!(
                 vertical_load_n: Some(11.5),
                 pull_n: Some(4.25),
             };
-            let found = comparison::conditions(&store, &cond).await.unwrap();
-            assert_eq!(found.len(), 1, "{url}");
-            assert_eq!(found[0].key, condition_key(&spec), "back-filled at open");
-            let table = comparison::table(&store, &found[0]).await.unwrap();
+            let (found, table) = found_table(&store, Selector::Filter(cond)).await;
+            assert_eq!(found.key, condition_key(&spec), "back-filled at open");
             assert_eq!(
                 table.lines.iter().map(|r| r.job_id).collect::<Vec<_>>(),
                 vec![id]
@@ -403,15 +415,12 @@ each_backend!(
 
             let store = Store::open(&url).await.unwrap();
             let key = condition_key(&spec);
-            let c = comparison::condition(&store, &key).await.unwrap();
-            let all = comparison::conditions(&store, &Filter::default()).await;
-            let c = c.unwrap_or_else(|| panic!("{url}: no job has condition {key}: {all:?}"));
+            let (c, table) = found_table(&store, Selector::Key(key.clone())).await;
             assert_eq!((c.lugs, c.jobs, c.left_out), (2, 3, 1), "{url}");
             assert_eq!(
                 c.description,
                 "quick-standard, pull mode, 9 N load, 3 N pull"
             );
-            let table = comparison::table(&store, &c).await.unwrap();
             let lines: Vec<(&str, f64)> = table
                 .lines
                 .iter()
@@ -423,9 +432,7 @@ each_backend!(
             // a second open finds nothing left to fill and changes nothing
             store.close().await;
             let store = Store::open(&url).await.unwrap();
-            let again = comparison::condition(&store, &key).await.unwrap().unwrap();
-            assert_eq!(again, c);
-            assert_eq!(comparison::table(&store, &again).await.unwrap(), table);
+            assert_eq!(found_table(&store, Selector::Key(key)).await, (c, table));
             store.close().await;
         }
     }

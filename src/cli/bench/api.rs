@@ -272,14 +272,15 @@ pub async fn api_load(requests: usize, cache_dir: std::path::PathBuf) -> Result<
             std::thread::spawn(move || read_comparison(addr, &paths, c, per_client, deadline))
         })
         .collect();
-    // the window in which both jobs ran, polled while the clients read
+    // the window in which both jobs ran, polled while the clients read (every 100 ms: the poll
+    // reads two jobs through the same store connection the clients wait for)
     let mut window: Option<(Instant, Instant)> = None;
     while clients.iter().any(|c| !c.is_finished()) {
         let now = Instant::now();
         if both_running().await? {
             window = Some((window.map_or(now, |w| w.0), now));
         }
-        tokio::time::sleep(Duration::from_millis(20)).await;
+        tokio::time::sleep(Duration::from_millis(100)).await;
     }
     stop.store(true, Ordering::Relaxed);
     let mut comparison = Vec::new();
