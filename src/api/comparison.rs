@@ -49,47 +49,6 @@ pub struct ComparisonQuery {
     pub format: Option<String>,
 }
 
-/// A condition: what every run compared under it shares (the whole scenario but the lug and the
-/// bed seed).
-#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
-pub struct ConditionView {
-    /// Its key: SHA-256 of the scenario without lug and seed, canonical JSON.
-    pub key: String,
-    /// What sets it apart: preset, mode, load, pull or slip, and every field changed from the
-    /// preset.
-    pub description: String,
-    /// Preset.
-    pub preset: String,
-    /// `pull` or `slip`.
-    pub mode: String,
-    /// Vertical load (N).
-    pub vertical_load_n: f64,
-    /// Pull (N), in pull mode (else null).
-    pub pull_n: Option<f64>,
-    /// Prescribed slip, in slip mode (else null).
-    pub slip: Option<f64>,
-    /// Lugs with a done job under it.
-    pub lugs: i64,
-    /// Done jobs under it.
-    pub jobs: i64,
-}
-
-impl From<ConditionInfo> for ConditionView {
-    fn from(c: ConditionInfo) -> ConditionView {
-        ConditionView {
-            key: c.key,
-            description: c.description,
-            preset: c.preset,
-            mode: c.mode,
-            vertical_load_n: c.vertical_load_n,
-            pull_n: c.pull_n,
-            slip: c.slip,
-            lugs: c.lugs,
-            jobs: c.jobs,
-        }
-    }
-}
-
 /// One lug's line.
 #[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 pub struct ComparisonRow {
@@ -119,7 +78,7 @@ pub struct ComparisonRow {
 #[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 pub struct ComparisonTable {
     /// The condition compared.
-    pub condition: ConditionView,
+    pub condition: ConditionInfo,
     /// One line per lug, by rank.
     pub rows: Vec<ComparisonRow>,
     /// Done jobs of the condition left out because a figure is not finite (null in their result).
@@ -130,7 +89,7 @@ pub struct ComparisonTable {
 #[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 pub struct ConditionList {
     /// Each condition with a done job (that the filters match), by preset, mode, load and pull.
-    pub conditions: Vec<ConditionView>,
+    pub conditions: Vec<ConditionInfo>,
 }
 
 /// The answer: a table or the list.
@@ -250,13 +209,13 @@ async fn answer(s: &AppState, q: &ComparisonQuery) -> Result<ComparisonAnswer, A
     };
     Ok(match query::lookup(&s.store, &selector).await? {
         Found::Table(condition, table) => ComparisonAnswer::Table(ComparisonTable {
-            condition: condition.into(),
+            condition,
             rows: ranked(table.lines),
             left_out: table.left_out,
         }),
-        Found::Conditions(found) => ComparisonAnswer::Conditions(ConditionList {
-            conditions: found.into_iter().map(ConditionView::from).collect(),
-        }),
+        Found::Conditions(found) => {
+            ComparisonAnswer::Conditions(ConditionList { conditions: found })
+        }
         Found::UnknownCondition => return Err(ApiError::not_found("condition (no job has it)")),
         Found::NoSuchJob => return Err(ApiError::not_found("job")),
         Found::JobWithoutCondition => {

@@ -1,20 +1,24 @@
 //! The HTTP API (axum): JSON in and out, SI units in the field names.
 //!
 //! * `GET /healthz`
-//! * `GET /api/lugs`, `POST /api/lugs` {name, vertices_m, description?}, `GET /api/lugs/{id}`,
+//! * `GET /api/lugs?limit=&after=`, `POST /api/lugs` {name, vertices_m, description?}, `GET /api/lugs/{id}`,
 //!   `GET /api/lugs/{id}/preview.svg`
 //! * `POST /api/jobs` {lug_id, preset?, wheel?, soil?, contact_model?, duration_s?, seed?} → 202;
-//!   `GET /api/jobs?status=&lug_id=`, `GET /api/jobs/{id}`, `DELETE /api/jobs/{id}`,
+//!   `GET /api/jobs?status=&lug_id=&limit=&after=`, `GET /api/jobs/{id}`, `DELETE /api/jobs/{id}`,
 //!   `GET /api/jobs/{id}/result`, `GET /api/jobs/{id}/lug_forces.csv`,
 //!   `GET /api/jobs/{id}/plots/{name}.svg`
-//! * `GET /api/comparison?preset=&vertical_load_n=&pull_n=` as JSON, CSV or HTML
+//! * `GET /api/comparison?condition=|job_id=|preset=&vertical_load_n=&pull_n=` as JSON, CSV or
+//!   HTML: one condition's table, or the list of the conditions the filters match
 //! * `POST /api/sweeps` {lug_ids, pulls_n, …} → 202 {id, job_ids}; `GET /api/sweeps/{id}`
-//! * `POST /api/diagnoses` {measured, settings?} → 202; `GET /api/diagnoses`,
+//! * `POST /api/diagnoses` {measured, settings?} → 202; `GET /api/diagnoses?limit=&after=`,
 //!   `GET /api/diagnoses/{id}` (status, progress, report), `GET /api/diagnoses/{id}/report.html`,
 //!   `DELETE /api/diagnoses/{id}`
 //! * `/` the browser form (`static/`, compiled in)
 //!
-//! Bodies are limited to 64 KiB (a diagnosis's to 1 MiB); bad input is a 4xx with `{"error": {"code", "message", "field"}}`.
+//! Bodies are limited to 64 KiB (a diagnosis's to 1 MiB); bad input is a 4xx with
+//! `{"error": {"code", "message", "field"}}`. Lists are pages of at most 1,000 rows by id, with a
+//! `Link: <…>; rel="next"` header when there may be more. Runs beyond the operator's ceilings
+//! ([`crate::wheel::cost::Ceilings`]) are refused at submission.
 //! With `LUGDEM_API_TOKEN` set, writes need `Authorization: Bearer <token>`.
 
 pub mod auth;

@@ -126,8 +126,8 @@ impl Filter {
     }
 }
 
-/// One condition, as the list shows it and the table heads it.
-#[derive(Debug, Clone, PartialEq)]
+/// One condition, as the list shows it and the table heads it (the API answers it as it is).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, utoipa::ToSchema)]
 pub struct ConditionInfo {
     /// The condition key (64 hex digits).
     pub key: String,

@@ -873,7 +873,7 @@ each_backend!(
             "ComparisonAnswer",
             "ComparisonTable",
             "ConditionList",
-            "ConditionView",
+            "ConditionInfo",
         ] {
             assert!(doc["components"]["schemas"][schema].is_object(), "{schema}");
         }

@@ -7,7 +7,8 @@
 
 use std::fmt::Write as _;
 
-use super::{ComparisonAnswer, ComparisonTable, ConditionView};
+use super::{ComparisonAnswer, ComparisonTable};
+use crate::store::comparison::ConditionInfo;
 
 /// Header of a table's CSV.
 pub const TABLE_HEADER: [&str; 11] = [
@@ -137,7 +138,7 @@ fn plural(n: i64) -> &'static str {
 }
 
 /// The heading of a condition: what sets it apart and its key.
-fn condition_html(s: &mut String, c: &ConditionView) {
+fn condition_html(s: &mut String, c: &ConditionInfo) {
     let _ = write!(
         s,
         "<p class=\"condition\">Condition: {} <br><small>key <code>{}</code></small></p>",
@@ -191,8 +192,8 @@ mod tests {
     use super::super::{ComparisonRow, ConditionList};
     use super::*;
 
-    fn condition(key: &str, description: &str) -> ConditionView {
-        ConditionView {
+    fn condition(key: &str, description: &str) -> ConditionInfo {
+        ConditionInfo {
             key: key.into(),
             description: description.into(),
             preset: "quick-linear".into(),
@@ -202,6 +203,7 @@ mod tests {
             slip: None,
             lugs: 2,
             jobs: 3,
+            left_out: 0,
         }
     }
 
