@@ -34,10 +34,12 @@ pub async fn run(store: &Store) -> Result<Filled, StoreError> {
     let mut filled = Filled::default();
     conditions(store, &mut filled).await?;
     figures(store, &mut filled).await?;
-    on_backend!(store, pool => {
-        sqlx::query(SUMMARISE_ALL).execute(pool).await?;
-    });
+    // a job finished by an older version has no figures and no summary: it is among the filled,
+    // so the summaries need recomputing only then (else they are current, written by `finish`)
     if filled != Filled::default() {
+        on_backend!(store, pool => {
+            sqlx::query(SUMMARISE_ALL).execute(pool).await?;
+        });
         tracing::info!(
             "back-filled the condition of {} jobs ({} unreadable) and the figures of {}",
             filled.conditions,

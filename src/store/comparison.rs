@@ -217,8 +217,8 @@ macro_rules! summarise {
 pub(crate) const SUMMARISE_JOB: &str =
     summarise!("condition_key = (SELECT condition_key FROM jobs WHERE id = $1)");
 
-/// Every condition's summary, recomputed when the store opens (after the back-fill): a job
-/// finished by an older version, which did not write it, is counted again.
+/// Every condition's summary, recomputed when the store opens and the back-fill filled something:
+/// a job finished by an older version, which did not write it, is counted again.
 pub(crate) const SUMMARISE_ALL: &str = summarise!("condition_key IS NOT NULL");
 
 /// Every condition with a done job that `filter` matches, by preset, load and pull. A range
