@@ -1,20 +1,39 @@
-//! `lugdem sweep`: every lug section at every pull, in parallel, with pull–slip and sinkage–pull
-//! tables and plots. A point whose wheel could not hold its pull is a result (marked "not held",
-//! and table.md ends with the largest pull each lug held); only a run that errs is a failure.
+//! `lugdem sweep`: every lug section at every vertical load and pull, on `--replicates` soil beds,
+//! in parallel; the pull–slip and sinkage–pull tables and plots, and the lug comparison with its
+//! intervals and groups.
+//!
+//! Replicate k of every lug and condition runs on the bed of fill seed `run.seed + k` (common
+//! random numbers), so that lug-to-lug differences are paired over the same beds and their
+//! scatter shrinks ([`crate::compare`]). A point whose wheel could not hold its pull is a result
+//! (marked "not held", left out of the comparison's means and counted); only a run that errs is a
+//! failure.
+//!
+//! Files in `--out`: `sweep.csv` and `table.md` (one row per run, with its bed seed),
+//! `comparison.csv` (the exact columns of [`crate::compare::comparison_csv`]),
+//! `comparison.json`, `comparison.md`, `plots/` (pull–slip and sinkage–pull curves of the lugs'
+//! means, the lugs' bars per condition with their 95 % intervals), and with `--runs` every run's
+//! own files under `runs/`.
 
-use std::path::PathBuf;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 
 use crate::artefacts;
 use crate::bedfile;
 use crate::cli::progress;
-use crate::wheel::spec::LugSpec;
-use crate::wheel::sweep::{self, Row};
+use crate::compare::{self, Comparison, Figure};
+use crate::dem::World;
+use crate::wheel::run::RunOutput;
+use crate::wheel::spec::{LugSpec, Scenario};
+use crate::wheel::sweep::{self, Point, Row};
 
 /// The seed's pulls (N).
 pub const SEED_PULLS: [f64; 6] = [1.69, 7.4, 11.1, 13.6, 19.8, 23.3];
+
+/// Most replicate beds per condition of one sweep.
+pub const MAX_REPLICATES: usize = 100;
 
 /// Arguments of `lugdem sweep`.
 #[derive(Debug, clap::Args)]
@@ -28,6 +47,17 @@ pub struct Args {
     /// Pulls (N); default the seed's six.
     #[arg(long, value_delimiter = ',')]
     pulls: Vec<f64>,
+    /// Vertical loads (N); default the spec's.
+    #[arg(long, value_delimiter = ',')]
+    loads: Vec<f64>,
+    /// Soil beds per lug and condition: fill seeds run.seed, run.seed + 1, … (the same beds for
+    /// every lug).
+    #[arg(long, default_value_t = 1)]
+    replicates: usize,
+    /// The figure that ranks the lugs and sets their groups: tractive_efficiency (the seed's
+    /// measure), tractive_force_n, thrust_n, rolling_resistance_n, slip or sinkage_m.
+    #[arg(long, default_value = "tractive_efficiency", value_parser = parse_figure)]
+    rank_by: Figure,
     /// Output directory.
     #[arg(long)]
     out: PathBuf,
@@ -37,6 +67,115 @@ pub struct Args {
     /// Directory caching settled beds.
     #[arg(long, env = "LUGDEM_CACHE_DIR", default_value = "target/lugdem-cache")]
     cache: PathBuf,
+}
+
+/// A figure's name as `--rank-by` takes it.
+pub fn parse_figure(s: &str) -> Result<Figure, String> {
+    Figure::parse(s).ok_or_else(|| {
+        let names: Vec<&str> = Figure::ALL.iter().map(|f| f.key()).collect();
+        format!("`{s}` is not a figure; one of {}", names.join(", "))
+    })
+}
+
+/// What a study asks for: lugs × loads × pulls × replicate beds on one base spec.
+pub struct Study<'a> {
+    /// The base scenario (its lug, load and pull are replaced).
+    pub base: &'a Scenario,
+    /// Lug sections.
+    pub lugs: &'a [LugSpec],
+    /// Vertical loads (N); empty: the base's.
+    pub loads_n: &'a [f64],
+    /// Pulls (N).
+    pub pulls_n: &'a [f64],
+    /// Beds per lug and condition.
+    pub replicates: usize,
+}
+
+/// A study's runs: every point with its outcome (an error as text), in the points' order.
+pub struct StudyRuns {
+    /// The points run.
+    pub points: Vec<Point>,
+    /// Per point its output or why it failed.
+    pub outcomes: Vec<Result<RunOutput, String>>,
+    /// Wall time of the settling (s), beds from the cache included.
+    pub settle_wall_s: f64,
+    /// Wall time of the runs (s).
+    pub run_wall_s: f64,
+}
+
+/// The points of a study, every one checked: replicate-major within each load, so that beds are
+/// shared as the runs proceed.
+pub fn study_points(study: &Study) -> Result<Vec<Point>> {
+    if study.replicates == 0 || study.replicates > MAX_REPLICATES {
+        bail!(
+            "--replicates {} is outside 1…{MAX_REPLICATES}",
+            study.replicates
+        );
+    }
+    let loads: Vec<f64> = if study.loads_n.is_empty() {
+        vec![study.base.wheel.vertical_load_n]
+    } else {
+        study.loads_n.to_vec()
+    };
+    let mut out = Vec::new();
+    for load in loads {
+        let base = study
+            .base
+            .modified(|s| s.wheel.vertical_load_n = load)
+            .with_context(|| format!("the vertical load {load} N"))?;
+        out.extend(
+            sweep::points(&base, study.lugs, study.pulls_n, study.replicates)
+                .context("the sweep's points")?,
+        );
+    }
+    Ok(out)
+}
+
+/// Settles (or loads from `cache`) the bed of every seed the points use, then runs every point on
+/// its bed in parallel, with progress bars.
+pub fn run_study(points: Vec<Point>, cache: &Path) -> Result<StudyRuns> {
+    let started = std::time::Instant::now();
+    let mut beds: BTreeMap<u64, World> = BTreeMap::new();
+    for p in &points {
+        let seed = p.scenario.run.seed;
+        if !beds.contains_key(&seed) {
+            let bed = progress::settling(|pr| {
+                bedfile::cached_with(&p.scenario.bed_spec(), cache, pr)
+            })
+            .with_context(|| format!("settling the bed of seed {seed}"))?;
+            beds.insert(seed, bed);
+        }
+    }
+    let settle_wall_s = started.elapsed().as_secs_f64();
+    let started = std::time::Instant::now();
+    let pb = Mutex::new(progress::bar(points.len() as u64, "runs"));
+    let outcomes = sweep::run_on_beds(
+        &points,
+        &|p: &Point| &beds[&p.scenario.run.seed],
+        &|| {
+            if let Ok(pb) = pb.lock() {
+                pb.inc(1);
+            }
+        },
+    );
+    if let Ok(pb) = pb.lock() {
+        pb.finish_and_clear();
+    }
+    Ok(StudyRuns {
+        points,
+        outcomes: outcomes
+            .into_iter()
+            .map(|r| r.map_err(|e| e.to_string()))
+            .collect(),
+        settle_wall_s,
+        run_wall_s: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// The comparison of a study's rows.
+pub fn comparison_of(rows: &[Row], rank_by: Figure) -> Comparison {
+    let replicates: Vec<compare::Replicate> = rows.iter().map(Row::replicate).collect();
+    compare::compare(&replicates, rank_by)
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -51,19 +190,16 @@ pub fn run(args: Args) -> Result<()> {
         .iter()
         .map(|l| LugSpec::Builtin(l.clone()))
         .collect();
-    let points = sweep::points(&base, &lugs, &pulls).context("the sweep's points")?;
-    let settled = progress::settling(|p| bedfile::cached_with(&base.bed_spec(), &args.cache, p))?;
-    let pb = Mutex::new(progress::bar(points.len() as u64, "runs"));
-    let results = sweep::run_all(&points, &settled, &|| {
-        if let Ok(pb) = pb.lock() {
-            pb.inc(1);
-        }
-    });
-    if let Ok(pb) = pb.lock() {
-        pb.finish_and_clear();
-    }
+    let points = study_points(&Study {
+        base: &base,
+        lugs: &lugs,
+        loads_n: &args.loads,
+        pulls_n: &pulls,
+        replicates: args.replicates,
+    })?;
+    let runs = run_study(points, &args.cache)?;
     let mut rows = Vec::new();
-    for (p, r) in points.iter().zip(results) {
+    for (p, r) in runs.points.iter().zip(&runs.outcomes) {
         match r {
             Ok(out) => {
                 if !out.result.pull_held {
@@ -77,9 +213,9 @@ pub fn run(args: Args) -> Result<()> {
                     );
                 }
                 if args.runs {
-                    artefacts::write_run(&out, &args.out.join("runs").join(&p.label))?;
+                    artefacts::write_run(out, &args.out.join("runs").join(&p.label))?;
                 }
-                rows.push(Row::of(&out));
+                rows.push(Row::of(out));
             }
             Err(e) => eprintln!("{}: failed: {e}", p.label),
         }
@@ -88,6 +224,25 @@ pub fn run(args: Args) -> Result<()> {
         return Err(anyhow!("every run of the sweep failed"));
     }
     artefacts::sweep::write(&rows, &args.out)?;
-    out!("{}", artefacts::sweep::rows_table(&rows))?;
+    let comparison = comparison_of(&rows, args.rank_by);
+    for (name, text) in artefacts::comparison::comparison_files(&comparison)? {
+        let p = args.out.join(&name);
+        if let Some(parent) = p.parent() {
+            std::fs::create_dir_all(parent)
+                .with_context(|| format!("creating {}", parent.display()))?;
+        }
+        std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
+    }
+    out!(
+        "{}",
+        artefacts::comparison::comparison_table(&comparison)
+    )?;
+    eprintln!(
+        "{} runs in {:.1} s (settling {:.1} s); files in {}",
+        runs.points.len(),
+        runs.run_wall_s,
+        runs.settle_wall_s,
+        args.out.display()
+    );
     Ok(())
 }

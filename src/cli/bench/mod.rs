@@ -2,6 +2,7 @@
 //! scenarios (a seed-scale pass, the API under load, a cluster of workers).
 
 pub mod api;
+pub mod comparison;
 pub mod diagnosis;
 pub mod kernel;
 pub mod workers;
@@ -25,6 +26,9 @@ pub enum Scenario {
     Api,
     /// The diagnosis's blind tests: one per candidate effect plus a control (hit rate, shrink).
     Diagnosis,
+    /// A 4-lug × 1-pull × `--replicates`-bed comparison (the built-in lugs, paired beds) on
+    /// quick-linear and on seed-linear (`--presets`): wall time, groups, pairing gain.
+    Comparison,
     /// Throughput of 1 and 2 `lugdem worker` processes on PostgreSQL (`--database`; `--threads`
     /// gives the worker counts).
     Workers,
@@ -57,6 +61,12 @@ pub struct Args {
     /// Diagnosis: where the blind cases' reports go.
     #[arg(long, default_value = "out/blind")]
     out: PathBuf,
+    /// For `--scenario comparison`: beds per lug.
+    #[arg(long, default_value_t = 5)]
+    replicates: usize,
+    /// For `--scenario comparison`: the presets.
+    #[arg(long, value_delimiter = ',', default_values_t = ["quick-linear".to_string(), "seed-linear".to_string()])]
+    presets: Vec<String>,
     /// For `--scenario workers`: a PostgreSQL server URL whose user may create databases.
     #[arg(long, env = "LUGDEM_BENCH_DATABASE")]
     database: Option<String>,
@@ -109,6 +119,13 @@ pub fn run(args: Args) -> Result<()> {
                 serde_json::json!({"scenario": "workers", "ratio": b.jobs_per_s / a.jobs_per_s,
                     "of_workers": [a.workers, b.workers]})
             )?;
+        }
+        return Ok(());
+    }
+    if let Scenario::Comparison = args.scenario {
+        let presets: Vec<&str> = args.presets.iter().map(String::as_str).collect();
+        for line in comparison::comparison(&presets, args.replicates, &args.cache)? {
+            outln!("{}", serde_json::to_string(&line)?)?;
         }
         return Ok(());
     }
