@@ -44,6 +44,10 @@ pub struct Args {
     /// Built-in lug sections.
     #[arg(long, value_delimiter = ',', default_values_t = ["type-1".to_string(), "type-2".to_string(), "type-3".to_string(), "type-4".to_string()])]
     lugs: Vec<String>,
+    /// A lug polygon of yours, `{"name": …, "vertices_m": [[x, y], …]}` (inline JSON or a file;
+    /// repeatable), compared beside `--lugs`.
+    #[arg(long = "lug")]
+    polygons: Vec<String>,
     /// Pulls (N); default the seed's six.
     #[arg(long, value_delimiter = ',')]
     pulls: Vec<f64>,
@@ -172,6 +176,32 @@ pub fn run_study(points: Vec<Point>, cache: &Path) -> Result<StudyRuns> {
     })
 }
 
+/// A `--lug` polygon: inline JSON, or the path of a file holding it.
+fn read_polygon(text: &str) -> Result<LugSpec> {
+    let json = if text.trim_start().starts_with('{') {
+        text.to_string()
+    } else {
+        std::fs::read_to_string(text).with_context(|| format!("reading the lug file {text}"))?
+    };
+    let value: serde_json::Value =
+        serde_json::from_str(&json).with_context(|| format!("--lug {text}: not JSON"))?;
+    match crate::strict_json::from_value::<PolygonArg>(value) {
+        Ok(p) => Ok(LugSpec::Polygon {
+            name: p.name,
+            vertices_m: p.vertices_m,
+        }),
+        Err(e) => bail!("--lug {text}: {e}"),
+    }
+}
+
+/// What `--lug` takes.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PolygonArg {
+    name: String,
+    vertices_m: Vec<[f64; 2]>,
+}
+
 /// The comparison of a study's rows.
 pub fn comparison_of(rows: &[Row], rank_by: Figure) -> Comparison {
     let replicates: Vec<compare::Replicate> = rows.iter().map(Row::replicate).collect();
@@ -185,11 +215,15 @@ pub fn run(args: Args) -> Result<()> {
     } else {
         args.pulls.clone()
     };
-    let lugs: Vec<LugSpec> = args
+    let mut lugs: Vec<LugSpec> = args
         .lugs
         .iter()
+        .filter(|l| !l.is_empty())
         .map(|l| LugSpec::Builtin(l.clone()))
         .collect();
+    for text in &args.polygons {
+        lugs.push(read_polygon(text)?);
+    }
     let points = study_points(&Study {
         base: &base,
         lugs: &lugs,

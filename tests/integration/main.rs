@@ -12,6 +12,7 @@ mod deadlock;
 mod diagnosis_blind;
 mod fuzz;
 mod golden_results;
+mod lug_comparison;
 mod scaleout;
 mod shared_beds;
 mod store;

@@ -1,0 +1,171 @@
+//! The lug comparison as a designer meets it: `lugdem sweep --replicates N` on the quick linear
+//! soil, read back from comparison.csv and comparison.json.
+//!
+//! * Two identical sections on the same beds cannot be told apart: one group, a paired
+//!   difference of exactly 0, not significant.
+//! * A clearly weaker section — a 5 mm stub (the smallest lug the bounds take: one mean disc
+//!   diameter) against the 20 mm type-1 — is ranked below it by tractive force with a
+//!   significant difference, in its own group.
+//! * Paired beds (common random numbers) shrink the scatter of a lug-to-lug difference against
+//!   independent beds on the same conditions.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use crate::helpers::lugdem;
+
+/// The beds are shared with every other run of this checkout (keyed by their content hash).
+fn cache() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("target/lugdem-cache")
+}
+
+const TWIN: &str = r#"{"name": "type-1-twin", "vertices_m": [[-0.005, 0.0], [0.005, 0.0], [0.005, 0.02], [-0.005, 0.02]]}"#;
+const STUB: &str = r#"{"name": "stub-5mm", "vertices_m": [[-0.005, 0.0], [0.005, 0.0], [0.005, 0.005], [-0.005, 0.005]]}"#;
+
+/// The exact columns design scripts rely on (issue 12).
+const COLUMNS: &str = "lug,vertical_load_n,pull_n,replicates,thrust_n_mean,thrust_n_ci95,\
+rolling_resistance_n_mean,rolling_resistance_n_ci95,tractive_force_n_mean,tractive_force_n_ci95,\
+tractive_efficiency_mean,tractive_efficiency_ci95,slip_mean,slip_ci95,sinkage_m_mean,\
+sinkage_m_ci95,group";
+
+#[test]
+fn twins_share_a_group_and_a_5_mm_stub_is_ranked_below_type_1_with_a_significant_difference() {
+    let out = tempfile::tempdir().unwrap();
+    let o = lugdem(
+        &[
+            "sweep",
+            "--spec",
+            r#"{"preset": "quick-linear"}"#,
+            "--lugs",
+            "type-1",
+            "--lug",
+            TWIN,
+            "--lug",
+            STUB,
+            "--pulls",
+            "4",
+            "--replicates",
+            "4",
+            "--rank-by",
+            "tractive_force_n",
+            "--out",
+            out.path().to_str().unwrap(),
+        ],
+        &cache(),
+    );
+    assert!(
+        o.status.success(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let csv = std::fs::read_to_string(out.path().join("comparison.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some(COLUMNS));
+    assert_eq!(lines.count(), 3, "{csv}");
+
+    let json: Value = serde_json::from_str(
+        &std::fs::read_to_string(out.path().join("comparison.json")).unwrap(),
+    )
+    .unwrap();
+    let row = |lug: &str| -> Value {
+        json["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["lug"] == lug)
+            .unwrap_or_else(|| panic!("no row of {lug}: {json}"))
+            .clone()
+    };
+    let (t1, twin, stub) = (row("type-1"), row("type-1-twin"), row("stub-5mm"));
+    for r in [&t1, &twin, &stub] {
+        assert_eq!(r["replicates"], 4, "{r}");
+        for key in COLUMNS.split(',') {
+            assert!(r.get(key).is_some(), "the JSON row lacks {key}: {r}");
+        }
+    }
+    // the twins: the same beds give the same runs, bit for bit
+    assert_eq!(t1["group"], twin["group"], "{json}");
+    assert_eq!(t1["tractive_force_n_mean"], twin["tractive_force_n_mean"]);
+    let pair = json["pairs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| {
+            p["figure"] == "tractive_force_n"
+                && ((p["a"] == "type-1" && p["b"] == "type-1-twin")
+                    || (p["b"] == "type-1" && p["a"] == "type-1-twin"))
+        })
+        .expect("the twins' pair")
+        .clone();
+    assert_eq!(pair["difference"]["mean"], 0.0, "{pair}");
+    assert_eq!(pair["difference"]["significant"], false, "{pair}");
+    assert_eq!(pair["difference"]["paired"], true, "{pair}");
+    // the stub: below both, significantly, in a group of its own
+    let f = |r: &Value| r["tractive_force_n_mean"].as_f64().unwrap();
+    assert!(f(&stub) < f(&t1), "stub {} vs type-1 {}", f(&stub), f(&t1));
+    let d = &stub["difference_from_best"];
+    assert_eq!(d["significant"], true, "{stub}");
+    assert!(d["mean"].as_f64().unwrap() < 0.0, "{stub}");
+    let shares = |a: &str, b: &str| a.chars().any(|c| b.contains(c));
+    assert!(
+        !shares(
+            stub["group"].as_str().unwrap(),
+            t1["group"].as_str().unwrap()
+        ),
+        "{json}"
+    );
+    assert_eq!(stub["rank"], 3, "{stub}");
+    assert_eq!(t1["rank"], 1);
+    assert_eq!(twin["rank"], 1);
+    // the table and the bars are there too
+    let md = std::fs::read_to_string(out.path().join("comparison.md")).unwrap();
+    assert!(md.contains("stub-5mm"), "{md}");
+    let svg =
+        std::fs::read_to_string(out.path().join("plots/comparison_40N_4N.svg")).unwrap();
+    assert!(svg.contains("stub-5mm"), "the bars name the lugs");
+}
+
+/// The sample standard deviation.
+fn sd(x: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let m = x.iter().sum::<f64>() / n;
+    (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+}
+
+#[test]
+fn paired_beds_give_a_smaller_scatter_of_the_type_1_minus_type_3_difference_than_independent_beds()
+{
+    use lugdem::cli::sweep_cmd::{run_study, study_points, Study};
+    use lugdem::wheel::spec::{parse, LugSpec};
+    let base = parse(r#"{"preset": "quick-linear", "wheel": {"pull_n": 4}}"#).unwrap();
+    let runs_of = |lug: &str, seed0: u64| -> Vec<f64> {
+        let base = base.with_seed(seed0);
+        let points = study_points(&Study {
+            base: &base,
+            lugs: &[LugSpec::Builtin(lug.into())],
+            loads_n: &[],
+            pulls_n: &[4.0],
+            replicates: 6,
+        })
+        .unwrap();
+        run_study(points, &cache())
+            .unwrap()
+            .outcomes
+            .into_iter()
+            .map(|o| o.unwrap().result.lug.tractive_force_n)
+            .collect()
+    };
+    let t1 = runs_of("type-1", 1);
+    let t3_same = runs_of("type-3", 1);
+    let t3_other = runs_of("type-3", 101);
+    let paired: Vec<f64> = t1.iter().zip(&t3_same).map(|(a, b)| a - b).collect();
+    let unpaired: Vec<f64> = t1.iter().zip(&t3_other).map(|(a, b)| a - b).collect();
+    let ratio = sd(&paired) / sd(&unpaired);
+    eprintln!(
+        "sd of type-1 − type-3 tractive force over 6 beds: paired {:.4} N, independent {:.4} N, ratio {ratio:.2}",
+        sd(&paired),
+        sd(&unpaired)
+    );
+    assert!(ratio < 0.9, "pairing did not shrink the scatter: ratio {ratio}");
+}
