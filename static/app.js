@@ -1,18 +1,36 @@
-// The lug drawing form: a canvas editor kept in step with the vertex list, live validation, a
-// preview on the rim, submission to the API, progress, and the results.
+// The workbench's entry: the lug picker and the canvas editor, the run (with its progress), and
+// the wiring of the condition fields, the results and the history.
+//
+// The lug rules:
+// * A built-in or stored lug is run by its id: running it again (at another load, another
+//   preset) never creates a lug and never asks for a name.
+// * A new lug is created only from the editor, by "Save lug" or "Save lug and run". POST /api/jobs
+//   takes a stored lug's id only (no inline lug) and there is no DELETE /api/lugs, so the job
+//   cannot be checked by the API before its lug exists. The form checks all it can first (the
+//   condition fields, the polygon by the server's rules, the name) and creates nothing when one
+//   fails. If the API then refuses the job, the saved lug stays selected in the picker as a
+//   stored lug, so that the corrected run uses it and no second copy is made.
 "use strict";
 
-const canvas = document.getElementById("canvas");
+import { api, ApiError, duration, el } from "./api.js";
+import { clearApiErrors, condition, fieldsValid, initFields, setCondition, setFieldError, showApiError } from "./fields.js";
+import { describe, showComparison, showJob } from "./results.js";
+import { initHistory, lugs, refreshHistory } from "./history.js";
+
+const $ = (id) => document.getElementById(id);
+const canvas = $("canvas");
 const ctx = canvas.getContext("2d");
 const SCALE = 8000; // px per m: 5 mm = 40 px
 const ORIGIN = { x: canvas.width / 2, y: canvas.height - 60 };
 const RIM_RADIUS_M = 0.21;
-let vertices = []; // [[x_m, y_m], ...]
+let vertices = []; // [[x_m, y_m], ...], the editor's polygon
 let dragging = -1;
+let source = "builtin"; // "builtin" | "stored" | "draw"
+let running = false;
 
+const round = (v) => Math.round(v * 1e4) / 1e4;
 const toPx = ([x, y]) => [ORIGIN.x + x * SCALE, ORIGIN.y - y * SCALE];
 const toM = (px, py) => [round((px - ORIGIN.x) / SCALE), round((ORIGIN.y - py) / SCALE)];
-const round = (v) => Math.round(v * 1e4) / 1e4;
 
 function segmentsCross(a, b, c, d) {
   const cr = (o, p, q) => (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0]);
@@ -45,13 +63,20 @@ function validate(v) {
   return "";
 }
 
+/** The polygon the canvas shows: the editor's, or the selected lug's. */
+function shownPolygon() {
+  if (source === "draw") return vertices;
+  const l = lugs.get(Number($("lug-select").value));
+  return l ? l.vertices_m : [];
+}
+
 function draw() {
   ctx.clearRect(0, 0, canvas.width, canvas.height);
-  ctx.strokeStyle = "#eee";
+  ctx.strokeStyle = "#e6e8eb";
   for (let x = ORIGIN.x % 40; x < canvas.width; x += 40) { ctx.beginPath(); ctx.moveTo(x, 0); ctx.lineTo(x, canvas.height); ctx.stroke(); }
   for (let y = ORIGIN.y % 40; y < canvas.height; y += 40) { ctx.beginPath(); ctx.moveTo(0, y); ctx.lineTo(canvas.width, y); ctx.stroke(); }
   // the rim: an arc of the wheel's radius through the origin
-  ctx.strokeStyle = "#777"; ctx.lineWidth = 3; ctx.beginPath();
+  ctx.strokeStyle = "#6b7280"; ctx.lineWidth = 3; ctx.beginPath();
   for (let px = 0; px <= canvas.width; px += 4) {
     const x = (px - ORIGIN.x) / SCALE;
     const y = Math.sqrt(Math.max(RIM_RADIUS_M ** 2 - x * x, 0)) - RIM_RADIUS_M;
@@ -59,30 +84,39 @@ function draw() {
     px === 0 ? ctx.moveTo(px, py) : ctx.lineTo(px, py);
   }
   ctx.stroke(); ctx.lineWidth = 1;
-  if (vertices.length > 0) {
-    ctx.fillStyle = validate(vertices) ? "rgba(200,60,60,0.35)" : "rgba(74,123,183,0.6)";
+  const poly = shownPolygon();
+  ctx.font = "12px system-ui, sans-serif";
+  if (poly.length > 0) {
+    const bad = source === "draw" && validate(poly);
+    ctx.fillStyle = bad ? "rgba(200,60,60,0.35)" : "rgba(37,99,235,0.55)";
+    ctx.strokeStyle = "#1f2937";
     ctx.beginPath();
-    vertices.forEach((p, i) => { const [x, y] = toPx(p); i ? ctx.lineTo(x, y) : ctx.moveTo(x, y); });
+    poly.forEach((p, i) => { const [x, y] = toPx(p); i ? ctx.lineTo(x, y) : ctx.moveTo(x, y); });
     ctx.closePath(); ctx.fill(); ctx.stroke();
-    ctx.fillStyle = "#000";
-    vertices.forEach((p, i) => { const [x, y] = toPx(p); ctx.fillRect(x - 3, y - 3, 6, 6); ctx.fillText(String(i), x + 5, y - 5); });
+    if (source === "draw") {
+      ctx.fillStyle = "#111827";
+      poly.forEach((p, i) => { const [x, y] = toPx(p); ctx.fillRect(x - 3, y - 3, 6, 6); ctx.fillText(String(i), x + 5, y - 5); });
+    }
   }
-  ctx.fillStyle = "#333"; ctx.fillText("rotation →", canvas.width - 80, 15);
+  ctx.fillStyle = "#374151";
+  ctx.fillText("rotation →", canvas.width - 80, 16);
+  ctx.fillText("grid 5 mm", 8, 16);
 }
 
 function sync(fromText) {
   if (fromText) {
-    vertices = document.getElementById("vertices").value.split("\n").map((l) => l.trim()).filter((l) => l)
+    vertices = $("vertices").value.split("\n").map((l) => l.trim()).filter((l) => l)
       .map((l) => l.split(/[,\s]+/).map(Number));
   } else {
-    document.getElementById("vertices").value = vertices.map((p) => `${p[0]}, ${p[1]}`).join("\n");
+    $("vertices").value = vertices.map((p) => `${p[0]}, ${p[1]}`).join("\n");
   }
   const msg = validate(vertices);
-  const out = document.getElementById("validation");
+  const out = $("validation");
   out.textContent = msg || "Valid lug.";
   out.className = msg ? "bad" : "good";
-  document.getElementById("submit").disabled = Boolean(msg);
+  setFieldError("vertices", "");
   draw();
+  updateRun();
 }
 
 function nearest(px, py) {
@@ -92,6 +126,7 @@ function nearest(px, py) {
 }
 
 canvas.addEventListener("mousedown", (e) => {
+  if (source !== "draw") return;
   const i = nearest(e.offsetX, e.offsetY);
   if (i >= 0) { dragging = i; return; }
   vertices.push(toM(e.offsetX, e.offsetY));
@@ -99,103 +134,218 @@ canvas.addEventListener("mousedown", (e) => {
 });
 canvas.addEventListener("mousemove", (e) => { if (dragging >= 0) { vertices[dragging] = toM(e.offsetX, e.offsetY); sync(false); } });
 window.addEventListener("mouseup", () => { dragging = -1; });
-canvas.addEventListener("dblclick", (e) => { const i = nearest(e.offsetX, e.offsetY); if (i >= 0) { vertices.splice(i, 1); sync(false); } });
-document.getElementById("vertices").addEventListener("input", () => sync(true));
-document.getElementById("clear").addEventListener("click", () => { vertices = []; sync(false); });
+canvas.addEventListener("dblclick", (e) => {
+  if (source !== "draw") return;
+  const i = nearest(e.offsetX, e.offsetY);
+  if (i >= 0) { vertices.splice(i, 1); sync(false); }
+});
+$("vertices").addEventListener("input", () => sync(true));
+$("clear").addEventListener("click", () => { vertices = []; sync(false); });
 
-async function api(method, path, body) {
-  const r = await fetch(path, { method, headers: { "content-type": "application/json" }, body: body ? JSON.stringify(body) : undefined });
-  const data = await r.json().catch(() => ({}));
-  if (!r.ok) throw new Error(data.error ? `${data.error.message}${data.error.field ? ` (${data.error.field})` : ""}` : `HTTP ${r.status}`);
-  return data;
+// ---- the lug picker ----
+
+/** Fills the select with the lugs of the current source, keeping `selectId` when given. */
+function fillSelect(selectId) {
+  const select = $("lug-select");
+  const keep = selectId ?? Number(select.value);
+  select.innerHTML = "";
+  const wanted = [...lugs.values()].filter((l) => (source === "builtin" ? l.builtin : !l.builtin));
+  for (const l of wanted) select.append(el("option", { value: String(l.id), text: `${l.name}${l.builtin ? "" : ` (#${l.id})`}` }));
+  if (wanted.length === 0) select.append(el("option", { value: "", text: "no stored lug yet: draw one" }));
+  if (wanted.some((l) => l.id === keep)) select.value = String(keep);
+  showSelected();
 }
 
-// A figure for the page: "–" when it is missing or not a finite number (a NaN is stored as null).
-const num = (v, digits, scale = 1) => (typeof v === "number" && Number.isFinite(v) ? (scale * v).toFixed(digits) : "–");
-const percent = (v) => (num(v, 0, 100) === "–" ? "–" : `${num(v, 0, 100)}%`);
-
-// Sorts missing values last whatever the direction, numbers as numbers, names as text.
-function compareBy(key, up) {
-  return (a, b) => {
-    const x = a[key], y = b[key];
-    const missing = (v) => v === null || v === undefined || (typeof v === "number" && !Number.isFinite(v));
-    if (missing(x) || missing(y)) return missing(x) - missing(y);
-    return (x < y ? -1 : x > y ? 1 : 0) * (up ? 1 : -1);
-  };
+function showSelected() {
+  const l = lugs.get(Number($("lug-select").value));
+  $("lug-info").textContent = l
+    ? `${l.name}: ${l.vertices_m.length} vertices, stands ${(1000 * Math.max(...l.vertices_m.map((p) => p[1]))).toFixed(1)} mm off the rim` +
+      `${l.description ? ` — ${l.description}` : ""}`
+    : "";
+  setFieldError("lug-select", "");
+  draw();
+  updateRun();
 }
 
-let rows = [];
-let sortKey = "rank", sortUp = true;
-function renderComparison() {
-  const body = document.querySelector("#comparison tbody");
-  const sorted = [...rows].sort(compareBy(sortKey, sortUp));
-  body.innerHTML = "";
-  for (const r of sorted) {
-    const tr = document.createElement("tr");
-    const cells = [r.rank ?? "–", r.lug ?? "–", null, num(r.thrust_n, 3), num(r.rolling_resistance_n, 3),
-      num(r.tractive_force_n, 3), percent(r.tractive_efficiency), num(r.slip, 3), num(r.sinkage_m, 1, 1000)];
-    cells.forEach((c, i) => {
-      const td = document.createElement("td");
-      if (i === 2) { const img = document.createElement("img"); img.src = `/api/lugs/${r.lug_id}/preview.svg`; img.width = 120; td.appendChild(img); }
-      else td.textContent = String(c);
-      tr.appendChild(td);
-    });
-    body.appendChild(tr);
-  }
+function setSource(s, selectId) {
+  source = s;
+  document.querySelectorAll("input[name=source]").forEach((r) => { r.checked = r.value === s; });
+  $("draw-tools").hidden = s !== "draw";
+  $("pick-tools").hidden = s === "draw";
+  canvas.classList.toggle("editing", s === "draw");
+  $("canvas-hint").textContent = s === "draw"
+    ? "Click to add a vertex, drag to move one, double-click to remove it. x along the rim (rotation to the right), y radially outward; the grey line is the rim (y = 0)."
+    : "The selected section on the rim. \u201cEdit a copy\u201d draws a new lug from it.";
+  if (s === "draw") sync(false);
+  else fillSelect(selectId);
 }
 
-// The comparison under the condition of job `id`: the condition above the table, and how many
-// done runs were left out for figures that are not finite.
-async function showComparison(id) {
-  const table = await api("GET", `/api/comparison?job_id=${id}`);
-  rows = Array.isArray(table.rows) ? table.rows : [];
-  const c = table.condition || {};
-  document.getElementById("condition").textContent = c.description ? `Condition: ${c.description}` : "";
-  const n = Number(table.left_out) || 0;
-  document.getElementById("left-out").textContent =
-    n > 0 ? `${n} done run${n === 1 ? "" : "s"} left out: figures not finite.` : "";
-  renderComparison();
+/** Selects lug `id` in the picker, under the source it belongs to. */
+function selectLug(id) {
+  const l = lugs.get(id);
+  if (l) setSource(l.builtin ? "builtin" : "stored", id);
 }
-document.querySelectorAll("#comparison th[data-key]").forEach((th) => th.addEventListener("click", () => {
-  const k = th.dataset.key; sortUp = sortKey === k ? !sortUp : true; sortKey = k; renderComparison();
-}));
 
-document.getElementById("submit").addEventListener("click", async () => {
-  const err = document.getElementById("error");
-  err.textContent = "";
-  const status = document.getElementById("status");
-  try {
-    const lug = await api("POST", "/api/lugs", { name: document.getElementById("name").value, vertices_m: vertices });
-    const preset = document.getElementById("preset").value;
-    const pull = Number(document.getElementById("pull").value);
-    const job = await api("POST", "/api/jobs", {
-      lug_id: lug.id, preset, duration_s: Number(document.getElementById("duration").value),
-      wheel: { vertical_load_n: Number(document.getElementById("load").value), pull_n: pull },
-    });
-    let j = job;
-    while (j.status === "queued" || j.status === "running") {
-      status.textContent = `${j.status} (${num(j.progress, 0, 100)}%)`;
-      document.getElementById("progress").value = Number(j.progress) || 0;
-      await new Promise((r) => setTimeout(r, 500));
-      j = await api("GET", `/api/jobs/${job.id}`);
-    }
-    // "done" only once the page shows everything (a reader waiting for it finds the table filled)
-    status.textContent = j.status === "done" ? "reading the results" : j.status;
-    document.getElementById("progress").value = j.status === "done" ? 1 : 0;
-    if (j.status !== "done") { err.textContent = j.error || `the job ended ${j.status}`; return; }
-    const r = j.result || {};
-    const l = r.lug || {};
-    document.getElementById("summary").textContent =
-      `slip ${num(r.slip, 3)}, sinkage ${num(r.sinkage_m, 1, 1000)} mm; a single lug: thrust ${num(l.thrust_n, 3)} N, ` +
-      `rolling resistance ${num(l.rolling_resistance_n, 3)} N, tractive force ${num(l.tractive_force_n, 3)} N (${percent(l.tractive_efficiency)})`;
-    document.getElementById("plot").src = `/api/jobs/${job.id}/plots/lug_forces_world.svg`;
-    // the run is done whatever the comparison answers
-    try { await showComparison(job.id); } catch (e) { err.textContent = `comparison: ${e.message}`; }
-    status.textContent = "done";
-  } catch (e) {
-    err.textContent = e.message;
-    status.textContent = "failed";
-  }
+document.querySelectorAll("input[name=source]").forEach((r) => r.addEventListener("change", () => setSource(r.value)));
+$("lug-select").addEventListener("change", showSelected);
+$("edit-copy").addEventListener("click", () => {
+  const l = lugs.get(Number($("lug-select").value));
+  if (!l) return;
+  vertices = l.vertices_m.map((p) => [p[0], p[1]]);
+  $("name").value = `${l.name}-copy`;
+  setSource("draw");
 });
 
-sync(false);
+// ---- running ----
+
+function updateRun() {
+  const b = $("submit");
+  b.textContent = source === "draw" ? "Save lug and run" : "Run";
+  const lugOk = source === "draw" ? !validate(vertices) : Boolean($("lug-select").value);
+  b.disabled = running || !lugOk || !fieldsValid();
+  $("save-lug").disabled = running || Boolean(validate(vertices));
+  $("cancel").hidden = !running;
+}
+
+function generalError(text) { $("error").textContent = text; }
+
+/** Saves the editor's lug; on success it becomes the selected stored lug. Null when refused. */
+async function saveLug() {
+  const msg = validate(vertices);
+  if (msg) { setFieldError("vertices", msg); return null; }
+  const name = $("name").value.trim();
+  if (!name) { setFieldError("name", "Name the new lug."); $("name").focus(); return null; }
+  try {
+    const { data } = await api("POST", "/api/lugs", { name, vertices_m: vertices, description: $("description").value });
+    await refreshHistory();
+    selectLug(data.id);
+    $("lug-info").textContent = `Saved as stored lug \u201c${data.name}\u201d (#${data.id}). ` + $("lug-info").textContent;
+    return data;
+  } catch (e) {
+    if (!(e instanceof ApiError) || !showApiError(e)) generalError(e.message);
+    return null;
+  }
+}
+
+let currentJob = null;
+
+async function run() {
+  clearApiErrors();
+  generalError("");
+  const cond = condition();
+  if (!cond) return;
+  const status = $("status");
+  running = true;
+  updateRun();
+  let savedNow = null;
+  try {
+    if (source === "draw") {
+      savedNow = await saveLug();
+      if (!savedNow) return;
+    }
+    const lugId = Number($("lug-select").value);
+    let job;
+    try {
+      const r = await api("POST", "/api/jobs", { lug_id: lugId, ...cond });
+      job = r.data;
+      if (r.status === 200) status.textContent = `the same run exists: job ${job.id}`;
+    } catch (e) {
+      if (!(e instanceof ApiError) || !showApiError(e)) generalError(e.message);
+      if (savedNow) generalError(`${$("error").textContent} The lug \u201c${savedNow.name}\u201d is saved and selected: correct the field and run again; it will not be saved twice.`.trim());
+      status.textContent = "refused";
+      return;
+    }
+    currentJob = job.id;
+    await refreshHistory();
+    const j = await follow(job);
+    await finish(j);
+  } catch (e) {
+    generalError(e.message);
+    status.textContent = "failed";
+  } finally {
+    running = false;
+    currentJob = null;
+    updateRun();
+  }
+}
+
+/** Polls the job until it ends, showing its progress and the time left at the rate seen. */
+async function follow(job) {
+  const bar = $("progress");
+  const status = $("status");
+  let j = job, first = null;
+  while (j.status === "queued" || j.status === "running") {
+    const p = Number(j.progress) || 0;
+    bar.value = p;
+    let text = j.status === "queued" ? "queued" : `running ${(100 * p).toFixed(0)} %`;
+    if (j.status === "running") {
+      const now = performance.now() / 1000;
+      if (first === null) first = { t: now, p };
+      const rate = (p - first.p) / (now - first.t);
+      if (rate > 0 && now - first.t > 1) text += `, about ${duration((1 - p) / rate)} left`;
+    }
+    status.textContent = text;
+    await new Promise((r) => setTimeout(r, 500));
+    j = (await api("GET", `/api/jobs/${job.id}`)).data;
+  }
+  return j;
+}
+
+/** Shows an ended job; "done" only once the page shows everything. */
+async function finish(j) {
+  const status = $("status");
+  $("progress").value = j.status === "done" ? 1 : 0;
+  await refreshHistory();
+  if (j.status !== "done") {
+    generalError(j.error || `the job ended ${j.status}`);
+    status.textContent = j.status;
+    return;
+  }
+  status.textContent = "reading the results";
+  const name = lugs.has(j.lug_id) ? lugs.get(j.lug_id).name : `lug ${j.lug_id}`;
+  showJob(j, name);
+  try { await showComparison(j.id); } catch (e) { generalError(`comparison: ${e.message}`); }
+  status.textContent = "done";
+}
+
+$("submit").addEventListener("click", run);
+$("save-lug").addEventListener("click", async () => {
+  running = true; updateRun();
+  try { await saveLug(); } finally { running = false; updateRun(); }
+});
+$("cancel").addEventListener("click", async () => {
+  if (currentJob === null) return;
+  try { await api("DELETE", `/api/jobs/${currentJob}`); } catch (e) { generalError(e.message); }
+});
+
+// ---- reopening from the history ----
+
+initHistory(
+  (l) => { selectLug(l.id); },
+  async (id) => {
+    if (running) return;
+    generalError("");
+    const j = (await api("GET", `/api/jobs/${id}`)).data;
+    selectLug(j.lug_id);
+    setCondition(j.scenario);
+    updateRun();
+    if (j.status === "done") {
+      await finish(j);
+      $("status").textContent = "done";
+      $("status").title = `reopened: ${describe(j, lugs.get(j.lug_id)?.name ?? j.lug_id)}`;
+    } else {
+      $("status").textContent = j.status;
+      if (j.error) generalError(j.error);
+    }
+  },
+);
+
+async function start() {
+  await initFields(updateRun);
+  await refreshHistory();
+  setSource("builtin");
+  sync(false);
+  setSource("builtin");
+}
+
+start().catch((e) => generalError(`The form could not start: ${e.message}`));

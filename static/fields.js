@@ -1,0 +1,155 @@
+// The run condition: the preset and its numeric inputs.
+//
+// Rules:
+// * A preset fills in its own vertical load, pull and duration (from /static/presets.json, the
+//   server's own table). A field follows the preset until the user edits it; "preset value"
+//   puts it back under the preset.
+// * An empty or non-numeric field is an error shown at the field, never read as 0; Run stays
+//   disabled while any field is in error.
+// * A 422 from the API names a field (`wheel.pull_n`, `duration_s`, …); it is shown at the input
+//   that sets it (see `INPUT_OF`), the rest beside the Run button.
+"use strict";
+
+const $ = (id) => document.getElementById(id);
+
+/** The numeric inputs: id, the preset's value, and the rule beyond "a finite number". */
+const NUMERIC = {
+  load: { label: "vertical load", unit: "N", of: (p) => p.wheel.vertical_load_n, check: (v) => (v > 0 ? "" : "must be above 0 N") },
+  pull: { label: "pull", unit: "N", of: (p) => p.wheel.pull_n, check: () => "" },
+  duration: { label: "duration", unit: "s", of: (p) => p.run.duration_s, check: (v) => (v > 0 ? "" : "must be above 0 s") },
+};
+
+/** The input that sets each field the API may name in a 422. */
+const INPUT_OF = {
+  "wheel.vertical_load_n": "load",
+  "wheel.pull_n": "pull",
+  duration_s: "duration",
+  "run.duration_s": "duration",
+  preset: "preset",
+  lug_id: "lug-select",
+  name: "name",
+  vertices_m: "vertices",
+};
+
+let presets = {};
+const follows = { load: true, pull: true, duration: true };
+let onValidity = () => {};
+
+/** The input id for an API field, or null: `vertices_m[2]` → vertices; soil and run settings
+ * other than the duration come with the preset. */
+export function inputFor(field) {
+  if (!field) return null;
+  const base = field.replace(/\[\d+\]$/, "");
+  if (INPUT_OF[base]) return INPUT_OF[base];
+  if (field.startsWith("soil.") || field.startsWith("run.") || field === "contact_model") return "preset";
+  return null;
+}
+
+/** Shows `message` at the input `id` (empty clears it). */
+export function setFieldError(id, message) {
+  const input = $(id);
+  const out = $(`${id}-error`);
+  if (!input || !out) return false;
+  out.textContent = message;
+  input.classList.toggle("invalid", Boolean(message));
+  input.setAttribute("aria-invalid", message ? "true" : "false");
+  return true;
+}
+
+/** Clears the errors the API gave (field checks are redone on every edit). */
+export function clearApiErrors() {
+  for (const id of ["preset", "lug-select", "name", "vertices", ...Object.keys(NUMERIC)]) {
+    const out = $(`${id}-error`);
+    if (out && out.dataset.api === "true") { setFieldError(id, ""); delete out.dataset.api; }
+  }
+}
+
+/** Shows an API refusal at its input; false when no input matches (the caller shows it). */
+export function showApiError(e) {
+  const id = inputFor(e.field);
+  if (!id || !setFieldError(id, e.message)) return false;
+  $(`${id}-error`).dataset.api = "true";
+  $(id).focus();
+  return true;
+}
+
+function hint(id) {
+  const p = presets[$("preset").value];
+  const v = p ? NUMERIC[id].of(p) : undefined;
+  const h = $(`${id}-preset`);
+  h.hidden = follows[id] || v === undefined;
+  h.textContent = `preset value ${v} ${NUMERIC[id].unit}`;
+}
+
+/** The field's value, or null with its error shown. */
+function readNumber(id) {
+  const raw = $(id).value.trim();
+  const { label, unit, check } = NUMERIC[id];
+  let msg = "";
+  if (raw === "") msg = `Enter the ${label} (${unit}).`;
+  else if (!Number.isFinite(Number(raw))) msg = `The ${label} must be a number (${unit}).`;
+  else msg = check(Number(raw)) ? `The ${label} ${check(Number(raw))}.` : "";
+  setFieldError(id, msg);
+  return msg ? null : Number(raw);
+}
+
+/** Whether every numeric field reads (each shows its own error). */
+export function fieldsValid() {
+  return Object.keys(NUMERIC).map(readNumber).every((v) => v !== null);
+}
+
+/** The run options of POST /api/jobs, or null when a field is in error. */
+export function condition() {
+  const [load, pull, duration] = ["load", "pull", "duration"].map(readNumber);
+  if (load === null || pull === null || duration === null) return null;
+  return { preset: $("preset").value, duration_s: duration, wheel: { vertical_load_n: load, pull_n: pull } };
+}
+
+function applyPreset() {
+  const p = presets[$("preset").value];
+  if (!p) return;
+  for (const id of Object.keys(NUMERIC)) {
+    if (follows[id]) $(id).value = String(NUMERIC[id].of(p));
+    hint(id);
+  }
+  const d = p.soil;
+  $("preset-note").textContent =
+    `${d.disc_count.toLocaleString("en")} discs, bin ${d.width_m} m wide; preset loads ` +
+    `${p.wheel.vertical_load_n} N / ${p.wheel.pull_n} N, ${p.run.duration_s} s`;
+  setFieldError("preset", "");
+  onValidity();
+}
+
+/** Puts a stored job's condition in the form; a value equal to its preset's follows the preset. */
+export function setCondition(scenario) {
+  if (presets[scenario.preset]) $("preset").value = scenario.preset;
+  const p = presets[$("preset").value];
+  const values = { load: scenario.wheel.vertical_load_n, pull: scenario.wheel.pull_n, duration: scenario.run.duration_s };
+  for (const id of Object.keys(NUMERIC)) {
+    $(id).value = String(values[id]);
+    follows[id] = Boolean(p) && NUMERIC[id].of(p) === values[id];
+    hint(id);
+  }
+  applyPreset();
+}
+
+/** Reads the presets and wires the inputs; `changed` runs whenever validity may have changed. */
+export async function initFields(changed) {
+  onValidity = changed;
+  const list = await (await fetch("/static/presets.json")).json();
+  const select = $("preset");
+  select.innerHTML = "";
+  for (const p of list) {
+    presets[p.preset] = p;
+    const o = document.createElement("option");
+    o.value = o.textContent = p.preset;
+    select.append(o);
+  }
+  select.value = presets["quick-standard"] ? "quick-standard" : list[0].preset;
+  select.addEventListener("change", applyPreset);
+  for (const id of Object.keys(NUMERIC)) {
+    $(id).addEventListener("input", () => { follows[id] = false; hint(id); readNumber(id); onValidity(); });
+    $(`${id}-preset`).addEventListener("click", () => { follows[id] = true; applyPreset(); readNumber(id); });
+  }
+  applyPreset();
+}
