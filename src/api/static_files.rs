@@ -36,7 +36,11 @@ const FILES: [(&str, &str, &str); 8] = [
     ),
     ("/static/app.js", JS, include_str!("../../static/app.js")),
     ("/static/api.js", JS, include_str!("../../static/api.js")),
-    ("/static/fields.js", JS, include_str!("../../static/fields.js")),
+    (
+        "/static/fields.js",
+        JS,
+        include_str!("../../static/fields.js"),
+    ),
     (
         "/static/results.js",
         JS,
@@ -47,7 +51,11 @@ const FILES: [(&str, &str, &str); 8] = [
         JS,
         include_str!("../../static/history.js"),
     ),
-    ("/static/style.css", CSS, include_str!("../../static/style.css")),
+    (
+        "/static/style.css",
+        CSS,
+        include_str!("../../static/style.css"),
+    ),
 ];
 
 /// The presets as the form reads them: a JSON array of scenarios (as `lugdem presets` prints

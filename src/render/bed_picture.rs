@@ -148,7 +148,7 @@ pub fn bed_svg(p: &Picture) -> Result<String, ReportError> {
     if !p.title.is_empty() {
         let _ = writeln!(
             s,
-            r#"<text x="{}" y="26" font-size="16">{}</text>"#,
+            r#"<text x="{}" y="28" font-size="20">{}</text>"#,
             num(LEFT_PX),
             escape_xml(p.title)
         );
@@ -267,7 +267,7 @@ fn colour_bar(s: &mut String, width: f64, bar_height: f64, scale_mm: f64) {
         let y = TOP_PX + bar_height * (1.0 - (value / scale_mm).min(1.0));
         let _ = writeln!(
             s,
-            r##"<line x1="{}" y1="{y}" x2="{}" y2="{y}" stroke="#000000"/><text x="{}" y="{y}" dy="0.35em" font-size="11">{}</text>"##,
+            r##"<line x1="{}" y1="{y}" x2="{}" y2="{y}" stroke="#000000"/><text x="{}" y="{y}" dy="0.35em" font-size="14">{}</text>"##,
             num(bar_x + BAR_WIDTH_PX),
             num(bar_x + BAR_WIDTH_PX + 4.0),
             num(bar_x + BAR_WIDTH_PX + 7.0),
@@ -278,7 +278,7 @@ fn colour_bar(s: &mut String, width: f64, bar_height: f64, scale_mm: f64) {
     let (cx, cy) = (num(width - 14.0), num(TOP_PX + bar_height / 2.0));
     let _ = writeln!(
         s,
-        r#"<text x="{cx}" y="{cy}" font-size="12" text-anchor="middle" transform="rotate(-90 {cx} {cy})">displacement (mm)</text>"#
+        r#"<text x="{cx}" y="{cy}" font-size="15" text-anchor="middle" transform="rotate(-90 {cx} {cy})">displacement (mm)</text>"#
     );
 }
 

@@ -18,6 +18,17 @@ use super::ReportError;
 /// Picture size of every chart, in pixels.
 const SIZE_PX: (u32, u32) = (800, 500);
 
+/// Font sizes as plotters takes them; its SVG backend writes 0.8 of the size as `font-size`
+/// (a 24 is an SVG font-size of 19.2 px). The form shows a chart 500–800 px wide, so tick labels
+/// read as 12–19 px there; plotters' default of 12 (9.6 px in the SVG) read as 6–8 px.
+const CAPTION_PX: u32 = 30;
+/// Axis titles ("angle (deg)").
+const AXIS_DESC_PX: u32 = 26;
+/// Tick labels.
+const TICK_PX: u32 = 24;
+/// Legend entries.
+const LEGEND_PX: u32 = 22;
+
 /// Series colours (cycled when there are more series than colours).
 const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
@@ -87,15 +98,17 @@ pub fn line_chart_svg(chart: &Chart) -> Result<String, ReportError> {
         let mut builder = ChartBuilder::on(&root);
         builder
             .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80);
+            .x_label_area_size(64)
+            .y_label_area_size(100);
         if !chart.title.is_empty() {
-            builder.caption(chart.title, ("sans-serif", 24));
+            builder.caption(chart.title, ("sans-serif", CAPTION_PX));
         }
         let mut cc = builder
             .build_cartesian_2d(x_range, y_range)
             .map_err(plot_err)?;
         cc.configure_mesh()
+            .label_style(("sans-serif", TICK_PX))
+            .axis_desc_style(("sans-serif", AXIS_DESC_PX))
             .x_desc(chart.x_label)
             .y_desc(chart.y_label)
             .draw()
@@ -114,6 +127,7 @@ pub fn line_chart_svg(chart: &Chart) -> Result<String, ReportError> {
             .position(SeriesLabelPosition::UpperRight)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
+            .label_font(("sans-serif", LEGEND_PX))
             .draw()
             .map_err(plot_err)?;
         root.present().map_err(plot_err)?;
@@ -202,10 +216,10 @@ pub fn grouped_bar_chart_svg(
         let mut builder = ChartBuilder::on(&root);
         builder
             .margin(15)
-            .x_label_area_size(40)
-            .y_label_area_size(80);
+            .x_label_area_size(50)
+            .y_label_area_size(100);
         if !title.is_empty() {
-            builder.caption(title, ("sans-serif", 24));
+            builder.caption(title, ("sans-serif", CAPTION_PX));
         }
         let mut cc = builder
             .build_cartesian_2d(x_range, y_range)
@@ -220,6 +234,8 @@ pub fn grouped_bar_chart_svg(
         };
         cc.configure_mesh()
             .disable_x_mesh()
+            .label_style(("sans-serif", TICK_PX))
+            .axis_desc_style(("sans-serif", AXIS_DESC_PX))
             .x_labels(n)
             .x_label_formatter(&category_name)
             .y_desc(y_label)
@@ -250,6 +266,7 @@ pub fn grouped_bar_chart_svg(
             .position(SeriesLabelPosition::UpperRight)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
+            .label_font(("sans-serif", LEGEND_PX))
             .draw()
             .map_err(plot_err)?;
         root.present().map_err(plot_err)?;
@@ -455,6 +472,45 @@ mod tests {
             line_chart_svg(&chart(&s)),
             Err(ReportError::InvalidInput(_))
         ));
+    }
+
+    /// Every text of a chart with its SVG font size (px): the `<text>` elements.
+    fn texts_by_size(svg: &str) -> Vec<(f64, String)> {
+        svg.split("<text")
+            .skip(1)
+            .filter_map(|t| {
+                let size = t.split("font-size=\"").nth(1)?.split('"').next()?;
+                let text = t.split('>').nth(1)?.split('<').next()?.trim().to_string();
+                Some((size.parse::<f64>().ok()?, text))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn chart_text_reads_at_least_12_px_when_the_chart_is_shown_500_px_wide() {
+        // the form shows an 800 px chart 500-800 px wide: at 500 px the title, axis titles and
+        // tick labels must still be 12 px or more (19.2 px in the SVG), the legend 11 px (17.6)
+        let svg = line_chart_svg(&chart(&[series("type-1", &[(0.0, 1.0), (90.0, 2.0)])])).unwrap();
+        let texts = texts_by_size(&svg);
+        let shown = |size: f64| size * 500.0 / 800.0;
+        let size_of = |needle: &str| {
+            texts
+                .iter()
+                .find(|(_, t)| t == needle)
+                .map(|(s, _)| *s)
+                .unwrap_or_else(|| panic!("{needle} drawn: {texts:?}"))
+        };
+        for text in ["Drawbar pull", "slip (-)", "force (N)"] {
+            assert!(shown(size_of(text)) >= 12.0, "{text}: {texts:?}");
+        }
+        assert!(shown(size_of("type-1")) >= 11.0, "{texts:?}");
+        let ticks: Vec<f64> = texts
+            .iter()
+            .filter(|(_, t)| t.parse::<f64>().is_ok())
+            .map(|(s, _)| *s)
+            .collect();
+        assert!(ticks.len() >= 4, "{texts:?}");
+        assert!(ticks.iter().all(|&s| shown(s) >= 12.0), "{texts:?}");
     }
 
     #[test]
