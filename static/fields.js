@@ -89,6 +89,8 @@ function readNumber(id) {
   if (raw === "") msg = `Enter the ${label} (${unit}).`;
   else if (!Number.isFinite(Number(raw))) msg = `The ${label} must be a number (${unit}).`;
   else msg = check(Number(raw)) ? `The ${label} ${check(Number(raw))}.` : "";
+  // the API's word on this value stands until the field is edited or the run is tried again
+  if (!msg && $(`${id}-error`).dataset.api === "true") return Number(raw);
   setFieldError(id, msg);
   return msg ? null : Number(raw);
 }
@@ -116,7 +118,7 @@ function applyPreset() {
   $("preset-note").textContent =
     `${d.disc_count.toLocaleString("en")} discs, bin ${d.width_m} m wide; preset loads ` +
     `${p.wheel.vertical_load_n} N / ${p.wheel.pull_n} N, ${p.run.duration_s} s`;
-  setFieldError("preset", "");
+  clearApiErrors();
   onValidity();
 }
 
@@ -148,7 +150,13 @@ export async function initFields(changed) {
   select.value = presets["quick-standard"] ? "quick-standard" : list[0].preset;
   select.addEventListener("change", applyPreset);
   for (const id of Object.keys(NUMERIC)) {
-    $(id).addEventListener("input", () => { follows[id] = false; hint(id); readNumber(id); onValidity(); });
+    $(id).addEventListener("input", () => {
+      follows[id] = false;
+      delete $(`${id}-error`).dataset.api;
+      hint(id);
+      readNumber(id);
+      onValidity();
+    });
     $(`${id}-preset`).addEventListener("click", () => { follows[id] = true; applyPreset(); readNumber(id); });
   }
   applyPreset();
