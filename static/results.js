@@ -177,7 +177,7 @@ function renderComparison() {
     if (r.tractive_efficiency > 1) eff.append(" ", el("span", { class: "flag", title: F_OVER_T, text: "⚠" }));
     const R = el("td", { class: "num", text: num(r.rolling_resistance_n, 3) });
     if (r.rolling_resistance_n < 0) R.append(" ", el("span", { class: "flag", title: R_NEGATIVE, text: "⚠" }));
-    const preview = el("td", {}, el("img", { src: `/api/lugs/${r.lug_id}/preview.svg`, width: "110", alt: `section of ${r.lug}` }));
+    const preview = el("td", {}, el("img", { src: `/api/lugs/${r.lug_id}/preview.svg`, width: "72", alt: `section of ${r.lug}` }));
     tr.append(el("td", { class: "num", text: String(r.rank ?? "–") }), el("td", { text: r.lug ?? "–" }), preview,
       el("td", { class: "num", text: num(r.thrust_n, 3) }), R, el("td", { class: "num", text: num(r.tractive_force_n, 3) }),
       eff, el("td", { class: "num", text: num(r.slip, 3) }), el("td", { class: "num", text: num(r.sinkage_m, 1, 1000) }));
