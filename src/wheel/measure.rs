@@ -28,6 +28,11 @@
 //! * the lugs' shares plus the rim's horizontal force add up to the wheel's net traction; the
 //!   result reports both sides of that sum, summed independently.
 //!
+//! # Their uncertainty
+//! Beside the running sums, a window built by [`Steady::batched`] keeps one set of sums per lug
+//! passage, from which result.json's `uncertainty` (the standard errors of the means by batch
+//! means, and the steadiness check) is computed: [`super::batches`].
+//!
 //! # The means, and when they are not figures
 //! Every figure is the mean over the window's steps of its per-step value (standard deviations
 //! from Σx and Σx²), F/T = mean F / mean T, and the power efficiency P·v/(T_drive·ω) from the mean
@@ -51,6 +56,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::batches::Batches;
 use super::geometry::WheelShape;
 
 /// Angle bins of the lug force distributions (degrees): [−90°, 90°) in 2° bins.
@@ -104,8 +110,14 @@ pub struct Steady {
     pub sinkage_bed_mean: [f64; 2],
     /// Σ forward speed (m/s).
     pub speed: f64,
+    /// Σ over steps of (Σ_k T_k)² (N²): the steps' scatter of the thrust, against which its
+    /// batch standard error can be read.
+    pub thrust_sq: f64,
     /// Per bin: Σ F_r, F_t, F_x, F_y, T, R and the count.
     pub bins: Vec<([f64; 6], u64)>,
+    /// The window cut into lug passages, for the standard errors ([`super::batches`]); `None`
+    /// when built by [`Steady::new`].
+    pub batches: Option<Batches>,
 }
 
 impl Steady {
@@ -114,6 +126,15 @@ impl Steady {
         Steady {
             bins: vec![([0.0; 6], 0); BINS],
             ..Steady::default()
+        }
+    }
+
+    /// Empty sums that also cut the window into lug passages of `pitch_rad`/`omega_rad_s`, steps
+    /// of `dt_s` ([`super::batches`]).
+    pub fn batched(dt_s: f64, omega_rad_s: f64, pitch_rad: f64) -> Steady {
+        Steady {
+            batches: Some(Batches::new(dt_s, omega_rad_s, pitch_rad)),
+            ..Steady::new()
         }
     }
 
@@ -148,12 +169,20 @@ impl Steady {
         r: &StepReadings,
     ) {
         self.steps += 1;
+        let (mut thrust, mut rolling) = (0.0, 0.0);
         for (k, lf) in lug_force.iter().enumerate() {
             let alpha = shape.lug_direction_rad(k, theta_rad);
             let phi = shape.lug_angle_from_bdc_rad(k, theta_rad);
             let (tk, rk) = self.add_lug(*lf, alpha, phi);
+            // lug by lug into the window's sums, as always (their figures stay bit for bit)
             self.thrust += tk;
             self.rolling += rk;
+            thrust += tk;
+            rolling += rk;
+        }
+        self.thrust_sq += thrust * thrust;
+        if let Some(b) = &mut self.batches {
+            b.add(thrust, rolling, r.net_traction_n, r.slip, r.sinkage_m);
         }
         self.net_traction += r.net_traction_n;
         self.rim_traction += r.rim_traction_n;
@@ -166,6 +195,12 @@ impl Steady {
         self.sinkage_bed_mean[0] += r.sinkage_bed_mean_m;
         self.sinkage_bed_mean[1] += r.sinkage_bed_mean_m * r.sinkage_bed_mean_m;
         self.speed += r.speed_m_s;
+    }
+
+    /// The steps' standard deviation of the lugs' thrust Σ_k T_k (N): the per-step scatter, which
+    /// overstates the uncertainty of the mean's by far less than √steps (the steps are correlated).
+    pub fn thrust_step_std_n(&self) -> f64 {
+        mean_std([self.thrust, self.thrust_sq], self.steps).1
     }
 
     /// Lug passages in the window: its steps of `dt_s` turned at `omega_rad_s`, over the pitch.

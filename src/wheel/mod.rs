@@ -2,6 +2,7 @@
 //! what is measured (slip, sinkage, each lug's thrust, rolling resistance and tractive force).
 //! Pure: parameters in, results out; no files.
 
+pub mod batches;
 pub mod body;
 pub mod bounds;
 pub mod condition;

@@ -186,8 +186,8 @@ impl<'a> WheelPass<'a> {
             body,
             records: Vec::new(),
             lug_force: vec![[0.0; 2]; shape.lug_count],
-            steady: Steady::new(),
-            drive: Some(Steady::new()),
+            steady: Steady::batched(dt, omega, shape.pitch_rad()),
+            drive: Some(Steady::batched(dt, omega, shape.pitch_rad())),
             hold,
             dragged: None,
             series: Vec::new(),
@@ -514,6 +514,7 @@ impl<'a> WheelPass<'a> {
             dragged_back_m: dragged.map(|d| d.back_m()),
             meaningful_figures,
             lug_passages,
+            uncertainty: window.batches.as_ref().map(|b| b.uncertainty()),
             lug_forces,
             time_series: self.series,
             performance: Performance {
@@ -691,6 +692,57 @@ mod tests {
         assert_eq!(r.ended_by, EndedBy::Duration);
         assert_eq!((r.stopped_reason.as_ref(), r.dragged_back_m), (None, None));
         assert!(r.slip < 1.0, "slip {}", r.slip);
+        assert_eq!(non_finite_figures(r), Vec::<String>::new());
+    }
+
+    #[test]
+    fn batch_standard_errors_on_the_quick_preliminary_bed_cover_every_figure_one_batch_a_whole_passage(
+    ) {
+        let sc = parse(
+            r#"{"preset": "quick-preliminary", "wheel": {"pull_n": 6}, "run": {"duration_s": 2.0}}"#,
+        )
+        .unwrap();
+        let mut pass = WheelPass::new(&sc, quick_preliminary_bed()).unwrap();
+        while pass.step().unwrap() == Stepped::Running {}
+        // the steps' scatter of the thrust, before `finish` consumes the sums
+        let step_sd = pass.steady.thrust_step_std_n();
+        let out = pass.finish().unwrap();
+        let r = &out.result;
+        assert!(r.pull_held);
+        let u = r.uncertainty.as_ref().expect("every new result has it");
+        assert_eq!(u.method, "batch means over lug passages");
+        assert_eq!(
+            u.batches,
+            r.lug_passages.floor() as u64,
+            "{}",
+            r.lug_passages
+        );
+        assert!(u.batches >= 3, "{} passages", r.lug_passages);
+        // a batch is one passage: the pitch (18°) over ω (80 °/s)
+        assert!((u.batch_s - 18.0 / 80.0).abs() < 1e-12);
+        let se = u.standard_error.expect("at least 2 batches");
+        for (name, v) in [
+            ("thrust_n", se.thrust_n),
+            ("rolling_resistance_n", se.rolling_resistance_n),
+            ("tractive_force_n", se.tractive_force_n),
+            ("tractive_efficiency", se.tractive_efficiency),
+            ("slip", se.slip),
+            ("sinkage_m", se.sinkage_m),
+            ("net_traction_n", se.net_traction_n),
+        ] {
+            assert!(v.is_finite() && v > 0.0, "SE of {name}: {v}");
+        }
+        // averaging over whole passages removes the lugs' in-passage swing: the mean's error is
+        // below one step's scatter
+        assert!(
+            se.thrust_n < step_sd,
+            "SE(T) {} N against the steps' sd {step_sd} N",
+            se.thrust_n
+        );
+        assert!(u.lag1_autocorrelation.is_some());
+        let s = &u.steadiness;
+        assert!(s.slip_trend_per_s.is_some() && s.sinkage_trend_ci95_m_per_s.is_some());
+        assert_eq!(s.steady, s.reason.is_none(), "{:?}", s.reason);
         assert_eq!(non_finite_figures(r), Vec::<String>::new());
     }
 }

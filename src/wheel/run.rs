@@ -11,12 +11,15 @@
 //! holds less than one lug passage, the lug's passage figures (`lug.*`, `lug_forces`) are means
 //! over part of a passage, not a lug's passage average, and a wheel that takes no drive power has
 //! no power efficiency (reported as 0): `meaningful_figures` then lists the figures that are
-//! meaningful (see [`super::measure`]).
+//! meaningful (see [`super::measure`]). `uncertainty` gives the standard error of each steady
+//! mean by batch means over lug passages and a steadiness check ([`super::batches`]); with fewer
+//! than 2 passages in the window it holds no standard errors (absent, not null).
 
 use serde::{Deserialize, Serialize};
 
 use crate::dem::{DemError, Disc, World};
 
+use super::batches::Uncertainty;
 use super::geometry::WheelShape;
 use super::measure::LugForceBin;
 use super::pass::{Stepped, WheelPass};
@@ -157,6 +160,11 @@ pub struct RunResult {
     pub meaningful_figures: Option<Vec<String>>,
     /// Lug passages in the window.
     pub lug_passages: f64,
+    /// The standard errors of the steady means by batch means over lug passages, and the
+    /// steadiness check ([`super::batches`]); in every new result, absent in results recorded
+    /// before it was measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<Uncertainty>,
     /// Mean reaction on a lug against its angle from bottom dead centre.
     pub lug_forces: Vec<LugForceBin>,
     /// Time series.
@@ -321,6 +329,9 @@ mod tests {
         assert_eq!(r.dragged_back_m, None);
         assert_eq!(r.meaningful_figures, None);
         assert_eq!(r.performance.wall_stops, 0);
+        assert_eq!(r.uncertainty, None, "recorded before it was measured");
+        let v = serde_json::to_value(&r).unwrap();
+        assert!(v.get("uncertainty").is_none(), "absent, not null");
     }
 
     #[test]
