@@ -8,6 +8,7 @@ use anyhow::{Context, Result};
 use crate::artefacts;
 use crate::bedfile;
 use crate::cli::progress;
+use crate::wheel::batches::Uncertainty;
 use crate::wheel::{run, spec};
 
 /// Arguments of `lugdem run`.
@@ -77,6 +78,9 @@ pub fn run(args: Args) -> Result<()> {
         r.performance.steps,
         r.performance.wall_s
     )?;
+    if let Some(u) = &r.uncertainty {
+        uncertainty_line(u)?;
+    }
     if r.meaningful_figures.is_some() {
         outln!(
             "less than one lug passage measured ({:.2}): the lug's figures are means over part of a passage",
@@ -84,4 +88,28 @@ pub fn run(args: Args) -> Result<()> {
         )?;
     }
     Ok(())
+}
+
+/// One line of the standard errors (batch means over lug passages) and the steadiness verdict.
+fn uncertainty_line(u: &Uncertainty) -> Result<()> {
+    let verdict = match (&u.steadiness.reason, u.steadiness.steady) {
+        (_, true) => "steady".to_string(),
+        (Some(why), false) => format!("not judged steady: {why}"),
+        (None, false) => "not judged steady".to_string(),
+    };
+    let written = match &u.standard_error {
+        Some(se) => outln!(
+            "standard errors over {} lug passages: thrust {:.3} N, rolling resistance {:.3} N, tractive force {:.3} N, F/T {:.1}%, slip {:.4}, sinkage {:.5} m, net traction {:.3} N; {verdict}",
+            u.batches,
+            se.thrust_n,
+            se.rolling_resistance_n,
+            se.tractive_force_n,
+            100.0 * se.tractive_efficiency,
+            se.slip,
+            se.sinkage_m,
+            se.net_traction_n
+        ),
+        None => outln!("no standard errors: {verdict}"),
+    };
+    Ok(written?)
 }

@@ -27,7 +27,8 @@
 //!
 //! The lag-1 autocorrelation of the batch means (n_b ≥ 3; of the d_b for F/T),
 //! ρ₁ = Σ_{b<n_b} (x_b − x̄)(x_{b+1} − x̄) / Σ_b (x_b − x̄)², tells whether the batches are long
-//! enough: near 0 the SE is sound, clearly positive (≳ 0.3) it is too small. A figure that does not
+//! enough: near 0 the SE is sound, clearly positive (≳ 0.3) it is too small, negative it is
+//! conservative; for uncorrelated batches it averages −1/n_b (−0.33 at 3). A figure that does not
 //! vary across the batches (slip in mode `slip` is prescribed; `s` below 10⁻¹² of |x̄|, round-off)
 //! has SE 0 and ρ₁ 0.
 //!
