@@ -52,9 +52,10 @@
 //! # Fewer batches
 //! The object is in every new result. With n_b < 2 it has `batches` and `batch_s` but no
 //! `standard_error` and no `lag1_autocorrelation` (absent, not null: a result holds no nulls), and
-//! `steady: false` with the reason "fewer than 2 lug passages in the window"; with n_b = 2 the
-//! standard errors are there but no trend and no ρ₁, `steady: false`, "fewer than 3 lug passages
-//! in the window: no trend can be judged".
+//! `steady: false` with the reason "fewer than 2 lug passages in the window" (no standard errors
+//! either when one would not be finite: the batches' mean thrust 0 N leaves F/T's undefined);
+//! with n_b = 2 the standard errors are there but no trend and no ρ₁, `steady: false`, "fewer
+//! than 3 lug passages in the window: no trend can be judged".
 
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, StudentsT};
