@@ -102,8 +102,8 @@ pub enum ComparisonAnswer {
     Conditions(ConditionList),
 }
 
-/// The handler.
-#[utoipa::path(get, path = "/api/comparison", tag = "comparison", params(ComparisonQuery), responses((status = 200, description = "The table of one condition ({condition, rows, left_out}), or the list of conditions ({conditions}) when no condition is named or the filters match several; CSV or HTML by format or Accept", body = ComparisonAnswer), (status = 404, description = "no job has that condition, or no such job", body = super::error::ErrorBody), (status = 422, body = super::error::ErrorBody)))]
+/// Compares the lugs run under one condition, or lists the conditions there are.
+#[utoipa::path(get, path = "/api/comparison", tag = "comparison", params(ComparisonQuery), summary = "Compare the lugs run under one condition (JSON, CSV or HTML), or list the conditions", responses((status = 200, description = "The table of one condition ({condition, rows, left_out}), or the list of conditions ({conditions}) when no condition is named or the filters match several; CSV or HTML by format or Accept", body = ComparisonAnswer), (status = 404, description = "no job has that condition, or no such job", body = super::error::ErrorBody), (status = 422, body = super::error::ErrorBody)))]
 pub async fn comparison(
     State(s): State<AppState>,
     headers: HeaderMap,

@@ -211,6 +211,7 @@ async fn find(s: &AppState, id: i64) -> Result<Diagnosis, ApiError> {
 
 /// `POST /api/diagnoses` → 202 {id, status: "queued", progress, …}.
 #[utoipa::path(post, path = "/api/diagnoses", request_body = NewDiagnosis, tag = "diagnoses",
+    summary = "Queue a sim-to-real gap diagnosis of a measured data set",
     responses((status = 202, body = Diagnosis), (status = 422, body = super::error::ErrorBody), (status = 429, body = super::error::ErrorBody)))]
 pub async fn create(
     State(s): State<AppState>,
@@ -233,6 +234,7 @@ pub async fn create(
 /// `GET /api/diagnoses?limit=&after=`: the diagnoses by id, without reports, a page at a time
 /// (see [`super::page`]).
 #[utoipa::path(get, path = "/api/diagnoses", tag = "diagnoses", params(PageQuery),
+    summary = "List the diagnoses (a page at a time), without their reports",
     responses((status = 200, body = [Diagnosis], headers(("link" = String, description = "`</api/diagnoses?after=N&limit=M>; rel=\"next\"` when the page is full"))),
         (status = 422, body = super::error::ErrorBody)))]
 pub async fn list(
@@ -247,7 +249,8 @@ pub async fn list(
 
 /// `GET /api/diagnoses/{id}`: status, progress, and the report (schema `lugdem.diagnosis/1`) once
 /// done.
-#[utoipa::path(get, path = "/api/diagnoses/{id}", tag = "diagnoses", params(("id" = i64, Path)), responses((status = 200, body = Diagnosis), (status = 404, body = super::error::ErrorBody)))]
+#[utoipa::path(get, path = "/api/diagnoses/{id}", tag = "diagnoses", params(("id" = i64, Path)),
+    summary = "A diagnosis's status and progress, with its report once done", responses((status = 200, body = Diagnosis), (status = 404, body = super::error::ErrorBody)))]
 pub async fn get_one(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,
@@ -257,7 +260,8 @@ pub async fn get_one(
 }
 
 /// `GET /api/diagnoses/{id}/report.html`: the report page with its plots.
-#[utoipa::path(get, path = "/api/diagnoses/{id}/report.html", tag = "diagnoses", params(("id" = i64, Path)), responses((status = 200, content_type = "text/html", body = String), (status = 404, body = super::error::ErrorBody)))]
+#[utoipa::path(get, path = "/api/diagnoses/{id}/report.html", tag = "diagnoses",
+    summary = "A done diagnosis's report as an HTML page with its plots", params(("id" = i64, Path)), responses((status = 200, content_type = "text/html", body = String), (status = 404, body = super::error::ErrorBody)))]
 pub async fn report_html(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,
@@ -278,7 +282,8 @@ pub async fn report_html(
 }
 
 /// `DELETE /api/diagnoses/{id}`: cancels a queued or running diagnosis.
-#[utoipa::path(delete, path = "/api/diagnoses/{id}", tag = "diagnoses", params(("id" = i64, Path)), responses((status = 200, body = Diagnosis), (status = 404, body = super::error::ErrorBody), (status = 409, body = super::error::ErrorBody)))]
+#[utoipa::path(delete, path = "/api/diagnoses/{id}", tag = "diagnoses",
+    summary = "Cancel a queued or running diagnosis", params(("id" = i64, Path)), responses((status = 200, body = Diagnosis), (status = 404, body = super::error::ErrorBody), (status = 409, body = super::error::ErrorBody)))]
 pub async fn cancel(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,

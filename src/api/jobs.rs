@@ -40,9 +40,42 @@ pub struct NewJob {
     /// Simulated duration (s).
     #[serde(default)]
     pub duration_s: Option<f64>,
-    /// Seed of the bed fill.
+    /// Seed of the bed fill (default the preset's): the first replicate's bed.
     #[serde(default)]
     pub seed: Option<u64>,
+    /// How many soil beds to run it on, 1 to 20 (default 1): replicate k runs on the bed of seed
+    /// `seed + k`, each its own job (deduplicated as any job).
+    #[serde(default)]
+    #[schema(minimum = 1, maximum = 20)]
+    pub replicates: Option<i64>,
+}
+
+/// Most replicate beds one job or sweep may ask for.
+pub const MAX_REPLICATES: i64 = 20;
+
+/// The checked `replicates` of a request (default 1); 422 `out_of_range` on `replicates` outside
+/// 1 to [`MAX_REPLICATES`].
+pub(crate) fn replicates_of(asked: Option<i64>) -> Result<usize, ApiError> {
+    match asked.unwrap_or(1) {
+        n @ 1..=MAX_REPLICATES => Ok(n as usize),
+        n => Err(ApiError::invalid(
+            "out_of_range",
+            format!("replicates must be from 1 to {MAX_REPLICATES}, got {n}"),
+            Some("replicates".into()),
+        )),
+    }
+}
+
+/// The bed seeds of `replicates` replicates of `scenario` (`run.seed`, `run.seed + 1`, …); 422 on
+/// `seed` when the last passes 2^64 − 1.
+pub(crate) fn replicate_seeds(scenario: &Scenario, replicates: usize) -> Result<Vec<u64>, ApiError> {
+    crate::wheel::sweep::replicate_seeds(scenario.run.seed, replicates).map_err(|e| {
+        ApiError::invalid(
+            "out_of_range",
+            e.to_string(),
+            e.field().map(api_field),
+        )
+    })
 }
 
 /// A job with its result when done.
@@ -222,14 +255,31 @@ pub(crate) async fn queue_full(s: &AppState, adding: i64) -> Result<Option<Respo
     Ok(None)
 }
 
-/// `POST /api/jobs` → 202 {id, status: "queued", …}; an identical spec → 200 with the existing job.
+/// The answer of `POST /api/jobs`: the first replicate's job, and the ids of all of them.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct CreatedJobs {
+    /// The first replicate's job (bed `seed`).
+    #[serde(flatten)]
+    pub first: JobView,
+    /// Every replicate's job id, in the order of their beds (`seed`, `seed + 1`, …); the first is
+    /// `id`.
+    pub job_ids: Vec<i64>,
+}
+
+/// Queues a DEM run of a lug section, on one bed or on `replicates` beds.
+///
+/// `POST /api/jobs` → 202 {id, status: "queued", …, job_ids} when at least one replicate is new;
+/// 200 when every replicate's spec already has its job (each is deduplicated on its own). Every
+/// replicate is checked before any is written, and all are written in one transaction.
 #[utoipa::path(post, path = "/api/jobs", request_body = NewJob, tag = "jobs",
-    responses((status = 202, body = JobView), (status = 200, description = "an identical spec: the existing job", body = JobView), (status = 422, body = super::error::ErrorBody), (status = 429, body = super::error::ErrorBody)))]
+    summary = "Queue a run of a lug section (on one or several replicate beds)",
+    responses((status = 202, body = CreatedJobs), (status = 200, description = "every replicate's spec already has its job: the existing jobs", body = CreatedJobs), (status = 422, body = super::error::ErrorBody), (status = 429, body = super::error::ErrorBody)))]
 pub async fn create(
     State(s): State<AppState>,
     body: Result<Json<serde_json::Value>, JsonRejection>,
 ) -> Result<Response, ApiError> {
     let new: NewJob = super::error::object_body(body)?;
+    let replicates = replicates_of(new.replicates)?;
     let fields = RunFields {
         preset: new.preset.as_deref(),
         wheel: new.wheel.as_ref(),
@@ -240,11 +290,17 @@ pub async fn create(
         pull_n: None,
     };
     let scenario = scenario_for(&s, new.lug_id, &fields, "lug_id").await?;
-    let lug_id = new.lug_id;
-    if let Some(r) = queue_full(&s, 1).await? {
+    // only the seed differs between replicates, and a seed never makes a scenario invalid or
+    // costlier: the checks of the first hold for all
+    let scenarios: Vec<Scenario> = replicate_seeds(&scenario, replicates)?
+        .into_iter()
+        .map(|seed| scenario.with_seed(seed))
+        .collect();
+    if let Some(r) = queue_full(&s, replicates as i64).await? {
         return Ok(r);
     }
-    let (job, created) = jobs::submit(&s.store, &scenario, lug_id).await?;
+    let jobs = jobs::submit_all(&s.store, &scenarios, new.lug_id).await?;
+    let created = jobs.iter().any(|(_, created)| *created);
     if created {
         s.wake.notify_waiters();
     }
@@ -253,7 +309,10 @@ pub async fn create(
     } else {
         StatusCode::OK
     };
-    Ok((status, Json(view(&s, job).await?)).into_response())
+    let job_ids = jobs.iter().map(|(j, _)| j.id).collect();
+    let first = jobs.into_iter().next().expect("at least one replicate").0;
+    let first = view(&s, first).await?;
+    Ok((status, Json(CreatedJobs { first, job_ids })).into_response())
 }
 
 /// Query of `GET /api/jobs`.
@@ -272,9 +331,11 @@ pub struct ListQuery {
     pub after: Option<String>,
 }
 
-/// `GET /api/jobs?status=&lug_id=&limit=&after=`: the jobs by id, a page at a time (see
-/// [`super::page`]).
+/// Lists the jobs by id, a page at a time, optionally of one status or lug.
+///
+/// `GET /api/jobs?status=&lug_id=&limit=&after=` (see [`super::page`]).
 #[utoipa::path(get, path = "/api/jobs", tag = "jobs", params(ListQuery),
+    summary = "List the jobs (a page at a time), optionally of one status or lug",
     responses((status = 200, body = [Job], headers(("link" = String, description = "`</api/jobs?…&after=N&limit=M>; rel=\"next\"` when the page is full"))),
         (status = 422, body = super::error::ErrorBody)))]
 pub async fn list(
@@ -310,8 +371,11 @@ pub async fn list(
     ))
 }
 
+/// A job's status and progress, with its result.json once done.
+///
 /// `GET /api/jobs/{id}`.
-#[utoipa::path(get, path = "/api/jobs/{id}", tag = "jobs", params(("id" = i64, Path)), responses((status = 200, body = JobView), (status = 404, body = super::error::ErrorBody)))]
+#[utoipa::path(get, path = "/api/jobs/{id}", tag = "jobs",
+    summary = "A job's status and progress, with its result once done", params(("id" = i64, Path)), responses((status = 200, body = JobView), (status = 404, body = super::error::ErrorBody)))]
 pub async fn get_one(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,
@@ -321,8 +385,11 @@ pub async fn get_one(
     Ok(Json(view(&s, job).await?))
 }
 
-/// `DELETE /api/jobs/{id}`: cancels a queued or running job.
-#[utoipa::path(delete, path = "/api/jobs/{id}", tag = "jobs", params(("id" = i64, Path)), responses((status = 200, body = JobView), (status = 404, body = super::error::ErrorBody), (status = 409, body = super::error::ErrorBody)))]
+/// Cancels a queued or running job.
+///
+/// `DELETE /api/jobs/{id}`; 409 when it has already ended.
+#[utoipa::path(delete, path = "/api/jobs/{id}", tag = "jobs",
+    summary = "Cancel a queued or running job", params(("id" = i64, Path)), responses((status = 200, body = JobView), (status = 404, body = super::error::ErrorBody), (status = 409, body = super::error::ErrorBody)))]
 pub async fn cancel(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,
@@ -359,8 +426,11 @@ fn typed(content_type: &'static str, text: String) -> Response {
     (h, text).into_response()
 }
 
-/// `GET /api/jobs/{id}/result`: result.json.
-#[utoipa::path(get, path = "/api/jobs/{id}/result", tag = "jobs", params(("id" = i64, Path)), responses((status = 200, description = "result.json (schema lugdem.run/1)", body = Object), (status = 404, body = super::error::ErrorBody)))]
+/// A done job's result.json.
+///
+/// `GET /api/jobs/{id}/result`.
+#[utoipa::path(get, path = "/api/jobs/{id}/result", tag = "jobs",
+    summary = "Download a done job's result.json", params(("id" = i64, Path)), responses((status = 200, description = "result.json (schema lugdem.run/1)", body = Object), (status = 404, body = super::error::ErrorBody)))]
 pub async fn result(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,
@@ -368,8 +438,11 @@ pub async fn result(
     Ok(typed("application/json", stored(&s, p).await?.0))
 }
 
+/// A done job's lug force distributions as CSV.
+///
 /// `GET /api/jobs/{id}/lug_forces.csv`.
-#[utoipa::path(get, path = "/api/jobs/{id}/lug_forces.csv", tag = "jobs", params(("id" = i64, Path)), responses((status = 200, content_type = "text/csv", body = String), (status = 404, body = super::error::ErrorBody)))]
+#[utoipa::path(get, path = "/api/jobs/{id}/lug_forces.csv", tag = "jobs",
+    summary = "Download a done job's lug forces (lug_forces.csv)", params(("id" = i64, Path)), responses((status = 200, content_type = "text/csv", body = String), (status = 404, body = super::error::ErrorBody)))]
 pub async fn lug_forces_csv(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,
@@ -382,7 +455,8 @@ pub async fn lug_forces_csv(
 /// a series plots its finite points, a plot with none says "no finite data"; a result that no
 /// longer reads at all is a 422 naming the job, never a 500. Reading the result and drawing are
 /// CPU work, done on a blocking thread.
-#[utoipa::path(get, path = "/api/jobs/{id}/plots/{file}", tag = "jobs", params(("id" = i64, Path), ("file" = String, Path, description = "e.g. lug_forces_world.svg")), responses((status = 200, content_type = "image/svg+xml", body = String), (status = 404, body = super::error::ErrorBody), (status = 422, description = "the stored result does not read", body = super::error::ErrorBody)))]
+#[utoipa::path(get, path = "/api/jobs/{id}/plots/{file}", tag = "jobs",
+    summary = "A plot of a done job as SVG (lug forces, thrust, slip, sinkage, forces)", params(("id" = i64, Path), ("file" = String, Path, description = "e.g. lug_forces_world.svg")), responses((status = 200, content_type = "image/svg+xml", body = String), (status = 404, body = super::error::ErrorBody), (status = 422, description = "the stored result does not read", body = super::error::ErrorBody)))]
 pub async fn plot(
     State(s): State<AppState>,
     p: Result<Path<(i64, String)>, PathRejection>,

@@ -30,6 +30,7 @@ pub struct NewLug {
 
 /// `POST /api/lugs` → 201 with the stored lug.
 #[utoipa::path(post, path = "/api/lugs", request_body = NewLug, tag = "lugs",
+    summary = "Store a new lug section (a named polygon, checked before it is stored)",
     responses((status = 201, body = Lug), (status = 409, body = super::error::ErrorBody), (status = 422, body = super::error::ErrorBody)))]
 pub async fn create(
     State(s): State<AppState>,
@@ -58,6 +59,7 @@ pub async fn create(
 
 /// `GET /api/lugs?limit=&after=`: the lugs by id, a page at a time (see [`super::page`]).
 #[utoipa::path(get, path = "/api/lugs", tag = "lugs", params(PageQuery),
+    summary = "List the lug sections, built-in and stored (a page at a time)",
     responses((status = 200, body = [Lug], headers(("link" = String, description = "`</api/lugs?after=N&limit=M>; rel=\"next\"` when the page is full"))),
         (status = 422, body = super::error::ErrorBody)))]
 pub async fn list(
@@ -72,6 +74,7 @@ pub async fn list(
 
 /// `GET /api/lugs/{id}`.
 #[utoipa::path(get, path = "/api/lugs/{id}", tag = "lugs", params(("id" = i64, Path)),
+    summary = "A lug section: its name, vertices and description",
     responses((status = 200, body = Lug), (status = 404, body = super::error::ErrorBody)))]
 pub async fn get_one(
     State(s): State<AppState>,
@@ -86,6 +89,7 @@ pub async fn get_one(
 
 /// `GET /api/lugs/{id}/preview.svg`: the section on a piece of the seed's 0.21 m rim.
 #[utoipa::path(get, path = "/api/lugs/{id}/preview.svg", tag = "lugs", params(("id" = i64, Path)),
+    summary = "A picture of a lug section on a piece of the rim (SVG)",
     responses((status = 200, content_type = "image/svg+xml", body = String), (status = 404, body = super::error::ErrorBody)))]
 pub async fn preview(
     State(s): State<AppState>,

@@ -3,13 +3,16 @@
 //! * `GET /healthz`
 //! * `GET /api/lugs?limit=&after=`, `POST /api/lugs` {name, vertices_m, description?}, `GET /api/lugs/{id}`,
 //!   `GET /api/lugs/{id}/preview.svg`
-//! * `POST /api/jobs` {lug_id, preset?, wheel?, soil?, contact_model?, duration_s?, seed?} → 202;
+//! * `POST /api/jobs` {lug_id, preset?, wheel?, soil?, contact_model?, duration_s?, seed?,
+//!   replicates?} → 202 (one job per replicate bed, `job_ids`);
 //!   `GET /api/jobs?status=&lug_id=&limit=&after=`, `GET /api/jobs/{id}`, `DELETE /api/jobs/{id}`,
 //!   `GET /api/jobs/{id}/result`, `GET /api/jobs/{id}/lug_forces.csv`,
 //!   `GET /api/jobs/{id}/plots/{name}.svg`
 //! * `GET /api/comparison?condition=|job_id=|preset=&vertical_load_n=&pull_n=` as JSON, CSV or
 //!   HTML: one condition's table, or the list of the conditions the filters match
-//! * `POST /api/sweeps` {lug_ids, pulls_n, …} → 202 {id, job_ids}; `GET /api/sweeps/{id}`
+//! * `POST /api/sweeps` {lug_ids, pulls_n, replicates?, …} → 202 {id, job_ids, condition_keys,
+//!   queued}; `GET /api/sweeps?limit=&after=`, `GET /api/sweeps/{id}` (jobs with replicate and bed,
+//!   counts by status, progress, condition keys, curves)
 //! * `POST /api/diagnoses` {measured, settings?} → 202; `GET /api/diagnoses?limit=&after=`,
 //!   `GET /api/diagnoses/{id}` (status, progress, report), `GET /api/diagnoses/{id}/report.html`,
 //!   `DELETE /api/diagnoses/{id}`
@@ -80,7 +83,7 @@ pub fn app(state: AppState) -> Router {
         .route("/api/jobs/{id}/lug_forces.csv", get(jobs::lug_forces_csv))
         .route("/api/jobs/{id}/plots/{file}", get(jobs::plot))
         .route("/api/comparison", get(comparison::comparison))
-        .route("/api/sweeps", axum::routing::post(sweeps::create))
+        .route("/api/sweeps", get(sweeps::list).post(sweeps::create))
         .route("/api/sweeps/{id}", get(sweeps::get_one))
         .route(
             "/api/diagnoses",

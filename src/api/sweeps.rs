@@ -1,10 +1,20 @@
-//! `/api/sweeps`: lug sections × pulls as one request; its jobs run on the same queue, and the
-//! sweep reports each job's status and, as they finish, the pull–slip and sinkage–pull curves. A
-//! job whose wheel could not hold its pull is done, not failed: its point says `pull_held: false`,
-//! and each curve gives the largest pull its lug held.
+//! `/api/sweeps`: lug sections × pulls × replicate beds as one request; its jobs run on the same
+//! queue, and the sweep reports each job's status, replicate and bed, the progress counts, and, as
+//! they finish, the pull–slip and sinkage–pull curves. A job whose wheel could not hold its pull
+//! is done, not failed: its point says `pull_held: false`, and each curve gives the largest pull
+//! its lug held.
+//!
+//! Replicate k of every lug and pull runs on the bed of seed `seed + k` (common random numbers:
+//! the lugs' figures pair by bed). Every pull is one condition of the comparison, named by its
+//! `condition_keys` entry (`GET /api/comparison?condition=…`), whose replicates are the sweep's
+//! jobs at that pull. `GET /api/sweeps` lists the sweeps, a page at a time, to reopen one.
+//!
+//! Every point is checked (lugs, spec, the service's limits, at most [`MAX_SWEEP_JOBS`] jobs, the
+//! queue's room) before anything is written; then the sweep and its jobs are one transaction. A
+//! refused sweep writes no row.
 
-use axum::extract::rejection::{JsonRejection, PathRejection};
-use axum::extract::{Path, State};
+use axum::extract::rejection::{JsonRejection, PathRejection, QueryRejection};
+use axum::extract::{Path, Query, State};
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use axum::Json;
@@ -12,13 +22,16 @@ use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
 use super::error::ApiError;
-use super::jobs::{api_field, lug_spec, queue_full, scenario_for, RunFields};
+use super::jobs::{api_field, lug_spec, queue_full, replicates_of, scenario_for, RunFields};
+use super::page::{PageQuery, Paged};
 use super::AppState;
-use crate::store::{sweeps, Status};
+use crate::store::sweeps::{self, StatusCounts};
+use crate::store::Status;
+use crate::wheel::condition::condition_key;
 use crate::wheel::sweep;
 
-/// Most jobs one sweep may create.
-pub const MAX_SWEEP_JOBS: usize = 100;
+/// Most jobs one sweep may create (lugs × pulls × replicates): 4 lugs × 5 pulls × 20 beds.
+pub const MAX_SWEEP_JOBS: usize = 400;
 
 /// Body of `POST /api/sweeps`.
 #[derive(Debug, Deserialize, Serialize, utoipa::ToSchema)]
@@ -45,13 +58,35 @@ pub struct NewSweep {
     /// As for a job.
     #[serde(default)]
     pub duration_s: Option<f64>,
-    /// As for a job.
+    /// As for a job: the bed of the first replicate.
     #[serde(default)]
     pub seed: Option<u64>,
+    /// Soil beds per lug and pull, 1 to 20 (default 1): replicate k of every lug and pull runs on
+    /// the bed of seed `seed + k`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1, maximum = 20)]
+    pub replicates: Option<i64>,
 }
 
-/// `POST /api/sweeps` → 202 {id, job_ids}.
-#[utoipa::path(post, path = "/api/sweeps", request_body = NewSweep, tag = "sweeps", responses((status = 202, description = "{id, job_ids}", body = Object), (status = 422, body = super::error::ErrorBody), (status = 429, body = super::error::ErrorBody)))]
+/// The answer of `POST /api/sweeps`.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct CreatedSweep {
+    /// The sweep.
+    pub id: i64,
+    /// Its jobs, lug-major, then by pull, then by replicate.
+    pub job_ids: Vec<i64>,
+    /// The comparison's condition of each distinct pull, in the order of `pulls_n`.
+    pub condition_keys: Vec<String>,
+    /// Jobs newly queued (the others already existed with the same spec).
+    pub queued: usize,
+}
+
+/// Queues a sweep: every lug section at every pull on every replicate bed.
+///
+/// `POST /api/sweeps` → 202 {id, job_ids, condition_keys, queued}.
+#[utoipa::path(post, path = "/api/sweeps", request_body = NewSweep, tag = "sweeps",
+    summary = "Queue a sweep: lug sections × pulls × replicate beds, for a comparison",
+    responses((status = 202, body = CreatedSweep), (status = 422, body = super::error::ErrorBody), (status = 429, body = super::error::ErrorBody)))]
 pub async fn create(
     State(s): State<AppState>,
     body: Result<Json<serde_json::Value>, JsonRejection>,
@@ -71,12 +106,16 @@ pub async fn create(
             Some("pulls_n".into()),
         ));
     }
-    let count = new.lug_ids.len() * new.pulls_n.len();
+    let replicates = replicates_of(new.replicates)?;
+    let count = new.lug_ids.len() * new.pulls_n.len() * replicates;
     if count > MAX_SWEEP_JOBS {
         return Err(ApiError::invalid(
             "out_of_range",
-            format!("a sweep may have at most {MAX_SWEEP_JOBS} jobs, this one has {count}"),
-            Some("pulls_n".into()),
+            format!(
+                "a sweep may have at most {MAX_SWEEP_JOBS} jobs (lugs × pulls × replicates), \
+                 this one has {count}"
+            ),
+            Some(if replicates > 1 { "replicates" } else { "pulls_n" }.into()),
         ));
     }
     // the base: the first lug with the run options, checked against the service's limits; every
@@ -96,8 +135,8 @@ pub async fn create(
         let lug_field = format!("lug_ids[{li}]");
         let lug = lug_spec(&s, lug_id, &lug_field).await?;
         // one lug at a time, so that an error names the lug it comes from
-        let points =
-            sweep::points(&base, std::slice::from_ref(&lug), &new.pulls_n).map_err(|e| {
+        let points = sweep::points(&base, std::slice::from_ref(&lug), &new.pulls_n, replicates)
+            .map_err(|e| {
                 let field = e.field().map(|f| match f.as_str() {
                     "wheel.pull_n" => "pulls_n".to_string(),
                     f if f == "lug" || f.starts_with("lug.") => lug_field.clone(),
@@ -110,16 +149,34 @@ pub async fn create(
     if let Some(r) = queue_full(&s, count as i64).await? {
         return Ok(r);
     }
+    let condition_keys = distinct_conditions(items.iter().map(|(scenario, _)| scenario));
     let request = serde_json::to_value(&new).expect("request serialises");
-    let (id, job_ids, created) = sweeps::create(&s.store, &request, &items).await?;
-    if created > 0 {
+    let (id, job_ids, queued) = sweeps::create(&s.store, &request, &items).await?;
+    if queued > 0 {
         s.wake.notify_waiters();
     }
-    Ok((
-        StatusCode::ACCEPTED,
-        Json(json!({"id": id, "job_ids": job_ids})),
-    )
-        .into_response())
+    let created = CreatedSweep {
+        id,
+        job_ids,
+        condition_keys,
+        queued,
+    };
+    Ok((StatusCode::ACCEPTED, Json(created)).into_response())
+}
+
+/// The condition keys of `scenarios`, each once, in order of first appearance: for a sweep's
+/// jobs (lug-major, then by pull) the condition of each distinct pull in the order of `pulls_n`.
+fn distinct_conditions<'a>(
+    scenarios: impl IntoIterator<Item = &'a crate::wheel::spec::Scenario>,
+) -> Vec<String> {
+    let mut keys: Vec<String> = Vec::new();
+    for scenario in scenarios {
+        let key = condition_key(scenario);
+        if !keys.contains(&key) {
+            keys.push(key);
+        }
+    }
+    keys
 }
 
 /// One point of a curve.
@@ -131,29 +188,93 @@ struct CurvePoint {
     /// False when the wheel was dragged back: slip and sinkage are then those of the short pass.
     pull_held: bool,
     job_id: i64,
+    /// The replicate (0 for the first bed) and its bed's seed.
+    replicate: u64,
+    bed_seed: u64,
 }
 
-/// `GET /api/sweeps/{id}`: each job's status, and per lug the pull–slip and sinkage–pull points of
-/// the finished ones (sorted by pull, each with `pull_held`), with the largest pull the lug held
-/// and the smallest it did not (`null` when none) among them.
-#[utoipa::path(get, path = "/api/sweeps/{id}", tag = "sweeps", params(("id" = i64, Path)), responses((status = 200, description = "jobs, done, total, curves", body = Object), (status = 404, body = super::error::ErrorBody)))]
+/// One job of a sweep, as `GET /api/sweeps/{id}` lists it.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct SweepJob {
+    /// The job.
+    pub id: i64,
+    /// Its lug section.
+    pub lug_id: i64,
+    /// Its pull (N).
+    pub pull_n: f64,
+    /// Which replicate it is: 0 for the sweep's first bed, k for the bed of seed `seed + k`.
+    pub replicate: u64,
+    /// Its bed's seed (`run.seed`).
+    pub bed_seed: u64,
+    /// Where it is in its life.
+    pub status: Status,
+    /// Fraction done, 0 to 1.
+    pub progress: f64,
+    /// Why it failed.
+    pub error: Option<String>,
+}
+
+/// A sweep's jobs, progress, curves and conditions.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct SweepView {
+    /// The sweep.
+    pub id: i64,
+    /// Its jobs, lug-major, then by pull, then by replicate.
+    pub jobs: Vec<SweepJob>,
+    /// Its jobs by status.
+    pub counts: StatusCounts,
+    /// Jobs done (as `counts.done`).
+    pub done: i64,
+    /// All its jobs.
+    pub total: i64,
+    /// The fraction of the sweep's work done: the mean progress of its jobs (an ended job counts
+    /// as 1).
+    pub progress: f64,
+    /// Beds per lug and pull.
+    pub replicates: u64,
+    /// The comparison's condition of each distinct pull, in the order of the pulls.
+    pub condition_keys: Vec<String>,
+    /// Per lug, the pull–slip and sinkage–pull points of its done jobs (sorted by pull, then
+    /// replicate), the largest pull held and the smallest not held among them.
+    #[schema(value_type = Vec<Object>)]
+    pub curves: Vec<Value>,
+}
+
+/// A sweep's progress: each job's status, replicate and bed, and the curves so far.
+///
+/// `GET /api/sweeps/{id}`: each job's status, replicate and bed seed, the counts of its jobs by
+/// status and the sweep's progress, its conditions, and per lug the pull–slip and sinkage–pull
+/// points of the finished ones (sorted by pull, each with `pull_held`), with the largest pull the
+/// lug held and the smallest it did not (`null` when none) among them.
+#[utoipa::path(get, path = "/api/sweeps/{id}", tag = "sweeps", params(("id" = i64, Path)),
+    summary = "A sweep's progress: its jobs by status, replicate and bed, its conditions and curves",
+    responses((status = 200, body = SweepView), (status = 404, body = super::error::ErrorBody)))]
 pub async fn get_one(
     State(s): State<AppState>,
     p: Result<Path<i64>, PathRejection>,
-) -> Result<Json<Value>, ApiError> {
+) -> Result<Json<SweepView>, ApiError> {
     let Path(id) = p.map_err(|_| ApiError::not_found("sweep"))?;
     let jobs = sweeps::jobs_with_results(&s.store, id)
         .await?
         .ok_or_else(|| ApiError::not_found("sweep"))?;
+    // the first job runs on the first bed (position 0 is replicate 0 of the first lug and pull)
+    let first_seed = jobs.first().map_or(0, |(j, _)| j.scenario.run.seed);
     let mut list = Vec::with_capacity(jobs.len());
     let mut curves: std::collections::BTreeMap<i64, Vec<CurvePoint>> = Default::default();
-    let mut done = 0;
     for (job, result) in &jobs {
         let pull = job.scenario.wheel.pull_n;
-        list.push(json!({"id": job.id, "lug_id": job.lug_id, "pull_n": pull, "status": job.status, "progress": job.progress, "error": job.error}));
-        if job.status == Status::Done {
-            done += 1;
-        }
+        let bed_seed = job.scenario.run.seed;
+        let replicate = bed_seed.wrapping_sub(first_seed);
+        list.push(SweepJob {
+            id: job.id,
+            lug_id: job.lug_id,
+            pull_n: pull,
+            replicate,
+            bed_seed,
+            status: job.status,
+            progress: job.progress,
+            error: job.error.clone(),
+        });
         if let Some(r) = result {
             curves.entry(job.lug_id).or_default().push(CurvePoint {
                 pull_n: pull,
@@ -161,13 +282,33 @@ pub async fn get_one(
                 sinkage_m: r.sinkage_m,
                 pull_held: r.pull_held,
                 job_id: job.id,
+                replicate,
+                bed_seed,
             });
         }
     }
+    let counts = StatusCounts::of(list.iter().map(|j| j.status));
+    let progress = if list.is_empty() {
+        1.0
+    } else {
+        list.iter()
+            .map(|j| match j.status {
+                Status::Queued | Status::Running => j.progress.clamp(0.0, 1.0),
+                Status::Done | Status::Failed | Status::Cancelled => 1.0,
+            })
+            .sum::<f64>()
+            / list.len() as f64
+    };
+    let replicates = list.iter().map(|j| j.replicate + 1).max().unwrap_or(1);
+    let condition_keys = distinct_conditions(jobs.iter().map(|(j, _)| &j.scenario));
     let curves: Vec<Value> = curves
         .into_iter()
         .map(|(lug_id, mut pts)| {
-            pts.sort_by(|a, b| a.pull_n.total_cmp(&b.pull_n));
+            pts.sort_by(|a, b| {
+                a.pull_n
+                    .total_cmp(&b.pull_n)
+                    .then(a.replicate.cmp(&b.replicate))
+            });
             let largest_held = pts.iter().rev().find(|p| p.pull_held).map(|p| p.pull_n);
             let smallest_not_held = pts.iter().find(|p| !p.pull_held).map(|p| p.pull_n);
             json!({
@@ -178,7 +319,89 @@ pub async fn get_one(
             })
         })
         .collect();
-    Ok(Json(
-        json!({"id": id, "jobs": list, "done": done, "total": jobs.len(), "curves": curves}),
-    ))
+    Ok(Json(SweepView {
+        id,
+        done: counts.done,
+        total: counts.total(),
+        counts,
+        progress,
+        replicates,
+        condition_keys,
+        jobs: list,
+        curves,
+    }))
+}
+
+/// What the list reads of a stored request: the keys of [`NewSweep`], each optional, any other
+/// ignored, so that a request stored by an older version (or a benchmark's) still lists.
+#[derive(Debug, Default, Deserialize)]
+struct StoredRequest {
+    #[serde(default)]
+    lug_ids: Vec<i64>,
+    #[serde(default)]
+    pulls_n: Vec<f64>,
+    #[serde(default)]
+    replicates: Option<i64>,
+    #[serde(default)]
+    preset: Option<String>,
+}
+
+/// A sweep as `GET /api/sweeps` lists it.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct SweepSummary {
+    /// The sweep.
+    pub id: i64,
+    /// When it was submitted (UTC, ISO 8601).
+    pub created_at: String,
+    /// Its lug sections.
+    pub lug_ids: Vec<i64>,
+    /// Its pulls (N).
+    pub pulls_n: Vec<f64>,
+    /// Beds per lug and pull.
+    pub replicates: i64,
+    /// Its preset (`quick-standard` when the request named none).
+    pub preset: String,
+    /// Its jobs by status.
+    pub counts: StatusCounts,
+    /// All its jobs.
+    pub total: i64,
+}
+
+impl SweepSummary {
+    fn of(s: sweeps::Summary) -> SweepSummary {
+        let request: StoredRequest = serde_json::from_str(&s.request).unwrap_or_else(|e| {
+            tracing::warn!("sweep {}: its stored request does not read: {e}", s.id);
+            StoredRequest::default()
+        });
+        SweepSummary {
+            id: s.id,
+            created_at: s.created_at,
+            lug_ids: request.lug_ids,
+            pulls_n: request.pulls_n,
+            replicates: request.replicates.unwrap_or(1),
+            preset: request
+                .preset
+                .unwrap_or_else(|| "quick-standard".to_string()),
+            total: s.counts.total(),
+            counts: s.counts,
+        }
+    }
+}
+
+/// Lists the sweeps by id, a page at a time, each with its jobs counted by status.
+///
+/// `GET /api/sweeps?limit=&after=` (see [`super::page`]).
+#[utoipa::path(get, path = "/api/sweeps", tag = "sweeps", params(PageQuery),
+    summary = "List the sweeps (a page at a time) with their jobs counted by status",
+    responses((status = 200, body = [SweepSummary], headers(("link" = String, description = "`</api/sweeps?after=N&limit=M>; rel=\"next\"` when the page is full"))),
+        (status = 422, body = super::error::ErrorBody)))]
+pub async fn list(
+    State(s): State<AppState>,
+    q: Result<Query<PageQuery>, QueryRejection>,
+) -> Result<Paged<SweepSummary>, ApiError> {
+    let Query(q) = q.map_err(ApiError::from_query)?;
+    let page = q.page()?;
+    let rows = sweeps::list_page(&s.store, page.after, page.limit).await?;
+    let rows = rows.into_iter().map(SweepSummary::of).collect();
+    Ok(Paged::new(rows, page, "/api/sweeps", &[], |s| s.id))
 }

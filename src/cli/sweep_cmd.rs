@@ -51,7 +51,7 @@ pub fn run(args: Args) -> Result<()> {
         .iter()
         .map(|l| LugSpec::Builtin(l.clone()))
         .collect();
-    let points = sweep::points(&base, &lugs, &pulls).context("the sweep's points")?;
+    let points = sweep::points(&base, &lugs, &pulls, 1).context("the sweep's points")?;
     let settled = progress::settling(|p| bedfile::cached_with(&base.bed_spec(), &args.cache, p))?;
     let pb = Mutex::new(progress::bar(points.len() as u64, "runs"));
     let results = sweep::run_all(&points, &settled, &|| {

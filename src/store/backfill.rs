@@ -1,16 +1,22 @@
 //! Columns that SQL cannot compute, filled in from Rust for rows written before they existed: a
-//! job's condition key and description ([`crate::wheel::condition`], a SHA-256 over its scenario)
-//! and the comparison's figures of a done job's result ([`Figures`]).
+//! job's condition key and description ([`crate::wheel::condition`], a SHA-256 over its scenario),
+//! its bed seed (the scenario's `run.seed`, a u64 that SQL reads as a float above 2^63), and the
+//! comparison's figures and `pull_held` of a done job's result ([`Figures`]).
 //!
 //! Run once when the store opens, after the migrations: a pass over the rows where the column is
-//! still NULL (found through a partial index, so a store with nothing to fill costs two index
+//! still NULL (found through a partial index, so a store with nothing to fill costs three index
 //! probes), in pages of [`PAGE`] rows by id. Parsing is CPU work and runs on a blocking thread,
 //! off the async runtime. Every update says `… IS NULL` again, so two processes opening one
 //! PostgreSQL database at once fill each row once and agree. A scenario that no longer reads is
 //! logged and left NULL (its job is in no comparison); a result that does not read gets
-//! `figures_finite = FALSE` (left out of its comparison, and counted).
+//! `figures_finite = FALSE` and `pull_held = FALSE` (left out of its comparison, and counted).
+//!
+//! The figures pass selects the done jobs whose `pull_held` is NULL: every writer of this version
+//! sets it with the figures, so this finds the jobs finished before either existed and those whose
+//! figures an older version read (it re-reads those figures, to the same values).
 
 use super::comparison::{figure_columns, Figures, SUMMARISE_ALL};
+use super::jobs::bed_seed_column;
 use super::{on_backend, Store, StoreError};
 use crate::wheel::condition::{condition_key_of, describe_spec};
 use crate::wheel::spec::ScenarioSpec;
@@ -25,7 +31,9 @@ pub struct Filled {
     pub conditions: usize,
     /// Jobs whose scenario did not read (left without a condition).
     pub unreadable_scenarios: usize,
-    /// Done jobs given their figures.
+    /// Jobs given their bed seed.
+    pub bed_seeds: usize,
+    /// Done jobs given their figures and `pull_held`.
     pub figures: usize,
 }
 
@@ -33,6 +41,7 @@ pub struct Filled {
 pub async fn run(store: &Store) -> Result<Filled, StoreError> {
     let mut filled = Filled::default();
     conditions(store, &mut filled).await?;
+    bed_seeds(store, &mut filled).await?;
     figures(store, &mut filled).await?;
     // a job finished by an older version has no figures and no summary: it is among the filled,
     // so the summaries need recomputing only then (else they are current, written by `finish`)
@@ -41,9 +50,11 @@ pub async fn run(store: &Store) -> Result<Filled, StoreError> {
             sqlx::query(SUMMARISE_ALL).execute(pool).await?;
         });
         tracing::info!(
-            "back-filled the condition of {} jobs ({} unreadable) and the figures of {}",
+            "back-filled the condition of {} jobs ({} unreadable), the bed seed of {} and the \
+             figures of {}",
             filled.conditions,
             filled.unreadable_scenarios,
+            filled.bed_seeds,
             filled.figures
         );
     }
@@ -114,13 +125,56 @@ async fn conditions(store: &Store, filled: &mut Filled) -> Result<(), StoreError
     }
 }
 
+/// The bed seed of every job without one whose scenario reads (one that does not is counted by
+/// [`conditions`], which meets it first).
+async fn bed_seeds(store: &Store, filled: &mut Filled) -> Result<(), StoreError> {
+    let mut after = 0_i64;
+    loop {
+        let rows: Vec<(i64, String)> = on_backend!(store, pool => {
+            sqlx::query_as(
+                "SELECT id, scenario FROM jobs WHERE bed_seed IS NULL AND id > $1 \
+                 ORDER BY id LIMIT $2",
+            )
+            .bind(after)
+            .bind(PAGE)
+            .fetch_all(pool)
+            .await?
+        });
+        let Some(&(last, _)) = rows.last() else {
+            return Ok(());
+        };
+        after = last;
+        let seeds = off_runtime(move || {
+            rows.into_iter()
+                .filter_map(|(id, json)| {
+                    let spec = serde_json::from_str::<ScenarioSpec>(&json).ok()?;
+                    Some((id, bed_seed_column(spec.run.seed)))
+                })
+                .collect::<Vec<_>>()
+        })
+        .await?;
+        on_backend!(store, pool => {
+            let mut tx = pool.begin().await?;
+            for (id, seed) in &seeds {
+                sqlx::query("UPDATE jobs SET bed_seed = $2 WHERE id = $1 AND bed_seed IS NULL")
+                    .bind(id)
+                    .bind(seed)
+                    .execute(&mut *tx)
+                    .await?;
+            }
+            tx.commit().await?;
+        });
+        filled.bed_seeds += seeds.len();
+    }
+}
+
 async fn figures(store: &Store, filled: &mut Filled) -> Result<(), StoreError> {
     let mut after = 0_i64;
     loop {
         let rows: Vec<(i64, String)> = on_backend!(store, pool => {
             sqlx::query_as(
                 "SELECT j.id, r.result FROM jobs j JOIN results r ON r.job_id = j.id \
-                 WHERE j.status = 'done' AND j.figures_finite IS NULL AND j.id > $1 \
+                 WHERE j.status = 'done' AND j.pull_held IS NULL AND j.id > $1 \
                  ORDER BY j.id LIMIT $2",
             )
             .bind(after)
@@ -134,18 +188,21 @@ async fn figures(store: &Store, filled: &mut Filled) -> Result<(), StoreError> {
         after = last;
         let read = off_runtime(move || {
             rows.into_iter()
-                .map(|(id, json)| (id, Figures::read(&json).columns()))
+                .map(|(id, json)| {
+                    let f = Figures::read(&json);
+                    (id, (f.columns(), f.pull_held_column()))
+                })
                 .collect::<Vec<_>>()
         })
         .await?;
         on_backend!(store, pool => {
             let mut tx = pool.begin().await?;
-            for (id, (v, finite)) in &read {
+            for (id, ((v, finite), held)) in &read {
                 sqlx::query(concat!(
                     "UPDATE jobs SET (",
                     figure_columns!(),
-                    ", figures_finite) = ($2, $3, $4, $5, $6, $7, $8) \
-                     WHERE id = $1 AND figures_finite IS NULL"
+                    ", figures_finite, pull_held) = ($2, $3, $4, $5, $6, $7, $8, $9) \
+                     WHERE id = $1 AND pull_held IS NULL"
                 ))
                 .bind(id)
                 .bind(v[0])
@@ -155,6 +212,7 @@ async fn figures(store: &Store, filled: &mut Filled) -> Result<(), StoreError> {
                 .bind(v[4])
                 .bind(v[5])
                 .bind(finite)
+                .bind(held)
                 .execute(&mut *tx)
                 .await?;
             }

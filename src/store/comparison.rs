@@ -10,6 +10,12 @@
 //!   finishes ([`Figures::read`]), with `figures_finite` saying whether all six are finite.
 //! * **The table** of a condition holds the latest done job of each lug whose figures are finite;
 //!   the done jobs whose figures are not are counted (`left_out`), never ranked, never a NaN.
+//! * **The replicates** of a condition ([`replicates`]): its done jobs with finite figures, the
+//!   latest of each (lug, bed seed), with `bed_seed` (the scenario's `run.seed`) and `pull_held`
+//!   (copied from result.json with the figures): the samples the statistics of a comparison are
+//!   made of. Replicate k of every lug of a sweep runs on the bed `seed + k`, so the lugs' samples
+//!   pair by bed seed. Which jobs they are is read from the index `jobs_by_condition_replicate`
+//!   alone (migrations `0008`/`0006`).
 //! * **The list** of conditions: one line per condition that has a done job, optionally only those
 //!   of a preset, a vertical load and a pull, read from the table `conditions`, which sums up each
 //!   condition's done jobs (lugs, jobs, left out): written with every finished job, in its
@@ -35,11 +41,15 @@ pub struct Figures {
     pub slip: Option<f64>,
     /// Steady sinkage (m).
     pub sinkage_m: Option<f64>,
+    /// Whether the wheel held its pull (result.json's `pull_held`); None when the key is missing
+    /// (a result recorded before it was judged) or the text is not a result.
+    pub pull_held: Option<bool>,
 }
 
 /// The part of result.json the figures come from; everything else is skipped unread.
 #[derive(Deserialize)]
 struct FiguresJson {
+    pull_held: Option<bool>,
     slip: Option<f64>,
     sinkage_m: Option<f64>,
     lug: Option<LugJson>,
@@ -74,6 +84,7 @@ impl Figures {
             tractive_efficiency: finite(lug.tractive_efficiency),
             slip: finite(r.slip),
             sinkage_m: finite(r.sinkage_m),
+            pull_held: r.pull_held,
         }
     }
 
@@ -96,6 +107,14 @@ impl Figures {
             Some(v) => (v.map(Some), true),
             None => ([None; 6], false),
         }
+    }
+
+    /// The value stored in `pull_held`, never NULL once read: the result's own, else (a result
+    /// recorded before it was judged) TRUE as [`crate::wheel::run::RunResult`] reads it, when its
+    /// figures are all finite; FALSE for a text that is not a result or has a non-finite figure,
+    /// whose job `figures_finite` leaves out of every comparison anyway.
+    pub(crate) fn pull_held_column(&self) -> bool {
+        self.pull_held.unwrap_or(self.all().is_some())
     }
 }
 
@@ -390,6 +409,143 @@ pub async fn lookup(store: &Store, selector: &Selector) -> Result<Found, StoreEr
     })
 }
 
+/// One replicate of a condition: a lug's done job with finite figures on one bed, the latest of
+/// its (lug, bed seed). The fields of the comparison's `Replicate` (`src/compare/`), with the job
+/// and lug ids.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReplicateRow {
+    /// The job.
+    pub job_id: i64,
+    /// Its lug.
+    pub lug_id: i64,
+    /// The lug's name.
+    pub lug: String,
+    /// The condition's vertical load (N).
+    pub vertical_load_n: f64,
+    /// The condition's pull (N; in slip mode the scenario's unused `pull_n`).
+    pub pull_n: f64,
+    /// The bed: the scenario's `run.seed`. Replicate k of every lug of one sweep shares it.
+    pub bed_seed: u64,
+    /// Whether the wheel held the pull.
+    pub pull_held: bool,
+    /// A single lug's thrust T (N).
+    pub thrust_n: f64,
+    /// Its rolling resistance R (N).
+    pub rolling_resistance_n: f64,
+    /// Its tractive force F = T − R (N).
+    pub tractive_force_n: f64,
+    /// F / T.
+    pub tractive_efficiency: f64,
+    /// Steady slip.
+    pub slip: f64,
+    /// Steady sinkage (m).
+    pub sinkage_m: f64,
+}
+
+/// The replicates of one condition.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Replicates {
+    /// One per (lug, bed seed), by lug id and then bed seed.
+    pub rows: Vec<ReplicateRow>,
+    /// Done jobs of the condition left out: figures not all finite (or not read), or a row not yet
+    /// back-filled (no bed seed, or `pull_held` not read: finished by an older version).
+    pub left_out: i64,
+}
+
+#[derive(sqlx::FromRow)]
+struct ReplicateDbRow {
+    id: i64,
+    lug_id: i64,
+    name: String,
+    vertical_load_n: Option<f64>,
+    pull_n: Option<f64>,
+    bed_seed: Option<i64>,
+    pull_held: Option<bool>,
+    lug_thrust_n: Option<f64>,
+    lug_rolling_resistance_n: Option<f64>,
+    lug_tractive_force_n: Option<f64>,
+    lug_tractive_efficiency: Option<f64>,
+    steady_slip: Option<f64>,
+    steady_sinkage_m: Option<f64>,
+}
+
+impl ReplicateDbRow {
+    /// The replicate, when every column holds what a finished job of this version writes and all
+    /// six figures are finite; None otherwise (left out and counted, never ranked).
+    fn replicate(self) -> Option<ReplicateRow> {
+        let figures = Figures {
+            thrust_n: self.lug_thrust_n,
+            rolling_resistance_n: self.lug_rolling_resistance_n,
+            tractive_force_n: self.lug_tractive_force_n,
+            tractive_efficiency: self.lug_tractive_efficiency,
+            slip: self.steady_slip,
+            sinkage_m: self.steady_sinkage_m,
+            pull_held: self.pull_held,
+        };
+        let [t, r, f, e, s, z] = figures.all().filter(|v| v.iter().all(|x| x.is_finite()))?;
+        Some(ReplicateRow {
+            job_id: self.id,
+            lug_id: self.lug_id,
+            lug: self.name,
+            vertical_load_n: self.vertical_load_n?,
+            pull_n: self.pull_n?,
+            bed_seed: super::jobs::bed_seed_of_column(self.bed_seed?),
+            pull_held: self.pull_held?,
+            thrust_n: t,
+            rolling_resistance_n: r,
+            tractive_force_n: f,
+            tractive_efficiency: e,
+            slip: s,
+            sinkage_m: z,
+        })
+    }
+}
+
+/// The latest done job with finite figures of each (lug, bed seed) under condition `$1` (`$2` is
+/// TRUE), with its lug's name: the inner query reads only the condition index.
+const LATEST_REPLICATES: &str = concat!(
+    "SELECT j.id, j.lug_id, l.name, j.vertical_load_n, j.pull_n, j.bed_seed, j.pull_held, ",
+    figure_columns!(),
+    " FROM jobs j JOIN lugs l ON l.id = j.lug_id \
+     WHERE j.id IN (SELECT MAX(id) FROM jobs WHERE condition_key = $1 AND status = 'done' \
+         AND figures_finite = $2 GROUP BY lug_id, bed_seed)"
+);
+
+/// The done jobs of condition `$1` whose figures are not all finite (or not read).
+const NOT_FINITE: &str = "SELECT COUNT(*) FROM jobs WHERE condition_key = $1 AND status = 'done' \
+     AND figures_finite IS NOT TRUE";
+
+/// Every replicate of condition `condition_key` ([`Replicates`]): the latest done job with finite
+/// figures of each (lug, bed seed), and the done jobs left out. Two statements on one connection,
+/// both served by the condition index; an unknown key has none.
+pub async fn replicates(store: &Store, condition_key: &str) -> Result<Replicates, StoreError> {
+    let (rows, not_finite): (Vec<ReplicateDbRow>, i64) = on_backend!(store, pool => {
+        let mut c = pool.acquire().await?;
+        let rows = sqlx::query_as(LATEST_REPLICATES)
+            .bind(condition_key)
+            .bind(true)
+            .fetch_all(&mut *c)
+            .await?;
+        let not_finite = sqlx::query_scalar(NOT_FINITE)
+            .bind(condition_key)
+            .fetch_one(&mut *c)
+            .await?;
+        (rows, not_finite)
+    });
+    let mut out = Replicates {
+        rows: Vec::with_capacity(rows.len()),
+        left_out: not_finite,
+    };
+    for row in rows {
+        match row.replicate() {
+            Some(r) => out.rows.push(r),
+            None => out.left_out += 1,
+        }
+    }
+    out.rows.sort_by_key(|r| (r.lug_id, r.bed_seed));
+    Ok(out)
+}
+
 /// The table from its lines' rows, with `left_out` done jobs counted out by the summary.
 fn table_of(left_out: i64, rows: Vec<LineRow>) -> Table {
     let mut table = Table {
@@ -405,6 +561,7 @@ fn table_of(left_out: i64, rows: Vec<LineRow>) -> Table {
             tractive_efficiency: e,
             slip: s,
             sinkage_m: z,
+            pull_held: None,
         };
         match figures.all().filter(|v| v.iter().all(|x| x.is_finite())) {
             Some(figures) => table.lines.push(Line {

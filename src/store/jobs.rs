@@ -136,12 +136,13 @@ pub fn spec_hash(scenario: &Scenario) -> String {
 /// Inserts a job unless its spec (`$1`) exists: `$1` spec hash, `$2` scenario JSON, `$3` lug id,
 /// then its condition columns (`$4` preset, `$5` mode, `$6` vertical load, `$7` pull, `$8` slip,
 /// `$9` seed; see [`Condition`]), `$10` its condition key and `$11` its description
-/// ([`crate::wheel::condition`]). (`WHERE NOT EXISTS` first, so that a repeated spec does not use
-/// up an id of PostgreSQL's sequence; `ON CONFLICT` for two submitters racing.)
+/// ([`crate::wheel::condition`]), `$12` its bed seed ([`Condition::bed_seed`]). (`WHERE NOT
+/// EXISTS` first, so that a repeated spec does not use up an id of PostgreSQL's sequence; `ON
+/// CONFLICT` for two submitters racing.)
 pub(crate) const INSERT: &str = "INSERT INTO jobs \
      (spec_hash, scenario, lug_id, preset, mode, vertical_load_n, pull_n, slip, seed, \
-      condition_key, condition_description) \
-     SELECT $1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11 \
+      condition_key, condition_description, bed_seed) \
+     SELECT $1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12 \
      WHERE NOT EXISTS (SELECT 1 FROM jobs WHERE spec_hash = $1) \
      ON CONFLICT DO NOTHING";
 
@@ -157,6 +158,20 @@ pub(crate) struct Condition {
     /// The bed fill's seed; None if it does not fit the BIGINT column (the back-fill does the
     /// same).
     pub seed: Option<i64>,
+    /// The bed fill's seed as the `bed_seed` column holds it ([`bed_seed_column`]): every seed
+    /// has one.
+    pub bed_seed: i64,
+}
+
+/// The `bed_seed` column's value of seed `seed`: the signed 64-bit integer of the same bits, so
+/// that every u64 seed fits (and [`bed_seed_of_column`] gives it back).
+pub(crate) fn bed_seed_column(seed: u64) -> i64 {
+    seed as i64
+}
+
+/// The seed of a `bed_seed` column's value (see [`bed_seed_column`]).
+pub(crate) fn bed_seed_of_column(value: i64) -> u64 {
+    value as u64
 }
 
 impl Condition {
@@ -172,6 +187,7 @@ impl Condition {
             pull_n: scenario.wheel.pull_n,
             slip: scenario.wheel.slip,
             seed: i64::try_from(scenario.run.seed).ok(),
+            bed_seed: bed_seed_column(scenario.run.seed),
         }
     }
 }
@@ -193,6 +209,7 @@ macro_rules! bind_insert {
             .bind(c.seed)
             .bind($crate::wheel::condition::condition_key(scenario))
             .bind($crate::wheel::condition::describe(scenario))
+            .bind(c.bed_seed)
     }};
 }
 pub(crate) use bind_insert;
@@ -207,29 +224,46 @@ pub async fn submit(
     scenario: &Scenario,
     lug_id: i64,
 ) -> Result<(Job, bool), StoreError> {
-    let hash = spec_hash(scenario);
+    let mut jobs = submit_all(store, std::slice::from_ref(scenario), lug_id).await?;
+    Ok(jobs.remove(0))
+}
+
+/// Queues each of `scenarios` for `lug_id` (a job's replicates: the same run on several beds) in
+/// one transaction, all or none; each reuses the job of an identical spec as [`submit`] does.
+/// Returns the jobs in order, each with whether it was newly created.
+pub async fn submit_all(
+    store: &Store,
+    scenarios: &[Scenario],
+    lug_id: i64,
+) -> Result<Vec<(Job, bool)>, StoreError> {
     let notify = store.dialect() == Dialect::Postgres;
-    let (row, created) = on_backend!(store, pool => {
+    let rows = on_backend!(store, pool => {
         let mut tx = pool.begin().await?;
-        let res = bind_insert!(&hash, scenario, lug_id)
-            .execute(&mut *tx)
+        let mut rows = Vec::with_capacity(scenarios.len());
+        for scenario in scenarios {
+            let hash = spec_hash(scenario);
+            let res = bind_insert!(&hash, scenario, lug_id)
+                .execute(&mut *tx)
+                .await?;
+            let row: Row = sqlx::query_as(concat!(
+                "SELECT ",
+                columns!(),
+                " FROM jobs WHERE spec_hash = $1"
+            ))
+            .bind(&hash)
+            .fetch_one(&mut *tx)
             .await?;
-        let created = res.rows_affected() == 1;
-        if created && notify {
+            rows.push((row, res.rows_affected() == 1));
+        }
+        if notify && rows.iter().any(|(_, created)| *created) {
             sqlx::query(NOTIFY).execute(&mut *tx).await?;
         }
-        let row: Row = sqlx::query_as(concat!(
-            "SELECT ",
-            columns!(),
-            " FROM jobs WHERE spec_hash = $1"
-        ))
-        .bind(&hash)
-        .fetch_one(&mut *tx)
-        .await?;
         tx.commit().await?;
-        (row, created)
+        rows
     });
-    Ok((Job::try_from(row)?, created))
+    rows.into_iter()
+        .map(|(row, created)| Ok((Job::try_from(row)?, created)))
+        .collect()
 }
 
 /// The job of `id`.
@@ -297,13 +331,14 @@ pub async fn claim_next(store: &Store, terms: &LeaseTerms) -> Result<Option<Clai
 }
 
 /// Marks job `$1` of attempt `$2` done, with the comparison's figures of its result (`$3`…`$8`,
-/// see [`Figures::columns`]) and whether they are finite (`$9`).
+/// see [`Figures::columns`]), whether they are finite (`$9`) and whether its wheel held the pull
+/// (`$10`, [`Figures::pull_held_column`]).
 const FINISH: Sql = sql!(
     "UPDATE jobs SET status = 'done', progress = 1, lease_expires_ms = NULL, finished_at = ",
     now!(),
     ", (",
     figure_columns!(),
-    ", figures_finite) = ($3, $4, $5, $6, $7, $8, $9) \
+    ", figures_finite, pull_held) = ($3, $4, $5, $6, $7, $8, $9, $10) \
      WHERE id = $1 AND attempt = $2 AND status = 'running'"
 );
 
@@ -312,8 +347,9 @@ const FINISH: Sql = sql!(
 /// is already done) nothing changes: the first result stays, and no second one is written.
 ///
 /// The comparison's figures are copied from `result_json` into the job's row here, once
-/// ([`Figures::read`] reads six numbers and skips the rest of the text), so that the comparison
-/// never parses a result; and its condition's summary (lugs, jobs, left out) is written anew.
+/// ([`Figures::read`] reads six numbers and `pull_held` and skips the rest of the text), so that
+/// the comparison never parses a result; and its condition's summary (lugs, jobs, left out) is
+/// written anew.
 pub async fn finish(
     store: &Store,
     id: i64,
@@ -322,7 +358,9 @@ pub async fn finish(
     lug_forces_csv: &str,
 ) -> Result<bool, StoreError> {
     let finish = FINISH.pick(store);
-    let (figures, finite) = Figures::read(result_json).columns();
+    let read = Figures::read(result_json);
+    let (figures, finite) = read.columns();
+    let pull_held = read.pull_held_column();
     Ok(on_backend!(store, pool => {
         let mut tx = pool.begin().await?;
         let r = sqlx::query(finish)
@@ -335,6 +373,7 @@ pub async fn finish(
             .bind(figures[4])
             .bind(figures[5])
             .bind(finite)
+            .bind(pull_held)
             .execute(&mut *tx)
             .await?;
         if r.rows_affected() != 1 {

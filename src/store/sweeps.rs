@@ -1,6 +1,10 @@
-//! Sweeps: jobs submitted together, created in one transaction with their links.
+//! Sweeps: jobs submitted together, created in one transaction with their links; listed a page at
+//! a time with the count of their jobs in each status, so that a client can show the progress of
+//! each and reopen it.
 
+use serde::Serialize;
 use serde_json::Value;
+use sqlx::FromRow;
 
 use super::jobs::NOTIFY;
 use super::jobs::{bind_insert, columns, parse_result, spec_hash, Condition, Job, Row, INSERT};
@@ -120,4 +124,129 @@ pub async fn jobs_with_results(
         })
         .collect::<Result<Vec<_>, StoreError>>()
         .map(Some)
+}
+
+/// How many of a sweep's jobs are in each status.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, utoipa::ToSchema)]
+pub struct StatusCounts {
+    /// Waiting for a worker.
+    pub queued: i64,
+    /// Claimed by a worker.
+    pub running: i64,
+    /// Finished with a result (a wheel that did not hold its pull is done too).
+    pub done: i64,
+    /// Ended without a result.
+    pub failed: i64,
+    /// Cancelled before they ended.
+    pub cancelled: i64,
+}
+
+impl StatusCounts {
+    /// The counts of jobs of `statuses`.
+    pub fn of(statuses: impl IntoIterator<Item = Status>) -> StatusCounts {
+        let mut c = StatusCounts::default();
+        for s in statuses {
+            *match s {
+                Status::Queued => &mut c.queued,
+                Status::Running => &mut c.running,
+                Status::Done => &mut c.done,
+                Status::Failed => &mut c.failed,
+                Status::Cancelled => &mut c.cancelled,
+            } += 1;
+        }
+        c
+    }
+
+    /// All jobs counted.
+    pub fn total(&self) -> i64 {
+        self.queued + self.running + self.done + self.failed + self.cancelled
+    }
+}
+
+/// A sweep as the list shows it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Row id.
+    pub id: i64,
+    /// When it was submitted (UTC, ISO 8601).
+    pub created_at: String,
+    /// The request as submitted (JSON text; the API reads it).
+    pub request: String,
+    /// Its jobs by status.
+    pub counts: StatusCounts,
+}
+
+#[derive(FromRow)]
+struct SummaryRow {
+    id: i64,
+    created_at: String,
+    request: String,
+    queued: i64,
+    running: i64,
+    done: i64,
+    failed: i64,
+    cancelled: i64,
+}
+
+/// Counts the jobs of status `$s` among the joined jobs `j`.
+macro_rules! count_of {
+    ($s:literal) => {
+        concat!(
+            "COALESCE(SUM(CASE WHEN j.status = '",
+            $s,
+            "' THEN 1 ELSE 0 END), 0) AS ",
+            $s
+        )
+    };
+}
+
+/// A page of sweeps, `$2` of them with an id greater than `$1` (NULL: from the first), each with
+/// its jobs counted by status: the page is cut first, so the counting reads only its sweeps'
+/// links (through `sweep_jobs`' primary key) and jobs.
+const LIST_PAGE: &str = concat!(
+    "SELECT s.id, s.created_at, s.request, ",
+    count_of!("queued"),
+    ", ",
+    count_of!("running"),
+    ", ",
+    count_of!("done"),
+    ", ",
+    count_of!("failed"),
+    ", ",
+    count_of!("cancelled"),
+    " FROM (SELECT id, created_at, request FROM sweeps WHERE ($1 IS NULL OR id > $1) \
+         ORDER BY id LIMIT $2) s \
+     LEFT JOIN sweep_jobs l ON l.sweep_id = s.id LEFT JOIN jobs j ON j.id = l.job_id \
+     GROUP BY s.id, s.created_at, s.request ORDER BY s.id"
+);
+
+/// At most `limit` sweeps by id, those after the id `after` (keyset pagination, as
+/// [`super::jobs::list_page`]), each with its jobs counted by status.
+pub async fn list_page(
+    store: &Store,
+    after: Option<i64>,
+    limit: i64,
+) -> Result<Vec<Summary>, StoreError> {
+    let rows: Vec<SummaryRow> = on_backend!(store, pool => {
+        sqlx::query_as(LIST_PAGE)
+            .bind(after)
+            .bind(limit)
+            .fetch_all(pool)
+            .await?
+    });
+    Ok(rows
+        .into_iter()
+        .map(|r| Summary {
+            id: r.id,
+            created_at: r.created_at,
+            request: r.request,
+            counts: StatusCounts {
+                queued: r.queued,
+                running: r.running,
+                done: r.done,
+                failed: r.failed,
+                cancelled: r.cancelled,
+            },
+        })
+        .collect())
 }

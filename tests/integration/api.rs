@@ -1355,3 +1355,267 @@ async fn a_worker_fails_a_job_above_its_own_ceilings_with_the_cost_message() {
         "{error}"
     );
 }
+
+/// Replicates and the sweeps' list (issue 12): a job or sweep on several soil beds, its progress,
+/// and the summaries of the OpenAPI document.
+mod replicates {
+    use axum::body::Body;
+    use axum::http::{HeaderMap, Request};
+    use http_body_util::BodyExt;
+    use lugdem::api::app;
+    use tower::ServiceExt;
+
+    use super::*;
+    use crate::helpers::TestApp;
+
+    /// (status, `Link` header, JSON body) of a GET through the router.
+    async fn get_linked(t: &TestApp, uri: &str) -> (StatusCode, Option<String>, Value) {
+        let req = Request::get(uri).body(Body::empty()).unwrap();
+        let resp = app(t.state.clone()).oneshot(req).await.unwrap();
+        let (parts, body) = resp.into_parts();
+        let headers: HeaderMap = parts.headers;
+        let link = headers
+            .get("link")
+            .map(|l| l.to_str().unwrap().to_string());
+        let bytes = body.collect().await.unwrap().to_bytes();
+        (
+            parts.status,
+            link,
+            serde_json::from_slice(&bytes).unwrap_or(Value::Null),
+        )
+    }
+
+    fn count(v: &Value) -> usize {
+        v.as_array().unwrap_or_else(|| panic!("not an array: {v}")).len()
+    }
+
+    each_backend!(
+        a_job_with_3_replicates_queues_one_job_per_bed_on_seeds_s_to_s_plus_2,
+        |url| async move {
+            let t = spawn_app(url, 4).await;
+            let body = r#"{"lug_id": 1, "seed": 70, "replicates": 3, "duration_s": 0.35}"#;
+            let (s, v, text) = t.call("POST", "/api/jobs", Some(body)).await;
+            assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+            let ids: Vec<i64> = v["job_ids"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|i| i.as_i64().unwrap())
+                .collect();
+            assert_eq!(ids.len(), 3);
+            assert_eq!(v["id"].as_i64(), Some(ids[0]), "the first replicate is `id`");
+            assert_eq!(v["scenario"]["run"]["seed"], 70);
+            let mut seeds = Vec::new();
+            for id in &ids {
+                let (_, j, _) = t.call("GET", &format!("/api/jobs/{id}"), None).await;
+                seeds.push(j["scenario"]["run"]["seed"].as_u64().unwrap());
+            }
+            assert_eq!(seeds, [70, 71, 72]);
+            // the same request again: every replicate is the existing job
+            let (s, again, _) = t.call("POST", "/api/jobs", Some(body)).await;
+            assert_eq!((s, &again["job_ids"]), (StatusCode::OK, &v["job_ids"]));
+            // one bed more than before: the three existing jobs and one new (the queue has room
+            // for one)
+            let body4 = r#"{"lug_id": 1, "seed": 70, "replicates": 4, "duration_s": 0.35}"#;
+            let (s, v4, text) = t.call("POST", "/api/jobs", Some(body4)).await;
+            assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+            assert_eq!(count(&v4["job_ids"]), 4);
+            assert_eq!(
+                v4["job_ids"].as_array().unwrap()[..3],
+                v["job_ids"].as_array().unwrap()[..]
+            );
+
+            // refused, naming the field, and nothing written
+            for (body, status, field) in [
+                (r#"{"lug_id": 1, "replicates": 0}"#, 422, "replicates"),
+                (r#"{"lug_id": 1, "replicates": 21}"#, 422, "replicates"),
+                (r#"{"lug_id": 1, "replicates": 1.5}"#, 422, "replicates"),
+                (r#"{"lug_id": 1, "replicates": "3"}"#, 422, "replicates"),
+                (r#"{"lug_id": 1, "replicates": -1}"#, 422, "replicates"),
+                (
+                    r#"{"lug_id": 1, "seed": 18446744073709551615, "replicates": 2}"#,
+                    422,
+                    "seed",
+                ),
+                (r#"{"lug_id": 99, "replicates": 2}"#, 422, "lug_id"),
+            ] {
+                let (s, v, text) = t.call("POST", "/api/jobs", Some(body)).await;
+                assert_eq!(s.as_u16(), status, "{body}: {text}");
+                assert_eq!(v["error"]["field"], field, "{body}: {text}");
+            }
+            // the queue holds 4: two more beds are refused with 429, none of them written
+            let body = r#"{"lug_id": 2, "replicates": 2, "duration_s": 0.35}"#;
+            let (s, _, text) = t.call("POST", "/api/jobs", Some(body)).await;
+            assert_eq!(s, StatusCode::TOO_MANY_REQUESTS, "{text}");
+            let (_, all, _) = t.call("GET", "/api/jobs", None).await;
+            assert_eq!(count(&all), 4, "only the four replicates of lug 1");
+        }
+    );
+
+    each_backend!(
+        a_sweep_of_2_lugs_on_2_beds_pairs_replicate_k_on_seed_plus_k_and_reports_its_progress,
+        |url| async move {
+            use lugdem::store::comparison::replicates;
+            let t = spawn_app(url, 100).await;
+            let body = r#"{"lug_ids": [1, 2], "pulls_n": [3], "replicates": 2, "seed": 5,
+                           "duration_s": 0.35}"#;
+            let (s, v, text) = t.call("POST", "/api/sweeps", Some(body)).await;
+            assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+            let id = v["id"].as_i64().unwrap();
+            assert_eq!((count(&v["job_ids"]), v["queued"].as_i64()), (4, Some(4)));
+            let keys = v["condition_keys"].as_array().unwrap();
+            assert_eq!(keys.len(), 1, "one condition per pull");
+            let key = keys[0].as_str().unwrap().to_string();
+
+            let (_, v, _) = t.call("GET", &format!("/api/sweeps/{id}"), None).await;
+            let beds: Vec<(i64, u64, u64)> = v["jobs"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|j| {
+                    (
+                        j["lug_id"].as_i64().unwrap(),
+                        j["replicate"].as_u64().unwrap(),
+                        j["bed_seed"].as_u64().unwrap(),
+                    )
+                })
+                .collect();
+            assert_eq!(beds, [(1, 0, 5), (1, 1, 6), (2, 0, 5), (2, 1, 6)]);
+            assert_eq!(v["replicates"], 2);
+            assert_eq!(v["condition_keys"][0], key.as_str());
+            assert_eq!(
+                v["counts"],
+                json!({"queued": 4, "running": 0, "done": 0, "failed": 0, "cancelled": 0})
+            );
+            assert_eq!((v["done"].as_i64(), v["total"].as_i64()), (Some(0), Some(4)));
+
+            // one job run, one cancelled: the counts and the progress follow
+            let first = v["jobs"][0]["id"].as_i64().unwrap();
+            assert_eq!(run_next_job(&t.queue).await.unwrap(), Outcome::Ran(first));
+            let last = v["jobs"][3]["id"].as_i64().unwrap();
+            let (s, _, _) = t.call("DELETE", &format!("/api/jobs/{last}"), None).await;
+            assert_eq!(s, StatusCode::OK);
+            let (_, v, _) = t.call("GET", &format!("/api/sweeps/{id}"), None).await;
+            assert_eq!(
+                v["counts"],
+                json!({"queued": 2, "running": 0, "done": 1, "failed": 0, "cancelled": 1})
+            );
+            assert_eq!(v["progress"], 0.5, "two of four ended");
+            while run_next_job(&t.queue).await.unwrap() != Outcome::EmptyQueue {}
+            // the comparison's replicates: both beds of lug 1, the first bed of lug 2, paired by
+            // seed
+            let r = replicates(&t.state.store, &key).await.unwrap();
+            let got: Vec<(i64, u64)> = r.rows.iter().map(|r| (r.lug_id, r.bed_seed)).collect();
+            assert_eq!(got, [(1, 5), (1, 6), (2, 5)]);
+            let points = v["curves"][0]["points"].as_array().unwrap().len();
+            assert_eq!(points, 1, "the curves hold the done jobs at the time");
+        }
+    );
+
+    each_backend!(
+        a_refused_sweep_writes_no_row_and_the_sweeps_list_pages_with_counts,
+        |url| async move {
+            let t = spawn_app(url, 6).await;
+            for (body, status, field) in [
+                (
+                    r#"{"lug_ids": [1], "pulls_n": [3], "replicates": 21}"#,
+                    422,
+                    Some("replicates"),
+                ),
+                (
+                    r#"{"lug_ids": [1], "pulls_n": [3], "replicates": 0.5}"#,
+                    422,
+                    Some("replicates"),
+                ),
+                // 5 lugs × 5 pulls × 20 beds = 500 jobs, above the 400 of a sweep
+                (
+                    r#"{"lug_ids": [1, 2, 3, 4, 1], "pulls_n": [1, 2, 3, 4, 5], "replicates": 20}"#,
+                    422,
+                    Some("replicates"),
+                ),
+                (
+                    r#"{"lug_ids": [1, 99], "pulls_n": [3], "replicates": 2}"#,
+                    422,
+                    Some("lug_ids[1]"),
+                ),
+                // 2 × 2 × 2 = 8 jobs, and the queue holds 6
+                (
+                    r#"{"lug_ids": [1, 2], "pulls_n": [3, 4], "replicates": 2, "duration_s": 0.35}"#,
+                    429,
+                    None,
+                ),
+            ] {
+                let (s, v, text) = t.call("POST", "/api/sweeps", Some(body)).await;
+                assert_eq!(s.as_u16(), status, "{body}: {text}");
+                if let Some(f) = field {
+                    assert_eq!(v["error"]["field"], f, "{body}: {text}");
+                }
+            }
+            let (_, all, _) = t.call("GET", "/api/jobs", None).await;
+            let (_, sweeps, _) = t.call("GET", "/api/sweeps", None).await;
+            assert_eq!((count(&all), count(&sweeps)), (0, 0), "nothing written");
+
+            // three sweeps of two jobs each (the queue holds all six), two a page
+            for pull in [2, 3, 4] {
+                let body = format!(
+                    r#"{{"lug_ids": [3], "pulls_n": [{pull}], "replicates": 2,
+                        "preset": "quick-preliminary", "duration_s": 0.35}}"#
+                );
+                let (s, _, text) = t.call("POST", "/api/sweeps", Some(&body)).await;
+                assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+            }
+            let (s, link, v) = get_linked(&t, "/api/sweeps?limit=2").await;
+            assert_eq!(s, StatusCode::OK, "{v}");
+            let ids: Vec<i64> = v
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|s| s["id"].as_i64().unwrap())
+                .collect();
+            let next = format!("/api/sweeps?after={}&limit=2", ids[1]);
+            assert_eq!(link.as_deref(), Some(&*format!("<{next}>; rel=\"next\"")));
+            let first = &v[0];
+            assert_eq!(first["lug_ids"], json!([3]));
+            assert_eq!(first["pulls_n"], json!([2.0]));
+            assert_eq!(
+                (first["replicates"].as_i64(), first["preset"].as_str()),
+                (Some(2), Some("quick-preliminary"))
+            );
+            assert_eq!(first["total"], 2);
+            assert_eq!(
+                first["counts"],
+                json!({"queued": 2, "running": 0, "done": 0, "failed": 0, "cancelled": 0})
+            );
+            assert!(first["created_at"].as_str().unwrap().ends_with('Z'));
+            let (_, link, v) = get_linked(&t, &next).await;
+            assert_eq!((count(&v), link), (1, None), "the last page");
+            let (s, _, v) = get_linked(&t, "/api/sweeps?limit=0").await;
+            assert_eq!((s, &v["error"]["field"]), (StatusCode::UNPROCESSABLE_ENTITY, &json!("limit")));
+        }
+    );
+
+    each_backend!(
+        every_operation_of_the_openapi_document_has_a_summary_that_says_what_it_does,
+        |url| async move {
+            // Swagger showed "The handler." (or the bare route) for some endpoints
+            let t = spawn_app(url, 100).await;
+            let (_, doc, _) = t.call("GET", "/api/openapi.json", None).await;
+            let mut operations = 0;
+            for (path, item) in doc["paths"].as_object().unwrap() {
+                for (method, op) in item.as_object().unwrap() {
+                    let summary = op["summary"].as_str().unwrap_or("");
+                    assert!(
+                        summary.split_whitespace().count() >= 3
+                            && summary != "The handler."
+                            && !summary.contains(path.as_str())
+                            && !summary.starts_with('`'),
+                        "{method} {path}: summary {summary:?}"
+                    );
+                    operations += 1;
+                }
+            }
+            assert_eq!(operations, 20, "every route of the API");
+            assert!(doc["paths"]["/api/sweeps"]["get"].is_object(), "the sweeps' list");
+        }
+    );
+}

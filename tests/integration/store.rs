@@ -389,3 +389,200 @@ each_backend!(
             .is_none());
     }
 );
+
+/// A result.json for `scenario` (the recorded quick-standard one, its inputs replaced) with
+/// `marker` as its thrust, so a test can tell the results apart; `edit` changes it further.
+fn result_for(scenario: &Scenario, marker: f64, edit: impl FnOnce(&mut serde_json::Value)) -> String {
+    let text = std::fs::read_to_string("tests/fixtures/golden/quick-standard.result.json").unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["inputs"] = serde_json::to_value(scenario).unwrap();
+    v["lug"]["thrust_n"] = marker.into();
+    edit(&mut v);
+    v.to_string()
+}
+
+/// Submits, claims and finishes `scenario` of lug `lug_id` with `result`; its job id.
+async fn finished(store: &Store, scenario: &Scenario, lug_id: i64, result: &str) -> i64 {
+    let (job, created) = jobs::submit(store, scenario, lug_id).await.unwrap();
+    assert!(created, "a new spec");
+    let c = jobs::claim_next(store, &terms("t", 60_000)).await.unwrap().unwrap();
+    assert_eq!(c.job.id, job.id);
+    assert!(jobs::finish(store, job.id, c.attempt, result, "").await.unwrap());
+    job.id
+}
+
+/// `url` with SQLite as a file in `dir` (raw SQL needs a second connection to the database).
+fn file_url(url: &str, dir: &std::path::Path) -> String {
+    if url.starts_with("sqlite:") {
+        format!("sqlite:{}", dir.join("lugdem.db").display())
+    } else {
+        url.to_string()
+    }
+}
+
+/// Runs `sql` on the database at `url` through a connection of its own, and returns its rows'
+/// first column as text.
+async fn raw_texts(url: &str, sql: &str) -> Vec<String> {
+    if url.starts_with("sqlite:") {
+        let pool = sqlx::SqlitePool::connect(url).await.unwrap();
+        let rows = sqlx::query_scalar(sqlx::AssertSqlSafe(sql.to_owned()))
+            .fetch_all(&pool)
+            .await
+            .unwrap();
+        pool.close().await;
+        rows
+    } else {
+        let pool = sqlx::PgPool::connect(url).await.unwrap();
+        let rows = sqlx::query_scalar(sqlx::AssertSqlSafe(sql.to_owned()))
+            .fetch_all(&pool)
+            .await
+            .unwrap();
+        pool.close().await;
+        rows
+    }
+}
+
+/// Each job's `bed_seed|pull_held` by id, `null` for a NULL.
+const REPLICATE_COLUMNS: &str = "SELECT COALESCE(CAST(bed_seed AS TEXT), 'null') || '|' || \
+     CASE WHEN pull_held THEN 'held' WHEN NOT pull_held THEN 'not held' ELSE 'null' END \
+     FROM jobs ORDER BY id";
+
+each_backend!(
+    bed_seed_is_set_on_insert_pull_held_at_finish_and_both_are_back_filled_for_older_rows,
+    |url| async move {
+        let dir = tempfile::tempdir().unwrap();
+        let url = file_url(url, dir.path());
+        let held = scenario(4.0).with_seed(7);
+        // a seed above 2^63 - 1 is kept too, as the signed integer of its bits
+        let dragged = scenario(4.0).with_seed(u64::MAX - 1);
+        let old = scenario(4.0).with_seed(8);
+        let queued = scenario(4.0).with_seed(9);
+        {
+            let store = open(&url).await;
+            finished(&store, &held, 1, &result_for(&held, 1.0, |_| {})).await;
+            let r = result_for(&dragged, 2.0, |r| r["pull_held"] = false.into());
+            finished(&store, &dragged, 1, &r).await;
+            // recorded before `pull_held` existed: read as held, as RunResult reads it
+            let r = result_for(&old, 3.0, |r| {
+                r.as_object_mut().unwrap().remove("pull_held");
+            });
+            finished(&store, &old, 1, &r).await;
+            jobs::submit(&store, &queued, 1).await.unwrap();
+            store.close().await;
+        }
+        let want = ["7|held", "-2|not held", "8|held", "9|null"];
+        assert_eq!(raw_texts(&url, REPLICATE_COLUMNS).await, want, "{url}");
+
+        // rows as a version before the replicate columns left them: both NULL; opening fills them
+        raw_texts(&url, "UPDATE jobs SET bed_seed = NULL, pull_held = NULL RETURNING 'x'").await;
+        assert!(raw_texts(&url, REPLICATE_COLUMNS)
+            .await
+            .iter()
+            .all(|r| r == "null|null"));
+        let store = open(&url).await;
+        assert_eq!(raw_texts(&url, REPLICATE_COLUMNS).await, want, "back-filled at open");
+        let key = lugdem::wheel::condition::condition_key(&held);
+        let r = lugdem::store::comparison::replicates(&store, &key).await.unwrap();
+        let got: Vec<(u64, bool, f64)> = r
+            .rows
+            .iter()
+            .map(|r| (r.bed_seed, r.pull_held, r.thrust_n))
+            .collect();
+        assert_eq!(got, [(7, true, 1.0), (8, true, 3.0), (u64::MAX - 1, false, 2.0)]);
+        store.close().await;
+    }
+);
+
+each_backend!(
+    the_replicates_of_a_condition_are_the_latest_done_finite_job_of_each_lug_and_bed,
+    |url| async move {
+        use lugdem::store::comparison::replicates;
+        use lugdem::wheel::spec::LugSpec;
+        let store = open(url).await;
+        let base = scenario(5.0);
+        let key = lugdem::wheel::condition::condition_key(&base);
+        let on = |lug: &str, seed: u64| {
+            base.modified(|s| s.lug = LugSpec::Builtin(lug.into()))
+                .unwrap()
+                .with_seed(seed)
+        };
+        let mut ids = std::collections::HashMap::new();
+        for (lug_id, lug, seed, marker) in [
+            (1, "type-1", 10, 1.10),
+            (1, "type-1", 11, 1.11),
+            (2, "type-2", 11, 2.11),
+            (2, "type-2", 10, 2.10),
+        ] {
+            let s = on(lug, seed);
+            let id = finished(&store, &s, lug_id, &result_for(&s, marker, |_| {})).await;
+            ids.insert((lug_id, seed), id);
+        }
+        // lug 1 on bed 10 again, as another spec of one condition (its lug written out as a
+        // polygon): the later job is the replicate
+        let polygon = base
+            .modified(|s| {
+                s.lug = LugSpec::Polygon {
+                    name: "type-1".into(),
+                    vertices_m: vec![[-0.005, 0.0], [0.005, 0.0], [0.0, 0.02]],
+                }
+            })
+            .unwrap()
+            .with_seed(10);
+        let later = finished(&store, &polygon, 1, &result_for(&polygon, 1.0, |_| {})).await;
+        // left out: a NaN slip (null) on bed 12; not counted: a queued job, another condition
+        let nan = on("type-2", 12);
+        finished(&store, &nan, 2, &result_for(&nan, 2.12, |r| r["slip"] = serde_json::Value::Null)).await;
+        jobs::submit(&store, &on("type-1", 12), 1).await.unwrap();
+        let other = scenario(6.0);
+        finished(&store, &other, 1, &result_for(&other, 9.0, |_| {})).await;
+
+        let r = replicates(&store, &key).await.unwrap();
+        let got: Vec<(i64, &str, u64, i64, f64)> = r
+            .rows
+            .iter()
+            .map(|r| (r.lug_id, r.lug.as_str(), r.bed_seed, r.job_id, r.thrust_n))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                (1, "type-1", 10, later, 1.0),
+                (1, "type-1", 11, ids[&(1, 11)], 1.11),
+                (2, "type-2", 10, ids[&(2, 10)], 2.10),
+                (2, "type-2", 11, ids[&(2, 11)], 2.11),
+            ],
+            "{url}"
+        );
+        assert_eq!(r.left_out, 1);
+        // every replicate carries the condition and the recorded pass's other figures
+        for row in &r.rows {
+            assert_eq!((row.vertical_load_n, row.pull_n), (base.wheel.vertical_load_n, 5.0));
+            assert!(row.pull_held);
+            assert!((row.tractive_efficiency - 0.7820267104368682).abs() < 1e-12);
+            assert!((row.slip - 0.04527340603088979).abs() < 1e-12);
+            assert!((row.sinkage_m - 0.004673022414467462).abs() < 1e-12);
+        }
+        let none = replicates(&store, "no such condition").await.unwrap();
+        assert_eq!((none.rows.len(), none.left_out), (0, 0));
+    }
+);
+
+each_backend!(
+    a_job_s_replicates_are_queued_in_one_transaction_each_deduplicated,
+    |url| async move {
+        let store = open(url).await;
+        let base = scenario(7.0).with_seed(20);
+        let (existing, _) = jobs::submit(&store, &base.with_seed(21), 1).await.unwrap();
+        let beds: Vec<Scenario> = (20..23).map(|s| base.with_seed(s)).collect();
+        let got = jobs::submit_all(&store, &beds, 1).await.unwrap();
+        let seeds: Vec<(u64, bool)> = got
+            .iter()
+            .map(|(j, created)| (j.scenario.run.seed, *created))
+            .collect();
+        assert_eq!(seeds, [(20, true), (21, false), (22, true)]);
+        assert_eq!(got[1].0.id, existing.id);
+        // a replicate of a lug that does not exist: none of them is written
+        let more: Vec<Scenario> = (30..33).map(|s| base.with_seed(s)).collect();
+        assert!(jobs::submit_all(&store, &more, 999).await.is_err());
+        assert_eq!(jobs::list(&store, None, None).await.unwrap().len(), 3);
+    }
+);
