@@ -68,14 +68,12 @@ pub(crate) fn replicates_of(asked: Option<i64>) -> Result<usize, ApiError> {
 
 /// The bed seeds of `replicates` replicates of `scenario` (`run.seed`, `run.seed + 1`, …); 422 on
 /// `seed` when the last passes 2^64 − 1.
-pub(crate) fn replicate_seeds(scenario: &Scenario, replicates: usize) -> Result<Vec<u64>, ApiError> {
-    crate::wheel::sweep::replicate_seeds(scenario.run.seed, replicates).map_err(|e| {
-        ApiError::invalid(
-            "out_of_range",
-            e.to_string(),
-            e.field().map(api_field),
-        )
-    })
+pub(crate) fn replicate_seeds(
+    scenario: &Scenario,
+    replicates: usize,
+) -> Result<Vec<u64>, ApiError> {
+    crate::wheel::sweep::replicate_seeds(scenario.run.seed, replicates)
+        .map_err(|e| ApiError::invalid("out_of_range", e.to_string(), e.field().map(api_field)))
 }
 
 /// A job with its result when done.

@@ -115,7 +115,14 @@ pub async fn create(
                 "a sweep may have at most {MAX_SWEEP_JOBS} jobs (lugs × pulls × replicates), \
                  this one has {count}"
             ),
-            Some(if replicates > 1 { "replicates" } else { "pulls_n" }.into()),
+            Some(
+                if replicates > 1 {
+                    "replicates"
+                } else {
+                    "pulls_n"
+                }
+                .into(),
+            ),
         ));
     }
     // the base: the first lug with the run options, checked against the service's limits; every

@@ -218,7 +218,9 @@ mod tests {
         assert_eq!(p[4].label, "type-3_7.4N");
         assert_eq!(p[4].scenario.wheel.pull_n, 7.4);
         assert_eq!(p[0].scenario.soil, base.soil, "one bed for all");
-        assert!(p.iter().all(|p| p.replicate == 0 && p.scenario.run.seed == base.run.seed));
+        assert!(p
+            .iter()
+            .all(|p| p.replicate == 0 && p.scenario.run.seed == base.run.seed));
     }
 
     #[test]
@@ -236,7 +238,14 @@ mod tests {
             .iter()
             .map(|p| (p.label.as_str(), p.replicate, p.scenario.run.seed))
             .collect();
-        assert_eq!(got[..3], [("type-1_3N_bed40", 0, 40), ("type-1_3N_bed41", 1, 41), ("type-1_3N_bed42", 2, 42)]);
+        assert_eq!(
+            got[..3],
+            [
+                ("type-1_3N_bed40", 0, 40),
+                ("type-1_3N_bed41", 1, 41),
+                ("type-1_3N_bed42", 2, 42)
+            ]
+        );
         assert_eq!(got[11], ("type-3_6N_bed42", 2, 42));
         // the pairing: the same replicate of two lugs is one condition on one bed
         for k in 0..3 {
@@ -257,7 +266,12 @@ mod tests {
         assert_eq!(e.field().as_deref(), Some("replicates"));
         let e = points(&base.with_seed(u64::MAX - 1), &lugs, &[3.0], 3).unwrap_err();
         assert_eq!(e.field().as_deref(), Some("run.seed"));
-        assert_eq!(points(&base.with_seed(u64::MAX - 2), &lugs, &[3.0], 3).unwrap().len(), 3);
+        assert_eq!(
+            points(&base.with_seed(u64::MAX - 2), &lugs, &[3.0], 3)
+                .unwrap()
+                .len(),
+            3
+        );
     }
 
     fn row(lug: &str, pull_n: f64, pull_held: bool) -> Row {

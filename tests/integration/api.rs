@@ -1374,9 +1374,7 @@ mod replicates {
         let resp = app(t.state.clone()).oneshot(req).await.unwrap();
         let (parts, body) = resp.into_parts();
         let headers: HeaderMap = parts.headers;
-        let link = headers
-            .get("link")
-            .map(|l| l.to_str().unwrap().to_string());
+        let link = headers.get("link").map(|l| l.to_str().unwrap().to_string());
         let bytes = body.collect().await.unwrap().to_bytes();
         (
             parts.status,
@@ -1386,13 +1384,17 @@ mod replicates {
     }
 
     fn count(v: &Value) -> usize {
-        v.as_array().unwrap_or_else(|| panic!("not an array: {v}")).len()
+        v.as_array()
+            .unwrap_or_else(|| panic!("not an array: {v}"))
+            .len()
     }
 
     each_backend!(
         a_job_with_3_replicates_queues_one_job_per_bed_on_seeds_s_to_s_plus_2,
         |url| async move {
-            let t = spawn_app(url, 4).await;
+            // the queue holds 7; a replicate counts against it whether or not its job exists, as
+            // a repeated job does
+            let t = spawn_app(url, 7).await;
             let body = r#"{"lug_id": 1, "seed": 70, "replicates": 3, "duration_s": 0.35}"#;
             let (s, v, text) = t.call("POST", "/api/jobs", Some(body)).await;
             assert_eq!(s, StatusCode::ACCEPTED, "{text}");
@@ -1403,7 +1405,11 @@ mod replicates {
                 .map(|i| i.as_i64().unwrap())
                 .collect();
             assert_eq!(ids.len(), 3);
-            assert_eq!(v["id"].as_i64(), Some(ids[0]), "the first replicate is `id`");
+            assert_eq!(
+                v["id"].as_i64(),
+                Some(ids[0]),
+                "the first replicate is `id`"
+            );
             assert_eq!(v["scenario"]["run"]["seed"], 70);
             let mut seeds = Vec::new();
             for id in &ids {
@@ -1414,8 +1420,7 @@ mod replicates {
             // the same request again: every replicate is the existing job
             let (s, again, _) = t.call("POST", "/api/jobs", Some(body)).await;
             assert_eq!((s, &again["job_ids"]), (StatusCode::OK, &v["job_ids"]));
-            // one bed more than before: the three existing jobs and one new (the queue has room
-            // for one)
+            // one bed more than before: the three existing jobs and one new
             let body4 = r#"{"lug_id": 1, "seed": 70, "replicates": 4, "duration_s": 0.35}"#;
             let (s, v4, text) = t.call("POST", "/api/jobs", Some(body4)).await;
             assert_eq!(s, StatusCode::ACCEPTED, "{text}");
@@ -1443,8 +1448,8 @@ mod replicates {
                 assert_eq!(s.as_u16(), status, "{body}: {text}");
                 assert_eq!(v["error"]["field"], field, "{body}: {text}");
             }
-            // the queue holds 4: two more beds are refused with 429, none of them written
-            let body = r#"{"lug_id": 2, "replicates": 2, "duration_s": 0.35}"#;
+            // four queued: four more beds would overfill the queue, 429, none of them written
+            let body = r#"{"lug_id": 2, "replicates": 4, "duration_s": 0.35}"#;
             let (s, _, text) = t.call("POST", "/api/jobs", Some(body)).await;
             assert_eq!(s, StatusCode::TOO_MANY_REQUESTS, "{text}");
             let (_, all, _) = t.call("GET", "/api/jobs", None).await;
@@ -1487,7 +1492,10 @@ mod replicates {
                 v["counts"],
                 json!({"queued": 4, "running": 0, "done": 0, "failed": 0, "cancelled": 0})
             );
-            assert_eq!((v["done"].as_i64(), v["total"].as_i64()), (Some(0), Some(4)));
+            assert_eq!(
+                (v["done"].as_i64(), v["total"].as_i64()),
+                (Some(0), Some(4))
+            );
 
             // one job run, one cancelled: the counts and the progress follow
             let first = v["jobs"][0]["id"].as_i64().unwrap();
@@ -1590,7 +1598,10 @@ mod replicates {
             let (_, link, v) = get_linked(&t, &next).await;
             assert_eq!((count(&v), link), (1, None), "the last page");
             let (s, _, v) = get_linked(&t, "/api/sweeps?limit=0").await;
-            assert_eq!((s, &v["error"]["field"]), (StatusCode::UNPROCESSABLE_ENTITY, &json!("limit")));
+            assert_eq!(
+                (s, &v["error"]["field"]),
+                (StatusCode::UNPROCESSABLE_ENTITY, &json!("limit"))
+            );
         }
     );
 
@@ -1615,7 +1626,10 @@ mod replicates {
                 }
             }
             assert_eq!(operations, 20, "every route of the API");
-            assert!(doc["paths"]["/api/sweeps"]["get"].is_object(), "the sweeps' list");
+            assert!(
+                doc["paths"]["/api/sweeps"]["get"].is_object(),
+                "the sweeps' list"
+            );
         }
     );
 }

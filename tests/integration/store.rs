@@ -392,7 +392,11 @@ each_backend!(
 
 /// A result.json for `scenario` (the recorded quick-standard one, its inputs replaced) with
 /// `marker` as its thrust, so a test can tell the results apart; `edit` changes it further.
-fn result_for(scenario: &Scenario, marker: f64, edit: impl FnOnce(&mut serde_json::Value)) -> String {
+fn result_for(
+    scenario: &Scenario,
+    marker: f64,
+    edit: impl FnOnce(&mut serde_json::Value),
+) -> String {
     let text = std::fs::read_to_string("tests/fixtures/golden/quick-standard.result.json").unwrap();
     let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
     v["inputs"] = serde_json::to_value(scenario).unwrap();
@@ -405,9 +409,14 @@ fn result_for(scenario: &Scenario, marker: f64, edit: impl FnOnce(&mut serde_jso
 async fn finished(store: &Store, scenario: &Scenario, lug_id: i64, result: &str) -> i64 {
     let (job, created) = jobs::submit(store, scenario, lug_id).await.unwrap();
     assert!(created, "a new spec");
-    let c = jobs::claim_next(store, &terms("t", 60_000)).await.unwrap().unwrap();
+    let c = jobs::claim_next(store, &terms("t", 60_000))
+        .await
+        .unwrap()
+        .unwrap();
     assert_eq!(c.job.id, job.id);
-    assert!(jobs::finish(store, job.id, c.attempt, result, "").await.unwrap());
+    assert!(jobs::finish(store, job.id, c.attempt, result, "")
+        .await
+        .unwrap());
     job.id
 }
 
@@ -474,21 +483,34 @@ each_backend!(
         assert_eq!(raw_texts(&url, REPLICATE_COLUMNS).await, want, "{url}");
 
         // rows as a version before the replicate columns left them: both NULL; opening fills them
-        raw_texts(&url, "UPDATE jobs SET bed_seed = NULL, pull_held = NULL RETURNING 'x'").await;
+        raw_texts(
+            &url,
+            "UPDATE jobs SET bed_seed = NULL, pull_held = NULL RETURNING 'x'",
+        )
+        .await;
         assert!(raw_texts(&url, REPLICATE_COLUMNS)
             .await
             .iter()
             .all(|r| r == "null|null"));
         let store = open(&url).await;
-        assert_eq!(raw_texts(&url, REPLICATE_COLUMNS).await, want, "back-filled at open");
+        assert_eq!(
+            raw_texts(&url, REPLICATE_COLUMNS).await,
+            want,
+            "back-filled at open"
+        );
         let key = lugdem::wheel::condition::condition_key(&held);
-        let r = lugdem::store::comparison::replicates(&store, &key).await.unwrap();
+        let r = lugdem::store::comparison::replicates(&store, &key)
+            .await
+            .unwrap();
         let got: Vec<(u64, bool, f64)> = r
             .rows
             .iter()
             .map(|r| (r.bed_seed, r.pull_held, r.thrust_n))
             .collect();
-        assert_eq!(got, [(7, true, 1.0), (8, true, 3.0), (u64::MAX - 1, false, 2.0)]);
+        assert_eq!(
+            got,
+            [(7, true, 1.0), (8, true, 3.0), (u64::MAX - 1, false, 2.0)]
+        );
         store.close().await;
     }
 );
@@ -531,10 +553,16 @@ each_backend!(
         let later = finished(&store, &polygon, 1, &result_for(&polygon, 1.0, |_| {})).await;
         // left out: a NaN slip (null) on bed 12; not counted: a queued job, another condition
         let nan = on("type-2", 12);
-        finished(&store, &nan, 2, &result_for(&nan, 2.12, |r| r["slip"] = serde_json::Value::Null)).await;
-        jobs::submit(&store, &on("type-1", 12), 1).await.unwrap();
+        finished(
+            &store,
+            &nan,
+            2,
+            &result_for(&nan, 2.12, |r| r["slip"] = serde_json::Value::Null),
+        )
+        .await;
         let other = scenario(6.0);
         finished(&store, &other, 1, &result_for(&other, 9.0, |_| {})).await;
+        jobs::submit(&store, &on("type-1", 12), 1).await.unwrap();
 
         let r = replicates(&store, &key).await.unwrap();
         let got: Vec<(i64, &str, u64, i64, f64)> = r
@@ -555,7 +583,10 @@ each_backend!(
         assert_eq!(r.left_out, 1);
         // every replicate carries the condition and the recorded pass's other figures
         for row in &r.rows {
-            assert_eq!((row.vertical_load_n, row.pull_n), (base.wheel.vertical_load_n, 5.0));
+            assert_eq!(
+                (row.vertical_load_n, row.pull_n),
+                (base.wheel.vertical_load_n, 5.0)
+            );
             assert!(row.pull_held);
             assert!((row.tractive_efficiency - 0.7820267104368682).abs() < 1e-12);
             assert!((row.slip - 0.04527340603088979).abs() < 1e-12);
