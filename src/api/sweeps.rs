@@ -9,8 +9,8 @@
 //! `condition_keys` entry (`GET /api/comparison?condition=…`), whose replicates are the sweep's
 //! jobs at that pull. `GET /api/sweeps` lists the sweeps, a page at a time, to reopen one.
 //!
-//! Every point is checked (lugs, spec, the service's limits, at most [`MAX_SWEEP_JOBS`] jobs, the
-//! queue's room) before anything is written; then the sweep and its jobs are one transaction. A
+//! Every point is checked (lugs, spec, the service's limits, at most [`MAX_SWEEP_JOBS`] jobs and
+//! no more than the queue holds, the queue's room now) before anything is written; then the sweep and its jobs are one transaction. A
 //! refused sweep writes no row.
 
 use axum::extract::rejection::{JsonRejection, PathRejection, QueryRejection};
@@ -108,13 +108,18 @@ pub async fn create(
     }
     let replicates = replicates_of(new.replicates)?;
     let count = new.lug_ids.len() * new.pulls_n.len() * replicates;
-    if count > MAX_SWEEP_JOBS {
+    // a sweep larger than the whole queue would be answered 429 for ever: refuse it as too large
+    let capacity = usize::try_from(s.queue_capacity).unwrap_or(0);
+    let most = MAX_SWEEP_JOBS.min(capacity);
+    if count > most {
+        let why = if most < MAX_SWEEP_JOBS {
+            format!("the queue of this service holds {capacity}")
+        } else {
+            "lugs × pulls × replicates".to_string()
+        };
         return Err(ApiError::invalid(
             "out_of_range",
-            format!(
-                "a sweep may have at most {MAX_SWEEP_JOBS} jobs (lugs × pulls × replicates), \
-                 this one has {count}"
-            ),
+            format!("a sweep may have at most {most} jobs ({why}), this one has {count}"),
             Some(
                 if replicates > 1 {
                     "replicates"

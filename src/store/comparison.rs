@@ -581,6 +581,22 @@ mod tests {
     use super::*;
 
     #[test]
+    fn pull_held_is_read_from_a_result_and_one_recorded_before_it_was_judged_reads_as_held() {
+        let json = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/fixtures/golden/quick-standard.result.json"
+        ))
+        .unwrap();
+        let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        v["pull_held"] = false.into();
+        let f = Figures::read(&v.to_string());
+        assert_eq!((f.pull_held, f.pull_held_column()), (Some(false), false));
+        v.as_object_mut().unwrap().remove("pull_held");
+        let f = Figures::read(&v.to_string());
+        assert_eq!((f.pull_held, f.pull_held_column()), (None, true));
+    }
+
+    #[test]
     fn figures_are_read_from_a_result_and_a_null_makes_them_not_finite() {
         let json = std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
@@ -603,6 +619,10 @@ mod tests {
         assert_eq!(f.thrust_n, all.first().copied());
         assert_eq!(f.columns(), ([None; 6], false));
         for not_a_result in ["{}", "[1]", "not json", r#"{"lug": 3}"#] {
+            assert!(
+                !Figures::read(not_a_result).pull_held_column(),
+                "{not_a_result}"
+            );
             assert_eq!(
                 Figures::read(not_a_result),
                 Figures::default(),

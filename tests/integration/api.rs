@@ -1546,11 +1546,11 @@ mod replicates {
                     422,
                     Some("lug_ids[1]"),
                 ),
-                // 2 × 2 × 2 = 8 jobs, and the queue holds 6
+                // 2 × 2 × 2 = 8 jobs, and the queue holds 6: never accepted, so not a 429
                 (
                     r#"{"lug_ids": [1, 2], "pulls_n": [3, 4], "replicates": 2, "duration_s": 0.35}"#,
-                    429,
-                    None,
+                    422,
+                    Some("replicates"),
                 ),
             ] {
                 let (s, v, text) = t.call("POST", "/api/sweeps", Some(body)).await;
@@ -1572,6 +1572,13 @@ mod replicates {
                 let (s, _, text) = t.call("POST", "/api/sweeps", Some(&body)).await;
                 assert_eq!(s, StatusCode::ACCEPTED, "{text}");
             }
+            // the queue is full now: 429, and neither the sweep nor its jobs are written
+            let body = r#"{"lug_ids": [1], "pulls_n": [3], "duration_s": 0.35}"#;
+            let (s, _, text) = t.call("POST", "/api/sweeps", Some(body)).await;
+            assert_eq!(s, StatusCode::TOO_MANY_REQUESTS, "{text}");
+            let (_, all, _) = t.call("GET", "/api/jobs", None).await;
+            assert_eq!(count(&all), 6);
+
             let (s, link, v) = get_linked(&t, "/api/sweeps?limit=2").await;
             assert_eq!(s, StatusCode::OK, "{v}");
             let ids: Vec<i64> = v
