@@ -10,6 +10,7 @@ pub mod api;
 pub mod artefacts;
 pub mod bedfile;
 pub mod cli;
+pub mod compare;
 pub mod diagnosis;
 pub mod queue;
 pub mod render;

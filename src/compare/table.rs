@@ -1,0 +1,507 @@
+//! [`compare`]: replicates grouped by condition and lug, then each condition's rows, pairs and
+//! letters (the rules are in the [module docs](super)).
+
+use std::cmp::Ordering;
+use std::collections::BTreeMap;
+
+use super::holm::holm;
+use super::interval::Sample;
+use super::letters::letters;
+use super::paired::{test_pair, PairTest};
+use super::power::{replicates_to_resolve, POWER};
+use super::{Comparison, ComparisonRow, Difference, Figure, PairDifference, PairingGain, Replicate, ALPHA};
+
+/// A condition (vertical_load_n, pull_n), ordered by load then pull (-0 is 0).
+#[derive(Clone, Copy, Debug)]
+struct Condition(f64, f64);
+
+impl Condition {
+    fn of(r: &Replicate) -> Condition {
+        Condition(r.vertical_load_n + 0.0, r.pull_n + 0.0)
+    }
+}
+
+impl PartialEq for Condition {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Condition {}
+impl PartialOrd for Condition {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Condition {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.0.total_cmp(&other.0).then(self.1.total_cmp(&other.1))
+    }
+}
+
+/// One lug's replicates under one condition, as they enter the statistics.
+struct Lug<'a> {
+    name: &'a str,
+    not_held: usize,
+    not_finite: usize,
+    /// (bed seed, the six figures in [`Figure::ALL`] order), sorted by seed.
+    beds: Vec<(u64, [f64; 6])>,
+    samples: [Sample; 6],
+}
+
+impl<'a> Lug<'a> {
+    fn new(name: &'a str, by_seed: &BTreeMap<u64, &Replicate>) -> Lug<'a> {
+        let (mut not_held, mut not_finite, mut beds) = (0, 0, Vec::new());
+        for (&seed, r) in by_seed {
+            let values = Figure::ALL.map(|f| f.of(r));
+            if !r.pull_held {
+                not_held += 1;
+            } else if values.iter().any(|v| !v.is_finite()) {
+                not_finite += 1;
+            } else {
+                beds.push((seed, values));
+            }
+        }
+        let samples = Figure::ALL.map(|f| Sample::of(&beds.iter().map(|b| b.1[f as usize]).collect::<Vec<_>>()));
+        Lug { name, not_held, not_finite, beds, samples }
+    }
+
+    fn n(&self) -> usize {
+        self.beds.len()
+    }
+
+    fn mean(&self, f: Figure) -> f64 {
+        self.samples[f as usize].mean
+    }
+
+    fn by_bed(&self, f: Figure) -> Vec<(u64, f64)> {
+        self.beds.iter().map(|b| (b.0, b.1[f as usize])).collect()
+    }
+}
+
+/// Orders means best first by `f`; a non-finite mean (no replicate) comes last.
+fn best_first(f: Figure, a: f64, b: f64) -> Ordering {
+    match (a.is_finite(), b.is_finite()) {
+        (true, true) if f.higher_is_better() => b.total_cmp(&a),
+        (true, true) => a.total_cmp(&b),
+        (true, false) => Ordering::Less,
+        (false, true) => Ordering::Greater,
+        (false, false) => Ordering::Equal,
+    }
+}
+
+/// Compares the lugs of each condition (vertical_load_n, pull_n) of `replicates`; `rank_by` picks
+/// the figure that sets `group`, `rank` and `difference_from_best` (callers default to
+/// [`Figure::TractiveEfficiency`]).
+pub fn compare(replicates: &[Replicate], rank_by: Figure) -> Comparison {
+    let mut grouped: BTreeMap<Condition, BTreeMap<&str, BTreeMap<u64, &Replicate>>> = BTreeMap::new();
+    for r in replicates {
+        // The last replicate of a (lug, bed) replaces earlier ones.
+        grouped.entry(Condition::of(r)).or_default().entry(&r.lug).or_default().insert(r.bed_seed, r);
+    }
+    let (mut rows, mut pairs, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
+    for (condition, lugs) in &grouped {
+        let lugs: Vec<Lug> = lugs.iter().map(|(name, by_seed)| Lug::new(name, by_seed)).collect();
+        let table = ConditionTable::new(*condition, lugs, rank_by);
+        table.pairs(&mut pairs, &mut ratios);
+        table.rows(&mut rows);
+    }
+    Comparison { rank_by, alpha: ALPHA, rows, pairs, pairing: median_gain(ratios) }
+}
+
+fn median_gain(mut ratios: Vec<f64>) -> Option<PairingGain> {
+    if ratios.is_empty() {
+        return None;
+    }
+    ratios.sort_by(f64::total_cmp);
+    let mid = ratios.len() / 2;
+    let median = if ratios.len() % 2 == 1 { ratios[mid] } else { 0.5 * (ratios[mid - 1] + ratios[mid]) };
+    Some(PairingGain { pairs: ratios.len(), median_sd_ratio: median })
+}
+
+/// The tests of one condition: lugs best first by `rank_by`, and for each figure the tests of
+/// every pair (i < j, as lug i − lug j) of the first `k` lugs (those with a replicate).
+struct ConditionTable<'a> {
+    condition: Condition,
+    rank_by: Figure,
+    lugs: Vec<Lug<'a>>,
+    k: usize,
+    /// Per figure, per pair index of (i, j): the test and its Holm-adjusted p.
+    tests: [Vec<(PairTest, Option<f64>)>; 6],
+    /// Per figure, per lug position: its letters.
+    letters: [Vec<String>; 6],
+}
+
+/// Index of pair (i, j), i < j, in row-major order of the upper triangle of k lugs.
+fn pair_index(k: usize, i: usize, j: usize) -> usize {
+    i * k - i * (i + 1) / 2 + (j - i - 1)
+}
+
+impl<'a> ConditionTable<'a> {
+    fn new(condition: Condition, mut lugs: Vec<Lug<'a>>, rank_by: Figure) -> ConditionTable<'a> {
+        lugs.sort_by(|a, b| best_first(rank_by, a.mean(rank_by), b.mean(rank_by)).then(a.name.cmp(b.name)));
+        let k = lugs.iter().filter(|l| l.n() >= 1).count(); // they sort first
+        let tests = Figure::ALL.map(|f| {
+            let by_bed: Vec<Vec<(u64, f64)>> = lugs[..k].iter().map(|l| l.by_bed(f)).collect();
+            let mut tests = Vec::with_capacity(k * k.saturating_sub(1) / 2);
+            for i in 0..k {
+                for j in (i + 1)..k {
+                    tests.push(test_pair(&by_bed[i], &by_bed[j]));
+                }
+            }
+            let adjusted = holm(&tests.iter().map(|t| t.p_value).collect::<Vec<_>>());
+            tests.into_iter().zip(adjusted).collect::<Vec<_>>()
+        });
+        let mut table = ConditionTable { condition, rank_by, lugs, k, tests, letters: Default::default() };
+        table.letters = Figure::ALL.map(|f| table.letters_by(f));
+        table
+    }
+
+    fn significant(&self, f: Figure, i: usize, j: usize) -> bool {
+        let (i, j) = (i.min(j), i.max(j));
+        self.tests[f as usize][pair_index(self.k, i, j)].1.is_some_and(|p| p <= ALPHA)
+    }
+
+    /// Letters of figure `f` for each lug position: the display is built best first by `f`.
+    fn letters_by(&self, f: Figure) -> Vec<String> {
+        let mut order: Vec<usize> = (0..self.k).collect();
+        order.sort_by(|&a, &b| {
+            best_first(f, self.lugs[a].mean(f), self.lugs[b].mean(f)).then(self.lugs[a].name.cmp(self.lugs[b].name))
+        });
+        let by_order = letters(self.k, |x, y| self.significant(f, order[x], order[y]));
+        let mut out = vec![String::new(); self.lugs.len()];
+        for (x, letters) in by_order.into_iter().enumerate() {
+            out[order[x]] = letters;
+        }
+        out
+    }
+
+    /// The difference lug i − lug j of figure `f` (i ≠ j, both < k).
+    fn difference(&self, f: Figure, i: usize, j: usize) -> Difference {
+        let (lo, hi) = (i.min(j), i.max(j));
+        let (test, p_holm) = self.tests[f as usize][pair_index(self.k, lo, hi)];
+        let significant = p_holm.is_some_and(|p| p <= ALPHA);
+        let m = (self.k * (self.k - 1) / 2).max(1);
+        let replicates_to_resolve = if significant {
+            None
+        } else {
+            test.sd_planning.and_then(|s| replicates_to_resolve(test.mean, s, ALPHA / m as f64, POWER))
+        };
+        Difference {
+            figure: f,
+            best_lug: self.lugs[j].name.to_string(),
+            mean: if i < j { test.mean } else { -test.mean },
+            ci95: test.ci95,
+            pairs: test.common_beds,
+            paired: test.paired,
+            p_value: test.p_value,
+            p_holm,
+            significant,
+            replicates_to_resolve,
+        }
+    }
+
+    /// Every pair of every figure; the pairing ratios of pairs with ≥ 3 common beds.
+    fn pairs(&self, pairs: &mut Vec<PairDifference>, ratios: &mut Vec<f64>) {
+        for f in Figure::ALL {
+            for i in 0..self.k {
+                for j in (i + 1)..self.k {
+                    let (test, _) = self.tests[f as usize][pair_index(self.k, i, j)];
+                    if let (true, Some(paired), Some(unpaired)) =
+                        (test.common_beds >= 3, test.sd_paired, test.sd_unpaired)
+                    {
+                        if unpaired > 0.0 {
+                            ratios.push(paired / unpaired);
+                        }
+                    }
+                    pairs.push(PairDifference {
+                        vertical_load_n: self.condition.0,
+                        pull_n: self.condition.1,
+                        a: self.lugs[i].name.to_string(),
+                        b: self.lugs[j].name.to_string(),
+                        figure: f,
+                        difference: self.difference(f, i, j),
+                        sd_paired: test.sd_paired,
+                        sd_unpaired: test.sd_unpaired,
+                    });
+                }
+            }
+        }
+    }
+
+    /// 1 + the lugs significantly better than lug `p` by `rank_by` (by the sign of the tested
+    /// difference); None when n < 2.
+    fn rank(&self, p: usize) -> Option<usize> {
+        if self.lugs[p].n() < 2 {
+            return None;
+        }
+        let f = self.rank_by;
+        let better = (0..self.k)
+            .filter(|&q| q != p && self.significant(f, q, p))
+            .filter(|&q| best_first(f, self.difference(f, q, p).mean, 0.0) == Ordering::Less)
+            .count();
+        Some(1 + better)
+    }
+
+    fn rows(&self, rows: &mut Vec<ComparisonRow>) {
+        for (p, lug) in self.lugs.iter().enumerate() {
+            let s = |f: Figure| lug.samples[f as usize];
+            let mut flags = Vec::new();
+            if s(Figure::RollingResistanceN).mean < 0.0 {
+                flags.push("rolling_resistance_negative".to_string());
+            }
+            if s(Figure::TractiveEfficiency).mean > 1.0 {
+                flags.push("efficiency_above_one".to_string());
+            }
+            rows.push(ComparisonRow {
+                lug: lug.name.to_string(),
+                vertical_load_n: self.condition.0,
+                pull_n: self.condition.1,
+                replicates: lug.n(),
+                thrust_n_mean: s(Figure::ThrustN).mean,
+                thrust_n_ci95: s(Figure::ThrustN).ci95(),
+                rolling_resistance_n_mean: s(Figure::RollingResistanceN).mean,
+                rolling_resistance_n_ci95: s(Figure::RollingResistanceN).ci95(),
+                tractive_force_n_mean: s(Figure::TractiveForceN).mean,
+                tractive_force_n_ci95: s(Figure::TractiveForceN).ci95(),
+                tractive_efficiency_mean: s(Figure::TractiveEfficiency).mean,
+                tractive_efficiency_ci95: s(Figure::TractiveEfficiency).ci95(),
+                slip_mean: s(Figure::Slip).mean,
+                slip_ci95: s(Figure::Slip).ci95(),
+                sinkage_m_mean: s(Figure::SinkageM).mean,
+                sinkage_m_ci95: s(Figure::SinkageM).ci95(),
+                group: self.letters[self.rank_by as usize][p].clone(),
+                groups: Figure::ALL.iter().map(|&f| (f, self.letters[f as usize][p].clone())).collect(),
+                rank: self.rank(p),
+                not_held: lug.not_held,
+                not_finite: lug.not_finite,
+                difference_from_best: (p > 0 && p < self.k).then(|| self.difference(self.rank_by, p, 0)),
+                flags,
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    use rand_distr::{Distribution, Normal};
+
+    /// A replicate whose six figures all equal `x` except F/T = `e`.
+    fn rep(lug: &str, seed: u64, e: f64) -> Replicate {
+        Replicate {
+            lug: lug.into(),
+            vertical_load_n: 40.0,
+            pull_n: 7.4,
+            bed_seed: seed,
+            pull_held: true,
+            thrust_n: 11.0 + e,
+            rolling_resistance_n: 2.0 - e,
+            tractive_force_n: 9.0 + 2.0 * e,
+            tractive_efficiency: e,
+            slip: 0.1 - 0.05 * e,
+            sinkage_m: 0.014,
+        }
+    }
+
+    fn row<'c>(c: &'c Comparison, lug: &str) -> &'c ComparisonRow {
+        c.rows.iter().find(|r| r.lug == lug).unwrap()
+    }
+
+    /// Lug efficiencies e = μ_lug + bed_k + noise on beds 0..n.
+    fn synthetic(lugs: &[(&str, f64)], n: u64, bed_sd: f64, noise_sd: f64, seed: u64) -> Vec<Replicate> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let bed = Normal::new(0.0, bed_sd).unwrap();
+        let noise = Normal::new(0.0, noise_sd).unwrap();
+        let beds: Vec<f64> = (0..n).map(|_| bed.sample(&mut rng)).collect();
+        let mut out = Vec::new();
+        for &(lug, mu) in lugs {
+            for (k, b) in beds.iter().enumerate() {
+                out.push(rep(lug, k as u64, mu + b + noise.sample(&mut rng)));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn two_identical_lugs_land_in_the_same_group_with_no_significant_difference() {
+        let mut reps = synthetic(&[("type-1", 0.80)], 5, 0.01, 0.02, 1);
+        let copy: Vec<Replicate> = reps.iter().map(|r| Replicate { lug: "type-1-again".into(), ..r.clone() }).collect();
+        reps.extend(copy);
+        let c = compare(&reps, Figure::TractiveEfficiency);
+        assert_eq!(c.rows.len(), 2);
+        for r in &c.rows {
+            assert_eq!(r.group, "a");
+            assert_eq!(r.rank, Some(1));
+            assert_eq!(r.replicates, 5);
+            assert!(r.groups.values().all(|g| g == "a"));
+        }
+        let d = c.rows[1].difference_from_best.as_ref().unwrap();
+        assert_eq!(d.best_lug, c.rows[0].lug);
+        assert!(d.paired);
+        assert_eq!(d.pairs, 5);
+        assert_eq!(d.mean, 0.0);
+        assert_eq!(d.p_holm, Some(1.0));
+        assert!(!d.significant);
+        assert_eq!(d.replicates_to_resolve, None); // nothing to resolve
+        assert!(c.rows[0].difference_from_best.is_none());
+        assert_eq!(c.pairs.len(), 6); // one pair, six figures
+    }
+
+    /// A weaker section, its mean 5 sd below (n = 5, independent noise of sd 0.01), is ranked 2
+    /// with its own letter and a significant difference whose interval holds −0.05.
+    #[test]
+    fn a_clearly_weaker_lug_gets_its_own_letter_rank_2_and_a_significant_difference() {
+        let reps = synthetic(&[("type-1", 0.80), ("stub-3mm", 0.75)], 5, 0.0, 0.01, 2);
+        let c = compare(&reps, Figure::TractiveEfficiency);
+        assert_eq!(c.rows[0].lug, "type-1");
+        assert_eq!((c.rows[0].group.as_str(), c.rows[0].rank), ("a", Some(1)));
+        let weak = &c.rows[1];
+        assert_eq!((weak.group.as_str(), weak.rank), ("b", Some(2)));
+        let d = weak.difference_from_best.as_ref().unwrap();
+        assert!(d.significant);
+        assert!(d.p_holm.unwrap() < 0.01);
+        assert!((d.mean - -0.05).abs() <= d.ci95.unwrap(), "{d:?}");
+        assert_eq!(d.replicates_to_resolve, None);
+        // By slip (lower is better; slip = 0.1 − 0.05 e) the stronger lug is best too.
+        assert_eq!(row(&c, "type-1").groups[&Figure::Slip], "a");
+        assert_eq!(row(&c, "stub-3mm").groups[&Figure::Slip], "b");
+        // Sinkage is equal on every bed: one group.
+        assert_eq!(row(&c, "stub-3mm").groups[&Figure::SinkageM], "a");
+    }
+
+    /// Common random numbers: with a bed effect (sd 0.05) ten times the lug's own scatter (0.005),
+    /// the sd of the paired differences is a fraction of the unpaired one (expected
+    /// sqrt(2·0.005²)/sqrt(2·(0.05² + 0.005²)) ≈ 0.10), and the paired test resolves a 0.01 gap that
+    /// Welch's test on the same values without common beds cannot.
+    #[test]
+    fn paired_replicates_shrink_the_scatter_of_differences_when_the_bed_effect_dominates() {
+        let lugs = [("type-1", 0.80), ("type-2", 0.79), ("type-3", 0.78)];
+        let reps = synthetic(&lugs, 8, 0.05, 0.005, 3);
+        let c = compare(&reps, Figure::TractiveEfficiency);
+        let gain = c.pairing.clone().unwrap();
+        assert_eq!(gain.pairs, 3 * 6 - 6); // sinkage is constant: s_unpaired = 0, left out
+        assert!(gain.median_sd_ratio < 0.5, "{gain:?}");
+        assert!(gain.median_sd_ratio > 0.02, "{gain:?}");
+        let paired = row(&c, "type-3").difference_from_best.clone().unwrap();
+        assert!(paired.paired && paired.significant, "{paired:?}");
+
+        // The same values on beds no two lugs share: Welch's test, no pairing gain.
+        let unshared: Vec<Replicate> = reps
+            .iter()
+            .enumerate()
+            .map(|(i, r)| Replicate { bed_seed: 1000 + i as u64, ..r.clone() })
+            .collect();
+        let u = compare(&unshared, Figure::TractiveEfficiency);
+        assert!(u.pairing.is_none());
+        let welch = row(&u, "type-3").difference_from_best.clone().unwrap();
+        assert!(!welch.paired && !welch.significant, "{welch:?}");
+        assert!(welch.ci95.unwrap() > 3.0 * paired.ci95.unwrap());
+        assert!(welch.replicates_to_resolve.unwrap() > 8);
+        assert!(u.rows.iter().all(|r| r.group == "a" && r.rank == Some(1)));
+    }
+
+    #[test]
+    fn replicates_not_held_or_not_finite_are_left_out_and_counted() {
+        let mut reps = synthetic(&[("type-4", 0.8)], 4, 0.0, 0.01, 4);
+        reps[0].pull_held = false;
+        reps[1].slip = f64::NAN;
+        reps.push(Replicate { pull_held: false, ..rep("never-held", 0, 0.9) });
+        let c = compare(&reps, Figure::TractiveEfficiency);
+        let held = row(&c, "type-4");
+        assert_eq!((held.replicates, held.not_held, held.not_finite), (2, 1, 1));
+        let expected = (reps[2].tractive_efficiency + reps[3].tractive_efficiency) / 2.0;
+        assert!((held.tractive_efficiency_mean - expected).abs() < 1e-15);
+        let never = row(&c, "never-held");
+        assert_eq!((never.replicates, never.not_held), (0, 1));
+        assert!(never.thrust_n_mean.is_nan());
+        assert_eq!((never.group.as_str(), never.rank), ("", None));
+        assert!(never.difference_from_best.is_none());
+        assert_eq!(c.rows.last().unwrap().lug, "never-held");
+        assert!(c.pairs.is_empty()); // one lug with data
+        let json = serde_json::to_value(never).unwrap();
+        assert!(json["thrust_n_mean"].is_null());
+    }
+
+    #[test]
+    fn negative_rolling_resistance_and_efficiency_above_one_are_flagged() {
+        // quick-preliminary, type-2, 12 N pull: R = −1.54 N, F/T = 1.16.
+        let r = Replicate { rolling_resistance_n: -1.54, tractive_efficiency: 1.16, ..rep("type-2", 0, 0.0) };
+        let c = compare(&[r], Figure::TractiveEfficiency);
+        assert_eq!(c.rows[0].flags, ["rolling_resistance_negative", "efficiency_above_one"]);
+        let c = compare(&[rep("type-1", 0, 0.8)], Figure::TractiveEfficiency);
+        assert!(c.rows[0].flags.is_empty());
+    }
+
+    #[test]
+    fn conditions_come_by_load_then_pull_and_rows_best_first_by_rank_by() {
+        let mut reps = Vec::new();
+        for (load, pull) in [(60.0, 7.4), (10.0, 12.0), (10.0, 7.4)] {
+            for (lug, e) in [("b", 0.7), ("a", 0.6), ("c", 0.8)] {
+                reps.push(Replicate { vertical_load_n: load, pull_n: pull, ..rep(lug, 0, e) });
+            }
+        }
+        let c = compare(&reps, Figure::TractiveEfficiency);
+        let order: Vec<(f64, f64, &str)> =
+            c.rows.iter().map(|r| (r.vertical_load_n, r.pull_n, r.lug.as_str())).collect();
+        assert_eq!(&order[..3], [(10.0, 7.4, "c"), (10.0, 7.4, "b"), (10.0, 7.4, "a")]);
+        assert_eq!(order[3].1, 12.0);
+        assert_eq!(order[6].0, 60.0);
+        // Ranked by rolling resistance (lower is better; R = 2 − e) the order turns round too:
+        // R is lowest for the highest e.
+        let by_r = compare(&reps, Figure::RollingResistanceN);
+        assert_eq!(by_r.rank_by, Figure::RollingResistanceN);
+        assert_eq!(by_r.rows[0].lug, "c");
+        // Ranked by slip (lower is better, 0.1 − 0.05 e) likewise; by sinkage (equal) by name.
+        let by_sinkage = compare(&reps, Figure::SinkageM);
+        assert_eq!(by_sinkage.rows[0].lug, "a");
+        // One replicate each: no test, no rank, everyone shares the letter.
+        assert!(c.rows.iter().all(|r| r.rank.is_none() && r.group == "a"));
+        assert!(c.pairs.iter().all(|p| p.difference.p_value.is_none() && !p.difference.significant));
+    }
+
+    #[test]
+    fn a_repeated_bed_counts_once_the_last_given() {
+        let reps = [rep("type-1", 7, 0.5), rep("type-1", 7, 0.9), rep("type-1", 8, 0.7)];
+        let c = compare(&reps, Figure::TractiveEfficiency);
+        assert_eq!(c.rows[0].replicates, 2);
+        assert!((c.rows[0].tractive_efficiency_mean - 0.8).abs() < 1e-12);
+    }
+
+    /// A real but small gap with too few beds: not significant, and the replicates that would
+    /// resolve it are more than were run, from the power rule with α' = 0.05/3 for three lugs.
+    #[test]
+    fn a_gap_that_cannot_be_resolved_yet_says_how_many_replicates_would() {
+        let reps = synthetic(&[("type-1", 0.80), ("type-2", 0.795), ("type-3", 0.70)], 3, 0.0, 0.01, 5);
+        let c = compare(&reps, Figure::TractiveEfficiency);
+        let d = row(&c, "type-2").difference_from_best.clone().unwrap();
+        assert!(!d.significant);
+        let pair = c
+            .pairs
+            .iter()
+            .find(|p| p.figure == Figure::TractiveEfficiency && p.b == "type-2")
+            .unwrap();
+        let expected =
+            crate::compare::power::replicates_to_resolve(d.mean, pair.sd_paired.unwrap(), 0.05 / 3.0, POWER);
+        assert_eq!(d.replicates_to_resolve, expected);
+        assert!(d.replicates_to_resolve.unwrap() > 3);
+        assert_eq!(row(&c, "type-3").rank, Some(3));
+    }
+
+    #[test]
+    fn rows_carry_the_named_json_fields() {
+        let c = compare(&synthetic(&[("type-1", 0.8), ("type-2", 0.7)], 3, 0.0, 0.01, 6), Figure::default());
+        let json = serde_json::to_value(&c).unwrap();
+        let row = json["rows"][1].as_object().unwrap();
+        let keys: Vec<&str> = crate::compare::CSV_HEADER.split(',').collect();
+        for key in keys {
+            assert!(row.contains_key(key), "{key}");
+        }
+        assert_eq!(json["rank_by"], "tractive_efficiency");
+        assert_eq!(json["alpha"], 0.05);
+        assert_eq!(row["groups"]["thrust_n"], "b");
+        assert_eq!(row["difference_from_best"]["figure"], "tractive_efficiency");
+        assert_eq!(json["pairs"][0]["figure"], "thrust_n");
+    }
+}
