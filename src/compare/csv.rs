@@ -49,13 +49,17 @@ fn record(r: &ComparisonRow) -> [String; 17] {
 /// The comparison's rows as `comparison.csv` (header line first, `\n` line ends; a lug name with a
 /// comma or quote is quoted by the csv crate).
 pub fn comparison_csv(c: &Comparison) -> String {
-    let mut w = ::csv::WriterBuilder::new().terminator(::csv::Terminator::Any(b'\n')).from_writer(Vec::new());
+    let mut w = ::csv::WriterBuilder::new()
+        .terminator(::csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
     // Writing to a Vec cannot fail, and every record has the header's 17 fields.
-    w.write_record(CSV_HEADER.split(',')).expect("write to memory");
+    w.write_record(CSV_HEADER.split(','))
+        .expect("write to memory");
     for row in &c.rows {
         w.write_record(record(row)).expect("write to memory");
     }
-    String::from_utf8(w.into_inner().expect("flush to memory")).expect("csv of UTF-8 fields is UTF-8")
+    String::from_utf8(w.into_inner().expect("flush to memory"))
+        .expect("csv of UTF-8 fields is UTF-8")
 }
 
 #[cfg(test)]
@@ -101,7 +105,10 @@ mod tests {
         let csv = comparison_csv(&c);
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines.len(), 2);
-        assert_eq!(lines[1], "type-1,40,7.4,1,11.5,,2.25,,9.25,,0.8,,0.08,,0.0137,,a");
+        assert_eq!(
+            lines[1],
+            "type-1,40,7.4,1,11.5,,2.25,,9.25,,0.8,,0.08,,0.0137,,a"
+        );
     }
 
     #[test]

@@ -13,8 +13,11 @@
 /// The adjusted p̃ of each member of `p` (None stays None), in the same order.
 pub fn holm(p: &[Option<f64>]) -> Vec<Option<f64>> {
     let m = p.len();
-    let mut tested: Vec<(usize, f64)> =
-        p.iter().enumerate().filter_map(|(i, p)| p.map(|p| (i, p))).collect();
+    let mut tested: Vec<(usize, f64)> = p
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| p.map(|p| (i, p)))
+        .collect();
     tested.sort_by(|x, y| x.1.total_cmp(&y.1));
     let mut adjusted = vec![None; m];
     let mut running: f64 = 0.0;

@@ -27,11 +27,23 @@ pub struct Sample {
 }
 
 impl Sample {
-    /// Summarises `values` (two passes, so a constant sample has s = 0 exactly).
+    /// Summarises `values` (two passes). A constant sample has its value as the mean and s = 0
+    /// exactly, so "no spread" is decided on equality, not on rounding (0.1 + 0.1 + 0.1 ≠ 0.3).
     pub fn of(values: &[f64]) -> Sample {
         let n = values.len();
         if n == 0 {
-            return Sample { n, mean: f64::NAN, sd: None };
+            return Sample {
+                n,
+                mean: f64::NAN,
+                sd: None,
+            };
+        }
+        if values.iter().all(|&x| x == values[0]) {
+            return Sample {
+                n,
+                mean: values[0],
+                sd: (n >= 2).then_some(0.0),
+            };
         }
         let mean = values.iter().sum::<f64>() / n as f64;
         let sd = (n >= 2).then(|| {
@@ -132,6 +144,7 @@ mod tests {
             })
             .count();
         let coverage = covered as f64 / trials as f64;
+        eprintln!("95 % t interval, n = 5: coverage {coverage:.4} over {trials} samples");
         assert!((coverage - 0.95).abs() <= 0.015, "coverage {coverage}");
     }
 }

@@ -66,7 +66,18 @@ pub const ALPHA: f64 = 0.05;
 
 /// One figure of a lug's replicate, the six the comparison reports.
 #[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, utoipa::ToSchema,
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    utoipa::ToSchema,
 )]
 #[serde(rename_all = "snake_case")]
 pub enum Figure {
@@ -111,7 +122,10 @@ impl Figure {
     /// Whether a larger value is the better lug: thrust, tractive force and efficiency; for
     /// rolling resistance, slip and sinkage smaller is better.
     pub fn higher_is_better(self) -> bool {
-        matches!(self, Figure::ThrustN | Figure::TractiveForceN | Figure::TractiveEfficiency)
+        matches!(
+            self,
+            Figure::ThrustN | Figure::TractiveForceN | Figure::TractiveEfficiency
+        )
     }
 
     /// The figure named `s` (its [`key`](Self::key)).

@@ -86,7 +86,10 @@ fn paired(common: &[(f64, f64)]) -> PairTest {
         (if sd.mean == 0.0 { 1.0 } else { 0.0 }, 0.0)
     } else {
         let se = s_d / n.sqrt();
-        (two_sided_p(sd.mean / se, df), t_quantile(0.5 + LEVEL / 2.0, df) * se)
+        (
+            two_sided_p(sd.mean / se, df),
+            t_quantile(0.5 + LEVEL / 2.0, df) * se,
+        )
     };
     let va = Sample::of(&common.iter().map(|c| c.0).collect::<Vec<_>>()).variance();
     let vb = Sample::of(&common.iter().map(|c| c.1).collect::<Vec<_>>()).variance();
@@ -112,7 +115,10 @@ fn welch(a: &Sample, b: &Sample) -> Option<PairTest> {
         (if mean == 0.0 { 1.0 } else { 0.0 }, 0.0)
     } else {
         let df = welch_df(ua, a.n, ub, b.n);
-        (two_sided_p(mean / se, df), t_quantile(0.5 + LEVEL / 2.0, df) * se)
+        (
+            two_sided_p(mean / se, df),
+            t_quantile(0.5 + LEVEL / 2.0, df) * se,
+        )
     };
     Some(PairTest {
         mean,
@@ -136,11 +142,19 @@ mod tests {
     use super::*;
 
     fn beds(values: &[f64]) -> Vec<(u64, f64)> {
-        values.iter().enumerate().map(|(i, &v)| (i as u64, v)).collect()
+        values
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| (i as u64, v))
+            .collect()
     }
 
     fn shifted(values: &[f64], first_seed: u64) -> Vec<(u64, f64)> {
-        values.iter().enumerate().map(|(i, &v)| (first_seed + i as u64, v)).collect()
+        values
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| (first_seed + i as u64, v))
+            .collect()
     }
 
     /// Welch's df by the Welch–Satterthwaite formula, on a sample worked by hand:

@@ -23,7 +23,12 @@ pub const POWER: f64 = 0.80;
 
 /// Smallest n per lug that resolves `difference` with spread `sd` at two-sided level
 /// `alpha_prime` and power `power`; None when the difference is zero or not finite, or n > 1000.
-pub fn replicates_to_resolve(difference: f64, sd: f64, alpha_prime: f64, power: f64) -> Option<usize> {
+pub fn replicates_to_resolve(
+    difference: f64,
+    sd: f64,
+    alpha_prime: f64,
+    power: f64,
+) -> Option<usize> {
     if !(difference.is_finite() && difference != 0.0 && sd.is_finite() && sd >= 0.0) {
         return None;
     }
@@ -32,7 +37,8 @@ pub fn replicates_to_resolve(difference: f64, sd: f64, alpha_prime: f64, power: 
     }
     let enough = |n: usize| {
         let df = (n - 1) as f64;
-        let k = (t_quantile(1.0 - alpha_prime / 2.0, df) + t_quantile(power, df)) * sd / difference.abs();
+        let k = (t_quantile(1.0 - alpha_prime / 2.0, df) + t_quantile(power, df)) * sd
+            / difference.abs();
         n as f64 >= k * k
     };
     if !enough(MAX_REPLICATES) {

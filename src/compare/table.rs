@@ -9,7 +9,9 @@ use super::interval::Sample;
 use super::letters::letters;
 use super::paired::{test_pair, PairTest};
 use super::power::{replicates_to_resolve, POWER};
-use super::{Comparison, ComparisonRow, Difference, Figure, PairDifference, PairingGain, Replicate, ALPHA};
+use super::{
+    Comparison, ComparisonRow, Difference, Figure, PairDifference, PairingGain, Replicate, ALPHA,
+};
 
 /// A condition (vertical_load_n, pull_n), ordered by load then pull (-0 is 0).
 #[derive(Clone, Copy, Debug)]
@@ -61,8 +63,15 @@ impl<'a> Lug<'a> {
                 beds.push((seed, values));
             }
         }
-        let samples = Figure::ALL.map(|f| Sample::of(&beds.iter().map(|b| b.1[f as usize]).collect::<Vec<_>>()));
-        Lug { name, not_held, not_finite, beds, samples }
+        let samples = Figure::ALL
+            .map(|f| Sample::of(&beds.iter().map(|b| b.1[f as usize]).collect::<Vec<_>>()));
+        Lug {
+            name,
+            not_held,
+            not_finite,
+            beds,
+            samples,
+        }
     }
 
     fn n(&self) -> usize {
@@ -93,19 +102,34 @@ fn best_first(f: Figure, a: f64, b: f64) -> Ordering {
 /// the figure that sets `group`, `rank` and `difference_from_best` (callers default to
 /// [`Figure::TractiveEfficiency`]).
 pub fn compare(replicates: &[Replicate], rank_by: Figure) -> Comparison {
-    let mut grouped: BTreeMap<Condition, BTreeMap<&str, BTreeMap<u64, &Replicate>>> = BTreeMap::new();
+    let mut grouped: BTreeMap<Condition, BTreeMap<&str, BTreeMap<u64, &Replicate>>> =
+        BTreeMap::new();
     for r in replicates {
         // The last replicate of a (lug, bed) replaces earlier ones.
-        grouped.entry(Condition::of(r)).or_default().entry(&r.lug).or_default().insert(r.bed_seed, r);
+        grouped
+            .entry(Condition::of(r))
+            .or_default()
+            .entry(&r.lug)
+            .or_default()
+            .insert(r.bed_seed, r);
     }
     let (mut rows, mut pairs, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
     for (condition, lugs) in &grouped {
-        let lugs: Vec<Lug> = lugs.iter().map(|(name, by_seed)| Lug::new(name, by_seed)).collect();
+        let lugs: Vec<Lug> = lugs
+            .iter()
+            .map(|(name, by_seed)| Lug::new(name, by_seed))
+            .collect();
         let table = ConditionTable::new(*condition, lugs, rank_by);
         table.pairs(&mut pairs, &mut ratios);
         table.rows(&mut rows);
     }
-    Comparison { rank_by, alpha: ALPHA, rows, pairs, pairing: median_gain(ratios) }
+    Comparison {
+        rank_by,
+        alpha: ALPHA,
+        rows,
+        pairs,
+        pairing: median_gain(ratios),
+    }
 }
 
 fn median_gain(mut ratios: Vec<f64>) -> Option<PairingGain> {
@@ -114,8 +138,15 @@ fn median_gain(mut ratios: Vec<f64>) -> Option<PairingGain> {
     }
     ratios.sort_by(f64::total_cmp);
     let mid = ratios.len() / 2;
-    let median = if ratios.len() % 2 == 1 { ratios[mid] } else { 0.5 * (ratios[mid - 1] + ratios[mid]) };
-    Some(PairingGain { pairs: ratios.len(), median_sd_ratio: median })
+    let median = if ratios.len() % 2 == 1 {
+        ratios[mid]
+    } else {
+        0.5 * (ratios[mid - 1] + ratios[mid])
+    };
+    Some(PairingGain {
+        pairs: ratios.len(),
+        median_sd_ratio: median,
+    })
 }
 
 /// The tests of one condition: lugs best first by `rank_by`, and for each figure the tests of
@@ -138,7 +169,9 @@ fn pair_index(k: usize, i: usize, j: usize) -> usize {
 
 impl<'a> ConditionTable<'a> {
     fn new(condition: Condition, mut lugs: Vec<Lug<'a>>, rank_by: Figure) -> ConditionTable<'a> {
-        lugs.sort_by(|a, b| best_first(rank_by, a.mean(rank_by), b.mean(rank_by)).then(a.name.cmp(b.name)));
+        lugs.sort_by(|a, b| {
+            best_first(rank_by, a.mean(rank_by), b.mean(rank_by)).then(a.name.cmp(b.name))
+        });
         let k = lugs.iter().filter(|l| l.n() >= 1).count(); // they sort first
         let tests = Figure::ALL.map(|f| {
             let by_bed: Vec<Vec<(u64, f64)>> = lugs[..k].iter().map(|l| l.by_bed(f)).collect();
@@ -151,21 +184,31 @@ impl<'a> ConditionTable<'a> {
             let adjusted = holm(&tests.iter().map(|t| t.p_value).collect::<Vec<_>>());
             tests.into_iter().zip(adjusted).collect::<Vec<_>>()
         });
-        let mut table = ConditionTable { condition, rank_by, lugs, k, tests, letters: Default::default() };
+        let mut table = ConditionTable {
+            condition,
+            rank_by,
+            lugs,
+            k,
+            tests,
+            letters: Default::default(),
+        };
         table.letters = Figure::ALL.map(|f| table.letters_by(f));
         table
     }
 
     fn significant(&self, f: Figure, i: usize, j: usize) -> bool {
         let (i, j) = (i.min(j), i.max(j));
-        self.tests[f as usize][pair_index(self.k, i, j)].1.is_some_and(|p| p <= ALPHA)
+        self.tests[f as usize][pair_index(self.k, i, j)]
+            .1
+            .is_some_and(|p| p <= ALPHA)
     }
 
     /// Letters of figure `f` for each lug position: the display is built best first by `f`.
     fn letters_by(&self, f: Figure) -> Vec<String> {
         let mut order: Vec<usize> = (0..self.k).collect();
         order.sort_by(|&a, &b| {
-            best_first(f, self.lugs[a].mean(f), self.lugs[b].mean(f)).then(self.lugs[a].name.cmp(self.lugs[b].name))
+            best_first(f, self.lugs[a].mean(f), self.lugs[b].mean(f))
+                .then(self.lugs[a].name.cmp(self.lugs[b].name))
         });
         let by_order = letters(self.k, |x, y| self.significant(f, order[x], order[y]));
         let mut out = vec![String::new(); self.lugs.len()];
@@ -184,7 +227,8 @@ impl<'a> ConditionTable<'a> {
         let replicates_to_resolve = if significant {
             None
         } else {
-            test.sd_planning.and_then(|s| replicates_to_resolve(test.mean, s, ALPHA / m as f64, POWER))
+            test.sd_planning
+                .and_then(|s| replicates_to_resolve(test.mean, s, ALPHA / m as f64, POWER))
         };
         Difference {
             figure: f,
@@ -270,11 +314,15 @@ impl<'a> ConditionTable<'a> {
                 sinkage_m_mean: s(Figure::SinkageM).mean,
                 sinkage_m_ci95: s(Figure::SinkageM).ci95(),
                 group: self.letters[self.rank_by as usize][p].clone(),
-                groups: Figure::ALL.iter().map(|&f| (f, self.letters[f as usize][p].clone())).collect(),
+                groups: Figure::ALL
+                    .iter()
+                    .map(|&f| (f, self.letters[f as usize][p].clone()))
+                    .collect(),
                 rank: self.rank(p),
                 not_held: lug.not_held,
                 not_finite: lug.not_finite,
-                difference_from_best: (p > 0 && p < self.k).then(|| self.difference(self.rank_by, p, 0)),
+                difference_from_best: (p > 0 && p < self.k)
+                    .then(|| self.difference(self.rank_by, p, 0)),
                 flags,
             });
         }
@@ -310,7 +358,13 @@ mod tests {
     }
 
     /// Lug efficiencies e = μ_lug + bed_k + noise on beds 0..n.
-    fn synthetic(lugs: &[(&str, f64)], n: u64, bed_sd: f64, noise_sd: f64, seed: u64) -> Vec<Replicate> {
+    fn synthetic(
+        lugs: &[(&str, f64)],
+        n: u64,
+        bed_sd: f64,
+        noise_sd: f64,
+        seed: u64,
+    ) -> Vec<Replicate> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let bed = Normal::new(0.0, bed_sd).unwrap();
         let noise = Normal::new(0.0, noise_sd).unwrap();
@@ -327,7 +381,13 @@ mod tests {
     #[test]
     fn two_identical_lugs_land_in_the_same_group_with_no_significant_difference() {
         let mut reps = synthetic(&[("type-1", 0.80)], 5, 0.01, 0.02, 1);
-        let copy: Vec<Replicate> = reps.iter().map(|r| Replicate { lug: "type-1-again".into(), ..r.clone() }).collect();
+        let copy: Vec<Replicate> = reps
+            .iter()
+            .map(|r| Replicate {
+                lug: "type-1-again".into(),
+                ..r.clone()
+            })
+            .collect();
         reps.extend(copy);
         let c = compare(&reps, Figure::TractiveEfficiency);
         assert_eq!(c.rows.len(), 2);
@@ -381,7 +441,8 @@ mod tests {
         let reps = synthetic(&lugs, 8, 0.05, 0.005, 3);
         let c = compare(&reps, Figure::TractiveEfficiency);
         let gain = c.pairing.clone().unwrap();
-        assert_eq!(gain.pairs, 3 * 6 - 6); // sinkage is constant: s_unpaired = 0, left out
+        assert_eq!(gain.pairs, 3 * 5); // three pairs; sinkage is constant (s_unpaired = 0), left out
+        eprintln!("pairing gain, bed sd 10 × lug sd, 8 beds: {gain:?}");
         assert!(gain.median_sd_ratio < 0.5, "{gain:?}");
         assert!(gain.median_sd_ratio > 0.02, "{gain:?}");
         let paired = row(&c, "type-3").difference_from_best.clone().unwrap();
@@ -391,7 +452,10 @@ mod tests {
         let unshared: Vec<Replicate> = reps
             .iter()
             .enumerate()
-            .map(|(i, r)| Replicate { bed_seed: 1000 + i as u64, ..r.clone() })
+            .map(|(i, r)| Replicate {
+                bed_seed: 1000 + i as u64,
+                ..r.clone()
+            })
             .collect();
         let u = compare(&unshared, Figure::TractiveEfficiency);
         assert!(u.pairing.is_none());
@@ -407,7 +471,10 @@ mod tests {
         let mut reps = synthetic(&[("type-4", 0.8)], 4, 0.0, 0.01, 4);
         reps[0].pull_held = false;
         reps[1].slip = f64::NAN;
-        reps.push(Replicate { pull_held: false, ..rep("never-held", 0, 0.9) });
+        reps.push(Replicate {
+            pull_held: false,
+            ..rep("never-held", 0, 0.9)
+        });
         let c = compare(&reps, Figure::TractiveEfficiency);
         let held = row(&c, "type-4");
         assert_eq!((held.replicates, held.not_held, held.not_finite), (2, 1, 1));
@@ -427,9 +494,16 @@ mod tests {
     #[test]
     fn negative_rolling_resistance_and_efficiency_above_one_are_flagged() {
         // quick-preliminary, type-2, 12 N pull: R = −1.54 N, F/T = 1.16.
-        let r = Replicate { rolling_resistance_n: -1.54, tractive_efficiency: 1.16, ..rep("type-2", 0, 0.0) };
+        let r = Replicate {
+            rolling_resistance_n: -1.54,
+            tractive_efficiency: 1.16,
+            ..rep("type-2", 0, 0.0)
+        };
         let c = compare(&[r], Figure::TractiveEfficiency);
-        assert_eq!(c.rows[0].flags, ["rolling_resistance_negative", "efficiency_above_one"]);
+        assert_eq!(
+            c.rows[0].flags,
+            ["rolling_resistance_negative", "efficiency_above_one"]
+        );
         let c = compare(&[rep("type-1", 0, 0.8)], Figure::TractiveEfficiency);
         assert!(c.rows[0].flags.is_empty());
     }
@@ -439,13 +513,23 @@ mod tests {
         let mut reps = Vec::new();
         for (load, pull) in [(60.0, 7.4), (10.0, 12.0), (10.0, 7.4)] {
             for (lug, e) in [("b", 0.7), ("a", 0.6), ("c", 0.8)] {
-                reps.push(Replicate { vertical_load_n: load, pull_n: pull, ..rep(lug, 0, e) });
+                reps.push(Replicate {
+                    vertical_load_n: load,
+                    pull_n: pull,
+                    ..rep(lug, 0, e)
+                });
             }
         }
         let c = compare(&reps, Figure::TractiveEfficiency);
-        let order: Vec<(f64, f64, &str)> =
-            c.rows.iter().map(|r| (r.vertical_load_n, r.pull_n, r.lug.as_str())).collect();
-        assert_eq!(&order[..3], [(10.0, 7.4, "c"), (10.0, 7.4, "b"), (10.0, 7.4, "a")]);
+        let order: Vec<(f64, f64, &str)> = c
+            .rows
+            .iter()
+            .map(|r| (r.vertical_load_n, r.pull_n, r.lug.as_str()))
+            .collect();
+        assert_eq!(
+            &order[..3],
+            [(10.0, 7.4, "c"), (10.0, 7.4, "b"), (10.0, 7.4, "a")]
+        );
         assert_eq!(order[3].1, 12.0);
         assert_eq!(order[6].0, 60.0);
         // Ranked by rolling resistance (lower is better; R = 2 − e) the order turns round too:
@@ -458,12 +542,19 @@ mod tests {
         assert_eq!(by_sinkage.rows[0].lug, "a");
         // One replicate each: no test, no rank, everyone shares the letter.
         assert!(c.rows.iter().all(|r| r.rank.is_none() && r.group == "a"));
-        assert!(c.pairs.iter().all(|p| p.difference.p_value.is_none() && !p.difference.significant));
+        assert!(c
+            .pairs
+            .iter()
+            .all(|p| p.difference.p_value.is_none() && !p.difference.significant));
     }
 
     #[test]
     fn a_repeated_bed_counts_once_the_last_given() {
-        let reps = [rep("type-1", 7, 0.5), rep("type-1", 7, 0.9), rep("type-1", 8, 0.7)];
+        let reps = [
+            rep("type-1", 7, 0.5),
+            rep("type-1", 7, 0.9),
+            rep("type-1", 8, 0.7),
+        ];
         let c = compare(&reps, Figure::TractiveEfficiency);
         assert_eq!(c.rows[0].replicates, 2);
         assert!((c.rows[0].tractive_efficiency_mean - 0.8).abs() < 1e-12);
@@ -473,17 +564,36 @@ mod tests {
     /// resolve it are more than were run, from the power rule with α' = 0.05/3 for three lugs.
     #[test]
     fn a_gap_that_cannot_be_resolved_yet_says_how_many_replicates_would() {
-        let reps = synthetic(&[("type-1", 0.80), ("type-2", 0.795), ("type-3", 0.70)], 3, 0.0, 0.01, 5);
+        let reps = synthetic(
+            &[("type-1", 0.80), ("type-2", 0.795), ("type-3", 0.70)],
+            3,
+            0.0,
+            0.01,
+            5,
+        );
         let c = compare(&reps, Figure::TractiveEfficiency);
-        let d = row(&c, "type-2").difference_from_best.clone().unwrap();
+        let (best, second) = (&c.rows[0], &c.rows[1]);
+        assert_eq!(c.rows[2].lug, "type-3");
+        let d = second.difference_from_best.clone().unwrap();
         assert!(!d.significant);
         let pair = c
             .pairs
             .iter()
-            .find(|p| p.figure == Figure::TractiveEfficiency && p.b == "type-2")
+            .find(|p| {
+                p.figure == Figure::TractiveEfficiency && p.a == best.lug && p.b == second.lug
+            })
             .unwrap();
-        let expected =
-            crate::compare::power::replicates_to_resolve(d.mean, pair.sd_paired.unwrap(), 0.05 / 3.0, POWER);
+        assert_eq!(pair.difference.mean, -d.mean);
+        assert_eq!(
+            pair.difference.replicates_to_resolve,
+            d.replicates_to_resolve
+        );
+        let expected = crate::compare::power::replicates_to_resolve(
+            d.mean,
+            pair.sd_paired.unwrap(),
+            0.05 / 3.0,
+            POWER,
+        );
         assert_eq!(d.replicates_to_resolve, expected);
         assert!(d.replicates_to_resolve.unwrap() > 3);
         assert_eq!(row(&c, "type-3").rank, Some(3));
@@ -491,7 +601,10 @@ mod tests {
 
     #[test]
     fn rows_carry_the_named_json_fields() {
-        let c = compare(&synthetic(&[("type-1", 0.8), ("type-2", 0.7)], 3, 0.0, 0.01, 6), Figure::default());
+        let c = compare(
+            &synthetic(&[("type-1", 0.8), ("type-2", 0.7)], 3, 0.0, 0.01, 6),
+            Figure::default(),
+        );
         let json = serde_json::to_value(&c).unwrap();
         let row = json["rows"][1].as_object().unwrap();
         let keys: Vec<&str> = crate::compare::CSV_HEADER.split(',').collect();
