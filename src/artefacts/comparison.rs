@@ -250,7 +250,10 @@ pub fn comparison_files(c: &Comparison) -> anyhow::Result<Vec<(String, String)>>
             "comparison.csv".to_string(),
             crate::compare::comparison_csv(c),
         ),
-        ("comparison.json".to_string(), serde_json::to_string_pretty(c)?),
+        (
+            "comparison.json".to_string(),
+            serde_json::to_string_pretty(c)?,
+        ),
         ("comparison.md".to_string(), comparison_table(c)),
     ];
     for (load, pull) in conditions(c) {

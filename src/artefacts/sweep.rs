@@ -21,15 +21,17 @@ pub fn rows_csv(rows: &[Row]) -> String {
 /// A plain-text table, for the terminal and the README.
 pub fn rows_table(rows: &[Row]) -> String {
     let mut s = String::from(
-        "| lug | pull (N) | slip | sinkage (mm) | thrust T (N) | rolling resistance R (N) | tractive force F (N) | F/T |\n|---|---|---|---|---|---|---|---|\n",
+        "| lug | load (N) | pull (N) | bed | slip | sinkage (mm) | thrust T (N) | rolling resistance R (N) | tractive force F (N) | F/T |\n|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         if !r.pull_held {
             let _ = writeln!(
                 s,
-                "| {} | {} | not held: dragged back {:.3} m, slip {:.2} | | | | | |",
+                "| {} | {} | {} | {} | not held: dragged back {:.3} m, slip {:.2} | | | | | |",
                 r.lug,
+                r.vertical_load_n,
                 r.pull_n,
+                r.bed_seed,
                 r.dragged_back_m.unwrap_or(f64::NAN),
                 r.slip
             );
@@ -37,9 +39,11 @@ pub fn rows_table(rows: &[Row]) -> String {
         }
         let _ = writeln!(
             s,
-            "| {} | {} | {:.3} ± {:.3} | {:.1} ± {:.1} | {:.3} | {:.3} | {:.3} | {:.0}% |",
+            "| {} | {} | {} | {} | {:.3} ± {:.3} | {:.1} ± {:.1} | {:.3} | {:.3} | {:.3} | {:.0}% |",
             r.lug,
+            r.vertical_load_n,
             r.pull_n,
+            r.bed_seed,
             r.slip,
             r.slip_std,
             r.sinkage_m * 1e3,
@@ -78,28 +82,56 @@ pub fn write(rows: &[Row], dir: &Path) -> Result<()> {
     };
     write("sweep.csv", rows_csv(rows))?;
     write("table.md", rows_table(rows))?;
-    let mut lugs: Vec<String> = Vec::new();
+    // a series per lug (and per load when there are several), through the means of its
+    // replicate beds at each pull: the beds' scatter is the comparison's business
+    let several_loads = {
+        let mut l: Vec<f64> = rows.iter().map(|r| r.vertical_load_n).collect();
+        l.sort_by(f64::total_cmp);
+        l.dedup();
+        l.len() > 1
+    };
+    let mut lugs: Vec<(String, f64)> = Vec::new();
     for r in rows {
-        if !lugs.contains(&r.lug) {
-            lugs.push(r.lug.clone());
+        if !lugs.contains(&(r.lug.clone(), r.vertical_load_n)) {
+            lugs.push((r.lug.clone(), r.vertical_load_n));
         }
     }
     // per lug a series of the points it held, and one of those it did not (if any)
     let per_lug = |f: &dyn Fn(&Row) -> (f64, f64)| -> Vec<Series> {
         let mut series = Vec::new();
-        for l in &lugs {
+        for (l, load) in &lugs {
             for held in [true, false] {
-                let points: Vec<(f64, f64)> = rows
+                // per pull: Σx, Σy and the count of its beds
+                let mut points: Vec<(f64, f64, f64, usize)> = Vec::new();
+                for r in rows
                     .iter()
-                    .filter(|r| &r.lug == l && r.pull_held == held)
-                    .map(f)
-                    .collect();
+                    .filter(|r| &r.lug == l && r.vertical_load_n == *load && r.pull_held == held)
+                {
+                    let (x, y) = f(r);
+                    match points.iter_mut().find(|p| p.0 == r.pull_n) {
+                        Some(p) => {
+                            p.1 += x;
+                            p.2 += y;
+                            p.3 += 1;
+                        }
+                        None => points.push((r.pull_n, x, y, 1)),
+                    }
+                }
                 if !points.is_empty() {
-                    let name = if held {
-                        l.clone()
+                    let base = if several_loads {
+                        format!("{l} at {load} N")
                     } else {
-                        format!("{l} not held")
+                        l.clone()
                     };
+                    let name = if held {
+                        base
+                    } else {
+                        format!("{base} not held")
+                    };
+                    let points = points
+                        .into_iter()
+                        .map(|(_, x, y, n)| (x / n as f64, y / n as f64))
+                        .collect();
                     series.push(Series { name, points });
                 }
             }
@@ -134,7 +166,14 @@ pub fn write(rows: &[Row], dir: &Path) -> Result<()> {
             })?,
         )?;
     }
-    for pull in pulls {
+    // the bars of single runs; with several beds or loads per lug the comparison's bars, with
+    // their intervals, take their place (`super::comparison`)
+    let one_run_per_lug_and_pull = rows.iter().enumerate().all(|(i, r)| {
+        rows[..i]
+            .iter()
+            .all(|q| q.lug != r.lug || q.pull_n != r.pull_n)
+    });
+    for pull in pulls.into_iter().filter(|_| one_run_per_lug_and_pull) {
         let at: Vec<&Row> = rows.iter().filter(|r| r.pull_n == pull).collect();
         let cats: Vec<String> = at
             .iter()
@@ -186,7 +225,9 @@ mod tests {
     fn row(lug: &str, pull_n: f64, pull_held: bool) -> Row {
         Row {
             lug: lug.into(),
+            vertical_load_n: 40.0,
             pull_n,
+            bed_seed: 1,
             slip: if pull_held { 0.25 } else { 2.28 },
             slip_std: 0.05,
             sinkage_m: 0.012,
@@ -210,10 +251,10 @@ mod tests {
         ];
         let t = rows_table(&rows);
         assert!(
-            t.contains("| type-1 | 12 | not held: dragged back 0.039 m, slip 2.28 |"),
+            t.contains("| type-1 | 40 | 12 | 1 | not held: dragged back 0.039 m, slip 2.28 |"),
             "{t}"
         );
-        assert!(t.contains("| type-1 | 6 | 0.250 ± 0.050 |"), "{t}");
+        assert!(t.contains("| type-1 | 40 | 6 | 1 | 0.250 ± 0.050 |"), "{t}");
         assert!(t.contains("| type-1 | 6 | 12 |"), "{t}");
         assert!(t.contains("| type-3 | 6 | none |"), "{t}");
         let csv = rows_csv(&rows);

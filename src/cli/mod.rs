@@ -31,7 +31,7 @@ mod presets_cmd;
 pub mod progress;
 mod run_cmd;
 mod serve_cmd;
-mod sweep_cmd;
+pub mod sweep_cmd;
 mod synth_cmd;
 mod worker_cmd;
 

@@ -121,16 +121,21 @@ pub fn study_points(study: &Study) -> Result<Vec<Point>> {
     } else {
         study.loads_n.to_vec()
     };
+    let several_loads = loads.len() > 1;
     let mut out = Vec::new();
     for load in loads {
         let base = study
             .base
             .modified(|s| s.wheel.vertical_load_n = load)
             .with_context(|| format!("the vertical load {load} N"))?;
-        out.extend(
-            sweep::points(&base, study.lugs, study.pulls_n, study.replicates)
-                .context("the sweep's points")?,
-        );
+        let mut points = sweep::points(&base, study.lugs, study.pulls_n, study.replicates)
+            .context("the sweep's points")?;
+        if several_loads {
+            for p in &mut points {
+                p.label = format!("load{load}N_{}", p.label);
+            }
+        }
+        out.extend(points);
     }
     Ok(out)
 }
@@ -142,26 +147,21 @@ pub fn run_study(points: Vec<Point>, cache: &Path) -> Result<StudyRuns> {
     let mut beds: BTreeMap<u64, World> = BTreeMap::new();
     for p in &points {
         let seed = p.scenario.run.seed;
-        if !beds.contains_key(&seed) {
-            let bed = progress::settling(|pr| {
-                bedfile::cached_with(&p.scenario.bed_spec(), cache, pr)
-            })
-            .with_context(|| format!("settling the bed of seed {seed}"))?;
-            beds.insert(seed, bed);
+        if let std::collections::btree_map::Entry::Vacant(e) = beds.entry(seed) {
+            let bed =
+                progress::settling(|pr| bedfile::cached_with(&p.scenario.bed_spec(), cache, pr))
+                    .with_context(|| format!("settling the bed of seed {seed}"))?;
+            e.insert(bed);
         }
     }
     let settle_wall_s = started.elapsed().as_secs_f64();
     let started = std::time::Instant::now();
     let pb = Mutex::new(progress::bar(points.len() as u64, "runs"));
-    let outcomes = sweep::run_on_beds(
-        &points,
-        &|p: &Point| &beds[&p.scenario.run.seed],
-        &|| {
-            if let Ok(pb) = pb.lock() {
-                pb.inc(1);
-            }
-        },
-    );
+    let outcomes = sweep::run_on_beds(&points, &|p: &Point| &beds[&p.scenario.run.seed], &|| {
+        if let Ok(pb) = pb.lock() {
+            pb.inc(1);
+        }
+    });
     if let Ok(pb) = pb.lock() {
         pb.finish_and_clear();
     }
@@ -267,10 +267,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
     }
-    out!(
-        "{}",
-        artefacts::comparison::comparison_table(&comparison)
-    )?;
+    out!("{}", artefacts::comparison::comparison_table(&comparison))?;
     eprintln!(
         "{} runs in {:.1} s (settling {:.1} s); files in {}",
         runs.points.len(),

@@ -54,20 +54,15 @@ fn twins_share_a_group_and_a_5_mm_stub_is_ranked_below_type_1_with_a_significant
         ],
         &cache(),
     );
-    assert!(
-        o.status.success(),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(out.path().join("comparison.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some(COLUMNS));
     assert_eq!(lines.count(), 3, "{csv}");
 
-    let json: Value = serde_json::from_str(
-        &std::fs::read_to_string(out.path().join("comparison.json")).unwrap(),
-    )
-    .unwrap();
+    let json: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("comparison.json")).unwrap())
+            .unwrap();
     let row = |lug: &str| -> Value {
         json["rows"]
             .as_array()
@@ -121,8 +116,7 @@ fn twins_share_a_group_and_a_5_mm_stub_is_ranked_below_type_1_with_a_significant
     // the table and the bars are there too
     let md = std::fs::read_to_string(out.path().join("comparison.md")).unwrap();
     assert!(md.contains("stub-5mm"), "{md}");
-    let svg =
-        std::fs::read_to_string(out.path().join("plots/comparison_40N_4N.svg")).unwrap();
+    let svg = std::fs::read_to_string(out.path().join("plots/comparison_40N_4N.svg")).unwrap();
     assert!(svg.contains("stub-5mm"), "the bars name the lugs");
 }
 
@@ -167,5 +161,8 @@ fn paired_beds_give_a_smaller_scatter_of_the_type_1_minus_type_3_difference_than
         sd(&paired),
         sd(&unpaired)
     );
-    assert!(ratio < 0.9, "pairing did not shrink the scatter: ratio {ratio}");
+    assert!(
+        ratio < 0.9,
+        "pairing did not shrink the scatter: ratio {ratio}"
+    );
 }

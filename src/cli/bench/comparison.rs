@@ -89,7 +89,11 @@ pub fn comparison(presets: &[&str], replicates: usize, cache: &Path) -> Result<V
             settle_wall_s: runs.settle_wall_s,
             run_wall_s: runs.run_wall_s,
             particle_steps_per_s: particle_steps / runs.run_wall_s.max(1e-9),
-            groups: c.rows.iter().map(|r| (r.lug.clone(), r.group.clone())).collect(),
+            groups: c
+                .rows
+                .iter()
+                .map(|r| (r.lug.clone(), r.group.clone()))
+                .collect(),
             pairing_median_sd_ratio: c.pairing.as_ref().map(|p| p.median_sd_ratio),
         });
     }
