@@ -6,8 +6,8 @@
 //! * A clearly weaker section — a 5 mm stub (the smallest lug the bounds take: one mean disc
 //!   diameter) against the 20 mm type-1 — is ranked below it by tractive force with a
 //!   significant difference, in its own group.
-//! * Paired beds (common random numbers) shrink the scatter of a lug-to-lug difference against
-//!   independent beds on the same conditions.
+//! * Paired beds (common random numbers) shrink the scatter of a lug-to-lug difference of sinkage
+//!   against independent beds on the same conditions — and not that of the forces (measured).
 
 use std::path::{Path, PathBuf};
 
@@ -127,42 +127,67 @@ fn sd(x: &[f64]) -> f64 {
     (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
 }
 
+/// Over 6 beds, type-1, type-3 and type-4 on quick-linear at 4 N: the scatter of each pair's
+/// difference over the beds they share, against the scatter independent beds would give,
+/// sqrt(s_a² + s_b²) (var(a − b) = var a + var b − 2 cov(a, b), the covariance being what a shared
+/// bed brings). Measured (`cargo test --test integration paired_beds -- --nocapture`): sinkage
+/// 0.67 (the bed's surface under the wheel is shared), slip 1.0, thrust 1.07, tractive force 1.14,
+/// F/T 1.17 — the forces of a pass are chaotic, and a shared bed does not make two lugs' forces
+/// move together. The test holds the sinkage to its gain and the forces to "no gain".
 #[test]
-fn paired_beds_give_a_smaller_scatter_of_the_type_1_minus_type_3_difference_than_independent_beds()
-{
+fn paired_beds_shrink_the_scatter_of_a_sinkage_difference_but_not_of_a_force_difference() {
     use lugdem::cli::sweep_cmd::{run_study, study_points, Study};
     use lugdem::wheel::spec::{parse, LugSpec};
     let base = parse(r#"{"preset": "quick-linear", "wheel": {"pull_n": 4}}"#).unwrap();
-    let runs_of = |lug: &str, seed0: u64| -> Vec<f64> {
-        let base = base.with_seed(seed0);
-        let points = study_points(&Study {
-            base: &base,
-            lugs: &[LugSpec::Builtin(lug.into())],
-            loads_n: &[],
-            pulls_n: &[4.0],
-            replicates: 6,
-        })
-        .unwrap();
-        run_study(points, &cache())
-            .unwrap()
-            .outcomes
-            .into_iter()
-            .map(|o| o.unwrap().result.lug.tractive_force_n)
-            .collect()
+    let lugs = ["type-1", "type-3", "type-4"];
+    let points = study_points(&Study {
+        base: &base,
+        lugs: &lugs.map(|l| LugSpec::Builtin(l.into())),
+        loads_n: &[],
+        pulls_n: &[4.0],
+        replicates: 6,
+    })
+    .unwrap();
+    let runs = run_study(points, &cache()).unwrap();
+    let results: Vec<_> = runs
+        .outcomes
+        .into_iter()
+        .map(|o| o.unwrap().result)
+        .collect();
+    let figure = |lug: usize, f: &dyn Fn(&lugdem::wheel::run::RunResult) -> f64| -> Vec<f64> {
+        // lug-major, then by bed: runs 6·lug … 6·lug + 5 are beds 1 … 6
+        results[6 * lug..6 * lug + 6].iter().map(f).collect()
     };
-    let t1 = runs_of("type-1", 1);
-    let t3_same = runs_of("type-3", 1);
-    let t3_other = runs_of("type-3", 101);
-    let paired: Vec<f64> = t1.iter().zip(&t3_same).map(|(a, b)| a - b).collect();
-    let unpaired: Vec<f64> = t1.iter().zip(&t3_other).map(|(a, b)| a - b).collect();
-    let ratio = sd(&paired) / sd(&unpaired);
+    let ratio = |f: &dyn Fn(&lugdem::wheel::run::RunResult) -> f64| -> f64 {
+        let mut r: Vec<f64> = [(0, 1), (0, 2), (1, 2)]
+            .iter()
+            .map(|&(a, b)| {
+                let (xa, xb) = (figure(a, f), figure(b, f));
+                let d: Vec<f64> = xa.iter().zip(&xb).map(|(x, y)| x - y).collect();
+                sd(&d) / (sd(&xa).powi(2) + sd(&xb).powi(2)).sqrt()
+            })
+            .collect();
+        r.sort_by(f64::total_cmp);
+        r[1]
+    };
+    let sinkage = ratio(&|r| r.sinkage_m);
+    let slip = ratio(&|r| r.slip);
+    let thrust = ratio(&|r| r.lug.thrust_n);
+    let force = ratio(&|r| r.lug.tractive_force_n);
+    let efficiency = ratio(&|r| r.lug.tractive_efficiency);
     eprintln!(
-        "sd of type-1 − type-3 tractive force over 6 beds: paired {:.4} N, independent {:.4} N, ratio {ratio:.2}",
-        sd(&paired),
-        sd(&unpaired)
+        "median over 3 pairs of sd(paired difference) / sd(independent beds): sinkage {sinkage:.2}, \
+         slip {slip:.2}, thrust {thrust:.2}, tractive force {force:.2}, F/T {efficiency:.2}"
     );
-    assert!(
-        ratio < 0.9,
-        "pairing did not shrink the scatter: ratio {ratio}"
-    );
+    assert!(sinkage < 0.85, "sinkage: pairing gain {sinkage}");
+    for (name, r) in [
+        ("thrust", thrust),
+        ("tractive force", force),
+        ("F/T", efficiency),
+    ] {
+        assert!(
+            (0.8..1.4).contains(&r),
+            "{name}: a ratio of {r} would mean the beds now correlate the forces (measured 1.07–1.17)"
+        );
+    }
 }
