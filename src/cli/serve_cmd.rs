@@ -29,8 +29,9 @@ pub struct Args {
     /// `lugdem worker` processes run them).
     #[arg(long, env = "LUGDEM_WORKERS")]
     workers: Option<usize>,
-    /// Most queued jobs before submissions get 429.
-    #[arg(long, default_value_t = 100)]
+    /// Most queued jobs before submissions get 429. At least a whole sweep's jobs (400: 4 lugs ×
+    /// 5 pulls × 20 replicates), so that the largest sweep the API takes fits an empty queue.
+    #[arg(long, env = "LUGDEM_QUEUE_CAPACITY", default_value_t = 400)]
     queue_capacity: i64,
     /// Directory caching settled beds.
     #[arg(long, env = "LUGDEM_CACHE_DIR", default_value = "target/lugdem-cache")]
