@@ -28,6 +28,20 @@
 //! * the lugs' shares plus the rim's horizontal force add up to the wheel's net traction; the
 //!   result reports both sides of that sum, summed independently.
 //!
+//! # When R < 0 and F/T > 1
+//! The seed determines thrust and rolling resistance "by integrating the distributions over the
+//! contact surface", which is what T and R above are: the horizontal parts of the tangential and
+//! of the radial reaction. Neither is an energy, and R is not bounded below by 0. On the entry
+//! side (φ > 0) e_r points down and forward, and the soil's radial push on the lug (inward,
+//! F_r < 0) has a backward horizontal part: R > 0 there. Behind bottom dead centre (φ < 0) e_r
+//! points down and backward, and the same inward push has a forward part: R < 0 there. The
+//! passage's R is the sum of both sides; when the exit side outweighs the entry side — deep
+//! sinkage and high slip, where the lug leaving the rut is pressed on by the soil behind it
+//! (quick-preliminary, type-2, 12 N pull: R = −1.54 N) — R < 0, so F = T − R > T and F/T > 1.
+//! That is physical, and the drawbar power stays below the drive power (`power_efficiency` < 1);
+//! the comparison flags such rows (`rolling_resistance_negative`, `efficiency_above_one`) and
+//! the tables explain them.
+//!
 //! # Their uncertainty
 //! Beside the running sums, a window built by [`Steady::batched`] keeps one set of sums per lug
 //! passage, from which result.json's `uncertainty` (the standard errors of the means by batch
