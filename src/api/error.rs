@@ -108,6 +108,21 @@ impl ApiError {
         ApiError::invalid("invalid_query", message, field)
     }
 
+    /// An answer of any 4xx `status` with its own `code` (`lug_in_use`, `not_available`, …).
+    pub fn with_code(
+        status: StatusCode,
+        code: &'static str,
+        message: impl Into<String>,
+        field: Option<String>,
+    ) -> ApiError {
+        ApiError {
+            status,
+            code,
+            message: message.into(),
+            field,
+        }
+    }
+
     /// 409.
     pub fn conflict(message: impl Into<String>, field: Option<String>) -> ApiError {
         ApiError {

@@ -1,4 +1,12 @@
 //! `/api/jobs`: DEM runs, queued in the store and run by the worker pool.
+//!
+//! A job names its lug by `lug_id` (a stored lug) or carries it inline (`"lug": {name,
+//! vertices_m, description?}`), exactly one of the two. An inline lug is checked as by
+//! `POST /api/lugs`; a name held by a lug of the same polygon reuses that lug, a name held by
+//! another polygon is a 409; a new lug is written in the jobs' transaction, after every check of
+//! the jobs (replicates, bounds, ceilings, queue room), so a refused job leaves no lug behind.
+//! `POST /api/jobs?dry_run=true` makes every check and writes nothing: 200 `{ok, cost, …}` or
+//! the 4xx the request would get.
 
 use axum::extract::rejection::{JsonRejection, PathRejection, QueryRejection};
 use axum::extract::{Path, Query, State};
@@ -9,11 +17,13 @@ use serde::{Deserialize, Serialize};
 use serde_json::{json, Map, Value};
 
 use super::error::ApiError;
+use super::lugs::{resolve_inline, Inline, NewLug};
 use super::AppState;
-use crate::store::jobs::{self, Job};
+use crate::store::jobs::{self, Job, JobLug};
 use crate::store::{lease, lugs, Status};
 use crate::wheel::bounds::{self, MEASURING_PASSAGES};
 use crate::wheel::cost::{Ceilings, Cost};
+use crate::wheel::lug::LugShape;
 use crate::wheel::run::RunResult;
 use crate::wheel::spec::{self, LugSpec, Scenario, SpecError};
 
@@ -21,8 +31,14 @@ use crate::wheel::spec::{self, LugSpec, Scenario, SpecError};
 #[derive(Debug, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NewJob {
-    /// The lug section to run.
-    pub lug_id: i64,
+    /// The stored lug section to run (or give `lug`, not both).
+    #[serde(default)]
+    pub lug_id: Option<i64>,
+    /// The lug section inline (or give `lug_id`, not both): checked as by `POST /api/lugs`, and
+    /// stored with the job unless a lug of this name and polygon exists (then that lug is run;
+    /// the same name with another polygon is a 409).
+    #[serde(default)]
+    pub lug: Option<NewLug>,
     /// Preset (default `quick-standard`).
     #[serde(default)]
     pub preset: Option<String>,
@@ -149,7 +165,7 @@ pub(crate) fn api_field(spec_field: String) -> String {
     }
 }
 
-/// The scenario of a lug and the run options, checked against the service's limits.
+/// The scenario of a stored lug and the run options, checked against the service's limits.
 pub(crate) async fn scenario_for(
     s: &AppState,
     lug_id: i64,
@@ -157,6 +173,17 @@ pub(crate) async fn scenario_for(
     lug_field: &str,
 ) -> Result<spec::Scenario, ApiError> {
     let lug = lug_spec(s, lug_id, lug_field).await?;
+    scenario_with(s, lug, f, lug_field)
+}
+
+/// The scenario of `lug` and the run options, checked against the service's limits; a fault of
+/// the lug is named `lug_field`.
+fn scenario_with(
+    s: &AppState,
+    lug: LugSpec,
+    f: &RunFields<'_>,
+    lug_field: &str,
+) -> Result<spec::Scenario, ApiError> {
     let mut spec = Map::new();
     spec.insert("preset".into(), json!(f.preset.unwrap_or("quick-standard")));
     spec.insert(
@@ -264,20 +291,113 @@ pub struct CreatedJobs {
     pub job_ids: Vec<i64>,
 }
 
+/// Query of `POST /api/jobs`.
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+pub struct CreateQuery {
+    /// `true`: make every check of the request and write nothing (200 `{ok, cost, …}`, or the
+    /// 4xx the request would get); `false` (the default): queue it.
+    #[param(value_type = Option<bool>)]
+    pub dry_run: Option<String>,
+}
+
+/// The answer of `POST /api/jobs?dry_run=true`: the request passed every check.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct DryRun {
+    /// Always true: the request would be accepted (a failed check is its 4xx instead).
+    pub ok: bool,
+    /// The estimated cost of one replicate's run (every replicate costs the same): discs, grid,
+    /// steps, simulated time, memory (see `src/wheel/cost.rs`).
+    #[schema(value_type = Object)]
+    pub cost: Cost,
+    /// Jobs the request stands for, one per replicate bed.
+    pub replicates: usize,
+    /// The lug it would run: the stored lug of `lug_id` or of the inline lug's name and
+    /// polygon; null when the inline lug would be stored new.
+    pub lug_id: Option<i64>,
+}
+
+/// The lug a job request chose, after its checks.
+enum Chosen {
+    /// A stored lug.
+    Stored(i64, LugSpec),
+    /// An inline lug to store with the jobs.
+    New(LugShape),
+}
+
+impl Chosen {
+    /// The scenario's lug.
+    fn spec(&self) -> LugSpec {
+        match self {
+            Chosen::Stored(_, spec) => spec.clone(),
+            Chosen::New(shape) => LugSpec::Polygon {
+                name: shape.name().to_string(),
+                vertices_m: shape.vertices_m().to_vec(),
+            },
+        }
+    }
+}
+
+/// The lug of a job request: exactly one of `lug_id` and `lug` (422 on `lug` otherwise).
+async fn chosen_lug(s: &AppState, new: &NewJob) -> Result<Chosen, ApiError> {
+    match (new.lug_id, &new.lug) {
+        (Some(id), None) => Ok(Chosen::Stored(id, lug_spec(s, id, "lug_id").await?)),
+        (None, Some(inline)) => Ok(match resolve_inline(s, inline).await? {
+            Inline::Stored(lug) => Chosen::Stored(
+                lug.id,
+                LugSpec::Polygon {
+                    name: lug.name,
+                    vertices_m: lug.vertices_m,
+                },
+            ),
+            Inline::New(shape) => Chosen::New(shape),
+        }),
+        (given, _) => Err(ApiError::invalid(
+            "invalid_field",
+            format!(
+                "give exactly one of `lug_id` (a stored lug) and `lug` (a lug inline: {{name, \
+                 vertices_m}}); this request has {}",
+                if given.is_some() { "both" } else { "neither" }
+            ),
+            Some("lug".into()),
+        )),
+    }
+}
+
+/// `dry_run` of the query: `true` or `false` (422 on `dry_run` otherwise).
+fn dry_run_of(q: &CreateQuery) -> Result<bool, ApiError> {
+    match q.dry_run.as_deref() {
+        None | Some("false") => Ok(false),
+        Some("true") => Ok(true),
+        Some(other) => Err(ApiError::invalid(
+            "invalid_query",
+            format!("dry_run is `true` or `false`, not `{other}`"),
+            Some("dry_run".into()),
+        )),
+    }
+}
+
 /// Queues a DEM run of a lug section, on one bed or on `replicates` beds.
 ///
-/// `POST /api/jobs` → 202 {id, status: "queued", …, job_ids} when at least one replicate is new;
-/// 200 when every replicate's spec already has its job (each is deduplicated on its own). Every
-/// replicate is checked before any is written, and all are written in one transaction.
-#[utoipa::path(post, path = "/api/jobs", request_body = NewJob, tag = "jobs",
-    summary = "Queue a run of a lug section (on one or several replicate beds)",
-    responses((status = 202, body = CreatedJobs), (status = 200, description = "every replicate's spec already has its job: the existing jobs", body = CreatedJobs), (status = 422, body = super::error::ErrorBody), (status = 429, body = super::error::ErrorBody)))]
+/// `POST /api/jobs` → 202 {id, status: "queued", lug_id, …, job_ids} when at least one replicate
+/// is new; 200 when every replicate's spec already has its job (each is deduplicated on its own).
+/// Every replicate is checked before any is written, and all (with an inline lug that is new) are
+/// written in one transaction. With `?dry_run=true` nothing is written (see [`DryRun`]).
+#[utoipa::path(post, path = "/api/jobs", request_body = NewJob, tag = "jobs", params(CreateQuery),
+    summary = "Queue a run of a lug section, stored or inline (on one or several replicate beds)",
+    responses((status = 202, body = CreatedJobs), (status = 200, description = "every replicate's spec already has its job: the existing jobs; or, with `dry_run=true`, a `DryRun`", body = CreatedJobs),
+        (status = 409, description = "the inline lug's name is held by a lug of another polygon", body = super::error::ErrorBody),
+        (status = 422, body = super::error::ErrorBody), (status = 429, body = super::error::ErrorBody)))]
 pub async fn create(
     State(s): State<AppState>,
+    q: Result<Query<CreateQuery>, QueryRejection>,
     body: Result<Json<serde_json::Value>, JsonRejection>,
 ) -> Result<Response, ApiError> {
+    let Query(q) = q.map_err(ApiError::from_query)?;
+    let dry_run = dry_run_of(&q)?;
     let new: NewJob = super::error::object_body(body)?;
     let replicates = replicates_of(new.replicates)?;
+    let lug = chosen_lug(&s, &new).await?;
     let fields = RunFields {
         preset: new.preset.as_deref(),
         wheel: new.wheel.as_ref(),
@@ -287,7 +407,8 @@ pub async fn create(
         seed: new.seed,
         pull_n: None,
     };
-    let scenario = scenario_for(&s, new.lug_id, &fields, "lug_id").await?;
+    let lug_field = if new.lug.is_some() { "lug" } else { "lug_id" };
+    let scenario = scenario_with(&s, lug.spec(), &fields, lug_field)?;
     // only the seed differs between replicates, and a seed never makes a scenario invalid or
     // costlier: the checks of the first hold for all
     let scenarios: Vec<Scenario> = replicate_seeds(&scenario, replicates)?
@@ -297,7 +418,27 @@ pub async fn create(
     if let Some(r) = queue_full(&s, replicates as i64).await? {
         return Ok(r);
     }
-    let jobs = jobs::submit_all(&s.store, &scenarios, new.lug_id).await?;
+    if dry_run {
+        let lug_id = match lug {
+            Chosen::Stored(id, _) => Some(id),
+            Chosen::New(_) => None,
+        };
+        let answer = DryRun {
+            ok: true,
+            cost: Cost::of(&scenario),
+            replicates,
+            lug_id,
+        };
+        return Ok((StatusCode::OK, Json(answer)).into_response());
+    }
+    let job_lug = match &lug {
+        Chosen::Stored(id, _) => JobLug::Stored(*id),
+        Chosen::New(shape) => JobLug::New {
+            shape,
+            description: new.lug.as_ref().map_or("", |l| l.description.as_str()),
+        },
+    };
+    let jobs = jobs::submit_all_with(&s.store, &scenarios, job_lug).await?;
     let created = jobs.iter().any(|(_, created)| *created);
     if created {
         s.wake.notify_waiters();
@@ -446,6 +587,35 @@ pub async fn lug_forces_csv(
     p: Result<Path<i64>, PathRejection>,
 ) -> Result<Response, ApiError> {
     Ok(typed("text/csv", stored(&s, p).await?.1))
+}
+
+/// A done job's bed after the pass (`bed_after.svg`): the discs coloured by displacement, the
+/// rut and the lug holes, with the wheel's outline. Drawn by the worker when the job finished and
+/// stored with its result; a job that finished before pictures were stored has none (404
+/// `not_available`).
+#[utoipa::path(get, path = "/api/jobs/{id}/bed_after.svg", tag = "jobs",
+    summary = "The picture of a done job's soil bed after the pass (SVG)", params(("id" = i64, Path)),
+    responses((status = 200, content_type = "image/svg+xml", body = String),
+        (status = 404, description = "no such job, not done, or `not_available`: no picture was recorded", body = super::error::ErrorBody)))]
+pub async fn bed_after(
+    State(s): State<AppState>,
+    p: Result<Path<i64>, PathRejection>,
+) -> Result<Response, ApiError> {
+    let id = job_id(p)?;
+    find_job(&s, id).await?;
+    match jobs::bed_after_svg(&s.store, id).await? {
+        Some(Some(svg)) => Ok(typed("image/svg+xml", svg)),
+        Some(None) => Err(ApiError::with_code(
+            StatusCode::NOT_FOUND,
+            "not_available",
+            format!(
+                "the bed-after picture of job {id} was not recorded: the job finished before \
+                 this service stored pictures with results (or its picture could not be drawn)"
+            ),
+            None,
+        )),
+        None => Err(ApiError::not_found("result (the job is not done)")),
+    }
 }
 
 /// `GET /api/jobs/{id}/plots/{name}.svg`: a plot of a done job (`lug_forces_world`,

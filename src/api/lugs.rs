@@ -1,6 +1,10 @@
 //! `/api/lugs`: lug sections, validated by [`LugShape::new`] before anything is stored, under a
 //! name that follows the name rule ([`lugs::normalise_name`]: NFC, trimmed, 1 to 64 characters,
 //! no control, format or separator character, unique regardless of case).
+//!
+//! The same checks serve a job's inline lug ([`resolve_inline`]): a name already held by a lug of
+//! the same polygon reuses that lug, so a job run again needs no new name. A lug is deleted only
+//! while no job uses it, and a built-in never.
 
 use axum::extract::rejection::{JsonRejection, PathRejection, QueryRejection};
 use axum::extract::{Path, Query, State};
@@ -11,7 +15,7 @@ use serde::Deserialize;
 use super::error::ApiError;
 use super::page::{PageQuery, Paged};
 use super::AppState;
-use crate::store::lugs::{self, Lug};
+use crate::store::lugs::{self, Deletion, Lug};
 use crate::wheel::lug::LugShape;
 
 /// Body of `POST /api/lugs`.
@@ -37,24 +41,94 @@ pub async fn create(
     body: Result<Json<serde_json::Value>, JsonRejection>,
 ) -> Result<(StatusCode, Json<Lug>), ApiError> {
     let new: NewLug = super::error::object_body(body)?;
-    let name = lugs::normalise_name(&new.name)
-        .map_err(|e| ApiError::invalid("invalid_field", e.to_string(), Some("name".into())))?;
+    let shape = checked(&new, "")?;
+    let lug = lugs::insert(&s.store, &shape, &new.description).await?;
+    Ok((StatusCode::CREATED, Json(lug)))
+}
+
+/// The section of a new lug, its name normalised, after every check of `POST /api/lugs`: the
+/// name rule, the description's length, the polygon. A refusal names the field under `prefix`
+/// (`""` for `POST /api/lugs`, `"lug."` for a job's inline lug).
+pub(crate) fn checked(new: &NewLug, prefix: &str) -> Result<LugShape, ApiError> {
+    let name = lugs::normalise_name(&new.name).map_err(|e| {
+        ApiError::invalid("invalid_field", e.to_string(), Some(format!("{prefix}name")))
+    })?;
     if new.description.chars().count() > 1000 {
         return Err(ApiError::invalid(
             "invalid_field",
             "description is longer than 1000 characters",
-            Some("description".into()),
+            Some(format!("{prefix}description")),
         ));
     }
-    let shape = LugShape::new(name.as_str(), &new.vertices_m).map_err(|e| {
+    LugShape::new(name.as_str(), &new.vertices_m).map_err(|e| {
         let field = match e.vertex() {
-            Some(v) => format!("vertices_m[{v}]"),
-            None => "vertices_m".into(),
+            Some(v) => format!("{prefix}vertices_m[{v}]"),
+            None => format!("{prefix}vertices_m"),
         };
         ApiError::invalid("invalid_lug", e.to_string(), Some(field))
-    })?;
-    let lug = lugs::insert(&s.store, &shape, &new.description).await?;
-    Ok((StatusCode::CREATED, Json(lug)))
+    })
+}
+
+/// What a job's inline lug is: a stored lug of the same name and polygon, or a new one to store
+/// with the job.
+pub(crate) enum Inline {
+    /// The stored lug of this name (regardless of case) and exactly these vertices (in the
+    /// counter-clockwise order a section is stored in).
+    Stored(Lug),
+    /// No lug has the name: this section is stored with the job.
+    New(LugShape),
+}
+
+/// Resolves a job's inline lug (`"lug": {name, vertices_m, description?}`): checked as by
+/// `POST /api/lugs` (errors on `lug.name`, `lug.vertices_m[i]`, …); a name that a lug with another
+/// polygon holds is a 409 on `lug.name`. A reused lug keeps its own name and description.
+pub(crate) async fn resolve_inline(s: &AppState, new: &NewLug) -> Result<Inline, ApiError> {
+    let shape = checked(new, "lug.")?;
+    match lugs::by_name(&s.store, shape.name()).await? {
+        None => Ok(Inline::New(shape)),
+        Some(lug) if lug.vertices_m == shape.vertices_m() => Ok(Inline::Stored(lug)),
+        Some(lug) => Err(ApiError::conflict(
+            format!(
+                "a lug named `{}` (id {}) already exists with another polygon; give the new \
+                 section another name, or run the stored one by its `lug_id`",
+                lug.name, lug.id
+            ),
+            Some("lug.name".into()),
+        )),
+    }
+}
+
+/// `DELETE /api/lugs/{id}` → 204: a lug no job uses. A lug with jobs (of any status: their
+/// scenarios, results and comparisons refer to it) and a built-in section are kept, with a 409.
+#[utoipa::path(delete, path = "/api/lugs/{id}", tag = "lugs", params(("id" = i64, Path)),
+    summary = "Delete a stored lug section that no job uses",
+    responses((status = 204, description = "deleted"), (status = 404, body = super::error::ErrorBody),
+        (status = 409, description = "`lug_in_use` (the message says how many jobs use it) or `builtin_lug`", body = super::error::ErrorBody)))]
+pub async fn delete(
+    State(s): State<AppState>,
+    p: Result<Path<i64>, PathRejection>,
+) -> Result<StatusCode, ApiError> {
+    let Path(id) = p.map_err(|_| ApiError::not_found("lug"))?;
+    match lugs::delete(&s.store, id).await? {
+        Deletion::Deleted => Ok(StatusCode::NO_CONTENT),
+        Deletion::NotFound => Err(ApiError::not_found("lug")),
+        Deletion::Builtin(name) => Err(ApiError::with_code(
+            StatusCode::CONFLICT,
+            "builtin_lug",
+            format!("lug {id} (`{name}`) is a built-in section, which cannot be deleted"),
+            None,
+        )),
+        Deletion::InUse { name, jobs } => Err(ApiError::with_code(
+            StatusCode::CONFLICT,
+            "lug_in_use",
+            format!(
+                "lug {id} (`{name}`) is used by {jobs} job{}, whose results refer to it; a lug \
+                 can be deleted only while no job uses it",
+                if jobs == 1 { "" } else { "s" }
+            ),
+            None,
+        )),
+    }
 }
 
 /// `GET /api/lugs?limit=&after=`: the lugs by id, a page at a time (see [`super::page`]).

@@ -2,12 +2,14 @@
 //!
 //! * `GET /healthz`
 //! * `GET /api/lugs?limit=&after=`, `POST /api/lugs` {name, vertices_m, description?}, `GET /api/lugs/{id}`,
-//!   `GET /api/lugs/{id}/preview.svg`
-//! * `POST /api/jobs` {lug_id, preset?, wheel?, soil?, contact_model?, duration_s?, seed?,
-//!   replicates?} → 202 (one job per replicate bed, `job_ids`);
+//!   `DELETE /api/lugs/{id}` (a lug no job uses), `GET /api/lugs/{id}/preview.svg`
+//! * `POST /api/jobs?dry_run=` {lug_id | lug: {name, vertices_m}, preset?, wheel?, soil?,
+//!   contact_model?, duration_s?, seed?, replicates?} → 202 (one job per replicate bed,
+//!   `job_ids`; a new inline lug stored with them);
 //!   `GET /api/jobs?status=&lug_id=&limit=&after=`, `GET /api/jobs/{id}`, `DELETE /api/jobs/{id}`,
 //!   `GET /api/jobs/{id}/result`, `GET /api/jobs/{id}/lug_forces.csv`,
-//!   `GET /api/jobs/{id}/plots/{name}.svg`
+//!   `GET /api/jobs/{id}/plots/{name}.svg`, `GET /api/jobs/{id}/bed_after.svg`
+//! * `GET /api/presets`: every preset's full scenario
 //! * `GET /api/comparison?condition=|job_id=|preset=&vertical_load_n=&pull_n=` as JSON, CSV or
 //!   HTML: one condition's table, or the list of the conditions the filters match
 //! * `POST /api/sweeps` {lug_ids, pulls_n, replicates?, …} → 202 {id, job_ids, condition_keys,
@@ -32,6 +34,7 @@ pub mod jobs;
 pub mod lugs;
 pub mod openapi;
 pub mod page;
+pub mod presets;
 pub mod serve;
 pub mod static_files;
 pub mod sweeps;
@@ -75,13 +78,15 @@ pub fn app(state: AppState) -> Router {
     Router::new()
         .route("/healthz", get(|| async { Json(json!({"status": "ok"})) }))
         .route("/api/lugs", get(lugs::list).post(lugs::create))
-        .route("/api/lugs/{id}", get(lugs::get_one))
+        .route("/api/lugs/{id}", get(lugs::get_one).delete(lugs::delete))
         .route("/api/lugs/{id}/preview.svg", get(lugs::preview))
         .route("/api/jobs", get(jobs::list).post(jobs::create))
         .route("/api/jobs/{id}", get(jobs::get_one).delete(jobs::cancel))
         .route("/api/jobs/{id}/result", get(jobs::result))
         .route("/api/jobs/{id}/lug_forces.csv", get(jobs::lug_forces_csv))
         .route("/api/jobs/{id}/plots/{file}", get(jobs::plot))
+        .route("/api/jobs/{id}/bed_after.svg", get(jobs::bed_after))
+        .route("/api/presets", get(presets::list))
         .route("/api/comparison", get(comparison::comparison))
         .route("/api/sweeps", get(sweeps::list).post(sweeps::create))
         .route("/api/sweeps/{id}", get(sweeps::get_one))

@@ -1,6 +1,13 @@
 //! A job as a kind of [`Work`]: its cost checked against the worker's ceilings, its bed from the
 //! file cache, the store or settling ([`super::beds`]), then the wheel pass on the rayon pool, then
-//! result.json and lug_forces.csv stored once.
+//! result.json, lug_forces.csv and the bed-after picture stored once.
+//!
+//! The picture (`bed_after.svg`) needs the discs after the pass, which only the run has: it is
+//! drawn here, when the run ends, and stored as text beside the result. What a job stores stays
+//! bounded: the picture is about 60 bytes a disc (a `<circle>` with centre and radius to 0.01 px
+//! and a colour), so the service's 20,000-disc ceiling bounds it near 1.2 MB; one over
+//! [`BED_AFTER_MAX_BYTES`] (a worker under higher ceilings) is not stored, and the job is done
+//! without it.
 
 use std::time::Duration;
 
@@ -9,8 +16,30 @@ use crate::dem::World;
 use crate::store::lease::WorkTable;
 use crate::store::{jobs, Store, StoreError};
 use crate::wheel::cost::Cost;
-use crate::wheel::run::RunError;
+use crate::wheel::run::{RunError, RunOutput};
 use crate::wheel::spec::Scenario;
+
+/// Largest bed-after picture a job stores (bytes); a larger one is left out (module docs).
+pub const BED_AFTER_MAX_BYTES: usize = 4 << 20;
+
+/// The bed-after picture of a finished run, if it can be drawn within [`BED_AFTER_MAX_BYTES`]: a
+/// picture that fails is logged and left out, never the job's failure (its numbers are sound).
+fn bed_after_picture(out: &RunOutput) -> Option<String> {
+    match crate::artefacts::snapshots::bed_after_svg(out) {
+        Ok(svg) if svg.len() <= BED_AFTER_MAX_BYTES => Some(svg),
+        Ok(svg) => {
+            tracing::warn!(
+                "bed-after picture of {} bytes is over {BED_AFTER_MAX_BYTES}: not stored",
+                svg.len()
+            );
+            None
+        }
+        Err(e) => {
+            tracing::warn!("drawing the bed-after picture: {e:#}");
+            None
+        }
+    }
+}
 
 /// The DEM jobs of the `jobs` table.
 pub(crate) struct JobWork;
@@ -22,8 +51,8 @@ impl Work for JobWork {
     const PROGRESS_EVERY: Duration = Duration::ZERO;
     type Claimed = Scenario;
     type Input = (Scenario, World);
-    /// result.json and lug_forces.csv.
-    type Output = (String, String);
+    /// result.json, lug_forces.csv and bed_after.svg.
+    type Output = (String, String, Option<String>);
 
     async fn claim(q: &Queue) -> Result<Option<(i64, i64, Scenario)>, StoreError> {
         Ok(jobs::claim_next(&q.store, &q.lease)
@@ -59,7 +88,7 @@ impl Work for JobWork {
         (scenario, settled): (Scenario, World),
         progress: &(dyn Fn(f64) + Sync),
         stop: &(dyn Fn() -> bool + Sync),
-    ) -> Ran<(String, String)> {
+    ) -> Ran<(String, String, Option<String>)> {
         // the whole pass on a rayon thread: its steps' parallel loops then start on the pool they
         // run on, instead of waking a pool thread from outside twice a step (which, on an
         // otherwise idle machine, made a one-thread worker 2.7 times slower per job)
@@ -74,9 +103,11 @@ impl Work for JobWork {
             });
             match out {
                 Ok(out) => match serde_json::to_string(&out.result) {
-                    Ok(json) => {
-                        Ran::Done((json, crate::artefacts::csv::lug_forces_csv(&out.result)))
-                    }
+                    Ok(json) => Ran::Done((
+                        json,
+                        crate::artefacts::csv::lug_forces_csv(&out.result),
+                        bed_after_picture(&out),
+                    )),
                     Err(e) => Ran::Failed(format!("writing result.json: {e}")),
                 },
                 Err(RunError::Cancelled) => Ran::Stopped,
@@ -89,9 +120,9 @@ impl Work for JobWork {
         store: &Store,
         id: i64,
         attempt: i64,
-        (json, csv): &(String, String),
+        (json, csv, picture): &(String, String, Option<String>),
     ) -> Result<bool, StoreError> {
-        jobs::finish(store, id, attempt, json, csv).await
+        jobs::finish_with_picture(store, id, attempt, json, csv, picture.as_deref()).await
     }
 
     fn outcome(id: i64) -> Outcome {

@@ -15,8 +15,10 @@ use sqlx::FromRow;
 
 use super::comparison::{figure_columns, Figures, SUMMARISE_JOB};
 use super::lease::{work_table, LeaseTerms, WorkTable};
+use super::lugs::bind_insert_lug;
 use super::status::Status;
 use super::{on_backend, sql, Dialect, Sql, Store, StoreError};
+use crate::wheel::lug::LugShape;
 use crate::wheel::run::RunResult;
 use crate::wheel::spec::{Mode, Scenario};
 
@@ -236,9 +238,48 @@ pub async fn submit_all(
     scenarios: &[Scenario],
     lug_id: i64,
 ) -> Result<Vec<(Job, bool)>, StoreError> {
+    submit_all_with(store, scenarios, JobLug::Stored(lug_id)).await
+}
+
+/// The lug of jobs to queue: a stored one, or a new one stored with them.
+#[derive(Debug, Clone, Copy)]
+pub enum JobLug<'a> {
+    /// The lug of this id.
+    Stored(i64),
+    /// A checked section (its name normalised, see [`super::lugs::normalise_name`]) to store in
+    /// the jobs' transaction.
+    New {
+        /// The section, whose name and vertices the scenarios carry.
+        shape: &'a LugShape,
+        /// Its description.
+        description: &'a str,
+    },
+}
+
+/// As [`submit_all`], for a [`JobLug`]: a new lug is inserted in the same transaction as the
+/// jobs, so that either both are written or neither (a taken name is
+/// [`StoreError::Conflict`] naming the holder, and nothing is written).
+pub async fn submit_all_with(
+    store: &Store,
+    scenarios: &[Scenario],
+    lug: JobLug<'_>,
+) -> Result<Vec<(Job, bool)>, StoreError> {
     let notify = store.dialect() == Dialect::Postgres;
     let rows = on_backend!(store, pool => {
         let mut tx = pool.begin().await?;
+        let lug_id = match lug {
+            JobLug::Stored(id) => id,
+            JobLug::New { shape, description } => {
+                match bind_insert_lug!(shape, description).fetch_one(&mut *tx).await {
+                    Ok(id) => id,
+                    Err(sqlx::Error::Database(e)) if e.is_unique_violation() => {
+                        drop(tx);
+                        return Err(super::lugs::name_taken(store, shape.name()).await?);
+                    }
+                    Err(e) => return Err(e.into()),
+                }
+            }
+        };
         let mut rows = Vec::with_capacity(scenarios.len());
         for scenario in scenarios {
             let hash = spec_hash(scenario);
@@ -357,6 +398,20 @@ pub async fn finish(
     result_json: &str,
     lug_forces_csv: &str,
 ) -> Result<bool, StoreError> {
+    finish_with_picture(store, id, attempt, result_json, lug_forces_csv, None).await
+}
+
+/// As [`finish`], storing the bed-after picture (`bed_after.svg`, see
+/// [`crate::artefacts::snapshots::bed_after_svg`]) with the result when there is one: the discs
+/// after the pass are not kept, so the picture is drawn by the worker and stored as text.
+pub async fn finish_with_picture(
+    store: &Store,
+    id: i64,
+    attempt: i64,
+    result_json: &str,
+    lug_forces_csv: &str,
+    bed_after_svg: Option<&str>,
+) -> Result<bool, StoreError> {
     let finish = FINISH.pick(store);
     let read = Figures::read(result_json);
     let (figures, finite) = read.columns();
@@ -381,12 +436,13 @@ pub async fn finish(
             false
         } else {
             let r = sqlx::query(
-                "INSERT INTO results (job_id, result, lug_forces_csv) VALUES ($1, $2, $3) \
-                 ON CONFLICT (job_id) DO NOTHING",
+                "INSERT INTO results (job_id, result, lug_forces_csv, bed_after_svg) \
+                 VALUES ($1, $2, $3, $4) ON CONFLICT (job_id) DO NOTHING",
             )
             .bind(id)
             .bind(result_json)
             .bind(lug_forces_csv)
+            .bind(bed_after_svg)
             .execute(&mut *tx)
             .await?;
             if r.rows_affected() != 1 {
@@ -421,4 +477,16 @@ pub async fn run_result(store: &Store, id: i64) -> Result<Option<RunResult>, Sto
             .await?
     });
     json.map(|j| parse_result(id, &j)).transpose()
+}
+
+/// The bed-after picture of job `id`: None when the job has no result (yet), `Some(None)` when
+/// its result was stored without one (a job finished before pictures were stored, or whose
+/// picture could not be drawn or was over [`crate::queue::job::BED_AFTER_MAX_BYTES`]).
+pub async fn bed_after_svg(store: &Store, id: i64) -> Result<Option<Option<String>>, StoreError> {
+    Ok(on_backend!(store, pool => {
+        sqlx::query_scalar("SELECT bed_after_svg FROM results WHERE job_id = $1")
+            .bind(id)
+            .fetch_optional(pool)
+            .await?
+    }))
 }

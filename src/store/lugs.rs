@@ -227,47 +227,127 @@ pub async fn ensure_builtins(store: &Store) -> Result<(), StoreError> {
     Ok(())
 }
 
+/// Inserts a lug: `$1` name, `$2` description, `$3` vertices (JSON), `$4` [`name_key`]; returns
+/// its id. A taken name is a unique violation.
+pub(crate) const INSERT: &str =
+    "INSERT INTO lugs (name, description, vertices_m, name_key) VALUES ($1, $2, $3, $4) \
+     RETURNING id";
+
+/// Binds [`INSERT`]'s parameters for `shape` with `description`.
+macro_rules! bind_insert_lug {
+    ($shape:expr, $description:expr) => {{
+        let shape: &$crate::wheel::lug::LugShape = $shape;
+        sqlx::query_scalar::<_, i64>($crate::store::lugs::INSERT)
+            .bind(shape.name().to_string())
+            .bind($description.to_string())
+            .bind(serde_json::to_string(shape.vertices_m()).expect("vertices serialise"))
+            .bind($crate::store::lugs::name_key(shape.name()))
+    }};
+}
+pub(crate) use bind_insert_lug;
+
 /// Stores a validated section (its name normalised by the caller, see [`normalise_name`]); a
 /// name taken by another lug, whatever its case, is a conflict naming that lug.
 pub async fn insert(store: &Store, shape: &LugShape, description: &str) -> Result<Lug, StoreError> {
-    let vertices = serde_json::to_string(shape.vertices_m()).expect("serialises");
-    let key = name_key(shape.name());
     let res: Result<i64, sqlx::Error> = on_backend!(store, pool => {
-        sqlx::query_scalar(
-            "INSERT INTO lugs (name, description, vertices_m, name_key) VALUES ($1, $2, $3, $4) \
-             RETURNING id",
-        )
-        .bind(shape.name())
-        .bind(description)
-        .bind(&vertices)
-        .bind(&key)
-        .fetch_one(pool)
-        .await
+        bind_insert_lug!(shape, description).fetch_one(pool).await
     });
     match res {
         Ok(id) => get(store, id)
             .await?
             .ok_or_else(|| StoreError::Corrupt("inserted lug vanished".into())),
         Err(sqlx::Error::Database(e)) if e.is_unique_violation() => {
-            let holder: Option<String> = on_backend!(store, pool => {
-                sqlx::query_scalar("SELECT name FROM lugs WHERE name_key = $1 OR name = $2")
-                    .bind(&key)
-                    .bind(shape.name())
-                    .fetch_optional(pool)
-                    .await?
-            });
-            let holder = holder.unwrap_or_else(|| shape.name().to_string());
-            Err(StoreError::Conflict(if holder == shape.name() {
-                format!("a lug named `{holder}`")
-            } else {
-                format!(
-                    "a lug named `{holder}` (names are compared regardless of case), so `{}`",
-                    shape.name()
-                )
-            }))
+            Err(name_taken(store, shape.name()).await?)
         }
         Err(e) => Err(e.into()),
     }
+}
+
+/// The conflict of a new lug `name` that another lug holds, naming the holder.
+pub(crate) async fn name_taken(store: &Store, name: &str) -> Result<StoreError, StoreError> {
+    let holder = by_name(store, name)
+        .await?
+        .map_or_else(|| name.to_string(), |l| l.name);
+    Ok(StoreError::Conflict(if holder == name {
+        format!("a lug named `{holder}`")
+    } else {
+        format!("a lug named `{holder}` (names are compared regardless of case), so `{name}`")
+    }))
+}
+
+/// The lug whose name is `name` regardless of case and composition (its [`name_key`]); among
+/// case twins from before the name rule, the one named exactly `name` first.
+pub async fn by_name(store: &Store, name: &str) -> Result<Option<Lug>, StoreError> {
+    let row: Option<Row> = on_backend!(store, pool => {
+        sqlx::query_as(concat!(
+            "SELECT ",
+            columns!(),
+            " FROM lugs WHERE name_key = $1 OR name = $2 \
+             ORDER BY CASE WHEN name = $2 THEN 0 ELSE 1 END, id LIMIT 1"
+        ))
+        .bind(name_key(name))
+        .bind(name)
+        .fetch_optional(pool)
+        .await?
+    });
+    row.map(Lug::try_from).transpose()
+}
+
+/// What [`delete`] did.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Deletion {
+    /// The lug is gone.
+    Deleted,
+    /// There is no lug of that id.
+    NotFound,
+    /// A built-in section: never deleted ([`ensure_builtins`] would bring it back, and every
+    /// store is meant to have the four).
+    Builtin(String),
+    /// Jobs run it (their scenarios, results and the comparison refer to it): kept.
+    InUse {
+        /// The lug's name.
+        name: String,
+        /// How many jobs, of any status.
+        jobs: i64,
+    },
+}
+
+/// Deletes the lug `id` if it is not built in and no job uses it, in one statement, so that a
+/// job queued meanwhile either sees the lug or is refused by the foreign key (then the lug is in
+/// use, and kept).
+pub async fn delete(store: &Store, id: i64) -> Result<Deletion, StoreError> {
+    let res: Result<u64, sqlx::Error> = on_backend!(store, pool => {
+        sqlx::query(
+            "DELETE FROM lugs WHERE id = $1 AND NOT builtin \
+             AND NOT EXISTS (SELECT 1 FROM jobs WHERE lug_id = $1)",
+        )
+        .bind(id)
+        .execute(pool)
+        .await
+        .map(|r| r.rows_affected())
+    });
+    match res {
+        Ok(1) => return Ok(Deletion::Deleted),
+        Ok(_) => {}
+        Err(sqlx::Error::Database(e)) if e.is_foreign_key_violation() => {}
+        Err(e) => return Err(e.into()),
+    }
+    let Some(lug) = get(store, id).await? else {
+        return Ok(Deletion::NotFound);
+    };
+    if lug.builtin {
+        return Ok(Deletion::Builtin(lug.name));
+    }
+    let jobs: i64 = on_backend!(store, pool => {
+        sqlx::query_scalar("SELECT COUNT(*) FROM jobs WHERE lug_id = $1")
+            .bind(id)
+            .fetch_one(pool)
+            .await?
+    });
+    Ok(Deletion::InUse {
+        name: lug.name,
+        jobs,
+    })
 }
 
 /// The lug of `id`.
