@@ -1632,11 +1632,351 @@ mod replicates {
                     operations += 1;
                 }
             }
-            assert_eq!(operations, 20, "every route of the API");
+            assert_eq!(operations, 23, "every route of the API");
             assert!(
                 doc["paths"]["/api/sweeps"]["get"].is_object(),
                 "the sweeps' list"
             );
+        }
+    );
+}
+
+/// The workbench's API (issue 12, item 4): a job with its lug inline (written with the job or not
+/// at all), a dry run, deleting an unused lug, the bed-after picture, the presets.
+mod workbench_api {
+    use axum::body::Body;
+    use axum::http::Request;
+    use http_body_util::BodyExt;
+    use lugdem::api::app;
+    use tower::ServiceExt;
+
+    use super::*;
+    use crate::helpers::TestApp;
+
+    /// A quick job of an inline lug: the wedge (or `vertices`) under `name`, quick-preliminary,
+    /// 0.35 s, with `extra` keys added to the body.
+    fn inline_job(name: &str, vertices: &Value, extra: Value) -> String {
+        let mut body = json!({
+            "lug": {"name": name, "vertices_m": vertices},
+            "preset": "quick-preliminary",
+            "duration_s": 0.35,
+        });
+        for (k, v) in extra.as_object().unwrap() {
+            body[k] = v.clone();
+        }
+        body.to_string()
+    }
+
+    fn wedge() -> Value {
+        json!([[-0.005, 0], [0.005, 0], [0, 0.02]])
+    }
+
+    /// (lug names, job count) in the store, through the API.
+    async fn written(t: &TestApp) -> (Vec<String>, usize) {
+        let (_, lugs, _) = t.call("GET", "/api/lugs", None).await;
+        let (_, jobs, _) = t.call("GET", "/api/jobs", None).await;
+        let names = lugs
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|l| l["name"].as_str().unwrap().to_string())
+            .collect();
+        (names, jobs.as_array().unwrap().len())
+    }
+
+    fn builtins() -> Vec<String> {
+        ["type-1", "type-2", "type-3", "type-4"].map(String::from).to_vec()
+    }
+
+    /// (status, content type, body text) of a GET through the router.
+    async fn get_typed(t: &TestApp, uri: &str) -> (StatusCode, String, String) {
+        let req = Request::get(uri).body(Body::empty()).unwrap();
+        let resp = app(t.state.clone()).oneshot(req).await.unwrap();
+        let status = resp.status();
+        let content_type = resp.headers()["content-type"].to_str().unwrap().to_string();
+        let bytes = resp.into_body().collect().await.unwrap().to_bytes();
+        (
+            status,
+            content_type,
+            String::from_utf8(bytes.to_vec()).unwrap(),
+        )
+    }
+
+    each_backend!(
+        a_refused_job_with_its_lug_inline_writes_neither_the_lug_nor_the_job,
+        |url| async move {
+            // the form made the lug first, so a job refused afterwards left an orphan lug
+            let t = spawn_app(url, 100).await;
+            let cases = [
+                // a load the wheel cannot carry: the scenario's bounds
+                (
+                    inline_job("wedge", &wedge(), json!({"wheel": {"vertical_load_n": -8}})),
+                    422,
+                    "wheel.vertical_load_n",
+                ),
+                // a run of 400 s: over the service's simulated-time ceiling
+                (
+                    inline_job("wedge", &wedge(), json!({"duration_s": 400})),
+                    422,
+                    "duration_s",
+                ),
+                (
+                    inline_job("wedge", &wedge(), json!({"replicates": 21})),
+                    422,
+                    "replicates",
+                ),
+                (
+                    inline_job("wedge", &json!([[0, 0], [0.01, 0.01], [0.01, 0], [0, 0.01]]), json!({})),
+                    422,
+                    "lug.vertices_m[0]",
+                ),
+                (inline_job(" ", &wedge(), json!({})), 422, "lug.name"),
+                (
+                    inline_job("wedge", &wedge(), json!({"lug_id": 1})),
+                    422,
+                    "lug",
+                ),
+                (r#"{"preset": "quick-preliminary"}"#.to_string(), 422, "lug"),
+                (
+                    r#"{"lug": {"name": "w", "vertices_m": [[0, 0], [0.01, 0], [0, 0.01]], "colour": 1}}"#
+                        .to_string(),
+                    422,
+                    "lug.colour",
+                ),
+            ];
+            for (body, status, field) in &cases {
+                let (s, v, text) = t.call("POST", "/api/jobs", Some(body)).await;
+                assert_eq!(s.as_u16(), *status, "{body}: {text}");
+                assert_eq!(v["error"]["field"], *field, "{body}: {text}");
+            }
+            assert_eq!(written(&t).await, (builtins(), 0), "nothing written");
+
+            // the queue has no room for 3 replicates: 429, and no lug either
+            let t = spawn_app(url, 2).await;
+            let body = inline_job("wedge", &wedge(), json!({"replicates": 3}));
+            let (s, _, text) = t.call("POST", "/api/jobs", Some(&body)).await;
+            assert_eq!(s, StatusCode::TOO_MANY_REQUESTS, "{text}");
+            assert_eq!(written(&t).await, (builtins(), 0), "nothing written");
+        }
+    );
+
+    each_backend!(
+        the_same_inline_lug_run_again_reuses_its_lug_and_its_name_with_another_polygon_is_409,
+        |url| async move {
+            let t = spawn_app(url, 100).await;
+            let (s, first, text) = t
+                .call("POST", "/api/jobs", Some(&inline_job("wedge", &wedge(), json!({}))))
+                .await;
+            assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+            assert_eq!(first["lug_id"], 5, "stored with the job, after the four built-ins");
+            assert_eq!(first["scenario"]["lug"]["name"], "wedge");
+
+            // again at another load and pull: the same lug, a new job, no new name asked
+            let again = inline_job(
+                "wedge",
+                &wedge(),
+                json!({"wheel": {"vertical_load_n": 10, "pull_n": 4}}),
+            );
+            let (s, v, text) = t.call("POST", "/api/jobs", Some(&again)).await;
+            assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+            assert_eq!(v["lug_id"], 5);
+            assert_ne!(v["id"], first["id"]);
+            // the wedge clockwise is the same polygon (stored counter-clockwise), and names are
+            // compared regardless of case: still lug 5, and the very first job again
+            let clockwise = json!([[0, 0.02], [0.005, 0], [-0.005, 0]]);
+            let (s, v, text) = t
+                .call("POST", "/api/jobs", Some(&inline_job("WEDGE", &clockwise, json!({}))))
+                .await;
+            assert_eq!(s, StatusCode::OK, "an identical spec is its job: {text}");
+            assert_eq!((v["lug_id"].as_i64(), &v["id"]), (Some(5), &first["id"]));
+
+            // the name with another polygon: 409 on lug.name, nothing written
+            let taller = json!([[-0.005, 0], [0.005, 0], [0, 0.03]]);
+            let (s, v, text) = t
+                .call("POST", "/api/jobs", Some(&inline_job("Wedge", &taller, json!({}))))
+                .await;
+            assert_eq!(s, StatusCode::CONFLICT, "{text}");
+            assert_eq!(
+                (v["error"]["code"].as_str(), v["error"]["field"].as_str()),
+                (Some("conflict"), Some("lug.name"))
+            );
+            assert!(text.contains("another polygon"), "{text}");
+            let mut names = builtins();
+            names.push("wedge".into());
+            assert_eq!(written(&t).await, (names, 2));
+
+            // a built-in's own name and polygon runs the built-in
+            let (_, type2, _) = t.call("GET", "/api/lugs/2", None).await;
+            let body = inline_job("type-2", &type2["vertices_m"], json!({}));
+            let (s, v, text) = t.call("POST", "/api/jobs", Some(&body)).await;
+            assert_eq!((s, v["lug_id"].as_i64()), (StatusCode::ACCEPTED, Some(2)), "{text}");
+        }
+    );
+
+    each_backend!(
+        a_dry_run_makes_every_check_writes_nothing_and_answers_the_cost,
+        |url| async move {
+            let t = spawn_app(url, 100).await;
+            let body = inline_job("wedge", &wedge(), json!({"replicates": 3}));
+            let (s, v, text) = t
+                .call("POST", "/api/jobs?dry_run=true", Some(&body))
+                .await;
+            assert_eq!(s, StatusCode::OK, "{text}");
+            let preset = lugdem::wheel::spec::preset("quick-preliminary").unwrap();
+            let preset = preset.modified(|s| s.run.duration_s = 0.35).unwrap();
+            let cost = lugdem::wheel::cost::Cost::of(&preset);
+            assert_eq!(
+                v,
+                json!({"ok": true, "cost": cost, "replicates": 3, "lug_id": null}),
+                "the cost of one replicate; the lug would be new"
+            );
+            assert_eq!(v["cost"]["drive_steps"], 3500, "0.35 s at 1e-4 s");
+            assert_eq!(written(&t).await, (builtins(), 0), "nothing written");
+
+            // a dry run of a stored lug names it
+            let (s, v, _) = t
+                .call("POST", "/api/jobs?dry_run=true", Some(r#"{"lug_id": 3, "duration_s": 0.35}"#))
+                .await;
+            assert_eq!((s, v["lug_id"].as_i64()), (StatusCode::OK, Some(3)));
+            // the same 4xx as the request itself
+            let refused = inline_job("wedge", &wedge(), json!({"wheel": {"vertical_load_n": -8}}));
+            let (s, dry, _) = t
+                .call("POST", "/api/jobs?dry_run=true", Some(&refused))
+                .await;
+            let (s2, real, _) = t.call("POST", "/api/jobs", Some(&refused)).await;
+            assert_eq!((s, &dry), (s2, &real));
+            assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY);
+            let (s, v, _) = t
+                .call("POST", "/api/jobs?dry_run=yes", Some(&body))
+                .await;
+            assert_eq!(
+                (s, v["error"]["field"].as_str()),
+                (StatusCode::UNPROCESSABLE_ENTITY, Some("dry_run"))
+            );
+            let (s, v, _) = t.call("POST", "/api/jobs?dryrun=true", Some(&body)).await;
+            assert_eq!(
+                (s, v["error"]["field"].as_str()),
+                (StatusCode::UNPROCESSABLE_ENTITY, Some("dryrun"))
+            );
+            assert_eq!(written(&t).await, (builtins(), 0), "still nothing written");
+            // dry_run=false is the request itself
+            let (s, v, text) = t
+                .call("POST", "/api/jobs?dry_run=false", Some(&body))
+                .await;
+            assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+            assert_eq!(v["job_ids"].as_array().unwrap().len(), 3);
+        }
+    );
+
+    each_backend!(
+        a_lug_is_deleted_only_while_no_job_uses_it_and_a_built_in_never,
+        |url| async move {
+            let t = spawn_app(url, 100).await;
+            let (s, unused, _) = t.call("POST", "/api/lugs", Some(WEDGE)).await;
+            assert_eq!(s, StatusCode::CREATED);
+            let uri = format!("/api/lugs/{}", unused["id"]);
+            let (s, _, text) = t.call("DELETE", &uri, None).await;
+            assert_eq!((s, text.as_str()), (StatusCode::NO_CONTENT, ""));
+            let (s, _, _) = t.call("GET", &uri, None).await;
+            assert_eq!(s, StatusCode::NOT_FOUND);
+            let (s, v, _) = t.call("DELETE", &uri, None).await;
+            assert_eq!(
+                (s, v["error"]["code"].as_str()),
+                (StatusCode::NOT_FOUND, Some("not_found"))
+            );
+            assert_eq!(written(&t).await, (builtins(), 0));
+
+            // its name is free again; a lug with two jobs is kept, saying so
+            let body = inline_job("wedge", &wedge(), json!({"replicates": 2}));
+            let (s, v, text) = t.call("POST", "/api/jobs", Some(&body)).await;
+            assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+            let uri = format!("/api/lugs/{}", v["lug_id"]);
+            let (s, v, text) = t.call("DELETE", &uri, None).await;
+            assert_eq!(
+                (s, v["error"]["code"].as_str()),
+                (StatusCode::CONFLICT, Some("lug_in_use"))
+            );
+            assert!(v["error"]["message"].as_str().unwrap().contains("used by 2 jobs"), "{text}");
+            let (s, _, _) = t.call("GET", &uri, None).await;
+            assert_eq!(s, StatusCode::OK, "kept");
+
+            let (s, v, _) = t.call("DELETE", "/api/lugs/1", None).await;
+            assert_eq!(
+                (s, v["error"]["code"].as_str()),
+                (StatusCode::CONFLICT, Some("builtin_lug"))
+            );
+            let (s, _, _) = t.call("DELETE", "/api/lugs/x", None).await;
+            assert_eq!(s, StatusCode::NOT_FOUND);
+            assert_eq!(written(&t).await.0.len(), 5);
+        }
+    );
+
+    each_backend!(
+        a_finished_quick_job_serves_its_bed_after_picture_and_an_older_job_says_it_was_not_recorded,
+        |url| async move {
+            let t = spawn_app(url, 100).await;
+            let body = r#"{"lug_id": 1, "preset": "quick-preliminary", "duration_s": 0.35}"#;
+            let (s, v, text) = t.call("POST", "/api/jobs", Some(body)).await;
+            assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+            let id = v["id"].as_i64().unwrap();
+            let uri = format!("/api/jobs/{id}/bed_after.svg");
+            let (s, _, text) = get_typed(&t, &uri).await;
+            assert_eq!(s, StatusCode::NOT_FOUND, "not done yet: {text}");
+            assert_eq!(run_next_job(&t.queue).await.unwrap(), Outcome::Ran(id));
+            let (s, content_type, svg) = get_typed(&t, &uri).await;
+            assert_eq!((s, content_type.as_str()), (StatusCode::OK, "image/svg+xml"));
+            assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+            assert!(svg.contains("Bed after the pass"), "its title");
+            let discs = lugdem::wheel::spec::preset("quick-preliminary")
+                .unwrap()
+                .soil
+                .disc_count;
+            let circles = svg.matches("<circle").count();
+            assert!(
+                circles <= discs && circles > discs * 9 / 10,
+                "{circles} circles of {discs} discs"
+            );
+            println!(
+                "bed_after.svg of {discs} discs: {} bytes, {:.1} a disc",
+                svg.len(),
+                svg.len() as f64 / discs as f64
+            );
+
+            // a job finished before pictures were stored
+            let older = stored_done(&t, &quick_standard(|_| {}), 2, |_| {}).await;
+            let (s, v, _) = t
+                .call("GET", &format!("/api/jobs/{older}/bed_after.svg"), None)
+                .await;
+            assert_eq!(
+                (s, v["error"]["code"].as_str()),
+                (StatusCode::NOT_FOUND, Some("not_available"))
+            );
+            assert!(v["error"]["message"].as_str().unwrap().contains("not recorded"));
+            let (s, _, _) = t.call("GET", "/api/jobs/999/bed_after.svg", None).await;
+            assert_eq!(s, StatusCode::NOT_FOUND);
+        }
+    );
+
+    each_backend!(
+        the_presets_endpoint_gives_every_preset_its_own_loads_quick_preliminary_8_n_and_6_n,
+        |url| async move {
+            let t = spawn_app(url, 100).await;
+            let (s, content_type, text) = get_typed(&t, "/api/presets").await;
+            assert_eq!((s, content_type.as_str()), (StatusCode::OK, "application/json"));
+            let all: Vec<Value> = serde_json::from_str(&text).unwrap();
+            let names: Vec<&str> = all.iter().map(|p| p["preset"].as_str().unwrap()).collect();
+            assert_eq!(names, lugdem::dem::presets::NAMES);
+            assert_eq!(names.len(), 8);
+            let p = &all[names.iter().position(|n| *n == "quick-preliminary").unwrap()];
+            assert_eq!(
+                (&p["wheel"]["vertical_load_n"], &p["wheel"]["pull_n"]),
+                (&json!(8.0), &json!(6.0))
+            );
+            // each is the full scenario a job of that preset runs
+            for (name, p) in names.iter().zip(&all) {
+                let full = lugdem::wheel::spec::preset(name).unwrap();
+                assert_eq!(p, &serde_json::to_value(&full).unwrap(), "{name}");
+            }
         }
     );
 }
