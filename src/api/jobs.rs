@@ -5,6 +5,8 @@
 //! `POST /api/lugs`; a name held by a lug of the same polygon reuses that lug, a name held by
 //! another polygon is a 409; a new lug is written in the jobs' transaction, after every check of
 //! the jobs (replicates, bounds, ceilings, queue room), so a refused job leaves no lug behind.
+//! (Two requests storing the same new name at the same moment: one stores it, the other gets the
+//! 409 of a taken name, and sent again reuses the lug.)
 //! `POST /api/jobs?dry_run=true` makes every check and writes nothing: 200 `{ok, cost, …}` or
 //! the 4xx the request would get.
 

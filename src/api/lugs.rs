@@ -51,7 +51,11 @@ pub async fn create(
 /// (`""` for `POST /api/lugs`, `"lug."` for a job's inline lug).
 pub(crate) fn checked(new: &NewLug, prefix: &str) -> Result<LugShape, ApiError> {
     let name = lugs::normalise_name(&new.name).map_err(|e| {
-        ApiError::invalid("invalid_field", e.to_string(), Some(format!("{prefix}name")))
+        ApiError::invalid(
+            "invalid_field",
+            e.to_string(),
+            Some(format!("{prefix}name")),
+        )
     })?;
     if new.description.chars().count() > 1000 {
         return Err(ApiError::invalid(

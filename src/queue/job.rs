@@ -4,8 +4,9 @@
 //!
 //! The picture (`bed_after.svg`) needs the discs after the pass, which only the run has: it is
 //! drawn here, when the run ends, and stored as text beside the result. What a job stores stays
-//! bounded: the picture is about 60 bytes a disc (a `<circle>` with centre and radius to 0.01 px
-//! and a colour), so the service's 20,000-disc ceiling bounds it near 1.2 MB; one over
+//! bounded: the picture is 58 bytes a disc (a `<circle>` with centre and radius to 0.01 px and a
+//! colour; 489,479 bytes for the 8,379 discs of seed-preliminary), so the service's 20,000-disc
+//! ceiling bounds it near 1.2 MB; one over
 //! [`BED_AFTER_MAX_BYTES`] (a worker under higher ceilings) is not stored, and the job is done
 //! without it.
 

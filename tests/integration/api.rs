@@ -1685,7 +1685,9 @@ mod workbench_api {
     }
 
     fn builtins() -> Vec<String> {
-        ["type-1", "type-2", "type-3", "type-4"].map(String::from).to_vec()
+        ["type-1", "type-2", "type-3", "type-4"]
+            .map(String::from)
+            .to_vec()
     }
 
     /// (status, content type, body text) of a GET through the router.
@@ -1765,10 +1767,17 @@ mod workbench_api {
         |url| async move {
             let t = spawn_app(url, 100).await;
             let (s, first, text) = t
-                .call("POST", "/api/jobs", Some(&inline_job("wedge", &wedge(), json!({}))))
+                .call(
+                    "POST",
+                    "/api/jobs",
+                    Some(&inline_job("wedge", &wedge(), json!({}))),
+                )
                 .await;
             assert_eq!(s, StatusCode::ACCEPTED, "{text}");
-            assert_eq!(first["lug_id"], 5, "stored with the job, after the four built-ins");
+            assert_eq!(
+                first["lug_id"], 5,
+                "stored with the job, after the four built-ins"
+            );
             assert_eq!(first["scenario"]["lug"]["name"], "wedge");
 
             // again at another load and pull: the same lug, a new job, no new name asked
@@ -1785,7 +1794,11 @@ mod workbench_api {
             // compared regardless of case: still lug 5, and the very first job again
             let clockwise = json!([[0, 0.02], [0.005, 0], [-0.005, 0]]);
             let (s, v, text) = t
-                .call("POST", "/api/jobs", Some(&inline_job("WEDGE", &clockwise, json!({}))))
+                .call(
+                    "POST",
+                    "/api/jobs",
+                    Some(&inline_job("WEDGE", &clockwise, json!({}))),
+                )
                 .await;
             assert_eq!(s, StatusCode::OK, "an identical spec is its job: {text}");
             assert_eq!((v["lug_id"].as_i64(), &v["id"]), (Some(5), &first["id"]));
@@ -1793,7 +1806,11 @@ mod workbench_api {
             // the name with another polygon: 409 on lug.name, nothing written
             let taller = json!([[-0.005, 0], [0.005, 0], [0, 0.03]]);
             let (s, v, text) = t
-                .call("POST", "/api/jobs", Some(&inline_job("Wedge", &taller, json!({}))))
+                .call(
+                    "POST",
+                    "/api/jobs",
+                    Some(&inline_job("Wedge", &taller, json!({}))),
+                )
                 .await;
             assert_eq!(s, StatusCode::CONFLICT, "{text}");
             assert_eq!(
@@ -1809,7 +1826,11 @@ mod workbench_api {
             let (_, type2, _) = t.call("GET", "/api/lugs/2", None).await;
             let body = inline_job("type-2", &type2["vertices_m"], json!({}));
             let (s, v, text) = t.call("POST", "/api/jobs", Some(&body)).await;
-            assert_eq!((s, v["lug_id"].as_i64()), (StatusCode::ACCEPTED, Some(2)), "{text}");
+            assert_eq!(
+                (s, v["lug_id"].as_i64()),
+                (StatusCode::ACCEPTED, Some(2)),
+                "{text}"
+            );
         }
     );
 
@@ -1818,9 +1839,7 @@ mod workbench_api {
         |url| async move {
             let t = spawn_app(url, 100).await;
             let body = inline_job("wedge", &wedge(), json!({"replicates": 3}));
-            let (s, v, text) = t
-                .call("POST", "/api/jobs?dry_run=true", Some(&body))
-                .await;
+            let (s, v, text) = t.call("POST", "/api/jobs?dry_run=true", Some(&body)).await;
             assert_eq!(s, StatusCode::OK, "{text}");
             let preset = lugdem::wheel::spec::preset("quick-preliminary").unwrap();
             let preset = preset.modified(|s| s.run.duration_s = 0.35).unwrap();
@@ -1835,7 +1854,11 @@ mod workbench_api {
 
             // a dry run of a stored lug names it
             let (s, v, _) = t
-                .call("POST", "/api/jobs?dry_run=true", Some(r#"{"lug_id": 3, "duration_s": 0.35}"#))
+                .call(
+                    "POST",
+                    "/api/jobs?dry_run=true",
+                    Some(r#"{"lug_id": 3, "duration_s": 0.35}"#),
+                )
                 .await;
             assert_eq!((s, v["lug_id"].as_i64()), (StatusCode::OK, Some(3)));
             // the same 4xx as the request itself
@@ -1846,9 +1869,7 @@ mod workbench_api {
             let (s2, real, _) = t.call("POST", "/api/jobs", Some(&refused)).await;
             assert_eq!((s, &dry), (s2, &real));
             assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY);
-            let (s, v, _) = t
-                .call("POST", "/api/jobs?dry_run=yes", Some(&body))
-                .await;
+            let (s, v, _) = t.call("POST", "/api/jobs?dry_run=yes", Some(&body)).await;
             assert_eq!(
                 (s, v["error"]["field"].as_str()),
                 (StatusCode::UNPROCESSABLE_ENTITY, Some("dry_run"))
@@ -1860,9 +1881,7 @@ mod workbench_api {
             );
             assert_eq!(written(&t).await, (builtins(), 0), "still nothing written");
             // dry_run=false is the request itself
-            let (s, v, text) = t
-                .call("POST", "/api/jobs?dry_run=false", Some(&body))
-                .await;
+            let (s, v, text) = t.call("POST", "/api/jobs?dry_run=false", Some(&body)).await;
             assert_eq!(s, StatusCode::ACCEPTED, "{text}");
             assert_eq!(v["job_ids"].as_array().unwrap().len(), 3);
         }
@@ -1896,7 +1915,13 @@ mod workbench_api {
                 (s, v["error"]["code"].as_str()),
                 (StatusCode::CONFLICT, Some("lug_in_use"))
             );
-            assert!(v["error"]["message"].as_str().unwrap().contains("used by 2 jobs"), "{text}");
+            assert!(
+                v["error"]["message"]
+                    .as_str()
+                    .unwrap()
+                    .contains("used by 2 jobs"),
+                "{text}"
+            );
             let (s, _, _) = t.call("GET", &uri, None).await;
             assert_eq!(s, StatusCode::OK, "kept");
 
@@ -1924,7 +1949,10 @@ mod workbench_api {
             assert_eq!(s, StatusCode::NOT_FOUND, "not done yet: {text}");
             assert_eq!(run_next_job(&t.queue).await.unwrap(), Outcome::Ran(id));
             let (s, content_type, svg) = get_typed(&t, &uri).await;
-            assert_eq!((s, content_type.as_str()), (StatusCode::OK, "image/svg+xml"));
+            assert_eq!(
+                (s, content_type.as_str()),
+                (StatusCode::OK, "image/svg+xml")
+            );
             assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
             assert!(svg.contains("Bed after the pass"), "its title");
             let discs = lugdem::wheel::spec::preset("quick-preliminary")
@@ -1951,7 +1979,10 @@ mod workbench_api {
                 (s, v["error"]["code"].as_str()),
                 (StatusCode::NOT_FOUND, Some("not_available"))
             );
-            assert!(v["error"]["message"].as_str().unwrap().contains("not recorded"));
+            assert!(v["error"]["message"]
+                .as_str()
+                .unwrap()
+                .contains("not recorded"));
             let (s, _, _) = t.call("GET", "/api/jobs/999/bed_after.svg", None).await;
             assert_eq!(s, StatusCode::NOT_FOUND);
         }
@@ -1962,12 +1993,18 @@ mod workbench_api {
         |url| async move {
             let t = spawn_app(url, 100).await;
             let (s, content_type, text) = get_typed(&t, "/api/presets").await;
-            assert_eq!((s, content_type.as_str()), (StatusCode::OK, "application/json"));
+            assert_eq!(
+                (s, content_type.as_str()),
+                (StatusCode::OK, "application/json")
+            );
             let all: Vec<Value> = serde_json::from_str(&text).unwrap();
             let names: Vec<&str> = all.iter().map(|p| p["preset"].as_str().unwrap()).collect();
             assert_eq!(names, lugdem::dem::presets::NAMES);
             assert_eq!(names.len(), 8);
-            let p = &all[names.iter().position(|n| *n == "quick-preliminary").unwrap()];
+            let p = &all[names
+                .iter()
+                .position(|n| *n == "quick-preliminary")
+                .unwrap()];
             assert_eq!(
                 (&p["wheel"]["vertical_load_n"], &p["wheel"]["pull_n"]),
                 (&json!(8.0), &json!(6.0))
