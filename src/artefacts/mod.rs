@@ -10,6 +10,7 @@
 //! * `vtk/`: disc and wheel snapshots (.vtp) with `discs.pvd` and `wheel.pvd` time series for
 //!   ParaView: the bed before and after the pass, and every `run.snapshot_interval_s` between.
 
+pub mod comparison;
 pub mod csv;
 pub mod diagnosis;
 pub mod plots;

@@ -24,7 +24,9 @@ pub mod plot;
 pub mod vtk;
 
 pub use bed_picture::{bed_svg, Picture};
-pub use plot::{grouped_bar_chart_svg, line_chart_svg, Chart, Series};
+pub use plot::{
+    bar_chart_with_intervals_svg, grouped_bar_chart_svg, line_chart_svg, Chart, IntervalBars, Series,
+};
 pub use vtk::{discs_vtp, first_non_finite_disc, polylines_vtp, pvd, DiscPoint};
 
 /// Why a report artefact could not be produced.

@@ -182,14 +182,64 @@ pub fn grouped_bar_chart_svg(
     categories: &[String],
     groups: &[(String, Vec<f64>)],
 ) -> Result<String, ReportError> {
-    if let Some((name, values)) = groups.iter().find(|g| g.1.len() != categories.len()) {
+    let bars: Vec<IntervalBars> = groups
+        .iter()
+        .map(|(name, values)| IntervalBars {
+            name: name.clone(),
+            values: values.clone(),
+            half_widths: vec![None; values.len()],
+        })
+        .collect();
+    bar_chart_with_intervals_svg(title, y_label, categories, &bars)
+}
+
+/// One group of bars of [`bar_chart_with_intervals_svg`]: a value per category and the
+/// half-width of its interval (None: no whisker).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntervalBars {
+    /// Name shown in the legend.
+    pub name: String,
+    /// One value per category; a non-finite one leaves a gap.
+    pub values: Vec<f64>,
+    /// Per category the interval's half-width, drawn as a whisker from value − h to value + h.
+    pub half_widths: Vec<Option<f64>>,
+}
+
+/// [`grouped_bar_chart_svg`] with a whisker on each bar: the interval value ± half-width (e.g. a
+/// 95 % confidence interval of a mean over replicate beds). The value axis covers the whiskers.
+///
+/// # Errors
+/// As [`grouped_bar_chart_svg`]; a group whose half-widths do not match its values is
+/// [`ReportError::Mismatch`].
+pub fn bar_chart_with_intervals_svg(
+    title: &str,
+    y_label: &str,
+    categories: &[String],
+    groups: &[IntervalBars],
+) -> Result<String, ReportError> {
+    if let Some(g) = groups
+        .iter()
+        .find(|g| g.values.len() != categories.len() || g.half_widths.len() != g.values.len())
+    {
         return Err(ReportError::Mismatch(format!(
-            "bar group '{name}' has {} values but there are {} categories",
-            values.len(),
+            "bar group '{}' has {} values and {} intervals but there are {} categories",
+            g.name,
+            g.values.len(),
+            g.half_widths.len(),
             categories.len()
         )));
     }
-    let values = groups.iter().flat_map(|g| g.1.iter().copied());
+    let ends = |g: &IntervalBars| -> Vec<f64> {
+        g.values
+            .iter()
+            .zip(&g.half_widths)
+            .flat_map(|(&v, h)| {
+                let h = h.filter(|h| h.is_finite()).unwrap_or(0.0);
+                [v - h, v + h]
+            })
+            .collect()
+    };
+    let values = groups.iter().flat_map(ends);
     let Some((lo, hi)) = min_max(values.filter(|v| v.is_finite())) else {
         return Err(ReportError::NoData(format!(
             "bar chart '{title}' has no finite values ({} categories, {} groups)",
@@ -241,23 +291,41 @@ pub fn grouped_bar_chart_svg(
             .y_desc(y_label)
             .draw()
             .map_err(plot_err)?;
-        for (g, (name, values)) in groups.iter().enumerate() {
+        for (g, bars_of) in groups.iter().enumerate() {
             let colour = PALETTE[g % PALETTE.len()];
-            let bars = values
+            let left_of = |c: usize| c as f64 - cluster_width / 2.0 + g as f64 * bar_width;
+            let bars = bars_of
+                .values
                 .iter()
                 .enumerate()
                 .filter(|(_, v)| v.is_finite())
                 .map(|(c, &v)| {
-                    let left = c as f64 - cluster_width / 2.0 + g as f64 * bar_width;
-                    let (left, right) = (left + 0.05 * bar_width, left + 0.95 * bar_width);
+                    let (left, right) = (left_of(c) + 0.05 * bar_width, left_of(c) + 0.95 * bar_width);
                     Rectangle::new([(left, v.max(0.0)), (right, v.min(0.0))], colour.filled())
                 });
             cc.draw_series(bars)
                 .map_err(plot_err)?
-                .label(name.as_str())
+                .label(bars_of.name.as_str())
                 .legend(move |(x, y)| {
                     Rectangle::new([(x, y - 5), (x + 14, y + 5)], colour.filled())
                 });
+            // the whiskers: a vertical line from v − h to v + h with caps a third of a bar wide
+            for (c, (&v, h)) in bars_of.values.iter().zip(&bars_of.half_widths).enumerate() {
+                let Some(h) = h.filter(|h| h.is_finite() && v.is_finite()) else {
+                    continue;
+                };
+                let mid = left_of(c) + 0.5 * bar_width;
+                let cap = bar_width / 6.0;
+                let lines = [
+                    vec![(mid, v - h), (mid, v + h)],
+                    vec![(mid - cap, v - h), (mid + cap, v - h)],
+                    vec![(mid - cap, v + h), (mid + cap, v + h)],
+                ];
+                for l in lines {
+                    cc.draw_series(LineSeries::new(l, BLACK.stroke_width(2)))
+                        .map_err(plot_err)?;
+                }
+            }
         }
         let zero_line = [(-0.5, 0.0), (n as f64 - 0.5, 0.0)];
         cc.draw_series(LineSeries::new(zero_line, BLACK.stroke_width(1)))
@@ -620,5 +688,28 @@ mod tests {
             let svg = grouped_bar_chart_svg("", "", &cats, &groups).unwrap();
             assert!(well_formed(&svg));
         }
+    }
+
+    #[test]
+    fn interval_bars_draw_a_whisker_per_interval_and_the_axis_covers_them() {
+        let bars = [IntervalBars {
+            name: "thrust T".into(),
+            values: vec![10.0, 4.0],
+            half_widths: vec![Some(1.5), None],
+        }];
+        let cats = vec!["type-1".to_string(), "stub".to_string()];
+        let svg = bar_chart_with_intervals_svg("t", "force (N)", &cats, &bars).unwrap();
+        assert!(well_formed(&svg));
+        // one whisker = three black lines of width 2; the bar without an interval has none
+        assert_eq!(svg.matches("stroke=\"#000000\" stroke-width=\"2\"").count(), 3, "{svg}");
+        let bad = [IntervalBars {
+            name: "x".into(),
+            values: vec![1.0, 2.0],
+            half_widths: vec![None],
+        }];
+        assert!(matches!(
+            bar_chart_with_intervals_svg("t", "y", &cats, &bad),
+            Err(ReportError::Mismatch(_))
+        ));
     }
 }

@@ -1,0 +1,262 @@
+//! A comparison's artefacts: `comparison.csv` (the exact columns design scripts rely on, see
+//! [`crate::compare::comparison_csv`]), `comparison.json` (everything: rows, every pair's
+//! difference, the pairing gain), `comparison.md` (the table a person reads) and, per condition,
+//! the lugs' bars with their 95 % intervals (`plots/comparison_<load>N_<pull>N.svg`).
+//!
+//! The table says for every figure the mean ± the half-width of its 95 % interval with the
+//! figure's group letters (lugs sharing a letter cannot be told apart at the family-wise 5 %
+//! level), the rank by the chosen figure (1 + the lugs significantly better, so lugs that cannot
+//! be told from the best share rank 1), the paired difference from the best lug with its
+//! interval, and, where a difference is not significant, how many replicates per lug would
+//! resolve it. Figures that need a word — a negative rolling resistance, an efficiency above
+//! 100 % — are flagged and explained under the table.
+
+use std::fmt::Write as _;
+
+use crate::compare::{Comparison, ComparisonRow, Figure};
+use crate::render::{bar_chart_with_intervals_svg, IntervalBars};
+
+/// What a flag of a row means, for the notes under the table.
+pub fn flag_note(flag: &str) -> Option<&'static str> {
+    match flag {
+        "rolling_resistance_negative" => Some(
+            "R < 0: on balance the soil pushes the lug's faces forward — the radial push of the \
+             soil on a lug behind bottom dead centre points up and forward, and at high slip or \
+             deep sinkage it outweighs the entry side's backward push. It is physical: R is the \
+             horizontal part of the radial reaction, not an energy loss.",
+        ),
+        "efficiency_above_one" => Some(
+            "F/T > 100 %: follows from R < 0 (F = T − R > T). F/T is a ratio of forces, not of \
+             energies; the power efficiency in result.json (drawbar power / drive power) stays \
+             below 1.",
+        ),
+        _ => None,
+    }
+}
+
+/// The value of `figure` in a row: mean and ci95 half-width.
+pub fn figure_of(r: &ComparisonRow, figure: Figure) -> (f64, Option<f64>) {
+    match figure {
+        Figure::ThrustN => (r.thrust_n_mean, r.thrust_n_ci95),
+        Figure::RollingResistanceN => (r.rolling_resistance_n_mean, r.rolling_resistance_n_ci95),
+        Figure::TractiveForceN => (r.tractive_force_n_mean, r.tractive_force_n_ci95),
+        Figure::TractiveEfficiency => (r.tractive_efficiency_mean, r.tractive_efficiency_ci95),
+        Figure::Slip => (r.slip_mean, r.slip_ci95),
+        Figure::SinkageM => (r.sinkage_m_mean, r.sinkage_m_ci95),
+    }
+}
+
+/// How a figure is shown: its column title and a value in display units.
+fn display(figure: Figure) -> (&'static str, f64, usize) {
+    match figure {
+        Figure::ThrustN => ("T (N)", 1.0, 3),
+        Figure::RollingResistanceN => ("R (N)", 1.0, 3),
+        Figure::TractiveForceN => ("F (N)", 1.0, 3),
+        Figure::TractiveEfficiency => ("F/T (%)", 100.0, 1),
+        Figure::Slip => ("slip", 1.0, 3),
+        Figure::SinkageM => ("sinkage (mm)", 1e3, 1),
+    }
+}
+
+/// A figure's human name, for titles.
+pub fn figure_name(figure: Figure) -> &'static str {
+    match figure {
+        Figure::ThrustN => "thrust T",
+        Figure::RollingResistanceN => "rolling resistance R",
+        Figure::TractiveForceN => "tractive force F",
+        Figure::TractiveEfficiency => "tractive efficiency F/T",
+        Figure::Slip => "slip",
+        Figure::SinkageM => "sinkage",
+    }
+}
+
+/// `mean ± ci` in display units, `mean (n < 2)` without an interval.
+fn pm(mean: f64, ci: Option<f64>, scale: f64, digits: usize) -> String {
+    match ci {
+        Some(ci) => format!("{:.*} ± {:.*}", digits, mean * scale, digits, ci * scale),
+        None => format!("{:.*}", digits, mean * scale),
+    }
+}
+
+/// The conditions of a comparison in their order: (vertical load, pull).
+pub fn conditions(c: &Comparison) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for r in &c.rows {
+        if !out.contains(&(r.vertical_load_n, r.pull_n)) {
+            out.push((r.vertical_load_n, r.pull_n));
+        }
+    }
+    out
+}
+
+/// The markdown table of every condition, with the notes its rows need.
+pub fn comparison_table(c: &Comparison) -> String {
+    let mut s = String::new();
+    let (_, scale, digits) = display(c.rank_by);
+    let mut flags: Vec<&str> = Vec::new();
+    for (load, pull) in conditions(c) {
+        let rows: Vec<&ComparisonRow> = c
+            .rows
+            .iter()
+            .filter(|r| r.vertical_load_n == load && r.pull_n == pull)
+            .collect();
+        let n: Vec<usize> = rows.iter().map(|r| r.replicates).collect();
+        let (lo, hi) = (
+            n.iter().min().copied().unwrap_or(0),
+            n.iter().max().copied().unwrap_or(0),
+        );
+        let n_text = if lo == hi {
+            format!("n = {lo} beds per lug")
+        } else {
+            format!("n = {lo}–{hi} beds per lug")
+        };
+        let _ = writeln!(
+            s,
+            "### {load} N load, {pull} N pull — ranked by {} ({n_text})\n",
+            figure_name(c.rank_by)
+        );
+        s.push_str("| rank | group | lug | n |");
+        for f in Figure::ALL {
+            let _ = write!(s, " {} |", display(f).0);
+        }
+        let _ = writeln!(
+            s,
+            " {} − best (95 % CI) | replicates to resolve |",
+            display(c.rank_by).0
+        );
+        s.push_str("|---|---|---|---|");
+        for _ in Figure::ALL {
+            s.push_str("---|");
+        }
+        s.push_str("---|---|\n");
+        for r in rows {
+            let rank = r.rank.map_or("–".to_string(), |k| k.to_string());
+            let not_held = if r.not_held > 0 {
+                format!(" ({} not held)", r.not_held)
+            } else {
+                String::new()
+            };
+            let _ = write!(
+                s,
+                "| {rank} | {} | {} | {}{not_held} |",
+                r.group, r.lug, r.replicates
+            );
+            for f in Figure::ALL {
+                let (mean, ci) = figure_of(r, f);
+                let (_, sc, dg) = display(f);
+                let letters = r.groups.get(&f).map(String::as_str).unwrap_or("");
+                let _ = write!(s, " {} ({letters}) |", pm(mean, ci, sc, dg));
+            }
+            match &r.difference_from_best {
+                None => s.push_str(" best | – |"),
+                Some(d) => {
+                    let verdict = if d.significant { "" } else { ", n.s." };
+                    let paired = if d.paired { "paired" } else { "unpaired" };
+                    let _ = write!(
+                        s,
+                        " {}{} ({paired}{verdict}) |",
+                        pm(d.mean, d.ci95, scale, digits),
+                        if c.rank_by == Figure::TractiveEfficiency {
+                            " pts"
+                        } else {
+                            ""
+                        }
+                    );
+                    match (d.significant, d.replicates_to_resolve) {
+                        (true, _) => s.push_str(" – |"),
+                        (false, Some(k)) => {
+                            let _ = write!(s, " {k} |");
+                        }
+                        (false, None) => s.push_str(" > 1000 or none |"),
+                    }
+                }
+            }
+            s.push('\n');
+            for f in &r.flags {
+                if !flags.contains(&f.as_str()) {
+                    flags.push(f.as_str());
+                }
+            }
+        }
+        s.push('\n');
+    }
+    let _ = writeln!(
+        s,
+        "Mean ± half-width of the 95 % t interval over the beds; letters: lugs sharing one cannot be \
+         told apart (paired t tests on common beds, Holm-adjusted, family-wise α = {} per condition \
+         and figure). Rank: 1 + the lugs significantly better by {}.",
+        c.alpha,
+        figure_name(c.rank_by)
+    );
+    if let Some(p) = &c.pairing {
+        let _ = writeln!(
+            s,
+            "\nPairing: on common beds the scatter (sd) of a lug-to-lug difference is {:.2} of what \
+             independent beds would give (median over {} lug pairs × figures).",
+            p.median_sd_ratio, p.pairs
+        );
+    }
+    for f in flags {
+        if let Some(note) = flag_note(f) {
+            let _ = writeln!(s, "\n`{f}`: {note}");
+        }
+    }
+    s
+}
+
+/// The bars of one condition: T, R and F per lug with their intervals, the lugs labelled with
+/// their group letters by the ranking figure.
+pub fn condition_chart(c: &Comparison, load: f64, pull: f64) -> Option<String> {
+    let rows: Vec<&ComparisonRow> = c
+        .rows
+        .iter()
+        .filter(|r| r.vertical_load_n == load && r.pull_n == pull)
+        .collect();
+    if rows.is_empty() {
+        return None;
+    }
+    let categories: Vec<String> = rows
+        .iter()
+        .map(|r| format!("{} [{}] n={}", r.lug, r.group, r.replicates))
+        .collect();
+    let bars = [
+        Figure::ThrustN,
+        Figure::RollingResistanceN,
+        Figure::TractiveForceN,
+    ]
+    .into_iter()
+    .map(|f| IntervalBars {
+        name: figure_name(f).to_string(),
+        values: rows.iter().map(|r| figure_of(r, f).0).collect(),
+        half_widths: rows.iter().map(|r| figure_of(r, f).1).collect(),
+    })
+    .collect::<Vec<_>>();
+    bar_chart_with_intervals_svg(
+        &format!(
+            "A single lug at {load} N load, {pull} N pull (95 % intervals; [group] by {})",
+            figure_name(c.rank_by)
+        ),
+        "force (N)",
+        &categories,
+        &bars,
+    )
+    .ok()
+}
+
+/// Every file of a comparison, as (path relative to its directory, content).
+pub fn comparison_files(c: &Comparison) -> anyhow::Result<Vec<(String, String)>> {
+    let mut files = vec![
+        (
+            "comparison.csv".to_string(),
+            crate::compare::comparison_csv(c),
+        ),
+        ("comparison.json".to_string(), serde_json::to_string_pretty(c)?),
+        ("comparison.md".to_string(), comparison_table(c)),
+    ];
+    for (load, pull) in conditions(c) {
+        if let Some(svg) = condition_chart(c, load, pull) {
+            files.push((format!("plots/comparison_{load}N_{pull}N.svg"), svg));
+        }
+    }
+    Ok(files)
+}
