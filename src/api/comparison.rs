@@ -1,23 +1,42 @@
-//! `GET /api/comparison`: the lug sections side by side under exactly one condition, or the list
-//! of conditions to choose from; as JSON, CSV (`?format=csv` or `Accept: text/csv`) or an HTML
-//! page (`?format=html` or `Accept: text/html`).
+//! `GET /api/comparison`: the lug sections under exactly one condition compared over their
+//! replicate beds — per lug the mean and 95 % interval of each figure, groups of lugs the data
+//! cannot tell apart, a rank only where a difference is significant, the difference from the best
+//! — or the list of conditions to choose from; as JSON, CSV (`?format=csv` or `Accept: text/csv`)
+//! or an HTML page (`?format=html` or `Accept: text/html`). `GET /api/comparison/plot.svg`: the
+//! lugs' bars of T, R and F with their 95 % whiskers.
 //!
 //! Which answer:
 //!
 //! * `?condition=KEY` (a condition key, [`crate::wheel::condition`]) or `?job_id=N` (the condition
-//!   of job N): **the table** of that condition, `{"condition": {…}, "rows": […], "left_out": n}`;
+//!   of job N): **the table** of that condition, `{"condition": {…}, "rank_by", "alpha", "rows":
+//!   […], "pairs": […], "pairing": {…}|null, "left_out": n}`;
 //! * `?preset=&vertical_load_n=&pull_n=` (any of them): the table of the one condition they match;
 //!   when they match several conditions, or none, **the list**, `{"conditions": […]}`;
 //! * nothing: the list of every condition with a done job.
 //!
-//! A script tells the two apart by the key (`rows` or `conditions`); in CSV by the header line,
-//! where a table's rows carry their `condition_key` and the number left out is in the
-//! `x-lugdem-left-out` header. The table holds the latest done job of each lug whose figures are
-//! all finite, ranked by tractive efficiency (1 = best; ties by lug id); done jobs with a figure
-//! that is not finite are left out and counted. Everything is read from indexed columns
-//! ([`crate::store::comparison`]): no result is parsed.
+//! `&rank_by=FIGURE` (`thrust_n`, `rolling_resistance_n`, `tractive_force_n`,
+//! `tractive_efficiency` — the default —, `slip`, `sinkage_m`) picks the figure that sets the
+//! rows' order, `group`, `rank` and `difference_from_best`; every figure's letters are in
+//! `groups` whatever it is.
+//!
+//! A script tells the two answers apart by the key (`rows` or `conditions`); in CSV by the header
+//! line: a table is exactly `comparison.csv` ([`crate::compare::comparison_csv`]), with the
+//! condition's key in the `x-lugdem-condition` header and the number left out in
+//! `x-lugdem-left-out`.
+//!
+//! The rows are [`crate::compare::compare`] of the condition's replicates
+//! ([`crate::store::comparison::lookup_replicates`]): its done jobs with finite figures, one per
+//! (lug, bed seed), the latest. Each row adds what the store knows and the statistics do not: the
+//! lug's id and the jobs (with their bed seeds) it was computed from. `left_out` counts the done
+//! jobs of the condition whose figures are not all finite; a replicate whose wheel did not hold
+//! the pull is in its row's `job_ids` but counted in its `not_held`, not in the means. The
+//! statistics, the CSV, the page and the chart are computed off the async runtime
+//! (`spawn_blocking`); the store is read from indexed columns on one connection.
 
+mod html;
 mod render;
+
+use std::collections::BTreeMap;
 
 use axum::extract::rejection::QueryRejection;
 use axum::extract::{Query, State};
@@ -28,10 +47,11 @@ use serde::{Deserialize, Serialize};
 
 use super::error::ApiError;
 use super::AppState;
-use crate::store::comparison::{self as query, ConditionInfo, Filter, Found, Selector};
+use crate::compare::{self, Comparison, Figure, PairDifference, PairingGain, Replicate};
+use crate::store::comparison::{self as query, ConditionInfo, Filter, Found, Replicates, Selector};
 
-/// Which condition, and in what format.
-#[derive(Debug, Deserialize, utoipa::IntoParams)]
+/// Which condition, in what format, ranked by what.
+#[derive(Debug, Default, Deserialize, utoipa::IntoParams)]
 #[serde(deny_unknown_fields)]
 pub struct ComparisonQuery {
     /// A condition key (64 hex digits, as listed in `conditions[].key`): the table of exactly that
@@ -45,42 +65,77 @@ pub struct ComparisonQuery {
     pub vertical_load_n: Option<f64>,
     /// Pull (N), matched within 1e-9.
     pub pull_n: Option<f64>,
+    /// The figure that orders the rows and sets `group`, `rank` and `difference_from_best`:
+    /// `thrust_n`, `rolling_resistance_n`, `tractive_force_n`, `tractive_efficiency` (default),
+    /// `slip` or `sinkage_m`.
+    pub rank_by: Option<String>,
     /// `json` (default), `csv` or `html`.
     pub format: Option<String>,
 }
 
-/// One lug's line.
-#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
-pub struct ComparisonRow {
-    /// Rank by tractive efficiency, 1 = best.
-    pub rank: usize,
-    /// Lug id.
-    pub lug_id: i64,
-    /// Lug name.
-    pub lug: String,
-    /// The job the figures come from (the lug's latest done one with finite figures).
-    pub job_id: i64,
-    /// A single lug's thrust (N).
-    pub thrust_n: f64,
-    /// Its rolling resistance (N).
-    pub rolling_resistance_n: f64,
-    /// Its tractive force (N).
-    pub tractive_force_n: f64,
-    /// Tractive force over thrust.
-    pub tractive_efficiency: f64,
-    /// Steady slip.
-    pub slip: f64,
-    /// Steady sinkage (m).
-    pub sinkage_m: f64,
+/// Which condition the chart is of, ranked by what (the selectors of [`ComparisonQuery`]).
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+pub struct PlotQuery {
+    /// A condition key (64 hex digits). Not with the other selectors.
+    pub condition: Option<String>,
+    /// The condition of this job. Not with the other selectors.
+    pub job_id: Option<i64>,
+    /// Preset of the jobs; with the load and pull they must match exactly one condition.
+    pub preset: Option<String>,
+    /// Vertical load (N), matched within 1e-9.
+    pub vertical_load_n: Option<f64>,
+    /// Pull (N), matched within 1e-9.
+    pub pull_n: Option<f64>,
+    /// The figure whose group letters label the lugs (default `tractive_efficiency`).
+    pub rank_by: Option<String>,
 }
 
-/// The table of one condition.
+impl From<PlotQuery> for ComparisonQuery {
+    fn from(q: PlotQuery) -> ComparisonQuery {
+        ComparisonQuery {
+            condition: q.condition,
+            job_id: q.job_id,
+            preset: q.preset,
+            vertical_load_n: q.vertical_load_n,
+            pull_n: q.pull_n,
+            rank_by: q.rank_by,
+            format: None,
+        }
+    }
+}
+
+/// One lug's row: the statistics of its replicates, with its id and the jobs they come from.
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct LugRow {
+    /// The statistics (the `comparison.csv` columns and the rank, groups and differences).
+    #[serde(flatten)]
+    pub stats: compare::ComparisonRow,
+    /// The lug's id.
+    pub lug_id: i64,
+    /// The jobs of its replicates, one per bed, in the order of `bed_seeds` (those whose wheel did
+    /// not hold the pull too, counted in `not_held`).
+    pub job_ids: Vec<i64>,
+    /// Their bed seeds (`run.seed`), ascending: replicate k of every lug of a sweep shares one.
+    pub bed_seeds: Vec<u64>,
+}
+
+/// The comparison of one condition.
 #[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 pub struct ComparisonTable {
     /// The condition compared.
     pub condition: ConditionInfo,
-    /// One line per lug, by rank.
-    pub rows: Vec<ComparisonRow>,
+    /// The figure that sets the order, `group`, `rank` and `difference_from_best`.
+    pub rank_by: Figure,
+    /// Family-wise significance level per figure (Holm over the condition's pairs of lugs).
+    pub alpha: f64,
+    /// One row per lug, best first by the `rank_by` mean.
+    pub rows: Vec<LugRow>,
+    /// Every pair of lugs for every figure: `a` − `b`, `a` ranked above `b`.
+    pub pairs: Vec<PairDifference>,
+    /// How much pairing on common beds shrank the scatter of the differences; null when no pair
+    /// of lugs shares 3 beds.
+    pub pairing: Option<PairingGain>,
     /// Done jobs of the condition left out because a figure is not finite (null in their result).
     pub left_out: i64,
 }
@@ -96,42 +151,241 @@ pub struct ConditionList {
 #[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 #[serde(untagged)]
 pub enum ComparisonAnswer {
-    /// `{"condition", "rows", "left_out"}`.
+    /// `{"condition", "rank_by", "alpha", "rows", "pairs", "pairing", "left_out"}`.
     Table(ComparisonTable),
     /// `{"conditions"}`.
     Conditions(ConditionList),
 }
 
-/// Compares the lugs run under one condition, or lists the conditions there are.
-#[utoipa::path(get, path = "/api/comparison", tag = "comparison", params(ComparisonQuery), summary = "Compare the lugs run under one condition (JSON, CSV or HTML), or list the conditions", responses((status = 200, description = "The table of one condition ({condition, rows, left_out}), or the list of conditions ({conditions}) when no condition is named or the filters match several; CSV or HTML by format or Accept", body = ComparisonAnswer), (status = 404, description = "no job has that condition, or no such job", body = super::error::ErrorBody), (status = 422, body = super::error::ErrorBody)))]
+/// A condition's comparison as computed, before it is written in one format or another.
+pub(crate) struct Computed {
+    /// The condition.
+    pub condition: ConditionInfo,
+    /// The statistics, rows by lug name.
+    pub comparison: Comparison,
+    /// Per lug name: its id, and its replicates' (job id, bed seed) by seed.
+    pub ids: BTreeMap<String, (i64, Vec<(i64, u64)>)>,
+    /// Done jobs left out (not finite).
+    pub left_out: i64,
+}
+
+impl Computed {
+    /// The statistics of `replicates` of `condition`, ranked by `rank_by`.
+    fn of(condition: ConditionInfo, replicates: Replicates, rank_by: Figure) -> Computed {
+        let mut ids: BTreeMap<String, (i64, Vec<(i64, u64)>)> = BTreeMap::new();
+        let samples: Vec<Replicate> = replicates
+            .rows
+            .into_iter()
+            .map(|r| {
+                ids.entry(r.lug.clone())
+                    .or_insert_with(|| (r.lug_id, Vec::new()))
+                    .1
+                    .push((r.job_id, r.bed_seed));
+                Replicate {
+                    lug: r.lug,
+                    vertical_load_n: r.vertical_load_n,
+                    pull_n: r.pull_n,
+                    bed_seed: r.bed_seed,
+                    pull_held: r.pull_held,
+                    thrust_n: r.thrust_n,
+                    rolling_resistance_n: r.rolling_resistance_n,
+                    tractive_force_n: r.tractive_force_n,
+                    tractive_efficiency: r.tractive_efficiency,
+                    slip: r.slip,
+                    sinkage_m: r.sinkage_m,
+                }
+            })
+            .collect();
+        for (_, beds) in ids.values_mut() {
+            beds.sort_by_key(|b| b.1);
+        }
+        Computed {
+            condition,
+            comparison: compare::compare(&samples, rank_by),
+            ids,
+            left_out: replicates.left_out,
+        }
+    }
+
+    /// The lug id of a row's lug (0 when the store did not name it, which cannot happen: every
+    /// row comes from a replicate).
+    pub fn lug_id(&self, lug: &str) -> i64 {
+        self.ids.get(lug).map_or(0, |i| i.0)
+    }
+
+    /// The JSON answer.
+    fn table(self) -> ComparisonTable {
+        let Computed {
+            condition,
+            comparison,
+            ids,
+            left_out,
+        } = self;
+        let rows = comparison
+            .rows
+            .into_iter()
+            .map(|stats| {
+                let (lug_id, beds) = ids.get(&stats.lug).cloned().unwrap_or_default();
+                LugRow {
+                    stats,
+                    lug_id,
+                    job_ids: beds.iter().map(|b| b.0).collect(),
+                    bed_seeds: beds.iter().map(|b| b.1).collect(),
+                }
+            })
+            .collect();
+        ComparisonTable {
+            condition,
+            rank_by: comparison.rank_by,
+            alpha: comparison.alpha,
+            rows,
+            pairs: comparison.pairs,
+            pairing: comparison.pairing,
+            left_out,
+        }
+    }
+
+    /// The bars of T, R and F with their 95 % whiskers, or a notice when there is no row to draw.
+    pub fn chart(&self) -> String {
+        let c = &self.comparison;
+        c.rows
+            .first()
+            .and_then(|r| {
+                crate::artefacts::comparison::condition_chart(c, r.vertical_load_n, r.pull_n)
+            })
+            .unwrap_or_else(|| {
+                crate::render::plot::notice_svg(
+                    &self.condition.description,
+                    "no done job with finite figures under this condition yet",
+                )
+            })
+    }
+}
+
+/// What the store found for a query: a condition's replicates, or the list.
+enum Asked {
+    Table(ConditionInfo, Replicates),
+    Conditions(Vec<ConditionInfo>),
+}
+
+/// Compares the lugs run under one condition over their replicate beds, or lists the conditions.
+#[utoipa::path(get, path = "/api/comparison", tag = "comparison", params(ComparisonQuery),
+    summary = "Compare the lugs of one condition over replicate beds: means, 95 % intervals, groups and ranks (JSON, CSV or HTML), or list the conditions",
+    responses(
+        (status = 200, description = "The comparison of one condition ({condition, rank_by, alpha, rows, pairs, pairing, left_out}), or the list of conditions ({conditions}) when no condition is named or the filters match several or none; CSV (exactly comparison.csv's columns, the key in x-lugdem-condition) or HTML by format or Accept", body = ComparisonAnswer),
+        (status = 404, description = "no job has that condition, or no such job", body = super::error::ErrorBody),
+        (status = 422, description = "a bad selector, rank_by or format", body = super::error::ErrorBody)))]
 pub async fn comparison(
     State(s): State<AppState>,
     headers: HeaderMap,
     q: Result<Query<ComparisonQuery>, QueryRejection>,
 ) -> Result<Response, ApiError> {
-    let Query(q) = q.map_err(|e| ApiError::invalid("invalid_query", e.body_text(), None))?;
+    let Query(q) = q.map_err(ApiError::from_query)?;
     let format = format_of(&q, &headers)?;
-    let answer = answer(&s, &q).await?;
-    Ok(match format {
-        Format::Csv => {
-            let mut resp =
-                ([(header::CONTENT_TYPE, "text/csv")], render::csv(&answer)).into_response();
-            if let ComparisonAnswer::Table(t) = &answer {
-                resp.headers_mut()
-                    .insert("x-lugdem-left-out", HeaderValue::from(t.left_out));
-            }
-            resp
+    let rank_by = rank_by_of(&q)?;
+    let asked = ask(&s, &q).await?;
+    let (condition, replicates) = match asked {
+        Asked::Conditions(conditions) => {
+            let list = ComparisonAnswer::Conditions(ConditionList { conditions });
+            return Ok(match format {
+                Format::Csv => typed("text/csv", render::list_csv(&list)),
+                Format::Html => typed("text/html; charset=utf-8", render::list_html(&list)),
+                Format::Json => Json(list).into_response(),
+            });
         }
-        Format::Html => (
-            [(header::CONTENT_TYPE, "text/html; charset=utf-8")],
-            render::html(&answer),
+        Asked::Table(condition, replicates) => (condition, replicates),
+    };
+    let answer = blocking(move || {
+        let computed = Computed::of(condition, replicates, rank_by);
+        let key = computed.condition.key.clone();
+        let left_out = computed.left_out;
+        let body = match format {
+            Format::Csv => Body::Text(compare::comparison_csv(&computed.comparison)),
+            Format::Html => Body::Text(html::page(&computed)),
+            Format::Json => Body::Json(computed.table()),
+        };
+        (key, left_out, body)
+    })
+    .await?;
+    let (key, left_out, body) = answer;
+    let mut resp = match (format, body) {
+        (_, Body::Json(t)) => Json(ComparisonAnswer::Table(t)).into_response(),
+        (Format::Csv, Body::Text(t)) => typed("text/csv", t),
+        (_, Body::Text(t)) => typed("text/html; charset=utf-8", t),
+    };
+    if let Format::Csv = format {
+        let h = resp.headers_mut();
+        h.insert("x-lugdem-left-out", HeaderValue::from(left_out));
+        if let Ok(v) = HeaderValue::from_str(&key) {
+            h.insert("x-lugdem-condition", v);
+        }
+    }
+    Ok(resp)
+}
+
+/// The chart of one condition's comparison.
+#[utoipa::path(get, path = "/api/comparison/plot.svg", tag = "comparison", params(PlotQuery),
+    summary = "Bar chart of one condition's lugs: thrust, rolling resistance and tractive force with 95 % whiskers and group letters",
+    responses(
+        (status = 200, description = "SVG: per lug T, R and F with their 95 % intervals, the lugs labelled with their group letters by rank_by and n (a notice when no done job has finite figures yet)", content_type = "image/svg+xml", body = String),
+        (status = 404, description = "no job has that condition, no such job, or the filters match no condition", body = super::error::ErrorBody),
+        (status = 422, description = "no single condition named (none, or filters matching several), or a bad selector or rank_by", body = super::error::ErrorBody)))]
+pub async fn plot(
+    State(s): State<AppState>,
+    q: Result<Query<PlotQuery>, QueryRejection>,
+) -> Result<Response, ApiError> {
+    let Query(q) = q.map_err(ApiError::from_query)?;
+    let q = ComparisonQuery::from(q);
+    let rank_by = rank_by_of(&q)?;
+    let (condition, replicates) = match ask(&s, &q).await? {
+        Asked::Table(condition, replicates) => (condition, replicates),
+        Asked::Conditions(found) if found.is_empty() && !filter_of(&q).is_empty() => {
+            return Err(ApiError::not_found("condition (the filters match none)"))
+        }
+        Asked::Conditions(found) => {
+            return Err(ApiError::invalid(
+                "condition_required",
+                format!(
+                    "the chart is of one condition: name it by `condition` (or `job_id`, or \
+                     filters matching one); {} conditions match",
+                    found.len()
+                ),
+                Some("condition".into()),
+            ))
+        }
+    };
+    let svg = blocking(move || Computed::of(condition, replicates, rank_by).chart()).await?;
+    Ok(typed("image/svg+xml", svg))
+}
+
+/// A computed body: the JSON table, or text already written.
+enum Body {
+    Json(ComparisonTable),
+    Text(String),
+}
+
+/// `f` on the blocking pool (statistics and rendering are CPU work, kept off the runtime). A
+/// panic there is a bug, logged, and answered as the job plots answer theirs (a JSON error, not a
+/// dropped connection).
+async fn blocking<T: Send + 'static>(
+    f: impl FnOnce() -> T + Send + 'static,
+) -> Result<T, ApiError> {
+    tokio::task::spawn_blocking(f).await.map_err(|e| {
+        tracing::error!("the comparison failed: {e}");
+        ApiError::invalid(
+            "comparison_failed",
+            "the comparison of this condition could not be computed",
+            None,
         )
-            .into_response(),
-        Format::Json => Json(answer).into_response(),
     })
 }
 
+fn typed(content_type: &'static str, body: String) -> Response {
+    ([(header::CONTENT_TYPE, content_type)], body).into_response()
+}
+
 /// How the answer is written.
+#[derive(Clone, Copy)]
 enum Format {
     Json,
     Csv,
@@ -166,13 +420,31 @@ fn format_of(q: &ComparisonQuery, headers: &HeaderMap) -> Result<Format, ApiErro
     })
 }
 
-/// The table or the list that `q` asks for.
-async fn answer(s: &AppState, q: &ComparisonQuery) -> Result<ComparisonAnswer, ApiError> {
-    let filter = Filter {
+/// The figure asked to rank by; tractive efficiency when none is given.
+fn rank_by_of(q: &ComparisonQuery) -> Result<Figure, ApiError> {
+    match q.rank_by.as_deref() {
+        None => Ok(Figure::TractiveEfficiency),
+        Some(name) => Figure::parse(name).ok_or_else(|| {
+            let names: Vec<&str> = Figure::ALL.iter().map(|f| f.key()).collect();
+            ApiError::invalid(
+                "invalid_query",
+                format!("unknown rank_by `{name}`: one of {}", names.join(", ")),
+                Some("rank_by".into()),
+            )
+        }),
+    }
+}
+
+fn filter_of(q: &ComparisonQuery) -> Filter {
+    Filter {
         preset: q.preset.clone(),
         vertical_load_n: q.vertical_load_n,
         pull_n: q.pull_n,
-    };
+    }
+}
+
+/// The condition's replicates, or the list, that `q` asks for.
+async fn ask(s: &AppState, q: &ComparisonQuery) -> Result<Asked, ApiError> {
     let given: Vec<&str> = [
         q.condition.as_ref().map(|_| "condition"),
         q.job_id.map(|_| "job_id"),
@@ -205,17 +477,11 @@ async fn answer(s: &AppState, q: &ComparisonQuery) -> Result<ComparisonAnswer, A
     } else if let Some(id) = q.job_id {
         Selector::Job(id)
     } else {
-        Selector::Filter(filter)
+        Selector::Filter(filter_of(q))
     };
-    Ok(match query::lookup(&s.store, &selector).await? {
-        Found::Table(condition, table) => ComparisonAnswer::Table(ComparisonTable {
-            condition,
-            rows: ranked(table.lines),
-            left_out: table.left_out,
-        }),
-        Found::Conditions(found) => {
-            ComparisonAnswer::Conditions(ConditionList { conditions: found })
-        }
+    Ok(match query::lookup_replicates(&s.store, &selector).await? {
+        Found::Table(condition, replicates) => Asked::Table(condition, replicates),
+        Found::Conditions(found) => Asked::Conditions(found),
         Found::UnknownCondition => return Err(ApiError::not_found("condition (no job has it)")),
         Found::NoSuchJob => return Err(ApiError::not_found("job")),
         Found::JobWithoutCondition => {
@@ -228,61 +494,94 @@ async fn answer(s: &AppState, q: &ComparisonQuery) -> Result<ComparisonAnswer, A
     })
 }
 
-/// The lines by tractive efficiency, best first (ties by lug id), numbered from 1. Every figure
-/// is finite (the store leaves out the others), so the order is a total one with no NaN in it.
-fn ranked(lines: Vec<query::Line>) -> Vec<ComparisonRow> {
-    let mut rows: Vec<ComparisonRow> = lines
-        .into_iter()
-        .map(|l| {
-            let [thrust_n, rolling_resistance_n, tractive_force_n, tractive_efficiency, slip, sinkage_m] =
-                l.figures;
-            ComparisonRow {
-                rank: 0,
-                lug_id: l.lug_id,
-                lug: l.lug,
-                job_id: l.job_id,
-                thrust_n,
-                rolling_resistance_n,
-                tractive_force_n,
-                tractive_efficiency,
-                slip,
-                sinkage_m,
-            }
-        })
-        .collect();
-    rows.sort_by(|a, b| {
-        b.tractive_efficiency
-            .total_cmp(&a.tractive_efficiency)
-            .then(a.lug_id.cmp(&b.lug_id))
-    });
-    for (i, r) in rows.iter_mut().enumerate() {
-        r.rank = i + 1;
-    }
-    rows
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::store::comparison::ReplicateRow;
 
-    fn line(lug_id: i64, efficiency: f64) -> query::Line {
-        query::Line {
-            job_id: 10 + lug_id,
+    fn condition() -> ConditionInfo {
+        ConditionInfo {
+            key: "ab".repeat(32),
+            description: "quick-linear, pull mode, 40 N load, 7.4 N pull".into(),
+            preset: "quick-linear".into(),
+            mode: "pull".into(),
+            vertical_load_n: 40.0,
+            pull_n: Some(7.4),
+            slip: None,
+            lugs: 2,
+            jobs: 4,
+            left_out: 0,
+        }
+    }
+
+    fn replicate(job_id: i64, lug_id: i64, bed_seed: u64, thrust_n: f64) -> ReplicateRow {
+        ReplicateRow {
+            job_id,
             lug_id,
             lug: format!("type-{lug_id}"),
-            figures: [1.0, 0.5, 0.5, efficiency, 0.1, 0.01],
+            vertical_load_n: 40.0,
+            pull_n: 7.4,
+            bed_seed,
+            pull_held: true,
+            thrust_n,
+            rolling_resistance_n: 1.0,
+            tractive_force_n: thrust_n - 1.0,
+            tractive_efficiency: (thrust_n - 1.0) / thrust_n,
+            slip: 0.1,
+            sinkage_m: 0.005,
         }
     }
 
     #[test]
-    fn lines_rank_by_tractive_efficiency_best_first_ties_by_lug() {
-        let rows = ranked(vec![
-            line(1, 0.2),
-            line(2, 0.9),
-            line(3, -0.4),
-            line(4, 0.9),
-        ]);
-        let got: Vec<(usize, i64)> = rows.iter().map(|r| (r.rank, r.lug_id)).collect();
-        assert_eq!(got, [(1, 2), (2, 4), (3, 1), (4, 3)]);
+    fn each_row_carries_its_lug_id_and_its_jobs_in_bed_seed_order() {
+        let replicates = Replicates {
+            rows: vec![
+                replicate(12, 2, 8, 5.0),
+                replicate(10, 2, 7, 5.5),
+                replicate(11, 1, 7, 9.0),
+                replicate(13, 1, 8, 9.4),
+            ],
+            left_out: 3,
+        };
+        let t = Computed::of(condition(), replicates, Figure::ThrustN).table();
+        let got: Vec<(&str, i64, &[i64], &[u64])> = t
+            .rows
+            .iter()
+            .map(|r| {
+                (
+                    r.stats.lug.as_str(),
+                    r.lug_id,
+                    &r.job_ids[..],
+                    &r.bed_seeds[..],
+                )
+            })
+            .collect();
+        assert_eq!(
+            got,
+            [
+                ("type-1", 1, &[11, 13][..], &[7, 8][..]),
+                ("type-2", 2, &[10, 12][..], &[7, 8][..])
+            ]
+        );
+        assert_eq!((t.left_out, t.rank_by), (3, Figure::ThrustN));
+        // the row's statistics and the ids sit side by side in one JSON object
+        let v = serde_json::to_value(&t.rows[0]).unwrap();
+        assert_eq!(v["thrust_n_mean"], 9.2);
+        assert_eq!(v["lug_id"], 1);
+        assert_eq!(v["job_ids"], serde_json::json!([11, 13]));
+    }
+
+    #[test]
+    fn an_unknown_rank_by_names_the_field_and_lists_the_six_figures() {
+        let q = ComparisonQuery {
+            rank_by: Some("speed".into()),
+            ..Default::default()
+        };
+        let e = format!("{:?}", rank_by_of(&q).unwrap_err());
+        assert!(e.contains("rank_by") && e.contains("sinkage_m") && e.contains("thrust_n"), "{e}");
+        assert_eq!(
+            rank_by_of(&ComparisonQuery::default()).unwrap(),
+            Figure::TractiveEfficiency
+        );
     }
 }

@@ -8,8 +8,10 @@
 //!   `GET /api/jobs?status=&lug_id=&limit=&after=`, `GET /api/jobs/{id}`, `DELETE /api/jobs/{id}`,
 //!   `GET /api/jobs/{id}/result`, `GET /api/jobs/{id}/lug_forces.csv`,
 //!   `GET /api/jobs/{id}/plots/{name}.svg`
-//! * `GET /api/comparison?condition=|job_id=|preset=&vertical_load_n=&pull_n=` as JSON, CSV or
-//!   HTML: one condition's table, or the list of the conditions the filters match
+//! * `GET /api/comparison?condition=|job_id=|preset=&vertical_load_n=&pull_n=[&rank_by=]` as
+//!   JSON, CSV or HTML: one condition's lugs compared over their replicate beds (means, 95 %
+//!   intervals, groups, ranks, differences from the best), or the list of the conditions the
+//!   filters match; `GET /api/comparison/plot.svg?…` its bars with 95 % whiskers
 //! * `POST /api/sweeps` {lug_ids, pulls_n, replicates?, …} → 202 {id, job_ids, condition_keys,
 //!   queued}; `GET /api/sweeps?limit=&after=`, `GET /api/sweeps/{id}` (jobs with replicate and bed,
 //!   counts by status, progress, condition keys, curves)
@@ -83,6 +85,7 @@ pub fn app(state: AppState) -> Router {
         .route("/api/jobs/{id}/lug_forces.csv", get(jobs::lug_forces_csv))
         .route("/api/jobs/{id}/plots/{file}", get(jobs::plot))
         .route("/api/comparison", get(comparison::comparison))
+        .route("/api/comparison/plot.svg", get(comparison::plot))
         .route("/api/sweeps", get(sweeps::list).post(sweeps::create))
         .route("/api/sweeps/{id}", get(sweeps::get_one))
         .route(

@@ -15,7 +15,8 @@
 //!   (copied from result.json with the figures): the samples the statistics of a comparison are
 //!   made of. Replicate k of every lug of a sweep runs on the bed `seed + k`, so the lugs' samples
 //!   pair by bed seed. Which jobs they are is read from the index `jobs_by_condition_replicate`
-//!   alone (migrations `0008`/`0006`).
+//!   alone (migrations `0008`/`0006`). [`lookup_replicates`] answers them for a condition named as
+//!   [`lookup`] names it, on the same one connection.
 //! * **The list** of conditions: one line per condition that has a done job, optionally only those
 //!   of a preset, a vertical load and a pull, read from the table `conditions`, which sums up each
 //!   condition's done jobs (lugs, jobs, left out): written with every finished job, in its
@@ -314,11 +315,12 @@ pub enum Selector {
     Filter(Filter),
 }
 
-/// What the store found.
+/// What the store found: `T` is what it holds of the one condition found, its [`Table`] of latest
+/// jobs ([`lookup`]) or its [`Replicates`] ([`lookup_replicates`]).
 #[derive(Debug, Clone, PartialEq)]
-pub enum Found {
+pub enum Found<T = Table> {
     /// The table of one condition.
-    Table(ConditionInfo, Table),
+    Table(ConditionInfo, T),
     /// The conditions to choose from, by preset, mode, load, pull and slip.
     Conditions(Vec<ConditionInfo>),
     /// No job has that condition key.
@@ -341,10 +343,69 @@ const UNCOUNTED: &str = "SELECT condition_key, condition_description, preset, mo
      vertical_load_n, pull_n, slip, CAST(0 AS BIGINT), CAST(0 AS BIGINT), CAST(0 AS BIGINT) \
      FROM jobs WHERE condition_key = $1 LIMIT 1";
 
+/// What [`find`] reads of the condition it found.
+enum Want {
+    /// The latest done job of each lug ([`LATEST_FINITE`]).
+    Lines,
+    /// The latest done job of each (lug, bed seed) ([`LATEST_REPLICATES`]).
+    Replicates,
+}
+
+/// The rows [`find`] read, as [`Want`] asked.
+enum Payload {
+    Lines(Vec<LineRow>),
+    Replicates(Vec<ReplicateDbRow>),
+}
+
 /// Answers `selector` on one connection of the pool, taken once: under load a request then waits
 /// for the database once, not once per statement. At most two statements, each served by an
 /// index or the summary: the condition (or the list), then the table's lines.
 pub async fn lookup(store: &Store, selector: &Selector) -> Result<Found, StoreError> {
+    Ok(match find(store, selector, Want::Lines).await? {
+        Found::Table(info, Payload::Lines(rows)) => {
+            let table = table_of(info.left_out, rows);
+            Found::Table(info, table)
+        }
+        Found::Table(_, Payload::Replicates(_)) => unreachable!("find answers what it is asked"),
+        other => other.without_payload(),
+    })
+}
+
+/// As [`lookup`], but the condition found comes with its [`Replicates`] (every (lug, bed seed)'s
+/// latest done job with finite figures) instead of one line per lug: what the comparison's
+/// statistics are made of. The same one connection and at most two statements as [`lookup`];
+/// `left_out` starts from the condition's summary (its done jobs whose figures are not all finite,
+/// kept current in the transaction that finishes a job), plus any row not yet back-filled.
+pub async fn lookup_replicates(
+    store: &Store,
+    selector: &Selector,
+) -> Result<Found<Replicates>, StoreError> {
+    Ok(match find(store, selector, Want::Replicates).await? {
+        Found::Table(info, Payload::Replicates(rows)) => {
+            let r = replicates_of(rows, info.left_out);
+            Found::Table(info, r)
+        }
+        Found::Table(_, Payload::Lines(_)) => unreachable!("find answers what it is asked"),
+        other => other.without_payload(),
+    })
+}
+
+impl Found<Payload> {
+    /// Any answer but a table, retyped.
+    fn without_payload<T>(self) -> Found<T> {
+        match self {
+            Found::Conditions(c) => Found::Conditions(c),
+            Found::UnknownCondition => Found::UnknownCondition,
+            Found::NoSuchJob => Found::NoSuchJob,
+            Found::JobWithoutCondition => Found::JobWithoutCondition,
+            Found::Table(..) => unreachable!("a table is mapped by its caller"),
+        }
+    }
+}
+
+/// The condition `selector` names (or the list), and then the rows `want` asks for, on one
+/// connection.
+async fn find(store: &Store, selector: &Selector, want: Want) -> Result<Found<Payload>, StoreError> {
     on_backend!(store, pool => {
         let mut c = pool.acquire().await?;
         // the key asked for, and its condition when the list gave it already
@@ -399,13 +460,23 @@ pub async fn lookup(store: &Store, selector: &Selector) -> Result<Found, StoreEr
                 }
             }
         };
-        let rows: Vec<LineRow> = sqlx::query_as(LATEST_FINITE)
-            .bind(&key)
-            .bind(true)
-            .fetch_all(&mut *c)
-            .await?;
-        let table = table_of(info.left_out, rows);
-        Ok(Found::Table(info, table))
+        let payload = match want {
+            Want::Lines => Payload::Lines(
+                sqlx::query_as(LATEST_FINITE)
+                    .bind(&key)
+                    .bind(true)
+                    .fetch_all(&mut *c)
+                    .await?,
+            ),
+            Want::Replicates => Payload::Replicates(
+                sqlx::query_as(LATEST_REPLICATES)
+                    .bind(&key)
+                    .bind(true)
+                    .fetch_all(&mut *c)
+                    .await?,
+            ),
+        };
+        Ok(Found::Table(info, payload))
     })
 }
 
@@ -532,6 +603,12 @@ pub async fn replicates(store: &Store, condition_key: &str) -> Result<Replicates
             .await?;
         (rows, not_finite)
     });
+    Ok(replicates_of(rows, not_finite))
+}
+
+/// The replicates of `rows`, by lug id and bed seed; `not_finite` done jobs were left out already,
+/// and a row that is not a whole replicate is left out too.
+fn replicates_of(rows: Vec<ReplicateDbRow>, not_finite: i64) -> Replicates {
     let mut out = Replicates {
         rows: Vec::with_capacity(rows.len()),
         left_out: not_finite,
@@ -543,7 +620,7 @@ pub async fn replicates(store: &Store, condition_key: &str) -> Result<Replicates
         }
     }
     out.rows.sort_by_key(|r| (r.lug_id, r.bed_seed));
-    Ok(out)
+    out
 }
 
 /// The table from its lines' rows, with `left_out` done jobs counted out by the summary.

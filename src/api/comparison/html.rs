@@ -1,0 +1,288 @@
+//! The comparison of one condition as an HTML page, for an engineer choosing between lug sections:
+//! the condition, then per lug every figure's mean ± the half-width of its 95 % interval with its
+//! group letters, the rank, the difference from the best lug with its interval and Holm-adjusted
+//! p, the replicates that would resolve a difference the data cannot yet tell, the flags
+//! explained ([`flag_note`]), the pairing gain, and the bars with their whiskers inline
+//! ([`Computed::chart`]).
+//!
+//! Styled by `/static/style.css` through semantic classes: `table.figures` (the table), `.mean`,
+//! `.ci` (the ± half-width), `.group` (letters), `.flag` (a flag, its note in `title`),
+//! `.significant` / `.not-significant` (a difference), `.panel`, `.muted`. Every user string (lug
+//! names, the description, the key) is escaped; the inline SVG escapes its own text (plotters).
+
+use std::fmt::Write as _;
+
+use super::render::{escape, head, plural, FOOT};
+use super::Computed;
+use crate::artefacts::comparison::{figure_name, figure_of, flag_note};
+use crate::compare::{ComparisonRow, Difference, Figure};
+
+/// A figure's column title with its unit, the factor to display units, and the decimals shown.
+fn display(figure: Figure) -> (&'static str, f64, usize) {
+    match figure {
+        Figure::ThrustN => ("T (N)", 1.0, 3),
+        Figure::RollingResistanceN => ("R (N)", 1.0, 3),
+        Figure::TractiveForceN => ("F (N)", 1.0, 3),
+        Figure::TractiveEfficiency => ("F/T (%)", 100.0, 1),
+        Figure::Slip => ("slip", 1.0, 3),
+        Figure::SinkageM => ("sinkage (mm)", 1e3, 2),
+    }
+}
+
+/// `mean ± ci` of `figure` in display units as spans; "–" for a mean of no replicate.
+fn mean_ci(figure: Figure, mean: f64, ci: Option<f64>) -> String {
+    let (_, scale, digits) = display(figure);
+    if !mean.is_finite() {
+        return "<span class=\"mean\">–</span>".into();
+    }
+    let mut s = format!("<span class=\"mean\">{:.*}</span>", digits, mean * scale);
+    if let Some(h) = ci.filter(|h| h.is_finite()) {
+        let _ = write!(s, " <span class=\"ci\">± {:.*}</span>", digits, h * scale);
+    }
+    s
+}
+
+/// A p value as a reader takes it in: three decimals, `< 0.001` below.
+fn p_text(p: Option<f64>) -> String {
+    match p {
+        None => "–".into(),
+        Some(p) if p < 0.001 => "&lt; 0.001".into(),
+        Some(p) => format!("{p:.3}"),
+    }
+}
+
+/// The cells of a row's difference from the best: the difference with its interval and test,
+/// the Holm-adjusted p, the replicates to resolve.
+fn difference_cells(figure: Figure, d: Option<&Difference>) -> String {
+    let Some(d) = d else {
+        return "<td class=\"best\">best</td><td class=\"num\">–</td><td class=\"num\">–</td>"
+            .into();
+    };
+    let class = if d.significant {
+        "significant"
+    } else {
+        "not-significant"
+    };
+    let test = if d.paired {
+        format!("paired, {} bed{}", d.pairs, plural(d.pairs as i64))
+    } else {
+        "unpaired".to_string()
+    };
+    let verdict = if d.significant {
+        "significant"
+    } else {
+        "n.s."
+    };
+    let unit = if figure == Figure::TractiveEfficiency {
+        " pts"
+    } else {
+        ""
+    };
+    let resolve = match (d.significant, d.replicates_to_resolve) {
+        (true, _) => "–".to_string(),
+        (false, Some(k)) => k.to_string(),
+        (false, None) if d.mean == 0.0 => "none (no difference)".to_string(),
+        (false, None) => "&gt; 1000".to_string(),
+    };
+    format!(
+        "<td class=\"num {class}\">{}{unit} <small class=\"muted\">({test}; {verdict})</small></td>\
+         <td class=\"num\">{}</td><td class=\"num\">{resolve}</td>",
+        mean_ci(figure, d.mean, d.ci95),
+        p_text(d.p_holm)
+    )
+}
+
+/// The `<tr>` of one lug.
+fn row_html(c: &Computed, r: &ComparisonRow) -> String {
+    let rank_by = c.comparison.rank_by;
+    let mut s = String::from("<tr>");
+    let rank = r.rank.map_or("–".to_string(), |k| k.to_string());
+    let _ = write!(
+        s,
+        "<td class=\"num\">{rank}</td><td class=\"group\">{}</td>\
+         <th scope=\"row\" class=\"lug\"><img class=\"section\" src=\"/api/lugs/{}/preview.svg\" \
+         width=\"72\" alt=\"\"> {}</th><td class=\"num\">{}",
+        escape(&r.group),
+        c.lug_id(&r.lug),
+        escape(&r.lug),
+        r.replicates
+    );
+    for (n, what) in [(r.not_held, "not held"), (r.not_finite, "not finite")] {
+        if n > 0 {
+            let _ = write!(s, " <small class=\"muted\">(+{n} {what})</small>");
+        }
+    }
+    s.push_str("</td>");
+    for f in Figure::ALL {
+        let (mean, ci) = figure_of(r, f);
+        let letters = r.groups.get(&f).map(String::as_str).unwrap_or("");
+        let _ = write!(
+            s,
+            "<td class=\"num\">{} <span class=\"group\">{}</span></td>",
+            mean_ci(f, mean, ci),
+            escape(letters)
+        );
+    }
+    s.push_str(&difference_cells(rank_by, r.difference_from_best.as_ref()));
+    s.push_str("<td>");
+    for flag in &r.flags {
+        let note = flag_note(flag).unwrap_or("");
+        let _ = write!(
+            s,
+            "<span class=\"flag\" title=\"{}\">{}</span> ",
+            escape(note),
+            escape(flag)
+        );
+    }
+    s.push_str("</td></tr>");
+    s
+}
+
+/// The condition: what sets it apart, its facts, what was left out, the links.
+fn condition_html(s: &mut String, c: &Computed) {
+    let info = &c.condition;
+    let _ = write!(
+        s,
+        "<section class=\"panel condition\"><h2>{}</h2><dl class=\"facts\">\
+         <dt>preset</dt><dd>{}</dd><dt>mode</dt><dd>{}</dd>\
+         <dt>vertical load</dt><dd class=\"num\">{} N</dd>",
+        escape(&info.description),
+        escape(&info.preset),
+        escape(&info.mode),
+        info.vertical_load_n
+    );
+    if let Some(pull) = info.pull_n {
+        let _ = write!(s, "<dt>pull</dt><dd class=\"num\">{pull} N</dd>");
+    }
+    if let Some(slip) = info.slip {
+        let _ = write!(s, "<dt>slip</dt><dd class=\"num\">{slip}</dd>");
+    }
+    let _ = write!(
+        s,
+        "<dt>lugs</dt><dd class=\"num\">{}</dd><dt>done jobs</dt><dd class=\"num\">{}</dd>\
+         <dt>key</dt><dd><code>{}</code></dd></dl>",
+        info.lugs,
+        info.jobs,
+        escape(&info.key)
+    );
+    if c.left_out > 0 {
+        let _ = write!(
+            s,
+            "<p class=\"left-out flag-line\">{} done job{} left out: {} not all finite (a run \
+             too short or unstable for a steady part).</p>",
+            c.left_out,
+            plural(c.left_out),
+            if c.left_out == 1 {
+                "its figures are"
+            } else {
+                "their figures are"
+            }
+        );
+    }
+    let key = escape(&info.key);
+    let rank_by = c.comparison.rank_by.key();
+    let _ = write!(
+        s,
+        "<ul class=\"downloads\"><li><a href=\"/api/comparison?condition={key}&amp;rank_by={rank_by}&amp;format=csv\">comparison.csv</a></li>\
+         <li><a href=\"/api/comparison?condition={key}&amp;rank_by={rank_by}\">JSON (every pair)</a></li>\
+         <li><a href=\"/api/comparison/plot.svg?condition={key}&amp;rank_by={rank_by}\">chart (SVG)</a></li>\
+         <li><a href=\"/api/comparison?format=html\">all conditions</a></li></ul>\
+         <p class=\"rank-by\">Rank by:"
+    );
+    for f in Figure::ALL {
+        if f == c.comparison.rank_by {
+            let _ = write!(s, " <strong>{}</strong>", figure_name(f));
+        } else {
+            let _ = write!(
+                s,
+                " <a href=\"/api/comparison?condition={key}&amp;rank_by={}&amp;format=html\">{}</a>",
+                f.key(),
+                figure_name(f)
+            );
+        }
+    }
+    s.push_str("</p></section>");
+}
+
+/// The page of one condition's comparison.
+pub fn page(c: &Computed) -> String {
+    let cmp = &c.comparison;
+    let mut s = head(&format!("lug comparison: {}", c.condition.description));
+    condition_html(&mut s, c);
+    let _ = write!(
+        s,
+        "<section class=\"panel\"><h2>Ranked by {}</h2>",
+        figure_name(cmp.rank_by)
+    );
+    if cmp.rows.is_empty() {
+        s.push_str(
+            "<p>No done job with finite figures under this condition yet: nothing to compare.</p>",
+        );
+    } else {
+        s.push_str(
+            "<div class=\"scroll\"><table class=\"figures\"><thead><tr><th>rank</th>\
+             <th>group</th><th>lug</th><th>n</th>",
+        );
+        for f in Figure::ALL {
+            let _ = write!(s, "<th>{}</th>", display(f).0);
+        }
+        let _ = write!(
+            s,
+            "<th>{} − best (95 % CI)</th><th>p (Holm)</th><th>replicates to resolve</th>\
+             <th>flags</th></tr></thead><tbody>",
+            display(cmp.rank_by).0
+        );
+        for r in &cmp.rows {
+            s.push_str(&row_html(c, r));
+        }
+        s.push_str("</tbody></table></div>");
+    }
+    let _ = write!(
+        s,
+        "<p class=\"muted\">Each figure: the mean over the lug's beds ± the half-width of its 95 % \
+         t interval (none for n &lt; 2), then its group letters: lugs sharing a letter cannot be \
+         told apart (t tests on the beds the lugs share — paired — else Welch's; Holm-adjusted, \
+         family-wise α = {} per figure). Rank: 1 + the lugs significantly better by {}. The \
+         difference from the best has its per-comparison 95 % interval; where it is not \
+         significant, <em>replicates to resolve</em> is the number of beds per lug that would \
+         detect it with 80 % power.</p>",
+        cmp.alpha,
+        figure_name(cmp.rank_by)
+    );
+    if let Some(p) = &cmp.pairing {
+        let _ = write!(
+            s,
+            "<p class=\"pairing\">Pairing: on common beds the scatter (sd) of a lug-to-lug \
+             difference is <strong>{:.2}</strong> of what independent beds would give (median \
+             over {} lug pairs × figures with ≥ 3 common beds).</p>",
+            p.median_sd_ratio, p.pairs
+        );
+    }
+    let mut flags: Vec<&str> = Vec::new();
+    for f in cmp.rows.iter().flat_map(|r| &r.flags) {
+        if !flags.contains(&f.as_str()) {
+            flags.push(f);
+        }
+    }
+    if !flags.is_empty() {
+        s.push_str("<dl class=\"flag-notes\">");
+        for f in flags {
+            let _ = write!(
+                s,
+                "<dt><span class=\"flag\">{}</span></dt><dd>{}</dd>",
+                escape(f),
+                escape(flag_note(f).unwrap_or("(no note)"))
+            );
+        }
+        s.push_str("</dl>");
+    }
+    s.push_str("</section>");
+    let _ = write!(
+        s,
+        "<section class=\"panel\"><h2>Forces with 95 % intervals</h2><figure class=\"chart\">{}\
+         </figure></section>",
+        c.chart()
+    );
+    s.push_str(FOOT);
+    s
+}
