@@ -303,10 +303,14 @@ each_backend!(
         // the filters match exactly one condition: its table
         let rows = v["rows"].as_array().unwrap();
         assert_eq!(rows.len(), 2);
-        assert!(rows[0]["tractive_efficiency"].as_f64() >= rows[1]["tractive_efficiency"].as_f64());
+        assert!(
+            rows[0]["tractive_efficiency_mean"].as_f64()
+                >= rows[1]["tractive_efficiency_mean"].as_f64()
+        );
+        // one bed each: best first, but no interval and no rank (n < 2)
         assert_eq!(
-            (rows[0]["rank"].as_i64(), rows[1]["rank"].as_i64()),
-            (Some(1), Some(2))
+            (rows[0]["rank"].is_null(), rows[0]["thrust_n_ci95"].is_null()),
+            (true, true)
         );
         let lugs: Vec<&str> = rows.iter().map(|r| r["lug"].as_str().unwrap()).collect();
         assert!(lugs.contains(&"type-1") && lugs.contains(&"type-3"));
@@ -315,7 +319,7 @@ each_backend!(
             .await;
         assert_eq!(s, StatusCode::OK);
         assert_eq!(csv.lines().count(), 3);
-        assert!(csv.starts_with("rank,lug_id,lug,job_id,thrust_n"));
+        assert!(csv.starts_with(lugdem::compare::CSV_HEADER));
         let (s, _, html) = t
             .call("GET", "/api/comparison?pull_n=5&format=html", None)
             .await;
@@ -735,13 +739,13 @@ each_backend!(
 
         let (st, v, text) = t.call("GET", &format!("/api/comparison?job_id={nan}"), None).await;
         assert_eq!(st, StatusCode::OK, "{text}");
-        let ranked: Vec<(i64, i64)> = v["rows"]
+        let ranked: Vec<Value> = v["rows"]
             .as_array()
             .unwrap()
             .iter()
-            .map(|r| (r["rank"].as_i64().unwrap(), r["job_id"].as_i64().unwrap()))
+            .map(|r| r["job_ids"].clone())
             .collect();
-        assert_eq!(ranked, [(1, good_3), (2, good_1)], "{text}");
+        assert_eq!(ranked, [json!([good_3]), json!([good_1])], "{text}");
         assert_eq!(v["left_out"], 1, "{text}");
         let key = lugdem::wheel::condition::condition_key(&s);
         assert_eq!(v["condition"]["key"], key.as_str());
@@ -756,7 +760,7 @@ each_backend!(
             .await;
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines.len(), 3, "{csv}");
-        assert!(lines[1].starts_with("1,3,type-3,") && lines[1].ends_with(&key), "{csv}");
+        assert!(lines[1].starts_with("type-3,40,5,1,"), "{csv}");
         let (_, _, html) = t
             .call("GET", &format!("/api/comparison?condition={key}&format=html"), None)
             .await;
@@ -912,15 +916,20 @@ each_backend!(
                 None,
             )
             .await;
-        let jobs: Vec<(i64, i64)> = v["rows"]
+        let jobs: Vec<(i64, Value)> = v["rows"]
             .as_array()
             .unwrap_or_else(|| panic!("{text}"))
             .iter()
-            .map(|r| (r["lug_id"].as_i64().unwrap(), r["job_id"].as_i64().unwrap()))
+            .map(|r| (r["lug_id"].as_i64().unwrap(), r["job_ids"].clone()))
             .collect();
         let mut by_lug = jobs.clone();
-        by_lug.sort();
-        assert_eq!(by_lug, [(1, ids[2]), (2, ids[3])], "{text}");
+        by_lug.sort_by_key(|j| j.0);
+        // lug 1 by its three beds, lug 2 by its one
+        assert_eq!(
+            by_lug,
+            [(1, json!(ids[..3])), (2, json!([ids[3]]))],
+            "{text}"
+        );
     }
 );
 /// Issue 11, parts 6–8 and 10's lists: objects only and unknown keys refused at any depth, the
@@ -1632,11 +1641,335 @@ mod replicates {
                     operations += 1;
                 }
             }
-            assert_eq!(operations, 20, "every route of the API");
+            assert_eq!(operations, 21, "every route of the API");
             assert!(
                 doc["paths"]["/api/sweeps"]["get"].is_object(),
                 "the sweeps' list"
             );
+        }
+    );
+}
+
+/// Issue 12 item 3: `GET /api/comparison` of one condition over replicate beds — means, 95 %
+/// intervals, groups, ranks, the exact CSV, the page and the chart — on replicates stored
+/// directly through the store with figures chosen so the answer is known.
+mod replicate_comparison {
+    use axum::body::Body;
+    use axum::http::{HeaderMap, Request};
+    use http_body_util::BodyExt;
+    use lugdem::api::app;
+    use lugdem::wheel::spec::{LugSpec, Scenario};
+    use tower::ServiceExt;
+
+    use super::*;
+    use crate::helpers::TestApp;
+
+    /// (status, headers, body text) of a GET through the router.
+    async fn get(t: &TestApp, uri: &str) -> (StatusCode, HeaderMap, String) {
+        let req = Request::get(uri).body(Body::empty()).unwrap();
+        let resp = app(t.state.clone()).oneshot(req).await.unwrap();
+        let (parts, body) = resp.into_parts();
+        let bytes = body.collect().await.unwrap().to_bytes();
+        (
+            parts.status,
+            parts.headers,
+            String::from_utf8(bytes.to_vec()).unwrap(),
+        )
+    }
+
+    /// A done job of lug `lug_id` (its section `lug` in the scenario) on the bed of `seed`, stored
+    /// through the store as a worker writes it, with thrust `t_n` and rolling resistance `r_n`
+    /// (so F = T − R and F/T follow), and slip and sinkage.
+    async fn replicate(
+        t: &TestApp,
+        base: &Scenario,
+        (lug_id, lug): (i64, &LugSpec),
+        seed: u64,
+        [t_n, r_n, slip, sinkage_m]: [f64; 4],
+    ) -> i64 {
+        use lugdem::store::{jobs, lease::LeaseTerms};
+        let store = &t.state.store;
+        let scenario = base
+            .modified(|s| {
+                s.lug = lug.clone();
+                s.run.seed = seed;
+            })
+            .unwrap();
+        let text =
+            std::fs::read_to_string("tests/fixtures/golden/quick-standard.result.json").unwrap();
+        let mut result: Value = serde_json::from_str(&text).unwrap();
+        result["inputs"] = serde_json::to_value(&scenario).unwrap();
+        result["lug"]["thrust_n"] = t_n.into();
+        result["lug"]["rolling_resistance_n"] = r_n.into();
+        result["lug"]["tractive_force_n"] = (t_n - r_n).into();
+        result["lug"]["tractive_efficiency"] = ((t_n - r_n) / t_n).into();
+        result["slip"] = slip.into();
+        result["sinkage_m"] = sinkage_m.into();
+        let (job, created) = jobs::submit(store, &scenario, lug_id).await.unwrap();
+        assert!(created, "a new spec");
+        let terms = LeaseTerms::new("test", std::time::Duration::from_secs(60));
+        let claim = jobs::claim_next(store, &terms).await.unwrap().unwrap();
+        assert_eq!(claim.job.id, job.id);
+        assert!(
+            jobs::finish(store, job.id, claim.attempt, &result.to_string(), "angle_deg\n")
+                .await
+                .unwrap()
+        );
+        job.id
+    }
+
+    /// The bed seeds and each bed's effect on thrust, shared by every lug on it.
+    const SEEDS: [u64; 4] = [11, 12, 13, 14];
+    const BED_N: [f64; 4] = [0.0, 0.4, -0.3, 0.2];
+    /// Each lug's own scatter of thrust on the four beds.
+    const OWN_A: [f64; 4] = [0.02, -0.01, 0.0, 0.01];
+    const OWN_B: [f64; 4] = [-0.01, 0.02, 0.01, -0.02];
+    const OWN_C: [f64; 4] = [0.0, 0.01, -0.01, 0.0];
+    /// A lug name that is markup.
+    const MARKUP: &str = "<b>x</b>";
+
+    /// Thrust of a lug of level `level` on bed k.
+    fn thrust(level: f64, own: [f64; 4], k: usize) -> f64 {
+        level + BED_N[k] + own[k]
+    }
+
+    struct Stored {
+        t: TestApp,
+        key: String,
+        /// The jobs of type-1, type-2 and the markup lug, by bed.
+        jobs: [Vec<i64>; 3],
+        /// The older job of type-1 on bed 11, superseded.
+        superseded: i64,
+    }
+
+    /// Three lugs on four beds: type-1 and type-2 alike (their difference within their scatter),
+    /// the markup-named lug 2 N (about 10 of type-1's sd) weaker in thrust and 11 points lower in
+    /// F/T; type-1's bed 11 stored twice, the first time with absurd figures.
+    async fn three_lugs_on_four_beds(url: &str) -> Stored {
+        let t = spawn_app(url, 100).await;
+        let body = serde_json::to_string(
+            &json!({"name": MARKUP, "vertices_m": [[-0.005, 0], [0.005, 0], [0, 0.01]]}),
+        )
+        .unwrap();
+        let (s, v, text) = t.call("POST", "/api/lugs", Some(&body)).await;
+        assert_eq!(s, StatusCode::CREATED, "{text}");
+        let markup_id = v["id"].as_i64().unwrap();
+        let markup = LugSpec::Polygon {
+            name: MARKUP.into(),
+            vertices_m: vec![[-0.005, 0.0], [0.005, 0.0], [0.0, 0.01]],
+        };
+        let type_1 = LugSpec::Builtin("type-1".into());
+        let type_2 = LugSpec::Builtin("type-2".into());
+        let base = quick_standard(|s| s.wheel.pull_n = 4.0);
+        // type-1 on bed 11 once before, as its polygon (a spec of its own, the same lug and bed)
+        let type_1_polygon = LugSpec::Polygon {
+            name: "type-1".into(),
+            vertices_m: vec![[-0.004, 0.0], [0.004, 0.0], [0.0, 0.02]],
+        };
+        let superseded = replicate(&t, &base, (1, &type_1_polygon), 11, [50.0, 0.1, 0.9, 0.1]).await;
+        let mut jobs: [Vec<i64>; 3] = Default::default();
+        for (k, &seed) in SEEDS.iter().enumerate() {
+            let r = 2.0 + 0.2 * BED_N[k];
+            jobs[0].push(
+                replicate(&t, &base, (1, &type_1), seed, [thrust(10.0, OWN_A, k), r, 0.1, 0.004])
+                    .await,
+            );
+            jobs[1].push(
+                replicate(&t, &base, (2, &type_2), seed, [thrust(10.0, OWN_B, k), r, 0.1, 0.004])
+                    .await,
+            );
+            jobs[2].push(
+                replicate(
+                    &t,
+                    &base,
+                    (markup_id, &markup),
+                    seed,
+                    [thrust(8.0, OWN_C, k), r + 0.5, 0.12, 0.006],
+                )
+                .await,
+            );
+        }
+        let key = lugdem::wheel::condition::condition_key(&base);
+        Stored {
+            t,
+            key,
+            jobs,
+            superseded,
+        }
+    }
+
+    fn row<'a>(v: &'a Value, lug: &str) -> &'a Value {
+        v["rows"]
+            .as_array()
+            .unwrap_or_else(|| panic!("no rows: {v}"))
+            .iter()
+            .find(|r| r["lug"] == lug)
+            .unwrap_or_else(|| panic!("no row of {lug}: {v}"))
+    }
+
+    fn mean_sd(x: &[f64]) -> (f64, f64) {
+        let n = x.len() as f64;
+        let m = x.iter().sum::<f64>() / n;
+        let var = x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (n - 1.0);
+        (m, var.sqrt())
+    }
+
+    /// t_{0.975, 3}, the 97.5 % quantile of Student's t with 3 degrees of freedom.
+    const T_975_3: f64 = 3.182446305284263;
+
+    each_backend!(
+        a_condition_of_3_lugs_on_4_beds_has_its_means_intervals_groups_and_ranks,
+        |url| async move {
+            let st = three_lugs_on_four_beds(url).await;
+            let (s, _, text) = get(&st.t, &format!("/api/comparison?condition={}", st.key)).await;
+            assert_eq!(s, StatusCode::OK, "{text}");
+            let v: Value = serde_json::from_str(&text).unwrap();
+            assert_eq!((v["rank_by"].as_str(), v["alpha"].as_f64()), (Some("tractive_efficiency"), Some(0.05)));
+            assert_eq!(v["condition"]["key"], st.key.as_str());
+            assert_eq!(v["rows"].as_array().map(Vec::len), Some(3), "{text}");
+
+            // type-1: the mean and the t interval of its four beds, the superseded job not among them
+            let a = row(&v, "type-1");
+            let thrusts: Vec<f64> = (0..4).map(|k| thrust(10.0, OWN_A, k)).collect();
+            let (m, sd) = mean_sd(&thrusts);
+            assert!((a["thrust_n_mean"].as_f64().unwrap() - m).abs() < 1e-12, "{a}");
+            let ci = a["thrust_n_ci95"].as_f64().unwrap();
+            assert!((ci - T_975_3 * sd / 2.0).abs() < 1e-9, "{ci} vs {}", T_975_3 * sd / 2.0);
+            assert_eq!(a["replicates"], 4);
+            assert_eq!(a["lug_id"], 1);
+            assert_eq!(a["job_ids"], json!(st.jobs[0]), "the latest job of each bed");
+            assert!(!a["job_ids"].as_array().unwrap().contains(&json!(st.superseded)));
+            assert_eq!(a["bed_seeds"], json!(SEEDS));
+
+            // type-1 and type-2 cannot be told apart; the markup lug is its own group, ranked 3rd
+            let b = row(&v, "type-2");
+            let c = row(&v, MARKUP);
+            let groups = |r: &Value| (r["group"].as_str().unwrap().to_string(), r["rank"].as_i64());
+            assert_eq!(groups(a), ("a".into(), Some(1)), "{text}");
+            assert_eq!(groups(b), ("a".into(), Some(1)), "{text}");
+            assert_eq!(groups(c), ("b".into(), Some(3)), "{text}");
+            assert_eq!(v["rows"][2]["lug"], MARKUP, "worst last");
+            for f in ["thrust_n", "tractive_force_n", "tractive_efficiency"] {
+                assert_eq!(c["groups"][f], "b", "{f}: {c}");
+                assert_eq!(a["groups"][f], "a", "{f}: {a}");
+            }
+            let d = &c["difference_from_best"];
+            assert_eq!((d["significant"].as_bool(), d["paired"].as_bool(), d["pairs"].as_i64()), (Some(true), Some(true), Some(4)), "{d}");
+            assert!(d["mean"].as_f64().unwrap() < -0.1 && d["replicates_to_resolve"].is_null(), "{d}");
+            // the one of the alike pair that is not the best: not significant
+            let second = &v["rows"][1];
+            assert_eq!(second["difference_from_best"]["significant"], false, "{second}");
+            assert!(v["rows"][0]["difference_from_best"].is_null());
+            // pairing on the shared beds cancels the bed effect: far below 1
+            let gain = v["pairing"]["median_sd_ratio"].as_f64().unwrap();
+            assert!(gain < 0.5, "pairing gain {gain}");
+            // 3 lugs: 3 pairs × 6 figures
+            assert_eq!(v["pairs"].as_array().map(Vec::len), Some(18));
+            assert_eq!(v["left_out"], 0);
+
+            // ranked by thrust: the same groups, the order by thrust
+            let (s, _, text) = get(&st.t, &format!("/api/comparison?condition={}&rank_by=thrust_n", st.key)).await;
+            assert_eq!(s, StatusCode::OK, "{text}");
+            let v: Value = serde_json::from_str(&text).unwrap();
+            assert_eq!(v["rank_by"], "thrust_n");
+            assert_eq!((row(&v, MARKUP)["group"].as_str(), row(&v, MARKUP)["rank"].as_i64()), (Some("b"), Some(3)));
+            assert_eq!(row(&v, "type-2")["group"], "a");
+            assert_eq!(v["rows"][0]["difference_from_best"], Value::Null);
+        }
+    );
+
+    each_backend!(
+        the_comparison_csv_is_exactly_comparison_csv_and_names_its_condition_and_bad_rank_by_is_a_422,
+        |url| async move {
+            let st = three_lugs_on_four_beds(url).await;
+            let (s, h, csv) = get(&st.t, &format!("/api/comparison?condition={}&format=csv", st.key)).await;
+            assert_eq!(s, StatusCode::OK, "{csv}");
+            let lines: Vec<&str> = csv.lines().collect();
+            assert_eq!(
+                lines[0],
+                "lug,vertical_load_n,pull_n,replicates,thrust_n_mean,thrust_n_ci95,\
+                 rolling_resistance_n_mean,rolling_resistance_n_ci95,tractive_force_n_mean,\
+                 tractive_force_n_ci95,tractive_efficiency_mean,tractive_efficiency_ci95,slip_mean,\
+                 slip_ci95,sinkage_m_mean,sinkage_m_ci95,group"
+            );
+            assert_eq!(lines.len(), 4, "{csv}");
+            assert!(lines[3].starts_with("<b>x</b>,40,4,4,") && lines[3].ends_with(",b"), "{csv}");
+            assert_eq!(h["content-type"], "text/csv");
+            assert_eq!(h["x-lugdem-condition"], st.key.as_str());
+            assert_eq!(h["x-lugdem-left-out"], "0");
+            // by Accept too
+            let req = Request::get(format!("/api/comparison?condition={}", st.key))
+                .header("accept", "text/csv")
+                .body(Body::empty())
+                .unwrap();
+            let resp = app(st.t.state.clone()).oneshot(req).await.unwrap();
+            let bytes = resp.into_body().collect().await.unwrap().to_bytes();
+            assert_eq!(String::from_utf8(bytes.to_vec()).unwrap(), csv);
+
+            for uri in [
+                format!("/api/comparison?condition={}&rank_by=bogus", st.key),
+                "/api/comparison?rank_by=bogus".to_string(),
+                format!("/api/comparison/plot.svg?condition={}&rank_by=bogus", st.key),
+            ] {
+                let (s, _, text) = get(&st.t, &uri).await;
+                assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY, "{uri}: {text}");
+                let v: Value = serde_json::from_str(&text).unwrap();
+                assert_eq!(v["error"]["field"], "rank_by", "{uri}: {text}");
+                let message = v["error"]["message"].as_str().unwrap();
+                for name in ["thrust_n", "rolling_resistance_n", "tractive_force_n", "tractive_efficiency", "slip", "sinkage_m"] {
+                    assert!(message.contains(name), "{message}");
+                }
+            }
+        }
+    );
+
+    each_backend!(
+        the_chart_is_svg_naming_the_lugs_and_the_page_has_the_table_and_escapes_a_markup_name,
+        |url| async move {
+            let st = three_lugs_on_four_beds(url).await;
+            let (s, h, svg) = get(&st.t, &format!("/api/comparison/plot.svg?condition={}", st.key)).await;
+            assert_eq!(s, StatusCode::OK, "{svg}");
+            assert_eq!(h["content-type"], "image/svg+xml");
+            assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+            for lug in ["type-1 [a] n=4", "type-2 [a] n=4", "&lt;b&gt;x&lt;/b&gt; [b] n=4"] {
+                assert!(svg.contains(lug), "{lug}");
+            }
+            assert!(!svg.contains(MARKUP));
+            // by job and by filters matching one condition, as the JSON answer
+            let (s, _, by_job) = get(&st.t, &format!("/api/comparison/plot.svg?job_id={}", st.jobs[1][0])).await;
+            assert_eq!((s, by_job.len()), (StatusCode::OK, svg.len()));
+            let (s, _, _) = get(&st.t, "/api/comparison/plot.svg?preset=quick-standard&pull_n=4").await;
+            assert_eq!(s, StatusCode::OK);
+            // no single condition: no chart, the JSON error
+            for (uri, status, field) in [
+                ("/api/comparison/plot.svg", StatusCode::UNPROCESSABLE_ENTITY, Some("condition")),
+                ("/api/comparison/plot.svg?pull_n=99", StatusCode::NOT_FOUND, None),
+                ("/api/comparison/plot.svg?job_id=999", StatusCode::NOT_FOUND, None),
+                ("/api/comparison/plot.svg?condition=abc", StatusCode::UNPROCESSABLE_ENTITY, Some("condition")),
+                ("/api/comparison/plot.svg?format=png", StatusCode::UNPROCESSABLE_ENTITY, Some("format")),
+            ] {
+                let (s, _, text) = get(&st.t, uri).await;
+                assert_eq!(s, status, "{uri}: {text}");
+                let v: Value = serde_json::from_str(&text).unwrap_or_else(|_| panic!("{uri}: {text}"));
+                assert!(v["error"]["code"].is_string(), "{uri}: {text}");
+                if let Some(f) = field {
+                    assert_eq!(v["error"]["field"], f, "{uri}: {text}");
+                }
+            }
+
+            let (s, h, html) = get(&st.t, &format!("/api/comparison?condition={}&format=html", st.key)).await;
+            assert_eq!(s, StatusCode::OK);
+            assert_eq!(h["content-type"], "text/html; charset=utf-8");
+            assert!(html.contains("<link rel=\"stylesheet\" href=\"/static/style.css\">"));
+            assert!(html.contains("<table class=\"figures\">"), "{html}");
+            assert_eq!(html.matches("<tr><td class=\"num\">").count(), 3, "a row per lug");
+            assert!(html.contains("&lt;b&gt;x&lt;/b&gt;"), "the name, escaped");
+            assert!(!html.contains(MARKUP), "never the name as markup");
+            assert!(html.contains("<span class=\"ci\">± "), "intervals");
+            assert!(html.contains("<td class=\"group\">b</td>"), "the markup lug's group");
+            assert!(html.contains("Condition: quick-standard, pull mode, 40 N load, 4 N pull"), "{html}");
+            assert!(html.contains("<svg"), "the chart inline");
+            assert!(html.contains("Pairing: on common beds"), "the pairing gain");
         }
     );
 }

@@ -143,7 +143,7 @@ fn condition_html(s: &mut String, c: &Computed) {
     let info = &c.condition;
     let _ = write!(
         s,
-        "<section class=\"panel condition\"><h2>{}</h2><dl class=\"facts\">\
+        "<section class=\"panel condition\"><h2>Condition: {}</h2><dl class=\"facts\">\
          <dt>preset</dt><dd>{}</dd><dt>mode</dt><dd>{}</dd>\
          <dt>vertical load</dt><dd class=\"num\">{} N</dd>",
         escape(&info.description),

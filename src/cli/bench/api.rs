@@ -4,11 +4,16 @@
 //!
 //! The store is filled first, directly through it (submit, claim, finish: the rows a worker would
 //! write), with results of the four built-in lugs under [`PULLS_N`]`.len()` conditions (quick-linear
-//! at four pulls), many seeds each, one in [`NON_FINITE_EVERY`] with a null slip (left out by the
-//! comparison). Then two real jobs are queued and, while they run, [`CLIENTS`] clients read the
-//! comparison (in turn: the list of conditions, each condition's table by key, a table by filters)
-//! and one more probes `/healthz` every 2 ms. Every request opens its own connection, as a
-//! script's one-off call does. Bounded: `requests` comparison requests in all, or 60 s.
+//! at four pulls), on about 62 replicate beds each: replicate k of every lug and pull on the bed of
+//! seed `1_000_000 + k`, as a sweep pairs them, its figures a lug's level plus a bed effect shared
+//! by every lug on that bed plus a small scatter of their own; one result in [`NON_FINITE_EVERY`]
+//! has a null slip (left out by the comparison). So each table the clients read is the full
+//! statistics of 4 lugs × ~62 beds: means, intervals, 36 paired tests, letters, the pairing gain.
+//! Then two real jobs are queued and, while they run, [`CLIENTS`] clients read the comparison (in
+//! turn: the list of conditions, each condition's comparison by key, one by filters, one ranked by
+//! thrust, one as CSV) and one more probes `/healthz` every 2 ms. Every request opens its own
+//! connection, as a script's one-off call does. Bounded: `requests` comparison requests in all, or
+//! 60 s.
 
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
@@ -135,8 +140,10 @@ async fn fill(store: &Store) -> Result<()> {
     for i in 0..STORED {
         let pull = PULLS_N[i % PULLS_N.len()];
         let lug = 1 + (i / PULLS_N.len()) % 4;
-        // seeds far from the presets' own, so no stored job is the spec of a running one
-        let s = scenario(lug, pull, Some(1_000_000 + i as u64))?;
+        // replicate k of every lug and pull on one bed; seeds far from the presets' own, so no
+        // stored job is the spec of a running one
+        let k = i / (4 * PULLS_N.len());
+        let s = scenario(lug, pull, Some(1_000_000 + k as u64))?;
         let (job, _) = jobs::submit(store, &s, lug as i64).await?;
         let claim = jobs::claim_next(store, &terms)
             .await?
@@ -144,9 +151,16 @@ async fn fill(store: &Store) -> Result<()> {
             .ok_or_else(|| anyhow!("job {} was not the one claimed", job.id))?;
         let mut r = template.clone();
         r["inputs"] = serde_json::to_value(&s)?;
+        // the bed's effect, shared by every lug on it, and a lug's own scatter on it
+        let bed = ((k * 7919) % 13) as f64 / 13.0;
         let spread = (i % 17) as f64 / 17.0;
-        r["lug"]["thrust_n"] = (10.0 + lug as f64 + spread).into();
-        r["lug"]["tractive_efficiency"] = (0.5 + 0.1 * lug as f64 - 0.05 * spread).into();
+        let thrust = 10.0 + lug as f64 + bed + 0.3 * spread;
+        let rolling = 1.0 + 0.1 * lug as f64 + 0.5 * bed + 0.1 * spread;
+        r["lug"]["thrust_n"] = thrust.into();
+        r["lug"]["rolling_resistance_n"] = rolling.into();
+        r["lug"]["tractive_force_n"] = (thrust - rolling).into();
+        r["lug"]["tractive_efficiency"] = ((thrust - rolling) / thrust).into();
+        r["sinkage_m"] = (0.004 + 0.0002 * lug as f64 + 0.001 * bed).into();
         r["slip"] = if i % NON_FINITE_EVERY == 0 {
             Value::Null
         } else {
@@ -229,6 +243,14 @@ pub async fn api_load(requests: usize, cache_dir: std::path::PathBuf) -> Result<
         ));
     }
     paths.push("/api/comparison?preset=quick-linear&pull_n=10".into());
+    paths.push(format!(
+        "/api/comparison?condition={}&rank_by=thrust_n",
+        condition_key(&scenario(1, PULLS_N[1], None)?)
+    ));
+    paths.push(format!(
+        "/api/comparison?condition={}&format=csv",
+        condition_key(&scenario(1, PULLS_N[2], None)?)
+    ));
     let checked = paths.clone();
     let conditions = tokio::task::spawn_blocking(move || check_answers(addr, &checked)).await??;
 
@@ -307,18 +329,31 @@ pub async fn api_load(requests: usize, cache_dir: std::path::PathBuf) -> Result<
     })
 }
 
-/// Checks that every path answers what it should (the list, or a table with every lug ranked and
-/// the null results left out) before timing them; the number of conditions listed.
+/// Checks that every path answers what it should (the list; a comparison of the four lugs with
+/// every row's intervals, the paired pairs' gain and the null results left out; the CSV of four
+/// rows) before timing them; the number of conditions listed.
 fn check_answers(addr: SocketAddr, paths: &[String]) -> Result<usize> {
     let mut conditions = 0;
     for path in paths {
         let (code, body) = get(addr, path)?;
+        if path.contains("format=csv") {
+            if code != 200 || !body.starts_with(crate::compare::CSV_HEADER) || body.lines().count() != 5 {
+                return Err(anyhow!("GET {path} answered {code}: {body}"));
+            }
+            continue;
+        }
         let v: Value = serde_json::from_str(&body).with_context(|| format!("GET {path}"))?;
         match (code, v.get("conditions"), v.get("rows")) {
             (200, Some(list), None) => conditions = list.as_array().map_or(0, Vec::len),
             (200, None, Some(rows)) if rows.as_array().map_or(0, Vec::len) == 4 => {
                 if v["left_out"].as_i64().unwrap_or(0) == 0 {
                     return Err(anyhow!("GET {path}: the null results were not left out"));
+                }
+                let with_intervals = rows.as_array().into_iter().flatten().all(|r| {
+                    r["replicates"].as_u64() > Some(50) && r["thrust_n_ci95"].is_f64()
+                });
+                if !with_intervals || !v["pairing"]["median_sd_ratio"].is_f64() {
+                    return Err(anyhow!("GET {path}: not a comparison over paired beds: {body}"));
                 }
             }
             _ => return Err(anyhow!("GET {path} answered {code}: {body}")),
