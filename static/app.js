@@ -4,18 +4,24 @@
 // The lug rules:
 // * A built-in or stored lug is run by its id: running it again (at another load, another
 //   preset) never creates a lug and never asks for a name.
-// * A new lug is created only from the editor, by "Save lug" or "Save lug and run". POST /api/jobs
-//   takes a stored lug's id only (no inline lug) and there is no DELETE /api/lugs, so the job
-//   cannot be checked by the API before its lug exists. The form checks all it can first (the
-//   condition fields, the polygon by the server's rules, the name) and creates nothing when one
-//   fails. If the API then refuses the job, the saved lug stays selected in the picker as a
-//   stored lug, so that the corrected run uses it and no second copy is made.
+// * A new lug is created only from the editor, by "Save lug" or "Save lug and run". When the
+//   server takes the lug inline with its job (POST /api/jobs {"lug": {name, vertices_m}}, one
+//   transaction; detected by GET /api/presets answering, which came with it), "Save lug and run"
+//   sends it so: a refused job leaves no lug behind. With an older server (only `lug_id`), the
+//   form checks all it can first (the condition fields, the polygon by the server's rules, the
+//   name), saves the lug, then queues the job; if the API refuses the job, the saved lug stays
+//   selected as a stored lug, so that the corrected run uses it and no second copy is made.
+//
+// Two modes: one lug at one pull (a job), or a comparison of several ticked lugs at a list of
+// pulls on replicate beds (a sweep, see compare.js). Run is disabled while either runs.
 "use strict";
 
 import { api, ApiError, duration, el } from "./api.js";
-import { clearApiErrors, condition, fieldsValid, initFields, setCondition, setFieldError, showApiError } from "./fields.js";
+import { clearApiErrors, condition, fieldsValid, initFields, setCondition, setFieldError, setMode, setSweepCondition, showApiError, sweepCondition } from "./fields.js";
 import { describe, showComparison, showJob } from "./results.js";
 import { initHistory, lugs, refreshHistory } from "./history.js";
+import { fillCompareLugs, followSweep, selectedLugIds, showSweep } from "./compare.js";
+import { colourOf } from "./curves.js";
 
 const $ = (id) => document.getElementById(id);
 const canvas = $("canvas");
@@ -26,7 +32,10 @@ const RIM_RADIUS_M = 0.21;
 let vertices = []; // [[x_m, y_m], ...], the editor's polygon
 let dragging = -1;
 let source = "builtin"; // "builtin" | "stored" | "draw"
+let mode = "single"; // "single" | "compare"
 let running = false;
+/** What the server offers beyond part 1's API (feature-detected at start). */
+const features = { inlineLug: false };
 
 const round = (v) => Math.round(v * 1e4) / 1e4;
 const toPx = ([x, y]) => [ORIGIN.x + x * SCALE, ORIGIN.y - y * SCALE];
@@ -84,8 +93,19 @@ function draw() {
     px === 0 ? ctx.moveTo(px, py) : ctx.lineTo(px, py);
   }
   ctx.stroke(); ctx.lineWidth = 1;
-  const poly = shownPolygon();
+  const poly = mode === "compare" ? [] : shownPolygon();
   ctx.font = "12px system-ui, sans-serif";
+  if (mode === "compare") {
+    // the ticked lugs overlaid, each in its colour on the comparison's charts
+    selectedLugIds().forEach((id, i) => {
+      const l = lugs.get(id);
+      if (!l) return;
+      ctx.strokeStyle = colourOf(i); ctx.lineWidth = 2; ctx.beginPath();
+      l.vertices_m.forEach((p, k) => { const [x, y] = toPx(p); k ? ctx.lineTo(x, y) : ctx.moveTo(x, y); });
+      ctx.closePath(); ctx.stroke(); ctx.lineWidth = 1;
+      ctx.fillStyle = colourOf(i); ctx.fillText(l.name, 8, 36 + 16 * i);
+    });
+  }
   if (poly.length > 0) {
     const bad = source === "draw" && validate(poly);
     ctx.fillStyle = bad ? "rgba(200,60,60,0.35)" : "rgba(37,99,235,0.55)";
@@ -200,12 +220,35 @@ $("edit-copy").addEventListener("click", () => {
 
 function updateRun() {
   const b = $("submit");
-  b.textContent = source === "draw" ? "Save lug and run" : "Run";
-  const lugOk = source === "draw" ? !validate(vertices) : Boolean($("lug-select").value);
+  let lugOk;
+  if (mode === "compare") {
+    b.textContent = "Run comparison";
+    const n = selectedLugIds().length;
+    lugOk = n >= 2;
+    setFieldError("compare-lugs", n >= 2 ? "" : "Tick at least two lugs to compare.");
+  } else {
+    b.textContent = source === "draw" ? "Save lug and run" : "Run";
+    lugOk = source === "draw" ? !validate(vertices) : Boolean($("lug-select").value);
+  }
   b.disabled = running || !lugOk || !fieldsValid();
   $("save-lug").disabled = running || Boolean(validate(vertices));
   $("cancel").hidden = !running;
+  $("cancel").textContent = mode === "compare" ? "Cancel comparison" : "Cancel job";
 }
+
+function setRunMode(m) {
+  mode = m;
+  document.querySelectorAll("input[name=mode]").forEach((r) => { r.checked = r.value === m; });
+  $("compare-source").hidden = m !== "compare";
+  $("lug-source").hidden = m === "compare";
+  setMode(m);
+  if (m === "compare") canvas.classList.remove("editing");
+  else setSource(source);
+  $("canvas-hint").textContent = m === "compare" ? "The ticked sections overlaid, in their colours on the comparison's charts." : $("canvas-hint").textContent;
+  draw();
+  updateRun();
+}
+document.querySelectorAll("input[name=mode]").forEach((r) => r.addEventListener("change", () => setRunMode(r.value)));
 
 function generalError(text) { $("error").textContent = text; }
 
@@ -230,6 +273,7 @@ async function saveLug() {
 let currentJob = null;
 
 async function run() {
+  if (mode === "compare") return runComparison();
   clearApiErrors();
   generalError("");
   const cond = condition();
@@ -239,14 +283,25 @@ async function run() {
   updateRun();
   let savedNow = null;
   try {
-    if (source === "draw") {
+    const inline = source === "draw" && features.inlineLug;
+    if (source === "draw" && !inline) {
       savedNow = await saveLug();
       if (!savedNow) return;
     }
-    const lugId = Number($("lug-select").value);
+    let lugPart;
+    if (inline) {
+      const msg = validate(vertices);
+      const name = $("name").value.trim();
+      if (msg) { setFieldError("vertices", msg); status.textContent = "refused"; return; }
+      if (!name) { setFieldError("name", "Name the new lug."); status.textContent = "refused"; return; }
+      lugPart = { lug: { name, vertices_m: vertices } };
+    } else {
+      lugPart = { lug_id: Number($("lug-select").value) };
+    }
     let job;
     try {
-      const r = await api("POST", "/api/jobs", { lug_id: lugId, ...cond });
+      const r = await api("POST", "/api/jobs", { ...lugPart, ...cond });
+      if (inline) { await refreshHistory(); selectLug(r.data.lug_id); }
       job = r.data;
       if (r.status === 200) status.textContent = `the same run exists: job ${job.id}`;
     } catch (e) {
@@ -314,16 +369,82 @@ $("save-lug").addEventListener("click", async () => {
   try { await saveLug(); } finally { running = false; updateRun(); }
 });
 $("cancel").addEventListener("click", async () => {
+  if (currentSweep !== null) {
+    // no sweep-level cancel in the API: each of its jobs still queued or running
+    const { data } = await api("GET", `/api/sweeps/${currentSweep}`);
+    for (const j of data.jobs.filter((x) => x.status === "queued" || x.status === "running")) {
+      try { await api("DELETE", `/api/jobs/${j.id}`); } catch (e) { generalError(e.message); }
+    }
+    return;
+  }
   if (currentJob === null) return;
   try { await api("DELETE", `/api/jobs/${currentJob}`); } catch (e) { generalError(e.message); }
 });
 
+// ---- a comparison ----
+
+let currentSweep = null;
+
+function showSweepProgress(view, text) {
+  $("progress").value = view.progress;
+  $("status").textContent = view.counts.queued + view.counts.running > 0 ? `comparison ${view.id} running` : `comparison ${view.id}`;
+  const c = $("sweep-counts");
+  c.hidden = false;
+  c.textContent = text;
+}
+
+/** Follows sweep `id` to its end and shows its comparison. */
+async function watchSweep(id) {
+  currentSweep = id;
+  const names = new Map([...lugs.values()].map((l) => [l.id, l.name]));
+  const view = await followSweep(id, showSweepProgress);
+  await refreshHistory();
+  $("status").textContent = "reading the comparison";
+  await showSweep(view, names);
+  const c = view.counts;
+  if (c.failed + c.cancelled > 0) generalError(`${c.failed} run${c.failed === 1 ? "" : "s"} failed, ${c.cancelled} cancelled: the comparison uses the runs that are done.`);
+  $("status").textContent = "done";
+}
+
+async function runComparison() {
+  clearApiErrors();
+  generalError("");
+  const cond = sweepCondition();
+  const lugIds = selectedLugIds();
+  if (!cond || lugIds.length < 2) return;
+  running = true;
+  updateRun();
+  try {
+    let created;
+    try {
+      created = (await api("POST", "/api/sweeps", { lug_ids: lugIds, ...cond })).data;
+    } catch (e) {
+      if (!(e instanceof ApiError) || !showApiError(e)) generalError(e.message);
+      $("status").textContent = "refused";
+      return;
+    }
+    await refreshHistory();
+    await watchSweep(created.id);
+  } catch (e) {
+    generalError(e.message);
+    $("status").textContent = "failed";
+  } finally {
+    running = false;
+    currentSweep = null;
+    updateRun();
+  }
+}
+
 // ---- reopening from the history ----
 
 initHistory(
-  (l) => { selectLug(l.id); },
+  (l) => { setRunMode("single"); selectLug(l.id); },
   async (id) => {
     if (running) return;
+    setRunMode("single");
+    document.querySelector(".workbench").classList.remove("comparing");
+    $("sweep-results").hidden = true;
+    $("sweep-counts").hidden = true;
     generalError("");
     const j = (await api("GET", `/api/jobs/${id}`)).data;
     selectLug(j.lug_id);
@@ -338,9 +459,34 @@ initHistory(
       if (j.error) generalError(j.error);
     }
   },
+  async (summary) => {
+    if (running) return;
+    generalError("");
+    setRunMode("compare");
+    fillCompareLugs(lugs, summary.lug_ids, () => { draw(); updateRun(); });
+    running = true;
+    updateRun();
+    try {
+      // the load and duration are in its jobs' scenarios, not in the summary
+      const first = (await api("GET", `/api/sweeps/${summary.id}`)).data.jobs[0];
+      const scenario = first ? (await api("GET", `/api/jobs/${first.id}`)).data.scenario : null;
+      setSweepCondition(summary, scenario);
+      draw();
+      await watchSweep(summary.id);
+      $("status").title = `reopened: comparison ${summary.id}`;
+    } catch (e) {
+      generalError(e.message);
+    } finally {
+      running = false;
+      currentSweep = null;
+      updateRun();
+    }
+  },
+  (all) => fillCompareLugs(all, undefined, () => { draw(); updateRun(); }),
 );
 
 async function start() {
+  features.inlineLug = (await fetch("/api/presets")).ok;
   await initFields(updateRun);
   await refreshHistory();
   setSource("builtin");

@@ -1,17 +1,34 @@
-// The history panel: the stored lugs (built-in first) and the jobs, newest first, to reopen.
-// Reopening a lug selects it in the picker; reopening a job shows its results and puts its lug and
-// condition back in the form, so that a second run at another load is one edit away.
+// The history panel: the stored lugs (built-in first), the jobs and the comparisons (sweeps,
+// GET /api/sweeps), newest first, to reopen. Reopening a lug selects it in the picker; reopening a
+// job shows its results and puts its lug and condition back in the form, so that a second run at
+// another load is one edit away; reopening a comparison ticks its lugs, puts its pulls and
+// replicates back, follows it if it still runs, and shows its comparison.
 "use strict";
 
 import { el, listAll, num } from "./api.js";
 
 /** The lugs by id, as last read. */
 export const lugs = new Map();
-let handlers = { lug: () => {}, job: () => {} };
+let handlers = { lug: () => {}, job: () => {}, sweep: () => {}, refreshed: () => {} };
 
-/** `onLug(lug)` and `onJob(id)` run when an entry is reopened. */
-export function initHistory(onLug, onJob) {
-  handlers = { lug: onLug, job: onJob };
+/** `onLug(lug)`, `onJob(id)` and `onSweep(summary)` run when an entry is reopened; `onRefresh(lugs)`
+ * after every refresh (the lists that show the lugs elsewhere follow it). */
+export function initHistory(onLug, onJob, onSweep, onRefresh = () => {}) {
+  handlers = { lug: onLug, job: onJob, sweep: onSweep, refreshed: onRefresh };
+}
+
+function sweepItem(s) {
+  const names = s.lug_ids.map((id) => (lugs.has(id) ? lugs.get(id).name : `lug ${id}`));
+  const c = s.counts || {};
+  const open = (c.queued || 0) + (c.running || 0);
+  const status = open > 0 ? "running" : c.failed > 0 ? "failed" : "done";
+  const b = el("button", { type: "button", class: "history-item", "data-sweep": String(s.id), title: `reopen comparison ${s.id}` },
+    el("span", { class: "tag num", text: `#${s.id}` }),
+    el("span", { class: "name", text: `${names.join(" vs ")} · ${s.preset}` }),
+    el("span", { class: "num", text: `${s.pulls_n.map((p) => num(p, 2)).join(", ")} N × ${s.replicates}` }),
+    el("span", { class: `status status-${status}`, text: `${c.done ?? 0}/${s.total}` }));
+  b.addEventListener("click", () => handlers.sweep(s));
+  return el("li", {}, b);
 }
 
 function lugItem(l) {
@@ -38,7 +55,8 @@ function jobItem(j) {
 
 /** Reads the lugs and jobs again and redraws both lists; returns the lugs. */
 export async function refreshHistory() {
-  const [lugList, jobList] = await Promise.all([listAll("/api/lugs"), listAll("/api/jobs")]);
+  const [lugList, jobList, sweepList] = await Promise.all([listAll("/api/lugs"), listAll("/api/jobs"),
+    listAll("/api/sweeps").catch(() => [])]);
   lugs.clear();
   for (const l of lugList) lugs.set(l.id, l);
   const lugUl = document.getElementById("history-lugs");
@@ -49,5 +67,10 @@ export async function refreshHistory() {
   jobUl.innerHTML = "";
   for (const j of [...jobList].reverse()) jobUl.append(jobItem(j));
   if (jobList.length === 0) jobUl.append(el("li", { class: "muted", text: "No jobs yet." }));
+  const sweepUl = document.getElementById("history-sweeps");
+  sweepUl.innerHTML = "";
+  for (const s of [...sweepList].reverse()) sweepUl.append(sweepItem(s));
+  if (sweepList.length === 0) sweepUl.append(el("li", { class: "muted", text: "No comparisons yet." }));
+  handlers.refreshed(lugs);
   return lugs;
 }

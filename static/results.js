@@ -25,10 +25,10 @@ export const PLOTS = [
   ["forces", "wheel forces"],
 ];
 
-const R_NEGATIVE =
+export const R_NEGATIVE =
   "R < 0: on the exit side the soil springs back and pushes the leaving lug forward, more than " +
   "it resists the lug on entry. That is physical at high slip; F = T − R then exceeds T.";
-const F_OVER_T =
+export const F_OVER_T =
   "F/T > 1 follows from R < 0: the soil gives back work stored on the entry side, so the ratio " +
   "is not an efficiency bounded by 100 % here.";
 
@@ -152,6 +152,8 @@ export function showJob(job, lugName) {
   box.append(el("h3", { text: "Downloads" }), downloads(job.id));
   $("results").hidden = false;
   $("no-results").hidden = true;
+  $("sweep-results").hidden = true;
+  document.querySelector(".workbench").classList.remove("comparing");
 }
 
 // ---- the comparison under the same condition ----

@@ -4,7 +4,8 @@
 //! The form is plain JavaScript modules: `app.js` (the entry, and the lug editor with its
 //! validation rules), `api.js` (requests and the API's error shape), `fields.js` (the preset and
 //! the numeric inputs), `results.js` (a job's figures, plots and downloads), `history.js` (the
-//! stored lugs and jobs to reopen).
+//! stored lugs, jobs and comparisons to reopen), `compare.js` (a comparison of several lugs: its
+//! sweep, progress and table), `curves.js` (the charts drawn in the page as SVG).
 //!
 //! `/static/presets.json` is the one generated file: every preset's scenario, from the same table
 //! the API runs (`crate::wheel::spec::all_presets`), so the form fills in a preset's own loads and
@@ -27,7 +28,7 @@ const JS: &str = "text/javascript; charset=utf-8";
 const CSS: &str = "text/css; charset=utf-8";
 
 /// Every file of `static/`: its path, content type and text.
-const FILES: [(&str, &str, &str); 8] = [
+const FILES: [(&str, &str, &str); 10] = [
     ("/", HTML, include_str!("../../static/index.html")),
     (
         "/static/index.html",
@@ -50,6 +51,16 @@ const FILES: [(&str, &str, &str); 8] = [
         "/static/history.js",
         JS,
         include_str!("../../static/history.js"),
+    ),
+    (
+        "/static/compare.js",
+        JS,
+        include_str!("../../static/compare.js"),
+    ),
+    (
+        "/static/curves.js",
+        JS,
+        include_str!("../../static/curves.js"),
     ),
     (
         "/static/style.css",
@@ -115,7 +126,14 @@ mod tests {
     fn every_module_the_entry_imports_is_served() {
         let app = FILES.iter().find(|f| f.0 == "/static/app.js").unwrap().2;
         let served: Vec<&str> = FILES.iter().map(|f| f.0).collect();
-        for js in ["api.js", "fields.js", "results.js", "history.js"] {
+        for js in [
+            "api.js",
+            "fields.js",
+            "results.js",
+            "history.js",
+            "compare.js",
+            "curves.js",
+        ] {
             assert!(app.contains(&format!("./{js}")), "app.js imports {js}");
             assert!(served.contains(&format!("/static/{js}").as_str()), "{js}");
         }

@@ -10,10 +10,17 @@ User stories, in order, on one `lugdem serve` of its own (in-memory database, fr
     the downloads are shown;
  5. reload the page and reopen that job from the history: the same figures;
  6. draw a lug, save it and run it; then run that stored lug again at another load: the second
-    run asks for no name and GET /api/lugs shows no new lug.
+    run asks for no name and GET /api/lugs shows no new lug;
+ 7. compare two built-in lugs (type-1, type-3) at one pull on two replicate beds: Run is disabled
+    with fewer than two lugs ticked and while the comparison runs, its progress counts are shown,
+    then the table with n = 2, intervals and group letters as the API gives them, the rank_by
+    selector, the bar chart, the pull–slip, sinkage–pull and lug-force curves (labels >= 12 px,
+    a legend naming both lugs) and the downloads (the CSV with the contract's columns);
+ 8. reload and reopen that comparison from the history: its lugs, pulls and replicates are back
+    in the form and the same table is shown.
 Screenshots go to tests/browser/screenshots/ (gitignored).
 
-    python3 tests/browser/form_test.py target/debug/lugdem
+    python3 tests/browser/form_test.py target/debug/lugdem [--only-compare]
 """
 import json
 import os
@@ -96,6 +103,58 @@ class Form:
         return {r.get_attribute("data-figure"): r.find_element(By.CSS_SELECTOR, "td.value").text for r in rows}
 
 
+CSV_COLUMNS = ("lug,vertical_load_n,pull_n,replicates,thrust_n_mean,thrust_n_ci95,rolling_resistance_n_mean,"
+               "rolling_resistance_n_ci95,tractive_force_n_mean,tractive_force_n_ci95,tractive_efficiency_mean,"
+               "tractive_efficiency_ci95,slip_mean,slip_ci95,sinkage_m_mean,sinkage_m_ci95,group")
+
+
+def check_comparison(form, base, sweep_id, rank_by="tractive_efficiency"):
+    """The comparison of sweep `sweep_id` on the page: exactly the API's rows, n, means, intervals,
+    groups, ranks; the bar chart loaded; the three curves readable with a legend."""
+    d = form.d
+    form.wait(lambda: form.el("sweep-results").get_attribute("data-sweep") == str(sweep_id)
+              and d.find_elements(By.CSS_SELECTOR, "#sweep-table tbody tr") or None, 60)
+    sweep = get_json(base, f"/api/sweeps/{sweep_id}")
+    key = sweep["condition_keys"][0]
+    data = get_json(base, f"/api/comparison?condition={key}&rank_by={rank_by}")
+    rows = d.find_elements(By.CSS_SELECTOR, "#sweep-table tbody tr")
+    assert [r.get_attribute("data-lug") for r in rows] == [r["lug"] for r in data["rows"]], rows
+    for tr, r in zip(rows, data["rows"]):
+        cell = lambda css: tr.find_element(By.CSS_SELECTOR, css).text
+        assert cell("td.n") == str(r["replicates"]) == "2", (cell("td.n"), r["replicates"])
+        assert cell("td.group") == r["group"] and r["group"], (cell("td.group"), r["group"])
+        assert cell("td.rank") == (str(r["rank"]) if r["rank"] is not None else "–")
+        thrust = tr.find_element(By.CSS_SELECTOR, "td[data-figure=thrust_n]")
+        assert thrust.find_element(By.CSS_SELECTOR, ".mean").text == f"{r['thrust_n_mean']:.3f}"
+        assert thrust.find_element(By.CSS_SELECTOR, ".ci").text == f"± {r['thrust_n_ci95']:.3f}"
+        assert thrust.find_element(By.CSS_SELECTOR, "sup.group").text == r["groups"]["thrust_n"]
+        resolve = cell("td.resolve")
+        dfb = r["difference_from_best"]
+        if dfb is None:
+            assert cell("td.diff") == "best"
+        elif not dfb["significant"] and dfb["replicates_to_resolve"] is not None:
+            assert resolve == f"{dfb['replicates_to_resolve']} per lug", (resolve, dfb)
+    assert d.find_element(By.CSS_SELECTOR, "#sweep-table th.ranked").get_attribute("data-figure") == rank_by
+    form.wait(lambda: d.execute_script(
+        "const i = document.getElementById('sweep-chart'); return i.complete && i.naturalWidth > 0;"), 30)
+    form.wait(lambda: d.find_elements(By.CSS_SELECTOR, "#chart-lug-forces .series polyline") or None, 60)
+    for chart in ["chart-slip", "chart-sinkage", "chart-lug-forces"]:
+        legend = [t.text for t in d.find_elements(By.CSS_SELECTOR, f"#{chart} .legend text")]
+        assert sorted(legend) == sorted(r["lug"] for r in data["rows"]), (chart, legend)
+        sizes = d.execute_script(
+            "return [...document.querySelectorAll(`#${arguments[0]} text`)].map(t => parseFloat(getComputedStyle(t).fontSize)"
+            " * Math.hypot(t.getScreenCTM().a, t.getScreenCTM().b));", chart)
+        assert sizes and min(sizes) >= 12, (chart, sizes)
+    links = [a.get_attribute("href") for a in d.find_elements(By.CSS_SELECTOR, "#sweep-downloads a")]
+    csv_link = next(h for h in links if "format=csv" in h)
+    with urllib.request.urlopen(csv_link) as r:
+        assert r.read().decode().splitlines()[0] == CSV_COLUMNS
+    for h in links:
+        with urllib.request.urlopen(h) as r:
+            assert r.status == 200 and r.read(1), h
+    return data
+
+
 def check_results(form, base, job_id):
     """The figures of job `job_id`, every plot loaded, the downloads there and answering."""
     d = form.d
@@ -127,6 +186,62 @@ def check_results(form, base, job_id):
     return figures
 
 
+def compare_stories(form, base):
+    """Stories 7 and 8: a 2-lug × 1-pull × 2-replicate comparison, then reopened."""
+    d = form.d
+    d.get(base + "/")
+    form.wait(lambda: len(d.find_elements(By.CSS_SELECTOR, "input[name=compare-lug]")) >= 4, 20)
+    d.find_element(By.CSS_SELECTOR, "input[name=mode][value=compare]").find_element(By.XPATH, "..").click()
+    assert form.el("submit").text == "Run comparison"
+    assert not form.el("submit").is_enabled() and "two lugs" in form.error_at("compare-lugs")
+    tick = lambda lug_id: d.find_element(By.CSS_SELECTOR, f"input[name=compare-lug][value='{lug_id}']").click()
+    tick(1)
+    assert not form.el("submit").is_enabled(), "one lug is no comparison"
+    tick(3)
+    form.preset(PRESET)
+    assert form.value("pulls") == "6", "the pulls follow the preset's pull"
+    form.type("pulls", "6, x")
+    assert "not a number" in form.error_at("pulls") and not form.el("submit").is_enabled()
+    form.type("pulls", "6")
+    form.type("replicates", "21")
+    assert "1 to 20" in form.error_at("replicates") and not form.el("submit").is_enabled()
+    form.type("replicates", "2")
+    form.type("duration", DURATION)
+    assert form.el("submit").is_enabled()
+    sweeps_before = get_json(base, "/api/sweeps")
+    form.el("submit").click()
+    form.wait(lambda: form.el("status").text.startswith("comparison") or None, 30)
+    assert not form.el("submit").is_enabled(), "Run is disabled while the comparison runs"
+    counts = form.wait(lambda: form.el("sweep-counts").text or None, 30)
+    assert " of 4" in counts and "done" in counts and "queued" in counts, counts
+    d.save_screenshot(os.path.join(SHOTS, "7-comparison-running.png"))
+    form.wait(lambda: form.el("status").text in ("done", "failed", "refused"), 240)
+    assert form.el("status").text == "done", (form.el("status").text, form.el("error").text)
+    assert form.el("submit").is_enabled(), "Run is enabled again once the comparison has ended"
+    sweeps = get_json(base, "/api/sweeps")
+    assert len(sweeps) == len(sweeps_before) + 1, sweeps
+    sweep = sweeps[-1]
+    assert (sweep["lug_ids"], sweep["pulls_n"], sweep["replicates"], sweep["counts"]["done"]) == ([1, 3], [6.0], 2, 4), sweep
+    check_comparison(form, base, sweep["id"])
+    d.save_screenshot(os.path.join(SHOTS, "8-comparison.png"))
+    Select(form.el("rank-by")).select_by_value("thrust_n")
+    form.wait(lambda: d.find_elements(By.CSS_SELECTOR, "#sweep-table th.ranked[data-figure=thrust_n]") or None, 30)
+    check_comparison(form, base, sweep["id"], "thrust_n")
+    d.find_element(By.ID, "pull-curves").location_once_scrolled_into_view
+    d.save_screenshot(os.path.join(SHOTS, "9-comparison-curves.png"))
+
+    # 8. reopen it from the history after a reload
+    d.get(base + "/")
+    form.wait(lambda: d.find_elements(By.CSS_SELECTOR, f"[data-sweep='{sweep['id']}']"), 20)
+    d.find_element(By.CSS_SELECTOR, f"[data-sweep='{sweep['id']}']").click()
+    check_comparison(form, base, sweep["id"])
+    ticked = [int(b.get_attribute("value")) for b in d.find_elements(By.CSS_SELECTOR, "input[name=compare-lug]:checked")]
+    assert ticked == [1, 3], ticked
+    assert (form.value("pulls"), form.value("replicates"), form.value("preset")) == ("6", "2", PRESET)
+    assert (form.value("load"), form.value("duration")) == ("8", DURATION), "the load and duration of its jobs"
+    return 2
+
+
 def main():
     binary = sys.argv[1] if len(sys.argv) > 1 else "target/debug/lugdem"
     os.makedirs(SHOTS, exist_ok=True)
@@ -153,6 +268,10 @@ def main():
         driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=options)
         form = Form(driver)
         try:
+            if "--only-compare" in sys.argv:
+                compare_stories(form, base)
+                print("2 passed, 0 failed (comparison only)")
+                return
             driver.get(base + "/")
             form.wait(lambda: len(Select(form.el("lug-select")).options) == 4, 20)
             lugs_before = get_json(base, "/api/lugs")
@@ -245,6 +364,8 @@ def main():
             width = driver.execute_script("return document.documentElement.scrollWidth")
             assert width <= 1024, f"no horizontal scroll at 1024 px ({width})"
             passed += 1
+            driver.set_window_size(1500, 1500)
+            passed += compare_stories(form, base)
         finally:
             driver.quit()
     finally:
