@@ -19,7 +19,7 @@
 import { api, ApiError, duration, el } from "./api.js";
 import { clearApiErrors, condition, fieldsValid, initFields, setCondition, setFieldError, setMode, setSweepCondition, showApiError, sweepCondition } from "./fields.js";
 import { describe, showComparison, showJob } from "./results.js";
-import { initHistory, lugs, refreshHistory } from "./history.js";
+import { canDelete, initHistory, lugs, refreshHistory } from "./history.js";
 import { fillCompareLugs, followSweep, selectedLugIds, showSweep } from "./compare.js";
 import { colourOf } from "./curves.js";
 
@@ -487,6 +487,7 @@ initHistory(
 
 async function start() {
   features.inlineLug = (await fetch("/api/presets")).ok;
+  canDelete.value = features.inlineLug;
   await initFields(updateRun);
   await refreshHistory();
   setSource("builtin");

@@ -112,7 +112,8 @@ function table(data) {
     const colour = state ? colourOf(state.order.indexOf(r.lug)) : "#111827";
     tr.append(el("td", { class: "num rank", text: r.rank == null ? "–" : String(r.rank) }),
       el("td", { class: "group", text: r.group || "–" }),
-      el("td", { class: "lug" }, el("span", { class: "swatch", style: `background:${colour}` }), r.lug),
+      el("td", { class: "lug" }, el("span", { class: "swatch", style: `background:${colour}` }), r.lug,
+        ...(state && !state.sweepLugs.includes(r.lug) ? [el("span", { class: "tag", title: "run under this condition outside this comparison (other beds: not paired)", text: " other run" })] : [])),
       el("td", { class: "num n", text: String(r.replicates) }));
     for (const [key, , , digits, scale] of FIGURES) {
       const td = el("td", { class: `num fig${key === rankBy ? " ranked" : ""}`, "data-figure": key },
@@ -265,7 +266,7 @@ export async function showSweep(sweep, names) {
   const order = lugIds.map((id) => names.get(id) ?? `lug ${id}`);
   const prev = state && state.sweep.id === sweep.id ? state : null;
   const pulls = [...new Set(sweep.jobs.map((j) => j.pull_n))];
-  state = { sweep, names, order, pulls, condition: prev ? prev.condition : 0, rankBy: prev ? prev.rankBy : "tractive_efficiency", component: prev ? prev.component : "thrust_n" };
+  state = { sweep, names, order, sweepLugs: [...order], pulls, condition: prev ? prev.condition : 0, rankBy: prev ? prev.rankBy : "tractive_efficiency", component: prev ? prev.component : "thrust_n" };
   const box = $("sweep-results");
   box.innerHTML = "";
   box.dataset.sweep = String(sweep.id);

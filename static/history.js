@@ -5,7 +5,7 @@
 // replicates back, follows it if it still runs, and shows its comparison.
 "use strict";
 
-import { el, listAll, num } from "./api.js";
+import { api, el, listAll, num } from "./api.js";
 
 /** The lugs by id, as last read. */
 export const lugs = new Map();
@@ -31,13 +31,29 @@ function sweepItem(s) {
   return el("li", {}, b);
 }
 
+/** Whether the server deletes an unused lug (DELETE /api/lugs/{id}); set by the entry. */
+export const canDelete = { value: false };
+
 function lugItem(l) {
   const b = el("button", { type: "button", class: "history-item", "data-lug": String(l.id), title: `use lug ${l.name}` },
     el("img", { src: `/api/lugs/${l.id}/preview.svg`, alt: "", width: "64", height: "40", loading: "lazy" }),
     el("span", { class: "name", text: l.name }),
     el("span", { class: "tag", text: l.builtin ? "built-in" : `#${l.id}` }));
   b.addEventListener("click", () => handlers.lug(l));
-  return el("li", {}, b);
+  const li = el("li", { class: "with-action" }, b);
+  if (!l.builtin && canDelete.value) {
+    // a lug a job uses is kept (409 lug_in_use, its message says how many): shown beside it
+    const note = el("span", { class: "field-error", role: "alert" });
+    const del = el("button", { type: "button", class: "link", "data-delete-lug": String(l.id), title: `delete lug ${l.name}`, text: "delete" });
+    del.addEventListener("click", async () => {
+      try {
+        await api("DELETE", `/api/lugs/${l.id}`);
+        await refreshHistory();
+      } catch (e) { note.textContent = e.message; }
+    });
+    li.append(del, note);
+  }
+  return li;
 }
 
 function jobItem(j) {

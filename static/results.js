@@ -116,6 +116,18 @@ function plots(jobId) {
   return [tabs, img];
 }
 
+/** The bed after the pass (GET /api/jobs/{id}/bed_after.svg, rendered by the worker at finish):
+ * a server or a job older than that picture answers 404, and the page says it was not recorded. */
+function bedAfter(jobId) {
+  const box = el("div", { id: "bed-after-box" });
+  const img = el("img", { id: "bed-after", class: "plot", alt: "the soil bed after the pass", src: `/api/jobs/${jobId}/bed_after.svg` });
+  img.addEventListener("error", () => {
+    box.replaceChildren(el("p", { class: "muted", id: "bed-after-missing", text: "The bed after the pass was not recorded for this job." }));
+  });
+  box.append(img, el("p", {}, el("a", { href: `/api/jobs/${jobId}/bed_after.svg`, download: `job-${jobId}-bed_after.svg`, text: "bed_after.svg" })));
+  return box;
+}
+
 function downloads(jobId) {
   const links = [
     [`/api/jobs/${jobId}/result`, `job-${jobId}-result.json`, "result.json"],
@@ -149,6 +161,7 @@ export function showJob(job, lugName) {
   }
   box.append(figuresTable(r), ...notes(r));
   box.append(el("h3", { text: "Plots" }), ...plots(job.id));
+  box.append(el("h3", { text: "The bed after the pass" }), bedAfter(job.id));
   box.append(el("h3", { text: "Downloads" }), downloads(job.id));
   $("results").hidden = false;
   $("no-results").hidden = true;

@@ -29,6 +29,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import urllib.error
 import urllib.request
 
 from selenium import webdriver
@@ -119,14 +120,20 @@ def check_comparison(form, base, sweep_id, rank_by="tractive_efficiency"):
     data = get_json(base, f"/api/comparison?condition={key}&rank_by={rank_by}")
     rows = d.find_elements(By.CSS_SELECTOR, "#sweep-table tbody tr")
     assert [r.get_attribute("data-lug") for r in rows] == [r["lug"] for r in data["rows"]], rows
+    # the condition's table holds every lug run under it; the sweep's lugs have its 2 beds each
+    mine = sorted(get_json(base, f"/api/lugs/{c['lug_id']}")["name"] for c in sweep["curves"])
+    assert len(mine) == 2 and set(mine) <= {r["lug"] for r in data["rows"]}, (mine, data["rows"])
     for tr, r in zip(rows, data["rows"]):
         cell = lambda css: tr.find_element(By.CSS_SELECTOR, css).text
-        assert cell("td.n") == str(r["replicates"]) == "2", (cell("td.n"), r["replicates"])
+        assert cell("td.n") == str(r["replicates"]), (cell("td.n"), r["replicates"])
+        if r["lug"] in mine:
+            assert r["replicates"] == 2, r
         assert cell("td.group") == r["group"] and r["group"], (cell("td.group"), r["group"])
         assert cell("td.rank") == (str(r["rank"]) if r["rank"] is not None else "–")
         thrust = tr.find_element(By.CSS_SELECTOR, "td[data-figure=thrust_n]")
         assert thrust.find_element(By.CSS_SELECTOR, ".mean").text == f"{r['thrust_n_mean']:.3f}"
-        assert thrust.find_element(By.CSS_SELECTOR, ".ci").text == f"± {r['thrust_n_ci95']:.3f}"
+        ci = [e.text for e in thrust.find_elements(By.CSS_SELECTOR, ".ci")]
+        assert ci == ([f"± {r['thrust_n_ci95']:.3f}"] if r["thrust_n_ci95"] is not None else []), (ci, r)
         assert thrust.find_element(By.CSS_SELECTOR, "sup.group").text == r["groups"]["thrust_n"]
         resolve = cell("td.resolve")
         dfb = r["difference_from_best"]
@@ -140,7 +147,8 @@ def check_comparison(form, base, sweep_id, rank_by="tractive_efficiency"):
     form.wait(lambda: d.find_elements(By.CSS_SELECTOR, "#chart-lug-forces .series polyline") or None, 60)
     for chart in ["chart-slip", "chart-sinkage", "chart-lug-forces"]:
         legend = [t.text for t in d.find_elements(By.CSS_SELECTOR, f"#{chart} .legend text")]
-        assert sorted(legend) == sorted(r["lug"] for r in data["rows"]), (chart, legend)
+        want = sorted(r["lug"] for r in data["rows"]) if chart == "chart-lug-forces" else mine
+        assert sorted(legend) == want, (chart, legend)
         sizes = d.execute_script(
             "return [...document.querySelectorAll(`#${arguments[0]} text`)].map(t => parseFloat(getComputedStyle(t).fontSize)"
             " * Math.hypot(t.getScreenCTM().a, t.getScreenCTM().b));", chart)
@@ -275,6 +283,13 @@ def main():
             driver.get(base + "/")
             form.wait(lambda: len(Select(form.el("lug-select")).options) == 4, 20)
             lugs_before = get_json(base, "/api/lugs")
+            # a server with the jobs API of the workbench (inline lug, DELETE /api/lugs, the bed
+            # after the pass) answers GET /api/presets; the form then uses it, and so is tested
+            try:
+                inline = urllib.request.urlopen(base + "/api/presets").status == 200
+            except urllib.error.HTTPError:
+                inline = False
+            print(f"server with the workbench's jobs API: {inline}")
 
             # 1. a built-in lug; the preset's own loads, kept until edited
             assert [o.text for o in Select(form.el("lug-select")).options] == ["type-1", "type-2", "type-3", "type-4"]
@@ -317,6 +332,10 @@ def main():
             assert jobs[0]["scenario"]["wheel"]["vertical_load_n"] == 8.0
             assert jobs[0]["scenario"]["run"]["duration_s"] == float(DURATION)
             first = check_results(form, base, jobs[0]["id"])
+            if inline:
+                # the bed after the pass, rendered by the worker at finish
+                form.wait(lambda: driver.execute_script(
+                    "const i = document.getElementById('bed-after'); return i && i.complete && i.naturalWidth > 0;"), 30)
             driver.save_screenshot(os.path.join(SHOTS, "3-results.png"))
             passed += 1
 
@@ -339,6 +358,13 @@ def main():
             assert form.el("validation").text == "Valid lug.", form.el("validation").text
             assert form.el("submit").text == "Save lug and run"
             form.type("name", "browser-wedge")
+            if inline:
+                # the lug goes inline with its job: a refused job leaves no lug behind
+                form.type("duration", "0.05")
+                form.el("submit").click()
+                form.wait(lambda: form.error_at("duration") != "", 20)
+                assert get_json(base, "/api/lugs") == lugs_before, "a refused job stores no lug"
+                assert form.el("submit").text == "Save lug and run", "the drawn lug is still the editor's"
             form.type("duration", DURATION)
             driver.save_screenshot(os.path.join(SHOTS, "4-drawn.png"))
             form.run_and_wait()
@@ -348,6 +374,13 @@ def main():
             assert wedge["name"] == "browser-wedge" and not wedge["builtin"]
             assert form.el("submit").text == "Run", "the saved lug is now the selected stored lug"
             assert form.value("lug-select") == str(wedge["id"])
+
+            if inline:
+                # a stored lug a job uses cannot be deleted: the API's 409 is shown beside it
+                driver.find_element(By.CSS_SELECTOR, f"[data-delete-lug='{wedge['id']}']").click()
+                form.wait(lambda: "job" in driver.find_element(
+                    By.CSS_SELECTOR, f"[data-delete-lug='{wedge['id']}'] + .field-error").text or None, 20)
+                assert get_json(base, "/api/lugs") == lugs_after_draw
 
             # ... and run it again at another load: no name asked, no new lug
             form.type("load", "10")
