@@ -152,7 +152,7 @@ pub struct ConditionList {
 #[serde(untagged)]
 pub enum ComparisonAnswer {
     /// `{"condition", "rank_by", "alpha", "rows", "pairs", "pairing", "left_out"}`.
-    Table(ComparisonTable),
+    Table(Box<ComparisonTable>),
     /// `{"conditions"}`.
     Conditions(ConditionList),
 }
@@ -302,7 +302,7 @@ pub async fn comparison(
         let body = match format {
             Format::Csv => Body::Text(compare::comparison_csv(&computed.comparison)),
             Format::Html => Body::Text(html::page(&computed)),
-            Format::Json => Body::Json(computed.table()),
+            Format::Json => Body::Json(Box::new(computed.table())),
         };
         (key, left_out, body)
     })
@@ -360,7 +360,7 @@ pub async fn plot(
 
 /// A computed body: the JSON table, or text already written.
 enum Body {
-    Json(ComparisonTable),
+    Json(Box<ComparisonTable>),
     Text(String),
 }
 
@@ -578,7 +578,10 @@ mod tests {
             ..Default::default()
         };
         let e = format!("{:?}", rank_by_of(&q).unwrap_err());
-        assert!(e.contains("rank_by") && e.contains("sinkage_m") && e.contains("thrust_n"), "{e}");
+        assert!(
+            e.contains("rank_by") && e.contains("sinkage_m") && e.contains("thrust_n"),
+            "{e}"
+        );
         assert_eq!(
             rank_by_of(&ComparisonQuery::default()).unwrap(),
             Figure::TractiveEfficiency

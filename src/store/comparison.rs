@@ -405,7 +405,11 @@ impl Found<Payload> {
 
 /// The condition `selector` names (or the list), and then the rows `want` asks for, on one
 /// connection.
-async fn find(store: &Store, selector: &Selector, want: Want) -> Result<Found<Payload>, StoreError> {
+async fn find(
+    store: &Store,
+    selector: &Selector,
+    want: Want,
+) -> Result<Found<Payload>, StoreError> {
     on_backend!(store, pool => {
         let mut c = pool.acquire().await?;
         // the key asked for, and its condition when the list gave it already

@@ -309,7 +309,10 @@ each_backend!(
         );
         // one bed each: best first, but no interval and no rank (n < 2)
         assert_eq!(
-            (rows[0]["rank"].is_null(), rows[0]["thrust_n_ci95"].is_null()),
+            (
+                rows[0]["rank"].is_null(),
+                rows[0]["thrust_n_ci95"].is_null()
+            ),
             (true, true)
         );
         let lugs: Vec<&str> = rows.iter().map(|r| r["lug"].as_str().unwrap()).collect();
@@ -1710,11 +1713,15 @@ mod replicate_comparison {
         let terms = LeaseTerms::new("test", std::time::Duration::from_secs(60));
         let claim = jobs::claim_next(store, &terms).await.unwrap().unwrap();
         assert_eq!(claim.job.id, job.id);
-        assert!(
-            jobs::finish(store, job.id, claim.attempt, &result.to_string(), "angle_deg\n")
-                .await
-                .unwrap()
-        );
+        assert!(jobs::finish(
+            store,
+            job.id,
+            claim.attempt,
+            &result.to_string(),
+            "angle_deg\n"
+        )
+        .await
+        .unwrap());
         job.id
     }
 
@@ -1766,17 +1773,30 @@ mod replicate_comparison {
             name: "type-1".into(),
             vertices_m: vec![[-0.004, 0.0], [0.004, 0.0], [0.0, 0.02]],
         };
-        let superseded = replicate(&t, &base, (1, &type_1_polygon), 11, [50.0, 0.1, 0.9, 0.1]).await;
+        let superseded =
+            replicate(&t, &base, (1, &type_1_polygon), 11, [50.0, 0.1, 0.9, 0.1]).await;
         let mut jobs: [Vec<i64>; 3] = Default::default();
         for (k, &seed) in SEEDS.iter().enumerate() {
             let r = 2.0 + 0.2 * BED_N[k];
             jobs[0].push(
-                replicate(&t, &base, (1, &type_1), seed, [thrust(10.0, OWN_A, k), r, 0.1, 0.004])
-                    .await,
+                replicate(
+                    &t,
+                    &base,
+                    (1, &type_1),
+                    seed,
+                    [thrust(10.0, OWN_A, k), r, 0.1, 0.004],
+                )
+                .await,
             );
             jobs[1].push(
-                replicate(&t, &base, (2, &type_2), seed, [thrust(10.0, OWN_B, k), r, 0.1, 0.004])
-                    .await,
+                replicate(
+                    &t,
+                    &base,
+                    (2, &type_2),
+                    seed,
+                    [thrust(10.0, OWN_B, k), r, 0.1, 0.004],
+                )
+                .await,
             );
             jobs[2].push(
                 replicate(
@@ -1824,7 +1844,10 @@ mod replicate_comparison {
             let (s, _, text) = get(&st.t, &format!("/api/comparison?condition={}", st.key)).await;
             assert_eq!(s, StatusCode::OK, "{text}");
             let v: Value = serde_json::from_str(&text).unwrap();
-            assert_eq!((v["rank_by"].as_str(), v["alpha"].as_f64()), (Some("tractive_efficiency"), Some(0.05)));
+            assert_eq!(
+                (v["rank_by"].as_str(), v["alpha"].as_f64()),
+                (Some("tractive_efficiency"), Some(0.05))
+            );
             assert_eq!(v["condition"]["key"], st.key.as_str());
             assert_eq!(v["rows"].as_array().map(Vec::len), Some(3), "{text}");
 
@@ -1832,13 +1855,27 @@ mod replicate_comparison {
             let a = row(&v, "type-1");
             let thrusts: Vec<f64> = (0..4).map(|k| thrust(10.0, OWN_A, k)).collect();
             let (m, sd) = mean_sd(&thrusts);
-            assert!((a["thrust_n_mean"].as_f64().unwrap() - m).abs() < 1e-12, "{a}");
+            assert!(
+                (a["thrust_n_mean"].as_f64().unwrap() - m).abs() < 1e-12,
+                "{a}"
+            );
             let ci = a["thrust_n_ci95"].as_f64().unwrap();
-            assert!((ci - T_975_3 * sd / 2.0).abs() < 1e-9, "{ci} vs {}", T_975_3 * sd / 2.0);
+            assert!(
+                (ci - T_975_3 * sd / 2.0).abs() < 1e-9,
+                "{ci} vs {}",
+                T_975_3 * sd / 2.0
+            );
             assert_eq!(a["replicates"], 4);
             assert_eq!(a["lug_id"], 1);
-            assert_eq!(a["job_ids"], json!(st.jobs[0]), "the latest job of each bed");
-            assert!(!a["job_ids"].as_array().unwrap().contains(&json!(st.superseded)));
+            assert_eq!(
+                a["job_ids"],
+                json!(st.jobs[0]),
+                "the latest job of each bed"
+            );
+            assert!(!a["job_ids"]
+                .as_array()
+                .unwrap()
+                .contains(&json!(st.superseded)));
             assert_eq!(a["bed_seeds"], json!(SEEDS));
 
             // type-1 and type-2 cannot be told apart; the markup lug is its own group, ranked 3rd
@@ -1854,11 +1891,25 @@ mod replicate_comparison {
                 assert_eq!(a["groups"][f], "a", "{f}: {a}");
             }
             let d = &c["difference_from_best"];
-            assert_eq!((d["significant"].as_bool(), d["paired"].as_bool(), d["pairs"].as_i64()), (Some(true), Some(true), Some(4)), "{d}");
-            assert!(d["mean"].as_f64().unwrap() < -0.1 && d["replicates_to_resolve"].is_null(), "{d}");
+            assert_eq!(
+                (
+                    d["significant"].as_bool(),
+                    d["paired"].as_bool(),
+                    d["pairs"].as_i64()
+                ),
+                (Some(true), Some(true), Some(4)),
+                "{d}"
+            );
+            assert!(
+                d["mean"].as_f64().unwrap() < -0.1 && d["replicates_to_resolve"].is_null(),
+                "{d}"
+            );
             // the one of the alike pair that is not the best: not significant
             let second = &v["rows"][1];
-            assert_eq!(second["difference_from_best"]["significant"], false, "{second}");
+            assert_eq!(
+                second["difference_from_best"]["significant"], false,
+                "{second}"
+            );
             assert!(v["rows"][0]["difference_from_best"].is_null());
             // pairing on the shared beds cancels the bed effect: far below 1
             let gain = v["pairing"]["median_sd_ratio"].as_f64().unwrap();
@@ -1868,11 +1919,21 @@ mod replicate_comparison {
             assert_eq!(v["left_out"], 0);
 
             // ranked by thrust: the same groups, the order by thrust
-            let (s, _, text) = get(&st.t, &format!("/api/comparison?condition={}&rank_by=thrust_n", st.key)).await;
+            let (s, _, text) = get(
+                &st.t,
+                &format!("/api/comparison?condition={}&rank_by=thrust_n", st.key),
+            )
+            .await;
             assert_eq!(s, StatusCode::OK, "{text}");
             let v: Value = serde_json::from_str(&text).unwrap();
             assert_eq!(v["rank_by"], "thrust_n");
-            assert_eq!((row(&v, MARKUP)["group"].as_str(), row(&v, MARKUP)["rank"].as_i64()), (Some("b"), Some(3)));
+            assert_eq!(
+                (
+                    row(&v, MARKUP)["group"].as_str(),
+                    row(&v, MARKUP)["rank"].as_i64()
+                ),
+                (Some("b"), Some(3))
+            );
             assert_eq!(row(&v, "type-2")["group"], "a");
             assert_eq!(v["rows"][0]["difference_from_best"], Value::Null);
         }
@@ -1927,47 +1988,98 @@ mod replicate_comparison {
         the_chart_is_svg_naming_the_lugs_and_the_page_has_the_table_and_escapes_a_markup_name,
         |url| async move {
             let st = three_lugs_on_four_beds(url).await;
-            let (s, h, svg) = get(&st.t, &format!("/api/comparison/plot.svg?condition={}", st.key)).await;
+            let (s, h, svg) = get(
+                &st.t,
+                &format!("/api/comparison/plot.svg?condition={}", st.key),
+            )
+            .await;
             assert_eq!(s, StatusCode::OK, "{svg}");
             assert_eq!(h["content-type"], "image/svg+xml");
             assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
-            for lug in ["type-1 [a] n=4", "type-2 [a] n=4", "&lt;b&gt;x&lt;/b&gt; [b] n=4"] {
+            for lug in [
+                "type-1 [a] n=4",
+                "type-2 [a] n=4",
+                "&lt;b&gt;x&lt;/b&gt; [b] n=4",
+            ] {
                 assert!(svg.contains(lug), "{lug}");
             }
             assert!(!svg.contains(MARKUP));
             // by job and by filters matching one condition, as the JSON answer
-            let (s, _, by_job) = get(&st.t, &format!("/api/comparison/plot.svg?job_id={}", st.jobs[1][0])).await;
+            let (s, _, by_job) = get(
+                &st.t,
+                &format!("/api/comparison/plot.svg?job_id={}", st.jobs[1][0]),
+            )
+            .await;
             assert_eq!((s, by_job.len()), (StatusCode::OK, svg.len()));
-            let (s, _, _) = get(&st.t, "/api/comparison/plot.svg?preset=quick-standard&pull_n=4").await;
+            let (s, _, _) = get(
+                &st.t,
+                "/api/comparison/plot.svg?preset=quick-standard&pull_n=4",
+            )
+            .await;
             assert_eq!(s, StatusCode::OK);
             // no single condition: no chart, the JSON error
             for (uri, status, field) in [
-                ("/api/comparison/plot.svg", StatusCode::UNPROCESSABLE_ENTITY, Some("condition")),
-                ("/api/comparison/plot.svg?pull_n=99", StatusCode::NOT_FOUND, None),
-                ("/api/comparison/plot.svg?job_id=999", StatusCode::NOT_FOUND, None),
-                ("/api/comparison/plot.svg?condition=abc", StatusCode::UNPROCESSABLE_ENTITY, Some("condition")),
-                ("/api/comparison/plot.svg?format=png", StatusCode::UNPROCESSABLE_ENTITY, Some("format")),
+                (
+                    "/api/comparison/plot.svg",
+                    StatusCode::UNPROCESSABLE_ENTITY,
+                    Some("condition"),
+                ),
+                (
+                    "/api/comparison/plot.svg?pull_n=99",
+                    StatusCode::NOT_FOUND,
+                    None,
+                ),
+                (
+                    "/api/comparison/plot.svg?job_id=999",
+                    StatusCode::NOT_FOUND,
+                    None,
+                ),
+                (
+                    "/api/comparison/plot.svg?condition=abc",
+                    StatusCode::UNPROCESSABLE_ENTITY,
+                    Some("condition"),
+                ),
+                (
+                    "/api/comparison/plot.svg?format=png",
+                    StatusCode::UNPROCESSABLE_ENTITY,
+                    Some("format"),
+                ),
             ] {
                 let (s, _, text) = get(&st.t, uri).await;
                 assert_eq!(s, status, "{uri}: {text}");
-                let v: Value = serde_json::from_str(&text).unwrap_or_else(|_| panic!("{uri}: {text}"));
+                let v: Value =
+                    serde_json::from_str(&text).unwrap_or_else(|_| panic!("{uri}: {text}"));
                 assert!(v["error"]["code"].is_string(), "{uri}: {text}");
                 if let Some(f) = field {
                     assert_eq!(v["error"]["field"], f, "{uri}: {text}");
                 }
             }
 
-            let (s, h, html) = get(&st.t, &format!("/api/comparison?condition={}&format=html", st.key)).await;
+            let (s, h, html) = get(
+                &st.t,
+                &format!("/api/comparison?condition={}&format=html", st.key),
+            )
+            .await;
             assert_eq!(s, StatusCode::OK);
             assert_eq!(h["content-type"], "text/html; charset=utf-8");
             assert!(html.contains("<link rel=\"stylesheet\" href=\"/static/style.css\">"));
             assert!(html.contains("<table class=\"figures\">"), "{html}");
-            assert_eq!(html.matches("<tr><td class=\"num\">").count(), 3, "a row per lug");
+            assert_eq!(
+                html.matches("<tr><td class=\"num\">").count(),
+                3,
+                "a row per lug"
+            );
             assert!(html.contains("&lt;b&gt;x&lt;/b&gt;"), "the name, escaped");
             assert!(!html.contains(MARKUP), "never the name as markup");
             assert!(html.contains("<span class=\"ci\">± "), "intervals");
-            assert!(html.contains("<td class=\"group\">b</td>"), "the markup lug's group");
-            assert!(html.contains("Condition: quick-standard, pull mode, 40 N load, 4 N pull"), "{html}");
+            assert!(
+                html.contains("<td class=\"group\">b</td>"),
+                "the markup lug's group"
+            );
+            assert!(
+                html.contains("Condition: quick-standard, pull mode, 40 N load, 4 N pull"),
+                "{html}"
+            );
             assert!(html.contains("<svg"), "the chart inline");
             assert!(html.contains("Pairing: on common beds"), "the pairing gain");
         }

@@ -68,11 +68,7 @@ fn difference_cells(figure: Figure, d: Option<&Difference>) -> String {
     } else {
         "unpaired".to_string()
     };
-    let verdict = if d.significant {
-        "significant"
-    } else {
-        "n.s."
-    };
+    let verdict = if d.significant { "significant" } else { "n.s." };
     let unit = if figure == Figure::TractiveEfficiency {
         " pts"
     } else {

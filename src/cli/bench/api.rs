@@ -4,11 +4,11 @@
 //!
 //! The store is filled first, directly through it (submit, claim, finish: the rows a worker would
 //! write), with results of the four built-in lugs under [`PULLS_N`]`.len()` conditions (quick-linear
-//! at four pulls), on about 62 replicate beds each: replicate k of every lug and pull on the bed of
+//! at 12 pulls), on 20 or 21 replicate beds each: replicate k of every lug and pull on the bed of
 //! seed `1_000_000 + k`, as a sweep pairs them, its figures a lug's level plus a bed effect shared
 //! by every lug on that bed plus a small scatter of their own; one result in [`NON_FINITE_EVERY`]
 //! has a null slip (left out by the comparison). So each table the clients read is the full
-//! statistics of 4 lugs × ~62 beds: means, intervals, 36 paired tests, letters, the pairing gain.
+//! statistics of 4 lugs × ~20 beds: means, intervals, 36 paired tests, letters, the pairing gain.
 //! Then two real jobs are queued and, while they run, [`CLIENTS`] clients read the comparison (in
 //! turn: the list of conditions, each condition's comparison by key, one by filters, one ranked by
 //! thrust, one as CSV) and one more probes `/healthz` every 2 ms. Every request opens its own
@@ -35,8 +35,11 @@ use crate::wheel::spec::{self, Scenario};
 
 /// Done results stored before the clients start.
 pub const STORED: usize = 1000;
-/// The pulls (N) of the stored conditions (quick-linear, 3 s, built-in lugs 1–4).
-pub const PULLS_N: [f64; 4] = [6.0, 10.0, 14.0, 18.0];
+/// The pulls (N) of the stored conditions (quick-linear, 3 s, built-in lugs 1–4): 12 conditions,
+/// so the 1,000 results are about 20 beds per lug and condition, the most one sweep asks for.
+pub const PULLS_N: [f64; 12] = [
+    6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0, 16.0, 17.0,
+];
 /// Clients reading the comparison at once.
 pub const CLIENTS: usize = 8;
 /// One stored result in this many has a null slip.
@@ -337,7 +340,10 @@ fn check_answers(addr: SocketAddr, paths: &[String]) -> Result<usize> {
     for path in paths {
         let (code, body) = get(addr, path)?;
         if path.contains("format=csv") {
-            if code != 200 || !body.starts_with(crate::compare::CSV_HEADER) || body.lines().count() != 5 {
+            if code != 200
+                || !body.starts_with(crate::compare::CSV_HEADER)
+                || body.lines().count() != 5
+            {
                 return Err(anyhow!("GET {path} answered {code}: {body}"));
             }
             continue;
@@ -349,11 +355,14 @@ fn check_answers(addr: SocketAddr, paths: &[String]) -> Result<usize> {
                 if v["left_out"].as_i64().unwrap_or(0) == 0 {
                     return Err(anyhow!("GET {path}: the null results were not left out"));
                 }
-                let with_intervals = rows.as_array().into_iter().flatten().all(|r| {
-                    r["replicates"].as_u64() > Some(50) && r["thrust_n_ci95"].is_f64()
-                });
+                let with_intervals =
+                    rows.as_array().into_iter().flatten().all(|r| {
+                        r["replicates"].as_u64() >= Some(19) && r["thrust_n_ci95"].is_f64()
+                    });
                 if !with_intervals || !v["pairing"]["median_sd_ratio"].is_f64() {
-                    return Err(anyhow!("GET {path}: not a comparison over paired beds: {body}"));
+                    return Err(anyhow!(
+                        "GET {path}: not a comparison over paired beds: {body}"
+                    ));
                 }
             }
             _ => return Err(anyhow!("GET {path} answered {code}: {body}")),
