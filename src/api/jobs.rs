@@ -19,13 +19,12 @@ use serde::{Deserialize, Serialize};
 use serde_json::{json, Map, Value};
 
 use super::error::ApiError;
-use super::lugs::{resolve_inline, Inline, NewLug};
+use super::lugs::{chosen_lug, Chosen, NewLug};
 use super::AppState;
 use crate::store::jobs::{self, Job, JobLug};
 use crate::store::{lease, lugs, Status};
 use crate::wheel::bounds::{self, MEASURING_PASSAGES};
 use crate::wheel::cost::{Ceilings, Cost};
-use crate::wheel::lug::LugShape;
 use crate::wheel::run::RunResult;
 use crate::wheel::spec::{self, LugSpec, Scenario, SpecError};
 
@@ -319,53 +318,6 @@ pub struct DryRun {
     pub lug_id: Option<i64>,
 }
 
-/// The lug a job request chose, after its checks.
-enum Chosen {
-    /// A stored lug.
-    Stored(i64, LugSpec),
-    /// An inline lug to store with the jobs.
-    New(LugShape),
-}
-
-impl Chosen {
-    /// The scenario's lug.
-    fn spec(&self) -> LugSpec {
-        match self {
-            Chosen::Stored(_, spec) => spec.clone(),
-            Chosen::New(shape) => LugSpec::Polygon {
-                name: shape.name().to_string(),
-                vertices_m: shape.vertices_m().to_vec(),
-            },
-        }
-    }
-}
-
-/// The lug of a job request: exactly one of `lug_id` and `lug` (422 on `lug` otherwise).
-async fn chosen_lug(s: &AppState, new: &NewJob) -> Result<Chosen, ApiError> {
-    match (new.lug_id, &new.lug) {
-        (Some(id), None) => Ok(Chosen::Stored(id, lug_spec(s, id, "lug_id").await?)),
-        (None, Some(inline)) => Ok(match resolve_inline(s, inline).await? {
-            Inline::Stored(lug) => Chosen::Stored(
-                lug.id,
-                LugSpec::Polygon {
-                    name: lug.name,
-                    vertices_m: lug.vertices_m,
-                },
-            ),
-            Inline::New(shape) => Chosen::New(shape),
-        }),
-        (given, _) => Err(ApiError::invalid(
-            "invalid_field",
-            format!(
-                "give exactly one of `lug_id` (a stored lug) and `lug` (a lug inline: {{name, \
-                 vertices_m}}); this request has {}",
-                if given.is_some() { "both" } else { "neither" }
-            ),
-            Some("lug".into()),
-        )),
-    }
-}
-
 /// `dry_run` of the query: `true` or `false` (422 on `dry_run` otherwise).
 fn dry_run_of(q: &CreateQuery) -> Result<bool, ApiError> {
     match q.dry_run.as_deref() {
@@ -399,7 +351,7 @@ pub async fn create(
     let dry_run = dry_run_of(&q)?;
     let new: NewJob = super::error::object_body(body)?;
     let replicates = replicates_of(new.replicates)?;
-    let lug = chosen_lug(&s, &new).await?;
+    let lug = chosen_lug(&s, new.lug_id, new.lug.as_ref()).await?;
     let fields = RunFields {
         preset: new.preset.as_deref(),
         wheel: new.wheel.as_ref(),

@@ -13,10 +13,12 @@ use axum::Json;
 use serde::Deserialize;
 
 use super::error::ApiError;
+use super::jobs::lug_spec;
 use super::page::{PageQuery, Paged};
 use super::AppState;
 use crate::store::lugs::{self, Deletion, Lug};
 use crate::wheel::lug::LugShape;
+use crate::wheel::spec::LugSpec;
 
 /// Body of `POST /api/lugs`.
 #[derive(Debug, Deserialize, utoipa::ToSchema)]
@@ -98,6 +100,57 @@ pub(crate) async fn resolve_inline(s: &AppState, new: &NewLug) -> Result<Inline,
                 lug.name, lug.id
             ),
             Some("lug.name".into()),
+        )),
+    }
+}
+
+/// The lug a job request chose, after its checks.
+pub(crate) enum Chosen {
+    /// A stored lug.
+    Stored(i64, LugSpec),
+    /// An inline lug to store with the jobs.
+    New(LugShape),
+}
+
+impl Chosen {
+    /// The scenario's lug.
+    pub(crate) fn spec(&self) -> LugSpec {
+        match self {
+            Chosen::Stored(_, spec) => spec.clone(),
+            Chosen::New(shape) => LugSpec::Polygon {
+                name: shape.name().to_string(),
+                vertices_m: shape.vertices_m().to_vec(),
+            },
+        }
+    }
+}
+
+/// The lug of a job request: exactly one of `lug_id` and `lug` (422 on `lug` otherwise).
+pub(crate) async fn chosen_lug(
+    s: &AppState,
+    lug_id: Option<i64>,
+    inline: Option<&NewLug>,
+) -> Result<Chosen, ApiError> {
+    match (lug_id, inline) {
+        (Some(id), None) => Ok(Chosen::Stored(id, lug_spec(s, id, "lug_id").await?)),
+        (None, Some(inline)) => Ok(match resolve_inline(s, inline).await? {
+            Inline::Stored(lug) => Chosen::Stored(
+                lug.id,
+                LugSpec::Polygon {
+                    name: lug.name,
+                    vertices_m: lug.vertices_m,
+                },
+            ),
+            Inline::New(shape) => Chosen::New(shape),
+        }),
+        (given, _) => Err(ApiError::invalid(
+            "invalid_field",
+            format!(
+                "give exactly one of `lug_id` (a stored lug) and `lug` (a lug inline: {{name, \
+                 vertices_m}}); this request has {}",
+                if given.is_some() { "both" } else { "neither" }
+            ),
+            Some("lug".into()),
         )),
     }
 }
