@@ -177,23 +177,11 @@ impl Computed {
             .rows
             .into_iter()
             .map(|r| {
-                ids.entry(r.lug.clone())
+                ids.entry(r.replicate.lug.clone())
                     .or_insert_with(|| (r.lug_id, Vec::new()))
                     .1
-                    .push((r.job_id, r.bed_seed));
-                Replicate {
-                    lug: r.lug,
-                    vertical_load_n: r.vertical_load_n,
-                    pull_n: r.pull_n,
-                    bed_seed: r.bed_seed,
-                    pull_held: r.pull_held,
-                    thrust_n: r.thrust_n,
-                    rolling_resistance_n: r.rolling_resistance_n,
-                    tractive_force_n: r.tractive_force_n,
-                    tractive_efficiency: r.tractive_efficiency,
-                    slip: r.slip,
-                    sinkage_m: r.sinkage_m,
-                }
+                    .push((r.job_id, r.replicate.bed_seed));
+                r.replicate
             })
             .collect();
         for (_, beds) in ids.values_mut() {
@@ -518,17 +506,19 @@ mod tests {
         ReplicateRow {
             job_id,
             lug_id,
-            lug: format!("type-{lug_id}"),
-            vertical_load_n: 40.0,
-            pull_n: 7.4,
-            bed_seed,
-            pull_held: true,
-            thrust_n,
-            rolling_resistance_n: 1.0,
-            tractive_force_n: thrust_n - 1.0,
-            tractive_efficiency: (thrust_n - 1.0) / thrust_n,
-            slip: 0.1,
-            sinkage_m: 0.005,
+            replicate: Replicate {
+                lug: format!("type-{lug_id}"),
+                vertical_load_n: 40.0,
+                pull_n: 7.4,
+                bed_seed,
+                pull_held: true,
+                thrust_n,
+                rolling_resistance_n: 1.0,
+                tractive_force_n: thrust_n - 1.0,
+                tractive_efficiency: (thrust_n - 1.0) / thrust_n,
+                slip: 0.1,
+                sinkage_m: 0.005,
+            },
         }
     }
 

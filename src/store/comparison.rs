@@ -26,6 +26,7 @@
 use serde::Deserialize;
 
 use super::{on_backend, Store, StoreError};
+use crate::compare::Replicate;
 
 /// The figures the comparison ranks by, as read from a result.json.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -485,36 +486,16 @@ async fn find(
 }
 
 /// One replicate of a condition: a lug's done job with finite figures on one bed, the latest of
-/// its (lug, bed seed). The fields of the comparison's `Replicate` (`src/compare/`), with the job
-/// and lug ids.
+/// its (lug, bed seed): the comparison's [`Replicate`] with the job and lug ids.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReplicateRow {
     /// The job.
     pub job_id: i64,
     /// Its lug.
     pub lug_id: i64,
-    /// The lug's name.
-    pub lug: String,
-    /// The condition's vertical load (N).
-    pub vertical_load_n: f64,
-    /// The condition's pull (N; in slip mode the scenario's unused `pull_n`).
-    pub pull_n: f64,
-    /// The bed: the scenario's `run.seed`. Replicate k of every lug of one sweep shares it.
-    pub bed_seed: u64,
-    /// Whether the wheel held the pull.
-    pub pull_held: bool,
-    /// A single lug's thrust T (N).
-    pub thrust_n: f64,
-    /// Its rolling resistance R (N).
-    pub rolling_resistance_n: f64,
-    /// Its tractive force F = T − R (N).
-    pub tractive_force_n: f64,
-    /// F / T.
-    pub tractive_efficiency: f64,
-    /// Steady slip.
-    pub slip: f64,
-    /// Steady sinkage (m).
-    pub sinkage_m: f64,
+    /// The figures the comparison reads (`pull_n` in slip mode: the scenario's unused `pull_n`;
+    /// `bed_seed` the scenario's `run.seed`).
+    pub replicate: Replicate,
 }
 
 /// The replicates of one condition.
@@ -561,17 +542,19 @@ impl ReplicateDbRow {
         Some(ReplicateRow {
             job_id: self.id,
             lug_id: self.lug_id,
-            lug: self.name,
-            vertical_load_n: self.vertical_load_n?,
-            pull_n: self.pull_n?,
-            bed_seed: super::jobs::bed_seed_of_column(self.bed_seed?),
-            pull_held: self.pull_held?,
-            thrust_n: t,
-            rolling_resistance_n: r,
-            tractive_force_n: f,
-            tractive_efficiency: e,
-            slip: s,
-            sinkage_m: z,
+            replicate: Replicate {
+                lug: self.name,
+                vertical_load_n: self.vertical_load_n?,
+                pull_n: self.pull_n?,
+                bed_seed: super::jobs::bed_seed_of_column(self.bed_seed?),
+                pull_held: self.pull_held?,
+                thrust_n: t,
+                rolling_resistance_n: r,
+                tractive_force_n: f,
+                tractive_efficiency: e,
+                slip: s,
+                sinkage_m: z,
+            },
         })
     }
 }
@@ -623,7 +606,7 @@ fn replicates_of(rows: Vec<ReplicateDbRow>, not_finite: i64) -> Replicates {
             None => out.left_out += 1,
         }
     }
-    out.rows.sort_by_key(|r| (r.lug_id, r.bed_seed));
+    out.rows.sort_by_key(|r| (r.lug_id, r.replicate.bed_seed));
     out
 }
 

@@ -1525,7 +1525,11 @@ mod replicates {
             // the comparison's replicates: both beds of lug 1, the first bed of lug 2, paired by
             // seed
             let r = replicates(&t.state.store, &key).await.unwrap();
-            let got: Vec<(i64, u64)> = r.rows.iter().map(|r| (r.lug_id, r.bed_seed)).collect();
+            let got: Vec<(i64, u64)> = r
+                .rows
+                .iter()
+                .map(|r| (r.lug_id, r.replicate.bed_seed))
+                .collect();
             assert_eq!(got, [(1, 5), (1, 6), (2, 5)]);
             let points = v["curves"][0]["points"].as_array().unwrap().len();
             assert_eq!(points, 1, "the curves hold the done jobs at the time");

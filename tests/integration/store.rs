@@ -505,7 +505,13 @@ each_backend!(
         let got: Vec<(u64, bool, f64)> = r
             .rows
             .iter()
-            .map(|r| (r.bed_seed, r.pull_held, r.thrust_n))
+            .map(|r| {
+                (
+                    r.replicate.bed_seed,
+                    r.replicate.pull_held,
+                    r.replicate.thrust_n,
+                )
+            })
             .collect();
         assert_eq!(
             got,
@@ -568,7 +574,10 @@ each_backend!(
         let got: Vec<(i64, &str, u64, i64, f64)> = r
             .rows
             .iter()
-            .map(|r| (r.lug_id, r.lug.as_str(), r.bed_seed, r.job_id, r.thrust_n))
+            .map(|r| {
+                let p = &r.replicate;
+                (r.lug_id, p.lug.as_str(), p.bed_seed, r.job_id, p.thrust_n)
+            })
             .collect();
         assert_eq!(
             got,
@@ -582,7 +591,7 @@ each_backend!(
         );
         assert_eq!(r.left_out, 1);
         // every replicate carries the condition and the recorded pass's other figures
-        for row in &r.rows {
+        for row in r.rows.iter().map(|r| &r.replicate) {
             assert_eq!(
                 (row.vertical_load_n, row.pull_n),
                 (base.wheel.vertical_load_n, 5.0)
