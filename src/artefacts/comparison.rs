@@ -46,8 +46,9 @@ pub fn figure_of(r: &ComparisonRow, figure: Figure) -> (f64, Option<f64>) {
     }
 }
 
-/// How a figure is shown: its column title and a value in display units.
-fn display(figure: Figure) -> (&'static str, f64, usize) {
+/// How a figure is shown, in comparison.md and the HTML page alike: its column title with its
+/// unit, the factor to display units, and the decimals shown.
+pub fn display(figure: Figure) -> (&'static str, f64, usize) {
     match figure {
         Figure::ThrustN => ("T (N)", 1.0, 3),
         Figure::RollingResistanceN => ("R (N)", 1.0, 3),

@@ -14,20 +14,8 @@ use std::fmt::Write as _;
 
 use super::render::{escape, head, plural, FOOT};
 use super::Computed;
-use crate::artefacts::comparison::{figure_name, figure_of, flag_note};
+use crate::artefacts::comparison::{display, figure_name, figure_of, flag_note};
 use crate::compare::{ComparisonRow, Difference, Figure};
-
-/// A figure's column title with its unit, the factor to display units, and the decimals shown.
-fn display(figure: Figure) -> (&'static str, f64, usize) {
-    match figure {
-        Figure::ThrustN => ("T (N)", 1.0, 3),
-        Figure::RollingResistanceN => ("R (N)", 1.0, 3),
-        Figure::TractiveForceN => ("F (N)", 1.0, 3),
-        Figure::TractiveEfficiency => ("F/T (%)", 100.0, 1),
-        Figure::Slip => ("slip", 1.0, 3),
-        Figure::SinkageM => ("sinkage (mm)", 1e3, 2),
-    }
-}
 
 /// `mean ± ci` of `figure` in display units as spans; "–" for a mean of no replicate.
 fn mean_ci(figure: Figure, mean: f64, ci: Option<f64>) -> String {
