@@ -5,7 +5,9 @@
 //! validation rules), `api.js` (requests and the API's error shape), `fields.js` (the preset and
 //! the numeric inputs), `results.js` (a job's figures, plots and downloads), `history.js` (the
 //! stored lugs, jobs and comparisons to reopen), `compare.js` (a comparison of several lugs: its
-//! sweep, progress and table), `curves.js` (the charts drawn in the page as SVG).
+//! sweep, progress and table), `curves.js` (the charts drawn in the page as SVG). The diagnosis
+//! page (`/diagnosis`: `diagnosis.html`, `diagnosis.js`) queues a sim-to-real gap diagnosis of a
+//! pasted or uploaded data set, follows its progress and shows its report.
 //!
 //! `/static/presets.json` is the one generated file: every preset's scenario, from the same table
 //! the API runs (`crate::wheel::spec::all_presets`), so the form fills in a preset's own loads and
@@ -28,7 +30,7 @@ const JS: &str = "text/javascript; charset=utf-8";
 const CSS: &str = "text/css; charset=utf-8";
 
 /// Every file of `static/`: its path, content type and text.
-const FILES: [(&str, &str, &str); 10] = [
+const FILES: [(&str, &str, &str); 13] = [
     ("/", HTML, include_str!("../../static/index.html")),
     (
         "/static/index.html",
@@ -36,6 +38,21 @@ const FILES: [(&str, &str, &str); 10] = [
         include_str!("../../static/index.html"),
     ),
     ("/static/app.js", JS, include_str!("../../static/app.js")),
+    (
+        "/diagnosis",
+        HTML,
+        include_str!("../../static/diagnosis.html"),
+    ),
+    (
+        "/static/diagnosis.html",
+        HTML,
+        include_str!("../../static/diagnosis.html"),
+    ),
+    (
+        "/static/diagnosis.js",
+        JS,
+        include_str!("../../static/diagnosis.js"),
+    ),
     ("/static/api.js", JS, include_str!("../../static/api.js")),
     (
         "/static/fields.js",
@@ -86,7 +103,8 @@ fn typed(content_type: &'static str, body: &'static str) -> Response {
     ([(header::CONTENT_TYPE, content_type)], body).into_response()
 }
 
-/// `/` (the form), the files of `static/`, and `/static/presets.json`.
+/// `/` (the form), `/diagnosis` (the diagnosis page), the files of `static/`, and
+/// `/static/presets.json`.
 pub fn routes() -> Router<AppState> {
     let mut router = Router::new().route(
         "/static/presets.json",
@@ -137,5 +155,31 @@ mod tests {
             assert!(app.contains(&format!("./{js}")), "app.js imports {js}");
             assert!(served.contains(&format!("/static/{js}").as_str()), "{js}");
         }
+    }
+
+    /// Every `./name.js` a served module imports and every `/static/…` a served page links is
+    /// served too (a page whose script 404s is blank in the browser, with no error on the server).
+    #[test]
+    fn every_file_a_served_page_or_module_refers_to_is_served() {
+        let served: Vec<&str> = FILES.iter().map(|f| f.0).collect();
+        let mut checked = 0;
+        for (path, _, body) in FILES {
+            for (open, prefix) in [("\"./", "/static/"), ("\"/static/", "/static/")] {
+                for piece in body.split(open).skip(1) {
+                    let name = piece.split('"').next().unwrap_or_default();
+                    if name.ends_with(".js") || name.ends_with(".css") {
+                        let url = format!("{prefix}{name}");
+                        assert!(served.contains(&url.as_str()), "{path} refers to {url}");
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked >= 12, "{checked} references checked");
+        let page = FILES.iter().find(|f| f.0 == "/diagnosis").unwrap().2;
+        assert!(
+            page.contains("/static/diagnosis.js"),
+            "the diagnosis page loads its module"
+        );
     }
 }

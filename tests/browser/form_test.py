@@ -17,10 +17,15 @@ User stories, in order, on one `lugdem serve` of its own (in-memory database, fr
     selector, the bar chart, the pull–slip, sinkage–pull and lug-force curves (labels >= 12 px,
     a legend naming both lugs) and the downloads (the CSV with the contract's columns);
  8. reload and reopen that comparison from the history: its lugs, pulls and replicates are back
-    in the form and the same table is shown.
+    in the form and the same table is shown;
+ 9. the diagnosis page: a data set that is not JSON is refused at the input with its line, and
+    one the API refuses shows the 422's path there; a data set made by `lugdem synth` is
+    diagnosed (one candidate, two evaluations): Diagnose is disabled while it runs, its progress
+    is shown, then the verdict, the gaps, the candidates and the full report page; reloaded on
+    its address it shows the same report, and the history lists it.
 Screenshots go to tests/browser/screenshots/ (gitignored).
 
-    python3 tests/browser/form_test.py target/debug/lugdem [--only-compare]
+    python3 tests/browser/form_test.py target/debug/lugdem [--only-compare | --only-diagnosis]
 """
 import json
 import os
@@ -250,6 +255,86 @@ def compare_stories(form, base):
     return 2
 
 
+def synth_data(binary, env):
+    """A small slip/sinkage data set from `lugdem synth` (adhesion on, 3 pulls, short passes)."""
+    d = tempfile.mkdtemp()
+    spec = {
+        "schema": "lugdem.synth/1",
+        "baseline": {"preset": PRESET, "soil": {"contact": {"law": "conventional"}}, "run": {"duration_s": float(DURATION)}},
+        "truth": {"effect": "adhesion", "params": {"tension_ratio": 0.5}},
+        "points": [{"vertical_load_n": 8.0, "pull_n": p} for p in (2.0, 4.0, 6.0)],
+        "seed": 3,
+    }
+    with open(os.path.join(d, "synth.json"), "w") as f:
+        json.dump(spec, f)
+    subprocess.run([binary, "synth", os.path.join(d, "synth.json"), "--out", os.path.join(d, "measured.json"),
+                    "--truth", os.path.join(d, "truth.json")], env=env, check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    with open(os.path.join(d, "measured.json")) as f:
+        return f.read()
+
+
+def diagnosis_story(form, base, measured):
+    d = form.d
+    d.get(base + "/diagnosis")
+    form.wait(lambda: d.find_element(By.TAG_NAME, "body").get_attribute("data-ready") == "true", 20)
+    boxes = d.find_elements(By.CSS_SELECTOR, "#candidates input[type=checkbox]")
+    assert [b.get_attribute("value") for b in boxes] == [
+        "adhesion", "depth_profile", "rolling_resistance", "size_spread", "wheel_friction"], "the API's effects"
+    assert not form.el("submit").is_enabled(), "nothing to diagnose yet"
+    # not JSON: refused in the page, at the input, with where
+    form.el("measured").send_keys('{"schema": "lugdem.measured/1",\n "points": [}')
+    assert "line 2" in form.error_at("measured"), form.error_at("measured")
+    assert not form.el("submit").is_enabled()
+    # the API's refusal: its path at the data set, and nothing queued
+    bad = json.loads(measured)
+    bad["points"][1]["slip"]["sigma"] = -1
+    d.execute_script("const t = document.getElementById('measured'); t.value = arguments[0];"
+                     "t.dispatchEvent(new Event('input'));", json.dumps(bad))
+    assert form.error_at("measured") == "" and form.el("submit").is_enabled()
+    form.el("submit").click()
+    form.wait(lambda: "points[1].slip.sigma" in form.error_at("measured") or None, 20)
+    assert get_json(base, "/api/diagnoses") == []
+    # a good data set, one candidate, two evaluations
+    d.execute_script("const t = document.getElementById('measured'); t.value = arguments[0];"
+                     "t.dispatchEvent(new Event('input'));", measured)
+    for b in boxes[1:]:
+        b.click()
+    form.type("evaluations", "2")
+    assert "up to 18 simulations" in form.el("planned").text, form.el("planned").text
+    form.el("submit").click()
+    form.wait(lambda: form.el("status").text.startswith(("#1 queued", "#1 running")) or None, 30)
+    assert not form.el("submit").is_enabled(), "Diagnose is disabled while it runs"
+    form.wait(lambda: form.el("status").text.startswith("#1 running") or None, 120)
+    d.save_screenshot(os.path.join(SHOTS, "9-diagnosis-running.png"))
+    form.wait(lambda: form.el("status").text.startswith(("#1 done", "#1 failed")) or None, 600)
+    assert form.el("status").text.startswith("#1 done"), form.el("status").text
+    assert form.el("submit").is_enabled(), "Diagnose is enabled again once it has ended"
+    report = get_json(base, "/api/diagnoses/1")["report"]
+    v = report["verdict"]
+    verdict = form.el("verdict").text
+    if v["effect"]:
+        assert verdict.startswith("Unmodelled effect found: " + v["effect"].replace("_", " ")), verdict
+    else:
+        assert verdict.startswith("No unmodelled effect found"), verdict
+    assert v["reason"] in verdict
+    rows = d.find_elements(By.CSS_SELECTOR, "#candidate-table tbody tr")
+    assert len(rows) == 1 and rows[0].find_elements(By.TAG_NAME, "td")[0].text == "adhesion"
+    assert f"{report['candidates'][0]['score_gain']:.1f}" in rows[0].text
+    assert report["simulations"] <= 18
+    form.wait(lambda: d.execute_script(
+        "const f = document.getElementById('report-frame');"
+        "return f.contentDocument && f.contentDocument.body && f.contentDocument.body.innerText.length > 100;"), 30)
+    d.save_screenshot(os.path.join(SHOTS, "10-diagnosis-report.png"))
+    # its address reopens it; the history lists it
+    d.get(base + "/diagnosis#1")
+    d.refresh()
+    form.wait(lambda: form.el("status").text.startswith("#1 done") or None, 30)
+    assert form.el("verdict").text == verdict
+    assert d.find_elements(By.CSS_SELECTOR, "#history-diagnoses [data-diagnosis='1']")
+    return 1
+
+
 def main():
     binary = sys.argv[1] if len(sys.argv) > 1 else "target/debug/lugdem"
     os.makedirs(SHOTS, exist_ok=True)
@@ -279,6 +364,10 @@ def main():
             if "--only-compare" in sys.argv:
                 compare_stories(form, base)
                 print("2 passed, 0 failed (comparison only)")
+                return
+            if "--only-diagnosis" in sys.argv:
+                diagnosis_story(form, base, synth_data(binary, env))
+                print("1 passed, 0 failed (diagnosis only)")
                 return
             driver.get(base + "/")
             form.wait(lambda: len(Select(form.el("lug-select")).options) == 4, 20)
@@ -399,6 +488,7 @@ def main():
             passed += 1
             driver.set_window_size(1500, 1500)
             passed += compare_stories(form, base)
+            passed += diagnosis_story(form, base, synth_data(binary, env))
         finally:
             driver.quit()
     finally:

@@ -1,0 +1,312 @@
+// The diagnosis page: paste or upload a measured data set, choose the candidate effects and the
+// budget, queue it (POST /api/diagnoses), watch its progress with the time left at the rate seen,
+// cancel it, and read its report (the verdict and candidates in the page, the full report page
+// below, report.json to download). Past diagnoses are listed to reopen; `#<id>` in the address
+// reopens one, so a reload keeps the page on the diagnosis it shows.
+//
+// The data set is checked as JSON in the page (the position of a syntax error); everything else
+// is the server's to judge, and its 422 is shown at the input its `field` names
+// (`measured.points[1].slip.sigma` at the data set, `settings.seeds` at the seeds).
+"use strict";
+
+import { api, ApiError, duration, el, listAll, num } from "./api.js";
+
+const $ = (id) => document.getElementById(id);
+/** Shown while the OpenAPI document cannot be read: the effects of `lugdem.diagnosis/1`. */
+const FALLBACK_EFFECTS = ["adhesion", "depth_profile", "rolling_resistance", "size_spread", "wheel_friction"];
+const POLL_MS = 700;
+
+let polling = null;
+let current = null; // the id of the diagnosis shown
+let seen = null; // {t, progress} at the first poll that saw it run: the rate for the time left
+
+/** The effects with their descriptions, from the API's own schema of `Effect`. */
+async function effects() {
+  try {
+    const doc = (await api("GET", "/api/openapi.json")).data;
+    const s = doc.components.schemas.Effect;
+    if (Array.isArray(s.enum)) return s.enum.map((name) => ({ name, about: "" }));
+    if (Array.isArray(s.oneOf)) return s.oneOf.map((o) => ({ name: o.enum[0], about: o.description || "" }));
+  } catch (_) { /* the fallback below */ }
+  return FALLBACK_EFFECTS.map((name) => ({ name, about: "" }));
+}
+
+function showCandidates(list) {
+  const ul = $("candidates");
+  ul.replaceChildren(...list.map((e) => el("li", {},
+    el("label", { title: e.about },
+      el("input", { type: "checkbox", value: e.name, checked: "" }),
+      ` ${e.name.replaceAll("_", " ")}`,
+      e.about ? el("span", { class: "muted", text: ` — ${e.about}` }) : ""))));
+  ul.addEventListener("change", check);
+}
+
+/** Clears every field error, then shows `message` at the input `field` names. */
+function showError(message, field) {
+  for (const id of ["measured", "candidates", "evaluations", "seeds", "more-settings"]) {
+    $(`${id}-error`).textContent = "";
+    $(id).classList.remove("invalid");
+  }
+  $("error").textContent = "";
+  if (!message) return;
+  const at = fieldInput(field);
+  if (at) {
+    $(`${at}-error`).textContent = field ? `${field}: ${message}` : message;
+    $(at).classList.add("invalid");
+  } else {
+    $("error").textContent = field ? `${field}: ${message}` : message;
+  }
+}
+
+/** The input a refusal's dotted `field` belongs to. */
+function fieldInput(field) {
+  if (!field) return null;
+  if (field === "measured" || field.startsWith("measured.")) return "measured";
+  if (field.startsWith("settings.candidates")) return "candidates";
+  if (field === "settings.evaluations") return "evaluations";
+  if (field === "settings.seeds") return "seeds";
+  if (field.startsWith("settings")) return "more-settings";
+  return null;
+}
+
+/** The line and column of a JSON syntax error at character `pos` of `text`. */
+function where(text, pos) {
+  const before = text.slice(0, pos);
+  const line = before.split("\n").length;
+  return `line ${line}, column ${pos - before.lastIndexOf("\n")}`;
+}
+
+/** Where JSON.parse stopped, from its message: "position N" where the engine gives it, else the
+ * end of the quoted context V8 gives instead (`Unexpected token '}', ..."ts": [}" is not valid
+ * JSON`) found in the text; null when neither is there. */
+function errorPosition(text, message) {
+  const p = message.match(/position (\d+)/);
+  if (p) return Number(p[1]);
+  const c = message.match(/"(?:\.\.\.)?([\s\S]*?)(?:\.\.\.)?" is not valid JSON/);
+  if (!c || c[1] === "") return null;
+  const i = text.indexOf(c[1]);
+  return i < 0 ? null : i + c[1].length - 1;
+}
+
+/** The text of an input parsed as JSON: {value} or {error}; "" is {value: fallback}. */
+function parse(text, fallback) {
+  if (text.trim() === "") return { value: fallback };
+  try {
+    return { value: JSON.parse(text) };
+  } catch (e) {
+    const at = errorPosition(text, String(e.message));
+    return { error: at === null ? `not JSON: ${e.message}` : `not JSON at ${where(text, at)}: ${e.message}` };
+  }
+}
+
+/** A whole number in [lo, hi] from an input, or the default when it is empty. */
+function count(id, lo, hi) {
+  const t = $(id).value.trim();
+  if (t === "") return { value: undefined };
+  const n = Number(t);
+  if (!Number.isInteger(n) || n < lo || n > hi) return { error: `a whole number from ${lo} to ${hi}` };
+  return { value: n };
+}
+
+/** The request the inputs make, or the first thing wrong with them (at its input). */
+function request() {
+  const measured = parse($("measured").value, null);
+  if (measured.error) return { error: measured.error, field: "measured" };
+  if (measured.value === null) return { error: "paste or upload a data set", field: "measured", quiet: true };
+  if (typeof measured.value !== "object" || Array.isArray(measured.value)) {
+    return { error: "a data set is a JSON object", field: "measured" };
+  }
+  const more = parse($("more-settings").value, {});
+  if (more.error) return { error: more.error, field: "settings" };
+  if (typeof more.value !== "object" || more.value === null || Array.isArray(more.value)) {
+    return { error: "more settings are a JSON object", field: "settings" };
+  }
+  const candidates = [...$("candidates").querySelectorAll("input:checked")].map((c) => c.value);
+  if (candidates.length === 0) return { error: "tick at least one candidate effect", field: "settings.candidates" };
+  const settings = { ...more.value, candidates };
+  for (const [id, lo, hi] of [["evaluations", 1, 100], ["seeds", 1, 16]]) {
+    const c = count(id, lo, hi);
+    if (c.error) return { error: c.error, field: `settings.${id}` };
+    if (c.value !== undefined) settings[id] = c.value;
+  }
+  return { body: { measured: measured.value, settings } };
+}
+
+/** What the data set holds and the simulations it plans, as the server counts them. */
+function summary(body) {
+  const points = Array.isArray(body.measured.points) ? body.measured.points.length : 0;
+  const s = body.settings;
+  const seeds = s.seeds ?? 2;
+  const evaluations = s.evaluations ?? 10;
+  const planned = seeds * (points + s.candidates.length * evaluations * points);
+  $("measured-summary").textContent = `${points} operating point${points === 1 ? "" : "s"}` +
+    (body.measured.description ? ` · ${body.measured.description}` : "");
+  $("planned").textContent = `up to ${planned} simulations (${seeds} seeds × (${points} baseline + ` +
+    `${s.candidates.length} candidates × ${evaluations} evaluations × ${points} points))`;
+}
+
+/** Checks the inputs as they change; Diagnose is enabled only for a request worth sending. */
+function check() {
+  const r = request();
+  const running = polling !== null;
+  if (r.error) {
+    showError(r.quiet ? "" : r.error, r.field);
+    $("measured-summary").textContent = "";
+    $("planned").textContent = "";
+  } else {
+    showError("");
+    summary(r.body);
+  }
+  $("submit").disabled = Boolean(r.error) || running;
+  return r;
+}
+
+async function submit() {
+  const r = check();
+  if (r.error) return;
+  $("submit").disabled = true;
+  try {
+    const { data } = await api("POST", "/api/diagnoses", r.body);
+    open(data.id);
+    refreshHistory();
+  } catch (e) {
+    if (e instanceof ApiError) showError(e.message, e.field);
+    else showError(String(e));
+    $("submit").disabled = false;
+  }
+}
+
+/** Shows diagnosis `id` and follows it until it ends. */
+function open(id) {
+  current = id;
+  seen = null;
+  history.replaceState(null, "", `#${id}`);
+  $("report").hidden = true;
+  $("no-report").hidden = false;
+  $("no-report").textContent = `Diagnosis #${id}: waiting for its report.`;
+  stopPolling();
+  polling = setInterval(() => poll(id), POLL_MS);
+  poll(id);
+  check();
+}
+
+function stopPolling() {
+  if (polling !== null) clearInterval(polling);
+  polling = null;
+}
+
+async function poll(id) {
+  let d;
+  try {
+    d = (await api("GET", `/api/diagnoses/${id}`)).data;
+  } catch (e) {
+    stopPolling();
+    showError(e instanceof ApiError && e.status === 404 ? `no diagnosis #${id}` : String(e.message || e));
+    check();
+    return;
+  }
+  if (id !== current) return;
+  $("progress").value = d.progress;
+  let text = `#${d.id} ${d.status} · ${Math.round(100 * d.progress)} %`;
+  if (d.status === "running") {
+    const now = performance.now() / 1000;
+    if (seen === null || d.progress < seen.progress) seen = { t: now, progress: d.progress };
+    const rate = (d.progress - seen.progress) / (now - seen.t);
+    if (rate > 0) text += ` · about ${duration((1 - d.progress) / rate)} left`;
+  }
+  $("status").textContent = text;
+  $("cancel").hidden = !(d.status === "queued" || d.status === "running");
+  if (["done", "failed", "cancelled"].includes(d.status)) {
+    stopPolling();
+    check();
+    refreshHistory();
+    if (d.status === "done") showReport(d);
+    else {
+      $("no-report").textContent = `Diagnosis #${d.id} ${d.status}${d.error ? `: ${d.error}` : "."}`;
+    }
+  }
+}
+
+async function cancel() {
+  if (current === null) return;
+  try {
+    await api("DELETE", `/api/diagnoses/${current}`);
+  } catch (e) {
+    showError(e.message || String(e));
+  }
+}
+
+const fmtParams = (p) => Object.entries(p || {}).map(([k, v]) => `${k} = ${num(v, 3)}`).join(", ") || "–";
+
+/** The verdict, the gaps and the candidates of a done diagnosis, then its full report page. */
+function showReport(d) {
+  const r = d.report;
+  const v = r.verdict;
+  $("verdict").replaceChildren(
+    el("strong", { text: v.effect ? `Unmodelled effect found: ${v.effect.replaceAll("_", " ")}` : "No unmodelled effect found" }),
+    el("span", { text: v.effect ? ` (${fmtParams(v.params)})` : "" }),
+    el("br"), el("span", { class: "muted", text: v.reason || "" }));
+  $("verdict").className = `verdict ${v.effect ? "good" : ""}`;
+  const rows = [
+    ["baseline gap, all points", r.baseline_gap],
+    ["noise level of the gap", r.noise_gap],
+    ["withheld gap before → after", `${num(v.gap_withheld_before, 2)} → ${num(v.gap_withheld_after, 2)}`],
+    ["withheld gap shrink", Number.isFinite(v.shrink) ? `${num(100 * v.shrink, 0)} %` : "–"],
+    ["simulations · wall time", `${r.simulations} · ${duration(r.wall_s)}`],
+  ];
+  $("gaps").tBodies[0].replaceChildren(...rows.map(([k, x]) =>
+    el("tr", {}, el("th", { text: k }), el("td", { class: "num", text: typeof x === "number" ? num(x, 2) : x }))));
+  $("candidate-table").tBodies[0].replaceChildren(...r.candidates.map((c) => el("tr", {},
+    el("td", { text: c.effect.replaceAll("_", " ") + (c.form ? ` (${c.form})` : "") }),
+    el("td", { class: "num", text: fmtParams(c.params) }),
+    el("td", { class: "num", text: num(c.score_gain, 1) }),
+    el("td", { class: "num", text: num(c.gap_calibration, 2) }),
+    el("td", { class: "num", text: num(c.gap_withheld, 2) }),
+    el("td", { text: c.status + (c.note ? ` — ${c.note}` : "") }))));
+  const json = URL.createObjectURL(new Blob([JSON.stringify(r, null, 2)], { type: "application/json" }));
+  $("downloads").replaceChildren(
+    el("a", { href: json, download: `diagnosis-${d.id}-report.json`, text: "report.json" }),
+    el("a", { href: `/api/diagnoses/${d.id}/report.html`, target: "_blank", text: "open the report page" }));
+  $("report-frame").src = `/api/diagnoses/${d.id}/report.html`;
+  $("no-report").hidden = true;
+  $("report").hidden = false;
+}
+
+async function refreshHistory() {
+  let list;
+  try {
+    list = await listAll("/api/diagnoses?limit=100");
+  } catch (_) {
+    return;
+  }
+  $("history-diagnoses").replaceChildren(...list.reverse().map((d) => {
+    const b = el("button", { type: "button", class: "history-item", "data-diagnosis": String(d.id), title: `reopen diagnosis ${d.id}` },
+      el("span", { class: "tag num", text: `#${d.id}` }),
+      el("span", { class: "name", text: d.created_at }),
+      el("span", { class: `status status-${d.status}`, text: d.status === "running" ? `${Math.round(100 * d.progress)} %` : d.status }));
+    b.addEventListener("click", () => open(d.id));
+    return el("li", {}, b);
+  }));
+}
+
+async function readFile() {
+  const f = $("file").files[0];
+  if (!f) return;
+  $("measured").value = await f.text();
+  check();
+}
+
+async function main() {
+  showCandidates(await effects());
+  for (const id of ["measured", "evaluations", "seeds", "more-settings"]) $(id).addEventListener("input", check);
+  $("file").addEventListener("change", readFile);
+  $("submit").addEventListener("click", submit);
+  $("cancel").addEventListener("click", cancel);
+  check();
+  await refreshHistory();
+  const m = location.hash.match(/^#(\d+)$/);
+  if (m) open(Number(m[1]));
+  document.body.dataset.ready = "true";
+}
+
+main();
