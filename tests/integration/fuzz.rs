@@ -374,6 +374,13 @@ fn check(
         );
         return Ok(());
     }
+    if req.method == "DELETE" && (200..300).contains(&status) {
+        // an unused stored lug is deleted (204); a job or diagnosis "deleted" is cancelled, kept
+        let path = req.uri.split('?').next().unwrap_or_default();
+        if let Some(id) = path.strip_prefix("/api/lugs/").and_then(|i| i.parse().ok()) {
+            made.lugs.remove(&id);
+        }
+    }
     if req.method != "POST" || !(200..300).contains(&status) {
         return Ok(());
     }
@@ -381,6 +388,10 @@ fn check(
     match req.uri.as_str() {
         "/api/jobs" => {
             let id = id.ok_or_else(|| TestCaseError::fail(format!("job without id: {text}")))?;
+            // a job's inline lug is stored with it (a stored lug of the same polygon is reused)
+            if let Some(lug) = v["lug_id"].as_i64() {
+                made.lugs.insert(lug);
+            }
             if status == 202 {
                 prop_assert!(made.jobs.insert(id), "job {id} created twice");
             } else {
