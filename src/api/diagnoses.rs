@@ -23,7 +23,6 @@ use super::jobs::within_service;
 use super::page::{PageQuery, Paged};
 use super::AppState;
 use crate::diagnosis::report_schema::DiagnosisReport;
-use crate::diagnosis::scenarios::point_scenario;
 use crate::diagnosis::{DiagnosisError, MeasuredData, Settings};
 use crate::store::diagnoses::{self, Diagnosis};
 use crate::store::lugs::normalise_name;
@@ -165,15 +164,9 @@ fn checked(new: NewDiagnosis, ceilings: &Ceilings) -> Result<Value, ApiError> {
     settings.validate().map_err(|e| refuse(e, ""))?;
     for (i, p) in measured.points.iter().enumerate() {
         let at = format!("points[{i}]");
-        let sc = point_scenario(
-            &measured.baseline,
-            p.lug.as_ref(),
-            p.vertical_load_n,
-            p.pull_n,
-            p.conditions.as_ref(),
-            &at,
-        )
-        .map_err(|e| refuse(e, "measured."))?;
+        let sc = p
+            .scenario(&measured.baseline, &at)
+            .map_err(|e| refuse(e, "measured."))?;
         within_service(&sc, ceilings).map_err(|r| {
             ApiError::invalid(
                 r.code,

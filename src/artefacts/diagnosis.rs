@@ -3,9 +3,17 @@
 //!
 //! * `breakdown.svg`: share of the baseline's χ² by observable, range and band;
 //! * `candidates.svg`: each candidate's calibration and withheld gap next to the baseline's;
-//! * `slip.svg`, `sinkage.svg`: measured, baseline and winner against the pull;
-//! * `residuals.svg`: normalised residuals of baseline and winner against the pull;
+//! * `slip.svg`, `sinkage.svg`, `torque.svg`: measured, baseline and winner against the pull, at
+//!   the pull-mode points;
+//! * `drawbar_pull_vs_slip.svg`, `sinkage_vs_slip.svg`, `torque_vs_slip.svg`: the same against the
+//!   prescribed slip at the slip-mode points, one set of lines per lug (a smooth/lugged pair side
+//!   by side);
+//! * `residuals.svg`, `residuals_vs_slip.svg`: normalised residuals of baseline and winner
+//!   against the pull (pull-mode points) and against the slip (slip-mode points);
 //! * `lug_forces_<id>.svg`: horizontal and vertical lug force against the angle, per point.
+//!
+//! A plot with nothing to draw is left out. The page also has the point table: each point's mode,
+//! lug, load, control (pull or slip), split and range.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -41,7 +49,9 @@ struct ObservationRow<'a> {
     range: &'a str,
     lug: &'a str,
     vertical_load_n: f64,
-    pull_n: f64,
+    mode: &'a str,
+    pull_n: Option<f64>,
+    slip: Option<f64>,
     observable: &'a str,
     at: Option<f64>,
     measured: f64,
@@ -64,7 +74,9 @@ pub fn points_csv(r: &DiagnosisReport) -> String {
                 range: &p.range,
                 lug: &p.lug,
                 vertical_load_n: p.vertical_load_n,
+                mode: &p.mode,
                 pull_n: p.pull_n,
+                slip: p.slip,
                 observable: &o.observable,
                 at: o.at,
                 measured: o.measured,
@@ -79,23 +91,117 @@ pub fn points_csv(r: &DiagnosisReport) -> String {
     super::csv::to_csv(&rows)
 }
 
-/// The value of `observable` at each point, as (pull, value) series.
-fn by_pull(
+/// The x of a point in plots against its control: the pull of a pull-mode point, the prescribed
+/// slip of a slip-mode one (None for the other mode).
+fn control_x(p: &PointReport, slip_mode: bool) -> Option<f64> {
+    match (slip_mode, p.mode == "slip") {
+        (false, false) => p.pull_n,
+        (true, true) => p.slip,
+        _ => None,
+    }
+}
+
+/// The value of `observable` at each point of the mode (and lug, if given), as (control, value)
+/// series sorted by the control.
+fn by_control(
     points: &[PointReport],
+    slip_mode: bool,
+    lug: Option<&str>,
     observable: &str,
-    pick: impl Fn(f64, f64, Option<f64>) -> Option<f64>,
+    pick: impl Fn(&crate::diagnosis::report_schema::ObservationRow) -> Option<f64>,
 ) -> Vec<(f64, f64)> {
     let mut v: Vec<(f64, f64)> = points
         .iter()
-        .flat_map(|p| {
+        .filter(|p| lug.is_none_or(|l| p.lug == l))
+        .filter_map(|p| Some((p, control_x(p, slip_mode)?)))
+        .flat_map(|(p, x)| {
             p.observations
                 .iter()
                 .filter(|o| o.observable == observable)
-                .filter_map(|o| pick(o.measured, o.baseline, o.winner).map(|y| (p.pull_n, y)))
+                .filter_map(|o| pick(o).map(|y| (x, y)))
+                .collect::<Vec<_>>()
         })
         .collect();
     v.sort_by(|a, b| a.0.total_cmp(&b.0));
     v
+}
+
+/// Measured, baseline and winner of `obs` against the control of the points of one mode; at the
+/// slip-mode points one set of lines per lug.
+fn observable_plot(r: &DiagnosisReport, slip_mode: bool, obs: &str, label: &str) -> Option<String> {
+    let mut lugs: Vec<Option<&str>> = vec![None];
+    if slip_mode {
+        let mut names: Vec<&str> = r
+            .points
+            .iter()
+            .filter(|p| p.mode == "slip")
+            .map(|p| p.lug.as_str())
+            .collect();
+        names.sort_unstable();
+        names.dedup();
+        if names.len() > 1 {
+            lugs = names.into_iter().map(Some).collect();
+        }
+    }
+    let mut series = Vec::new();
+    for lug in lugs {
+        let suffix = lug.map_or(String::new(), |l| format!(", lug {l}"));
+        series.push(Series {
+            name: format!("measured{suffix}"),
+            points: by_control(&r.points, slip_mode, lug, obs, |o| Some(o.measured)),
+        });
+        series.push(Series {
+            name: format!("baseline{suffix}"),
+            points: by_control(&r.points, slip_mode, lug, obs, |o| Some(o.baseline)),
+        });
+        series.push(Series {
+            name: format!("with the winning effect{suffix}"),
+            points: by_control(&r.points, slip_mode, lug, obs, |o| o.winner),
+        });
+    }
+    let (title, x_label) = if slip_mode {
+        (
+            format!("{obs}: measured and simulated against the prescribed slip"),
+            "slip",
+        )
+    } else {
+        (
+            format!("{obs}: measured and simulated against the pull"),
+            "pull (N)",
+        )
+    };
+    line_chart_svg(&Chart {
+        title: &title,
+        x_label,
+        y_label: label,
+        series: &series,
+    })
+    .ok()
+}
+
+/// Normalised residuals of baseline and winner of `observables` against the control of the points
+/// of one mode.
+fn residual_plot(r: &DiagnosisReport, slip_mode: bool, observables: &[&str]) -> Option<String> {
+    let mut res = Vec::new();
+    for obs in observables {
+        res.push(Series {
+            name: format!("{obs}, baseline"),
+            points: by_control(&r.points, slip_mode, None, obs, |o| {
+                Some(o.residual_baseline)
+            }),
+        });
+        res.push(Series {
+            name: format!("{obs}, winner"),
+            points: by_control(&r.points, slip_mode, None, obs, |o| o.residual_winner),
+        });
+    }
+    line_chart_svg(&Chart {
+        title: "Normalised residuals (measured − simulated)/σ",
+        x_label: if slip_mode { "slip" } else { "pull (N)" },
+        y_label: "residual",
+        series: &res,
+    })
+    .ok()
 }
 
 /// The plots, by file stem. A plot with nothing to draw is left out.
@@ -136,69 +242,36 @@ pub fn plots(r: &DiagnosisReport) -> Vec<(String, String)> {
     ) {
         out.push(("candidates".into(), svg));
     }
-    for (obs, label) in [("slip", "slip"), ("sinkage", "sinkage (m)")] {
-        let series = vec![
-            Series {
-                name: "measured".into(),
-                points: by_pull(&r.points, obs, |m, _, _| Some(m)),
-            },
-            Series {
-                name: "baseline".into(),
-                points: by_pull(&r.points, obs, |_, b, _| Some(b)),
-            },
-            Series {
-                name: "with the winning effect".into(),
-                points: by_pull(&r.points, obs, |_, _, w| w),
-            },
-        ];
-        let title = format!("{obs}: measured and simulated against the pull");
-        if let Ok(svg) = line_chart_svg(&Chart {
-            title: &title,
-            x_label: "pull (N)",
-            y_label: label,
-            series: &series,
-        }) {
-            out.push((obs.into(), svg));
+    let plots_by_mode = [
+        (
+            false,
+            &[
+                ("slip", "slip", "slip"),
+                ("sinkage", "sinkage (m)", "sinkage"),
+                ("torque", "torque (N·m)", "torque"),
+            ][..],
+        ),
+        (
+            true,
+            &[
+                ("drawbar_pull", "drawbar pull (N)", "drawbar_pull_vs_slip"),
+                ("sinkage", "sinkage (m)", "sinkage_vs_slip"),
+                ("torque", "torque (N·m)", "torque_vs_slip"),
+            ][..],
+        ),
+    ];
+    for (slip_mode, list) in plots_by_mode {
+        for &(obs, label, file) in list {
+            if let Some(svg) = observable_plot(r, slip_mode, obs, label) {
+                out.push((file.into(), svg));
+            }
         }
     }
-    let mut res = Vec::new();
-    for obs in ["slip", "sinkage"] {
-        let pick = |winner: bool| {
-            let mut v: Vec<(f64, f64)> = r
-                .points
-                .iter()
-                .flat_map(|p| {
-                    p.observations
-                        .iter()
-                        .filter(|o| o.observable == obs)
-                        .filter_map(move |o| {
-                            if winner {
-                                o.residual_winner.map(|w| (p.pull_n, w))
-                            } else {
-                                Some((p.pull_n, o.residual_baseline))
-                            }
-                        })
-                })
-                .collect();
-            v.sort_by(|a, b| a.0.total_cmp(&b.0));
-            v
-        };
-        res.push(Series {
-            name: format!("{obs}, baseline"),
-            points: pick(false),
-        });
-        res.push(Series {
-            name: format!("{obs}, winner"),
-            points: pick(true),
-        });
-    }
-    if let Ok(svg) = line_chart_svg(&Chart {
-        title: "Normalised residuals (measured − simulated)/σ",
-        x_label: "pull (N)",
-        y_label: "residual",
-        series: &res,
-    }) {
+    if let Some(svg) = residual_plot(r, false, &["slip", "sinkage", "torque"]) {
         out.push(("residuals".into(), svg));
+    }
+    if let Some(svg) = residual_plot(r, true, &["drawbar_pull", "sinkage", "torque"]) {
+        out.push(("residuals_vs_slip".into(), svg));
     }
     for p in &r.points {
         let mut series = Vec::new();
@@ -237,8 +310,10 @@ pub fn plots(r: &DiagnosisReport) -> Vec<(String, String)> {
             continue;
         }
         let title = format!(
-            "Lug force, point {} ({}, pull {} N)",
-            p.id, p.split, p.pull_n
+            "Lug force, point {} ({}, {})",
+            p.id,
+            p.split,
+            control_text(p)
         );
         if let Ok(svg) = line_chart_svg(&Chart {
             title: &title,
@@ -250,6 +325,15 @@ pub fn plots(r: &DiagnosisReport) -> Vec<(String, String)> {
         }
     }
     out
+}
+
+/// A point's control in words: `pull 8 N` or `slip 0.3`.
+fn control_text(p: &PointReport) -> String {
+    match (p.pull_n, p.slip) {
+        (Some(pull), _) => format!("pull {pull} N"),
+        (None, Some(slip)) => format!("slip {slip}"),
+        (None, None) => String::new(),
+    }
 }
 
 fn file_safe(s: &str) -> String {
@@ -321,7 +405,28 @@ pub fn html(r: &DiagnosisReport, plots: &[(String, String)]) -> String {
             }
         );
     }
-    h.push_str("<h2>Where the gap lies</h2><table><tr><th>observable</th><th>range</th><th>band</th><th>n</th><th>share of χ²</th><th>gap</th><th>mean residual</th></tr>");
+    h.push_str("<h2>Operating points</h2><table><tr><th>point</th><th>mode</th><th>lug</th><th>vertical load (N)</th><th>control</th><th>split</th><th>range</th><th>observations</th></tr>");
+    for p in &r.points {
+        let mut observed: Vec<&str> = p
+            .observations
+            .iter()
+            .map(|o| o.observable.as_str())
+            .collect();
+        observed.dedup();
+        let _ = write!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            esc(&p.id),
+            esc(&p.mode),
+            esc(&p.lug),
+            p.vertical_load_n,
+            control_text(p),
+            esc(&p.split),
+            esc(&p.range),
+            esc(&observed.join(", "))
+        );
+    }
+    h.push_str("</table><h2>Where the gap lies</h2><table><tr><th>observable</th><th>range</th><th>band</th><th>n</th><th>share of χ²</th><th>gap</th><th>mean residual</th></tr>");
     for b in &r.breakdown {
         let _ = write!(
             h,

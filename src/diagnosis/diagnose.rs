@@ -88,7 +88,7 @@ pub fn diagnose(
     let (mut verdict, winner) = verdict(&mut ranked, &gap, settings);
     let winner_res = winner.map(|s| plan.residuals(&plan.obs, &s, &scatter));
     if let Some(w) = &winner_res {
-        verdict.pattern = Some(pattern(&gap.res_all, w, &plan.high));
+        verdict.pattern = Some(pattern(&gap.res_all, w, &plan.ranges));
     }
 
     Ok(DiagnosisReport {
@@ -99,7 +99,7 @@ pub fn diagnose(
         baseline_gap_withheld: gap.withheld,
         noise_gap: gap.noise,
         residual_count: gap.res_all.len(),
-        breakdown: breakdown(&gap.res_all, &plan.high),
+        breakdown: breakdown(&gap.res_all, &plan.ranges),
         points: point_reports(data, &plan, &gap.res_all, winner_res.as_deref()),
         scatter,
         candidates: ranked.into_iter().map(|f| f.result).collect(),

@@ -18,9 +18,15 @@
 //! ```
 //!
 //! which is about 1 when the model explains the data to within its noise. Its breakdown splits
-//! χ² = Σ r² by observable, by operating range (pull above the data's median: `high`, else `low`)
-//! and, for lug forces, by the lug's angle band from bottom dead centre: `entry` (φ > 10°),
+//! χ² = Σ r² by observable, by operating range ([`Range`]: a point's control input above the median
+//! of the points of its mode; pull-mode points by their pull, `high` or `low`, slip-mode points by
+//! their prescribed slip, `high_slip` or `low_slip`, so that the two kinds of test never share a
+//! group) and, for lug forces, by the lug's angle band from bottom dead centre: `entry` (φ > 10°),
 //! `bottom` (|φ| ≤ 10°) and `exit` (φ < −10°). A group's share is its part of χ².
+//!
+//! The observables: slip (pull mode), drawbar pull (slip mode), drive torque, sinkage, lug force
+//! components and rut depth; a slip-mode point's drawbar pull is read from the run's measured pull
+//! and its torque from the drive torque ([`super::observe`]).
 
 use std::collections::BTreeMap;
 
@@ -41,6 +47,10 @@ pub enum Observable {
     Slip,
     /// Steady sinkage.
     Sinkage,
+    /// Steady drawbar pull (slip mode).
+    DrawbarPull,
+    /// Steady drive torque.
+    Torque,
     /// Horizontal reaction on a lug.
     LugForceHorizontal,
     /// Vertical reaction on a lug.
@@ -55,6 +65,8 @@ impl Observable {
         match self {
             Observable::Slip => "slip",
             Observable::Sinkage => "sinkage",
+            Observable::DrawbarPull => "drawbar_pull",
+            Observable::Torque => "torque",
             Observable::LugForceHorizontal => "lug_force_horizontal",
             Observable::LugForceVertical => "lug_force_vertical",
             Observable::RutProfile => "rut_profile",
@@ -66,7 +78,36 @@ impl Observable {
         match self {
             Observable::Slip => "",
             Observable::Sinkage | Observable::RutProfile => "m",
-            Observable::LugForceHorizontal | Observable::LugForceVertical => "N",
+            Observable::LugForceHorizontal
+            | Observable::LugForceVertical
+            | Observable::DrawbarPull => "N",
+            Observable::Torque => "N·m",
+        }
+    }
+}
+
+/// A point's operating range, by its control input against the median of the points of its mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Range {
+    /// Pull mode, pull at or below the median pull.
+    Low,
+    /// Pull mode, pull above the median pull.
+    High,
+    /// Slip mode, prescribed slip at or below the median slip.
+    LowSlip,
+    /// Slip mode, prescribed slip above the median slip.
+    HighSlip,
+}
+
+impl Range {
+    /// Name in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Range::Low => "low",
+            Range::High => "high",
+            Range::LowSlip => "low_slip",
+            Range::HighSlip => "high_slip",
         }
     }
 }
@@ -103,7 +144,8 @@ pub struct Observation {
     pub point: usize,
     /// What.
     pub observable: Observable,
-    /// Where: the lug angle (°) or the position along the bin (m); None for slip and sinkage.
+    /// Where: the lug angle (°) or the position along the bin (m); None for the wheel's figures
+    /// (slip, drawbar pull, torque, sinkage).
     pub at: Option<f64>,
     /// The measured value.
     pub measured: f64,
@@ -119,6 +161,8 @@ impl Observation {
         match (self.observable, self.at) {
             (Observable::Slip, _) => sim.slip,
             (Observable::Sinkage, _) => sim.sinkage_m,
+            (Observable::DrawbarPull, _) => sim.drawbar_pull_n,
+            (Observable::Torque, _) => sim.torque_nm,
             (Observable::LugForceHorizontal, Some(a)) => sim.force_at(a).0,
             (Observable::LugForceVertical, Some(a)) => sim.force_at(a).1,
             (Observable::RutProfile, Some(x)) => sim.rut_at(x),
@@ -160,12 +204,28 @@ fn push_point(
         sigma,
         repeats,
     };
-    if let Some(m) = p.slip {
+    if let Some(m) = p.measured_slip() {
         out.push(obs(
             Observable::Slip,
             None,
             m.value,
             m.sigma.unwrap_or(u.slip),
+        ));
+    }
+    if let Some(m) = p.drawbar_pull_n {
+        out.push(obs(
+            Observable::DrawbarPull,
+            None,
+            m.value,
+            m.sigma.unwrap_or(u.force_n),
+        ));
+    }
+    if let Some(m) = p.torque_nm {
+        out.push(obs(
+            Observable::Torque,
+            None,
+            m.value,
+            m.sigma.unwrap_or(u.torque_nm),
         ));
     }
     if let Some(m) = p.sinkage_m {
@@ -325,7 +385,7 @@ pub fn noise_gap(n: usize) -> f64 {
 pub struct BreakdownRow {
     /// Observable name.
     pub observable: String,
-    /// `low` or `high` pull.
+    /// Operating range: `low` or `high` pull (pull mode), `low_slip` or `high_slip` (slip mode).
     pub range: String,
     /// Lug angle band (`entry`, `bottom`, `exit`) for lug forces.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -347,25 +407,25 @@ pub struct BreakdownRow {
 }
 
 /// The key of a residual's group.
-pub fn group_key(r: &Residual, high: &[bool]) -> (Observable, bool, Option<Band>) {
-    (r.obs.observable, high[r.obs.point], r.obs.band())
+pub fn group_key(r: &Residual, ranges: &[Range]) -> (Observable, Range, Option<Band>) {
+    (r.obs.observable, ranges[r.obs.point], r.obs.band())
 }
 
-/// χ² by group, sorted by share (largest first).
-pub fn breakdown(res: &[Residual], high: &[bool]) -> Vec<BreakdownRow> {
+/// χ² by group, sorted by share (largest first); `ranges[point]` is each point's range.
+pub fn breakdown(res: &[Residual], ranges: &[Range]) -> Vec<BreakdownRow> {
     let total = chi2(res);
-    let mut groups: BTreeMap<(Observable, bool, Option<Band>), Vec<f64>> = BTreeMap::new();
+    let mut groups: BTreeMap<(Observable, Range, Option<Band>), Vec<f64>> = BTreeMap::new();
     for r in res {
-        groups.entry(group_key(r, high)).or_default().push(r.r);
+        groups.entry(group_key(r, ranges)).or_default().push(r.r);
     }
     let mut rows: Vec<BreakdownRow> = groups
         .into_iter()
-        .map(|((o, hi, band), rs)| {
+        .map(|((o, range, band), rs)| {
             let rs = DVector::from_vec(rs);
             let c = rs.norm_squared();
             BreakdownRow {
                 observable: o.name().into(),
-                range: if hi { "high" } else { "low" }.into(),
+                range: range.name().into(),
                 band: band.map(|b| {
                     serde_json::to_value(b)
                         .ok()
@@ -392,6 +452,8 @@ mod tests {
         SimObservables {
             slip,
             sinkage_m: 0.0,
+            drawbar_pull_n: 0.0,
+            torque_nm: 0.0,
             lug_forces: vec![],
             rut_x_m: vec![],
             rut_depth_m: vec![],
@@ -432,7 +494,7 @@ mod tests {
         let res = residuals(&obs, &sims, &Scatter::default(), true);
         // r = 1, 2, 3: χ² = 14, gap = sqrt(14/3)
         assert!((gap(&res) - (14.0f64 / 3.0).sqrt()).abs() < 1e-12);
-        let rows = breakdown(&res, &[false, true, true]);
+        let rows = breakdown(&res, &[Range::Low, Range::High, Range::High]);
         assert_eq!(rows[0].range, "high");
         assert!((rows[0].share - 13.0 / 14.0).abs() < 1e-12);
         assert!((rows.iter().map(|r| r.share).sum::<f64>() - 1.0).abs() < 1e-12);

@@ -2,6 +2,9 @@
 //! at the measured angles and positions.
 //!
 //! * slip and sinkage: the run's steady means;
+//! * drawbar pull and drive torque: the steady means of result.json's `wheel.pull_n` (in slip mode
+//!   the net traction, the pull the wheel develops; in pull mode the applied pull) and
+//!   `wheel.drive_torque_nm`;
 //! * a lug force at angle φ: the sample-weighted mean of the run's 2° bins within ±[`FORCE_WINDOW_DEG`]
 //!   of φ (a load cell on a lug averages over its passages too);
 //! * the rut depth at x: the highest disc top in the [`RUT_COLUMN_M`] column around x before the
@@ -29,6 +32,10 @@ pub struct SimObservables {
     pub slip: f64,
     /// Steady sinkage (m).
     pub sinkage_m: f64,
+    /// Steady drawbar pull (N): the net traction in slip mode, the applied pull in pull mode.
+    pub drawbar_pull_n: f64,
+    /// Steady drive torque (N·m).
+    pub torque_nm: f64,
     /// Lug force distribution in 2° bins.
     pub lug_forces: Vec<LugForceBin>,
     /// Column centres of the rut profile (m).
@@ -57,6 +64,8 @@ impl SimObservables {
         SimObservables {
             slip: out.result.slip,
             sinkage_m: out.result.sinkage_m,
+            drawbar_pull_n: out.result.wheel.pull_n,
+            torque_nm: out.result.wheel.drive_torque_nm,
             lug_forces: out.result.lug_forces.clone(),
             rut_x_m,
             rut_depth_m,
@@ -209,6 +218,8 @@ mod tests {
         let o = SimObservables {
             slip: 0.0,
             sinkage_m: 0.0,
+            drawbar_pull_n: 0.0,
+            torque_nm: 0.0,
             lug_forces: vec![bin(-7.0, 9.0, 5), bin(1.0, 1.0, 1), bin(3.0, 4.0, 3)],
             rut_x_m: vec![0.0025, 0.0075, 0.0125],
             rut_depth_m: vec![0.0, 0.01, 0.02],

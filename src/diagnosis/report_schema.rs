@@ -179,18 +179,29 @@ pub struct PointReport {
     pub id: String,
     /// `calibration` or `withheld`.
     pub split: String,
-    /// `low` or `high` pull.
+    /// Operating range: `low` or `high` pull (pull mode), `low_slip` or `high_slip` (slip mode).
     pub range: String,
-    /// Lug section name.
+    /// Lug section name; `none` for a wheel without lugs.
     pub lug: String,
     /// Vertical load (N).
     #[serde(deserialize_with = "nan_null")]
     pub vertical_load_n: f64,
-    /// Pull (N).
-    #[serde(deserialize_with = "nan_null")]
-    pub pull_n: f64,
+    /// `pull` (the pull prescribed, the slip measured) or `slip` (the slip prescribed, the
+    /// drawbar pull measured). Reports written before slip mode read as `pull`.
+    #[serde(default = "pull_mode")]
+    pub mode: String,
+    /// The prescribed pull (N), pull mode.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pull_n: Option<f64>,
+    /// The prescribed slip, slip mode.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slip: Option<f64>,
     /// The observations.
     pub observations: Vec<ObservationRow>,
+}
+
+fn pull_mode() -> String {
+    "pull".into()
 }
 
 /// A candidate to try: an effect name, or an object with the effect and its profile form.

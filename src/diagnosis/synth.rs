@@ -7,10 +7,13 @@
 //!   "schema": "lugdem.synth/1",
 //!   "baseline": {"preset": "quick-standard", "soil": {"contact": {"law": "conventional"}}},
 //!   "truth": {"effect": "adhesion", "params": {"tension_ratio": 0.5}},
-//!   "points": [{"vertical_load_n": 40, "pull_n": 4}, {"vertical_load_n": 40, "pull_n": 8}],
-//!   "observe": {"slip": true, "sinkage": true, "lug_force_angles_deg": [-20, 0, 20],
-//!               "rut_x_m": [0.2, 0.25]},
-//!   "noise": {"slip": 0.02, "sinkage_m": 0.0005, "force_n": 0.3, "rut_m": 0.001},
+//!   "points": [{"vertical_load_n": 40, "pull_n": 4}, {"vertical_load_n": 40, "pull_n": 8},
+//!              {"mode": "slip", "slip": 0.3, "vertical_load_n": 40},
+//!              {"mode": "slip", "slip": 0.3, "vertical_load_n": 40, "lug": "none"}],
+//!   "observe": {"slip": true, "sinkage": true, "drawbar_pull": true, "torque": false,
+//!               "lug_force_angles_deg": [-20, 0, 20], "rut_x_m": [0.2, 0.25]},
+//!   "noise": {"slip": 0.02, "sinkage_m": 0.0005, "force_n": 0.3, "rut_m": 0.001,
+//!             "torque_nm": 0.1},
 //!   "seed": 7,
 //!   "bed_seed": 1001
 //! }
@@ -19,8 +22,17 @@
 //! Each test is its own soil bed: repeat j of point i is simulated on bed seed
 //! `bed_seed + i·repeats + j` (default bed_seed 1001, seeds the diagnosis does not use by default)
 //! and the point's values are the mean of its `repeats` tests (default 1), so the data carry
-//! bed-to-bed scatter as a real soil bin's do. The noise is drawn from ChaCha8 seeded with `seed`; the data set states the
-//! noise as its (instrument) uncertainty, `includes_bed_scatter: false`.
+//! bed-to-bed scatter as a real soil bin's do. The noise is drawn from ChaCha8 seeded with `seed`;
+//! the data set states the noise as its (instrument) uncertainty, `includes_bed_scatter: false`.
+//!
+//! A point is pull-controlled (`pull_n`, the default mode) or slip-controlled (`"mode": "slip"`
+//! with the prescribed `slip`), as in the data set ([`super::data`]). What is observed follows the
+//! mode: `slip` at pull-mode points only (at a slip-mode point it is the input), `drawbar_pull`
+//! (default true) at slip-mode points only (at a pull-mode point it is the input), `torque`
+//! (default false), `sinkage`, lug forces and the rut at both. The drawbar pull's noise is
+//! `noise.force_n`, the torque's `noise.torque_nm`. Noise is drawn point by point in the order lug
+//! forces, rut, slip, sinkage, drawbar pull, torque, so a spec without slip points or torque makes
+//! the same data as before these existed.
 
 use std::collections::BTreeMap;
 
@@ -32,12 +44,12 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::data::{
-    ForceSample, Measured, MeasuredData, OperatingPoint, RutSample, Split, Uncertainty,
-    MEASURED_SCHEMA,
+    ForceSample, Measured, MeasuredData, OperatingPoint, PointMode, RutSample, SlipValue, Split,
+    Uncertainty, MEASURED_SCHEMA,
 };
 use super::effects::{Effect, ProfileForm};
 use super::observe::{SimObservables, Simulator};
-use super::scenarios::point_scenario;
+use super::scenarios::{point_scenario, Control};
 use super::DiagnosisError;
 
 /// The schema tag of a synthesis spec.
@@ -65,26 +77,71 @@ pub struct SynthPoint {
     /// Id; default `p1`, `p2`, ….
     #[serde(default)]
     pub id: String,
-    /// Lug section; default the baseline's.
+    /// `pull` (default) or `slip`.
+    #[serde(default)]
+    pub mode: PointMode,
+    /// Lug section, `"none"` for a wheel without lugs; default the baseline's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lug: Option<Value>,
     /// Vertical load (N).
     pub vertical_load_n: f64,
-    /// Pull (N).
-    pub pull_n: f64,
+    /// Pull (N), pull mode.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pull_n: Option<f64>,
+    /// Prescribed slip, slip mode.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slip: Option<f64>,
     /// Further overrides.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub conditions: Option<Value>,
+}
+
+impl SynthPoint {
+    /// The point's control: `pull_n` in pull mode, `slip` in slip mode, never both (`at` names
+    /// the point).
+    fn check(&self, at: &str) -> Result<(), DiagnosisError> {
+        match (self.mode, self.pull_n, self.slip) {
+            (PointMode::Pull, Some(_), None) | (PointMode::Slip, None, Some(_)) => Ok(()),
+            (PointMode::Pull, None, _) => Err(invalid(
+                format!("{at}.pull_n"),
+                "a pull-mode point needs its pull (N); a slip-controlled one \"mode\": \"slip\"",
+            )),
+            (PointMode::Pull, Some(_), Some(_)) => Err(invalid(
+                format!("{at}.slip"),
+                "in pull mode the slip is the result; a prescribed slip needs \"mode\": \"slip\"",
+            )),
+            (PointMode::Slip, Some(_), _) => Err(invalid(
+                format!("{at}.pull_n"),
+                "in slip mode the drawbar pull is the result; give the prescribed `slip`",
+            )),
+            (PointMode::Slip, None, None) => Err(invalid(
+                format!("{at}.slip"),
+                "a slip-mode point needs its prescribed slip",
+            )),
+        }
+    }
+
+    /// The control the point prescribes (after [`SynthPoint::check`]).
+    fn control(&self) -> Control {
+        match self.mode {
+            PointMode::Pull => Control::Pull(self.pull_n.unwrap_or(0.0)),
+            PointMode::Slip => Control::Slip(self.slip.unwrap_or(0.0)),
+        }
+    }
 }
 
 /// What the synthetic rig measures.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Observe {
-    /// Slip. Default true.
+    /// Slip, at pull-mode points. Default true.
     pub slip: bool,
     /// Sinkage. Default true.
     pub sinkage: bool,
+    /// Drawbar pull, at slip-mode points. Default true.
+    pub drawbar_pull: bool,
+    /// Drive torque. Default false.
+    pub torque: bool,
     /// Lug force angles (°). Default −30° to 30° every 10°.
     pub lug_force_angles_deg: Vec<f64>,
     /// Rut positions (m). Default none.
@@ -96,6 +153,8 @@ impl Default for Observe {
         Observe {
             slip: true,
             sinkage: true,
+            drawbar_pull: true,
+            torque: false,
             lug_force_angles_deg: vec![-30.0, -20.0, -10.0, 0.0, 10.0, 20.0, 30.0],
             rut_x_m: Vec::new(),
         }
@@ -189,6 +248,9 @@ impl SynthSpec {
         if !(1..=100).contains(&spec.repeats) {
             return Err(invalid("repeats", "must be between 1 and 100"));
         }
+        for (i, p) in spec.points.iter().enumerate() {
+            p.check(&format!("points[{i}]"))?;
+        }
         Ok(spec)
     }
 
@@ -251,7 +313,7 @@ pub fn synthesize(
             &spec.baseline,
             p.lug.as_ref(),
             p.vertical_load_n,
-            p.pull_n,
+            p.control(),
             p.conditions.as_ref(),
             &format!("points[{i}]"),
         )?;
@@ -307,25 +369,42 @@ pub fn synthesize(
                 })
                 .collect()
         });
+        let ob = &spec.observe;
+        let slip_mode = p.mode == PointMode::Slip;
+        let mut measure = |on: bool, v: f64, s: f64| {
+            on.then(|| Measured {
+                value: noisy(v, s),
+                sigma: None,
+            })
+        };
+        // in the order of the noise draws (module docs)
+        let slip = match p.mode {
+            PointMode::Pull => measure(ob.slip, o.avg(|s| s.slip), n.slip).map(SlipValue::Measured),
+            PointMode::Slip => p.slip.map(SlipValue::Prescribed),
+        };
+        let sinkage_m = measure(ob.sinkage, o.avg(|s| s.sinkage_m), n.sinkage_m);
+        let drawbar_pull_n = measure(
+            ob.drawbar_pull && slip_mode,
+            o.avg(|s| s.drawbar_pull_n),
+            n.force_n,
+        );
+        let torque_nm = measure(ob.torque, o.avg(|s| s.torque_nm), n.torque_nm);
         points.push(OperatingPoint {
             id: if p.id.is_empty() {
                 format!("p{}", i + 1)
             } else {
                 p.id.clone()
             },
+            mode: p.mode,
             lug: p.lug.clone(),
             vertical_load_n: p.vertical_load_n,
-            pull_n: p.pull_n,
+            pull_n: p.pull_n.filter(|_| !slip_mode),
             repeats: spec.repeats,
             conditions: p.conditions.clone(),
-            slip: spec.observe.slip.then(|| Measured {
-                value: noisy(o.avg(|s| s.slip), n.slip),
-                sigma: None,
-            }),
-            sinkage_m: spec.observe.sinkage.then(|| Measured {
-                value: noisy(o.avg(|s| s.sinkage_m), n.sinkage_m),
-                sigma: None,
-            }),
+            slip,
+            drawbar_pull_n,
+            torque_nm,
+            sinkage_m,
             lug_forces,
             rut_profile,
         });

@@ -17,8 +17,8 @@ use serde_json::{json, Value};
 
 use crate::helpers::lugdem;
 
-/// Settled beds shared by the tests of this file (saving is atomic, so sharing is safe).
-fn cache() -> PathBuf {
+/// Settled beds shared by the blind tests (saving is atomic, so sharing is safe).
+pub(crate) fn cache() -> PathBuf {
     PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("diagnosis-beds")
 }
 
@@ -38,9 +38,15 @@ fn synth_spec(truth: Value, noise_seed: u64) -> Value {
 
 /// Synthesises and diagnoses; returns (report.json, truth.json, the report directory).
 fn blind(truth: Value, noise_seed: u64) -> (Value, Value, tempfile::TempDir) {
+    run_blind(&synth_spec(truth, noise_seed))
+}
+
+/// `lugdem synth` on `synth_spec`, then `lugdem diagnose` with the CI's two candidates and six
+/// evaluations; returns (report.json, truth.json, the report directory).
+pub(crate) fn run_blind(synth_spec: &Value) -> (Value, Value, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
     let spec = dir.path().join("synth.json");
-    std::fs::write(&spec, synth_spec(truth, noise_seed).to_string()).unwrap();
+    std::fs::write(&spec, synth_spec.to_string()).unwrap();
     let measured = dir.path().join("measured.json");
     let truth_file = dir.path().join("truth.json");
     let s = |p: &Path| p.to_str().unwrap().to_string();

@@ -10,6 +10,7 @@ mod crash_loop;
 mod db_restart;
 mod deadlock;
 mod diagnosis_blind;
+mod diagnosis_blind_slip;
 mod fuzz;
 mod golden_results;
 mod lug_comparison;

@@ -53,9 +53,11 @@ pub fn blind_spec(truth: Option<(Effect, &str, f64)>, noise_seed: u64, repeats: 
             .iter()
             .map(|&pull| SynthPoint {
                 id: format!("pull-{pull}"),
+                mode: Default::default(),
                 lug: None,
                 vertical_load_n: 40.0,
-                pull_n: pull,
+                pull_n: Some(pull),
+                slip: None,
                 conditions: None,
             })
             .collect(),

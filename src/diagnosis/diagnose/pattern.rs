@@ -1,6 +1,6 @@
 //! The pattern check: does the winner remove the gap where the breakdown put it?
 //!
-//! With b_g the baseline's χ² in group g (observable × pull range × lug band, as in the
+//! With b_g the baseline's χ² in group g (observable × operating range × lug band, as in the
 //! breakdown) and a_g the winner's, the χ² removed is d_g = b_g − a_g. The check reports
 //!
 //! ```text
@@ -13,17 +13,17 @@ use std::collections::BTreeMap;
 
 use nalgebra::DVector;
 
-use super::super::gap::{group_key, Band, Observable, Residual};
+use super::super::gap::{group_key, Band, Observable, Range, Residual};
 use super::super::report_schema::PatternCheck;
 
-/// A group of the breakdown: (observable, high pull, lug band).
-type Group = (Observable, bool, Option<Band>);
+/// A group of the breakdown: (observable, operating range, lug band).
+type Group = (Observable, Range, Option<Band>);
 
 /// Compares the χ² the winner removes, group by group, with where the baseline's gap lies.
 /// `base` must hold at least one residual.
-pub fn pattern(base: &[Residual], winner: &[Residual], high: &[bool]) -> PatternCheck {
-    let before = chi2_by_group(base, high);
-    let after = chi2_by_group(winner, high);
+pub fn pattern(base: &[Residual], winner: &[Residual], ranges: &[Range]) -> PatternCheck {
+    let before = chi2_by_group(base, ranges);
+    let after = chi2_by_group(winner, ranges);
     let (top, top_chi2) = before
         .iter()
         .max_by(|a, b| a.1.total_cmp(b.1))
@@ -43,10 +43,10 @@ pub fn pattern(base: &[Residual], winner: &[Residual], high: &[bool]) -> Pattern
 }
 
 /// χ² = Σ r² of each group.
-fn chi2_by_group(res: &[Residual], high: &[bool]) -> BTreeMap<Group, f64> {
+fn chi2_by_group(res: &[Residual], ranges: &[Range]) -> BTreeMap<Group, f64> {
     let mut by: BTreeMap<Group, f64> = BTreeMap::new();
     for r in res {
-        *by.entry(group_key(r, high)).or_default() += r.r * r.r;
+        *by.entry(group_key(r, ranges)).or_default() += r.r * r.r;
     }
     by
 }
@@ -62,8 +62,8 @@ fn cosine(b: &DVector<f64>, d: &DVector<f64>) -> f64 {
 }
 
 /// A group's name in the report, e.g. `lug_force_horizontal / high / entry`.
-fn group_name((o, hi, band): Group) -> String {
-    let mut name = format!("{} / {}", o.name(), if hi { "high" } else { "low" });
+fn group_name((o, range, band): Group) -> String {
+    let mut name = format!("{} / {}", o.name(), range.name());
     if let Some(b) = band {
         name.push_str(&format!(" / {b:?}").to_lowercase());
     }

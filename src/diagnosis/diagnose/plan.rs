@@ -14,10 +14,9 @@ use std::sync::atomic::AtomicUsize;
 use crate::wheel::spec::Scenario;
 
 use super::super::data::MeasuredData;
-use super::super::gap::{observations, residuals, Observation, Residual, Scatter};
+use super::super::gap::{observations, residuals, Observation, Range, Residual, Scatter};
 use super::super::observe::{SimObservables, Simulator};
 use super::super::report_schema::Settings;
-use super::super::scenarios::point_scenario;
 use super::super::DiagnosisError;
 use super::runner::Runner;
 
@@ -25,8 +24,8 @@ use super::runner::Runner;
 pub struct Plan {
     /// For each point, whether it is withheld from the fits.
     pub withheld: Vec<bool>,
-    /// For each point, whether its pull is above the data's median.
-    pub high: Vec<bool>,
+    /// For each point, its operating range (control above the median of its mode's points).
+    pub ranges: Vec<Range>,
     /// Every point.
     pub all: Vec<usize>,
     /// The calibration points.
@@ -49,7 +48,7 @@ impl Plan {
         let withheld = data.withheld()?;
         let obs = observations(data);
         Ok(Plan {
-            high: data.high_pull(),
+            ranges: data.ranges(),
             all: (0..data.points.len()).collect(),
             cal: indices(&withheld, false),
             wh: indices(&withheld, true),
@@ -97,22 +96,13 @@ impl Plan {
     }
 }
 
-/// The baseline scenario of every point of `data` (its lug, load, pull and conditions over the
-/// data's baseline).
+/// The baseline scenario of every point of `data` (its lug, load, control, pull or slip, and
+/// conditions over the data's baseline).
 pub fn point_scenarios(data: &MeasuredData) -> Result<Vec<Scenario>, DiagnosisError> {
     data.points
         .iter()
         .enumerate()
-        .map(|(i, p)| {
-            point_scenario(
-                &data.baseline,
-                p.lug.as_ref(),
-                p.vertical_load_n,
-                p.pull_n,
-                p.conditions.as_ref(),
-                &format!("points[{i}]"),
-            )
-        })
+        .map(|(i, p)| p.scenario(&data.baseline, &format!("points[{i}]")))
         .collect()
 }
 

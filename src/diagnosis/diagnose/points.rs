@@ -1,7 +1,7 @@
 //! The point-by-point table of the report: each observation with the baseline's simulated mean
 //! and residual, and the winner's where an effect was named.
 
-use super::super::data::{lug_name, MeasuredData};
+use super::super::data::MeasuredData;
 use super::super::gap::Residual;
 use super::super::report_schema::{ObservationRow, PointReport};
 use super::plan::Plan;
@@ -25,10 +25,12 @@ pub fn point_reports(
                 "calibration"
             }
             .into(),
-            range: if plan.high[i] { "high" } else { "low" }.into(),
-            lug: lug_name(p.lug.as_ref(), &data.baseline),
+            range: plan.ranges[i].name().into(),
+            lug: p.lug_name(&data.baseline),
             vertical_load_n: p.vertical_load_n,
+            mode: p.mode.name().into(),
             pull_n: p.pull_n,
+            slip: p.prescribed_slip(),
             observations: observation_rows(base, winner, i),
         })
         .collect()
