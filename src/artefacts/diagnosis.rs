@@ -488,3 +488,59 @@ fn strip_xml_decl(svg: &str) -> &str {
         None => svg,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diagnosis::report_schema::ObservationRow;
+
+    fn point(id: &str, mode: &str, lug: &str, control: f64, measured: f64) -> PointReport {
+        let slip_mode = mode == "slip";
+        PointReport {
+            id: id.into(),
+            split: "calibration".into(),
+            range: "low".into(),
+            lug: lug.into(),
+            vertical_load_n: 40.0,
+            mode: mode.into(),
+            pull_n: (!slip_mode).then_some(control),
+            slip: slip_mode.then_some(control),
+            observations: vec![ObservationRow {
+                observable: "sinkage".into(),
+                at: None,
+                measured,
+                sigma: 0.001,
+                baseline: 0.0,
+                residual_baseline: 0.0,
+                winner: None,
+                residual_winner: None,
+            }],
+        }
+    }
+
+    #[test]
+    fn plots_against_the_control_keep_the_modes_apart_and_split_slip_points_by_lug() {
+        let points = vec![
+            point("p1", "pull", "type-1", 8.0, 0.01),
+            point("s2", "slip", "type-1", 0.5, 0.03),
+            point("s1", "slip", "type-1", 0.1, 0.02),
+            point("s1-smooth", "slip", "none", 0.1, 0.04),
+        ];
+        let sinkage = |o: &ObservationRow| Some(o.measured);
+        assert_eq!(
+            by_control(&points, false, None, "sinkage", sinkage),
+            vec![(8.0, 0.01)]
+        );
+        // sorted by the slip, one lug at a time
+        assert_eq!(
+            by_control(&points, true, Some("type-1"), "sinkage", sinkage),
+            vec![(0.1, 0.02), (0.5, 0.03)]
+        );
+        assert_eq!(
+            by_control(&points, true, Some("none"), "sinkage", sinkage),
+            vec![(0.1, 0.04)]
+        );
+        assert_eq!(control_text(&points[0]), "pull 8 N");
+        assert_eq!(control_text(&points[1]), "slip 0.5");
+    }
+}

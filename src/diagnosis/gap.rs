@@ -501,6 +501,43 @@ mod tests {
     }
 
     #[test]
+    fn slip_and_pull_points_never_share_a_range_group_and_drawbar_pull_and_torque_are_read() {
+        let mut s = sim(0.3);
+        s.drawbar_pull_n = 4.0;
+        s.torque_nm = 1.5;
+        let sims = vec![vec![s.clone()], vec![s]];
+        let obs = |point, observable, measured| Observation {
+            point,
+            observable,
+            at: None,
+            measured,
+            sigma: 0.5,
+            repeats: 1,
+        };
+        // point 0 a pull point at high pull, point 1 a slip point at high slip
+        let obs = vec![
+            obs(0, Observable::Torque, 2.5),
+            obs(1, Observable::Torque, 2.0),
+            obs(1, Observable::DrawbarPull, 5.0),
+        ];
+        let res = residuals(&obs, &sims, &Scatter::default(), true);
+        // r = (2.5 − 1.5)/0.5, (2.0 − 1.5)/0.5, (5 − 4)/0.5
+        let r: Vec<f64> = res.iter().map(|r| r.r).collect();
+        assert_eq!(r, vec![2.0, 1.0, 2.0]);
+        let rows = breakdown(&res, &[Range::High, Range::HighSlip]);
+        assert_eq!(rows.len(), 3);
+        let torque: Vec<(&str, usize)> = rows
+            .iter()
+            .filter(|b| b.observable == "torque")
+            .map(|b| (b.range.as_str(), b.n))
+            .collect();
+        assert_eq!(torque.len(), 2);
+        assert!(torque.contains(&("high", 1)) && torque.contains(&("high_slip", 1)));
+        assert_eq!(Observable::Torque.unit(), "N·m");
+        assert_eq!(Observable::DrawbarPull.name(), "drawbar_pull");
+    }
+
+    #[test]
     fn bands_split_at_ten_degrees() {
         assert_eq!(Band::of(30.0), Band::Entry);
         assert_eq!(Band::of(10.0), Band::Bottom);

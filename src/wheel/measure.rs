@@ -65,8 +65,9 @@
 //! and the result says so (`meaningful_figures`, [`MEANINGFUL_WITHOUT_A_PASSAGE`]). Slip (the
 //! mean of 1 − v/(ω·R) is 1 − Δx/(ω·R·Δt) over any window), sinkage and the wheel's forces are
 //! means over any window. Only for a wheel that could not hold its pull, whose short pass is a
-//! result all the same, an F/T left undefined by a zero thrust is reported as 0 (it is not among
-//! the meaningful figures then).
+//! result all the same, and for a smooth wheel (`lug_count` 0, no lug thrust by construction), an
+//! F/T left undefined by a zero thrust is reported as 0 (it is not among the meaningful figures
+//! then).
 
 use serde::{Deserialize, Serialize};
 
@@ -224,8 +225,8 @@ impl Steady {
 
     /// The window's means (module docs), with `pull_n` the applied pull in mode `pull` (`None` in
     /// mode `slip`: the drawbar pull is the net traction) and the wheel turning at `omega_rad_s`.
-    /// `short_pass_result`: the pass is a result however short (a wheel dragged back), so an F/T
-    /// left undefined by a zero thrust is 0. Refuses the first non-finite figure, in result.json
+    /// `short_pass_result`: the pass is a result however short (a wheel dragged back) or has no
+    /// lugs, so an F/T left undefined by a zero thrust is 0. Refuses the first non-finite figure, in result.json
     /// order.
     pub fn means(
         &self,

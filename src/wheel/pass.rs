@@ -447,8 +447,11 @@ impl<'a> WheelPass<'a> {
             Mode::Pull => Some(wp.pull_n),
             Mode::Slip => None,
         };
+        // a smooth wheel (no lugs) has no lug thrust by construction: its F/T is 0, not an
+        // undefined figure, and with no lug passage in the window the lug figures are left out of
+        // `meaningful_figures`, while its slip, sinkage, pull and torque are the result
         let m = window
-            .means(pull, self.omega, dragged.is_some())
+            .means(pull, self.omega, dragged.is_some() || shape.lug_count == 0)
             .map_err(|e| RunError::NotFinite {
                 figure: e.figure,
                 reason: e.reason,
@@ -682,6 +685,31 @@ mod tests {
 
     fn out_shape(out: &RunOutput) -> &crate::wheel::geometry::WheelShape {
         &out.shape
+    }
+
+    #[test]
+    fn a_smooth_wheel_in_slip_mode_gives_a_result_with_its_lug_figures_left_out() {
+        // no lugs: no lug thrust, so F/T used to be refused as undefined
+        let out = quick_preliminary(
+            r#"{"lug_count": 0, "mode": "slip", "slip": 0.3}"#,
+            r#"{"duration_s": 0.34}"#,
+        )
+        .expect("a result, not an error");
+        let r = &out.result;
+        assert_eq!((r.lug.thrust_n, r.lug.tractive_efficiency), (0.0, 0.0));
+        assert!(
+            (r.slip - 0.3).abs() < 0.01,
+            "prescribed slip, got {}",
+            r.slip
+        );
+        assert!(r.lug_passages < 1.0);
+        let meaningful = r.meaningful_figures.as_ref().unwrap();
+        assert!(!meaningful.iter().any(|f| f.starts_with("lug.")));
+        assert!(
+            meaningful.iter().any(|f| f == "wheel.pull_n"),
+            "{meaningful:?}"
+        );
+        assert_eq!(non_finite_figures(r), Vec::<String>::new());
     }
 
     #[test]
