@@ -439,3 +439,50 @@ pub fn synthesize(
     };
     Ok((data, truth_file))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn spec(points: Value) -> String {
+        json!({"schema": SYNTH_SCHEMA, "baseline": {"preset": "quick-standard"}, "truth": null,
+               "points": points})
+        .to_string()
+    }
+
+    #[test]
+    fn a_synth_point_prescribes_a_pull_or_a_slip_never_both_refused_by_path() {
+        let s = SynthSpec::parse(&spec(json!([
+            {"vertical_load_n": 40, "pull_n": 4},
+            {"mode": "slip", "slip": 0.3, "vertical_load_n": 40, "lug": "none"}
+        ])))
+        .unwrap();
+        assert_eq!(s.points[0].control(), Control::Pull(4.0));
+        assert_eq!(s.points[1].control(), Control::Slip(0.3));
+        // old specs observe as before; the drawbar pull only at slip points, no torque
+        assert!(s.observe.drawbar_pull && !s.observe.torque);
+        for (point, path) in [
+            (json!({"vertical_load_n": 40}), "points[0].pull_n"),
+            (
+                json!({"vertical_load_n": 40, "pull_n": 4, "slip": 0.3}),
+                "points[0].slip",
+            ),
+            (
+                json!({"mode": "slip", "vertical_load_n": 40, "pull_n": 4, "slip": 0.3}),
+                "points[0].pull_n",
+            ),
+            (
+                json!({"mode": "slip", "vertical_load_n": 40}),
+                "points[0].slip",
+            ),
+            (
+                json!({"mode": "speed", "vertical_load_n": 40, "slip": 0.3}),
+                "points[0].mode",
+            ),
+        ] {
+            let e = SynthSpec::parse(&spec(json!([point]))).unwrap_err();
+            assert_eq!(e.field().as_deref(), Some(path), "{point}: {e}");
+        }
+    }
+}
