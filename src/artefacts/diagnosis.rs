@@ -335,28 +335,8 @@ pub fn html(r: &DiagnosisReport, plots: &[(String, String)]) -> String {
             b.mean_residual
         );
     }
-    h.push_str("</table><h2>Candidate effects</h2><table><tr><th>effect</th><th>parameters</th><th>gap calibration</th><th>gap withheld</th><th>score</th><th>gain over baseline</th><th>evaluations</th><th>status</th></tr>");
-    for c in &r.candidates {
-        let params: Vec<String> = c
-            .params
-            .iter()
-            .map(|(k, v)| format!("{k} = {v:.3}"))
-            .collect();
-        let _ = write!(
-            h,
-            "<tr><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:.1}</td><td>{:.1}</td><td>{}</td><td>{} {}</td></tr>",
-            c.effect.name(),
-            esc(&params.join(", ")),
-            c.gap_calibration,
-            c.gap_withheld,
-            c.score,
-            c.score_gain,
-            c.evaluations,
-            c.status,
-            esc(&c.note)
-        );
-    }
-    h.push_str("</table><h2>Plots</h2>");
+    h.push_str(&candidate_table(r));
+    h.push_str("<h2>Plots</h2>");
     for (name, svg) in plots {
         let _ = write!(
             h,
@@ -374,6 +354,116 @@ pub fn html(r: &DiagnosisReport, plots: &[(String, String)]) -> String {
         );
     }
     h.push_str("</table></body></html>\n");
+    h
+}
+
+/// The candidates' table (closing the breakdown's table before it): fit, likelihood-ratio test,
+/// intervals and resolution of each, and the line on the resolution below it.
+fn candidate_table(r: &DiagnosisReport) -> String {
+    let mut h = String::new();
+    h.push_str(
+        "</table><h2>Candidate effects</h2><table><tr><th>effect</th><th>parameters (95 % interval)</th>\
+         <th>gap calibration</th><th>gap withheld</th><th>score</th><th>gain over baseline</th>\
+         <th>Δχ² (k)</th><th>Holm p</th><th>Δχ² withheld</th><th>resolution</th>\
+         <th>evaluations</th><th>status</th></tr>",
+    );
+    for c in &r.candidates {
+        let params: Vec<String> = c
+            .params
+            .iter()
+            .map(
+                |(k, v)| match c.intervals.iter().find(|i| &i.parameter == k) {
+                    Some(i) => format!("{k} = {v:.3} ({:.3} … {:.3})", i.lower, i.upper),
+                    None => format!("{k} = {v:.3}"),
+                },
+            )
+            .collect();
+        let form = c
+            .form
+            .map(|f| format!(", {f:?}").to_lowercase())
+            .unwrap_or_default();
+        let (lr, p) = match &c.lr {
+            Some(t) => (
+                format!("{:.1} ({})", t.statistic, t.dof),
+                format!("{:.3}{}", t.p_holm, if t.significant { " ✔" } else { "" }),
+            ),
+            None => (String::new(), String::new()),
+        };
+        let res = c
+            .resolution
+            .as_ref()
+            .map_or(String::new(), |x| match x.min_detectable {
+                Some(d) => format!(
+                    "±{} from {}",
+                    crate::diagnosis::diagnose::verdict::sig(d),
+                    x.from
+                ),
+                None => "none".into(),
+            });
+        let _ = write!(
+            h,
+            "<tr><td>{}</td><td>{}{}</td><td>{:.2}</td><td>{:.2}</td><td>{:.1}</td><td>{:.1}</td>\
+             <td>{}</td><td>{}</td><td>{:.1}</td><td>{}</td><td>{}</td><td>{} {}</td></tr>",
+            c.effect.name(),
+            esc(&params.join(", ")),
+            esc(&form),
+            c.gap_calibration,
+            c.gap_withheld,
+            c.score,
+            c.score_gain,
+            lr,
+            p,
+            c.delta_chi2_withheld,
+            esc(&res),
+            c.evaluations,
+            c.status,
+            esc(&c.note)
+        );
+    }
+    h.push_str("</table>");
+    let s = &r.settings;
+    let _ = write!(
+        h,
+        "<p>Each candidate is tested against the baseline nested in it: Δχ² (the smaller of the \
+         simulated and the linearised likelihood ratio) against χ²(k), Holm-adjusted over the {} \
+         candidates at α = {}. Resolution: the change of the parameter from its nesting value that \
+         these data would detect at that level.</p>",
+        r.candidates.len(),
+        s.alpha
+    );
+    if !r.verdict.below_resolution.is_empty() {
+        h.push_str("<ul>");
+        for b in &r.verdict.below_resolution {
+            let _ = write!(h, "<li>{}</li>", esc(b));
+        }
+        h.push_str("</ul>");
+    }
+    for c in r.candidates.iter().filter(|c| !c.forms.is_empty()) {
+        let forms: Vec<String> = c
+            .forms
+            .iter()
+            .map(|f| {
+                let p: Vec<String> = f
+                    .params
+                    .iter()
+                    .map(|(k, v)| format!("{k} = {v:.3}"))
+                    .collect();
+                format!(
+                    "{:?} ({}): gap {:.2}",
+                    f.form,
+                    p.join(", "),
+                    f.gap_calibration
+                )
+                .to_lowercase()
+            })
+            .collect();
+        let _ = write!(
+            h,
+            "<p>{}: both profile forms fitted, {}; the better is kept.</p>",
+            c.effect.name(),
+            esc(&forms.join("; "))
+        );
+    }
     h
 }
 

@@ -29,9 +29,16 @@ pub struct Args {
     /// Bed seeds averaged per operating point (≥ 2 to estimate the simulation's scatter).
     #[arg(long, default_value_t = 2)]
     seeds: usize,
+    /// Most bed seeds at a point: points where the simulation's scatter dominates get seeds up
+    /// to this.
+    #[arg(long, default_value_t = 4)]
+    max_seeds: usize,
     /// First bed seed (default the baseline's).
     #[arg(long)]
     first_seed: Option<u64>,
+    /// Level of the likelihood-ratio gate, family-wise over the candidates (Holm).
+    #[arg(long, default_value_t = 0.05)]
+    alpha: f64,
     /// Directory caching settled beds.
     #[arg(long, env = "LUGDEM_CACHE_DIR", default_value = "target/lugdem-cache")]
     cache: PathBuf,
@@ -84,7 +91,9 @@ pub fn run(args: Args) -> Result<()> {
         candidates: parse_candidates(args.candidates)?,
         evaluations: args.evaluations,
         seeds: args.seeds,
+        max_seeds: args.max_seeds,
         first_seed: args.first_seed,
+        alpha: args.alpha,
         ..Settings::default()
     };
     let sim = dem_simulator(&args.cache);
@@ -108,22 +117,59 @@ pub fn run(args: Args) -> Result<()> {
         report.noise_gap
     )?;
     for c in &report.candidates {
-        let params: Vec<String> = c
-            .params
-            .iter()
-            .map(|(k, v)| format!("{k}={v:.3}"))
-            .collect();
-        outln!(
-            "  {:<19} {:<22} gap cal {:.2} withheld {:.2}  score gain {:+.1}  {}",
-            c.effect.name(),
-            params.join(" "),
-            c.gap_calibration,
-            c.gap_withheld,
-            c.score_gain,
-            c.status
-        )?;
+        outln!("{}", candidate_line(c))?;
     }
     outln!("verdict: {}", v.reason)?;
+    for line in &v.below_resolution {
+        outln!("  {line}")?;
+    }
     outln!("report: {}", args.out.join("report.html").display())?;
     Ok(())
+}
+
+/// One candidate's summary: its fit with the 95 % intervals, the gaps, the likelihood-ratio test,
+/// its resolution and its status.
+pub fn candidate_line(c: &crate::diagnosis::report_schema::CandidateResult) -> String {
+    use crate::diagnosis::diagnose::verdict::sig;
+    let params: Vec<String> = c
+        .params
+        .iter()
+        .map(
+            |(k, v)| match c.intervals.iter().find(|i| &i.parameter == k) {
+                Some(i) => format!("{k}={v:.3} [{:.3}, {:.3}]", i.lower, i.upper),
+                None => format!("{k}={v:.3}"),
+            },
+        )
+        .collect();
+    let form = c
+        .form
+        .map(|f| format!(" ({f:?})").to_lowercase())
+        .unwrap_or_default();
+    let test = c.lr.as_ref().map_or(String::new(), |t| {
+        format!(
+            "  Δχ² {:.1} (k {}) Holm p {:.3}{}",
+            t.statistic,
+            t.dof,
+            t.p_holm,
+            if t.significant { " *" } else { "" }
+        )
+    });
+    let res = c
+        .resolution
+        .as_ref()
+        .map_or(String::new(), |r| match r.min_detectable {
+            Some(d) => format!("  resolution ±{} in {}", sig(d), r.parameter),
+            None => format!("  {} not resolvable", r.parameter),
+        });
+    format!(
+        "  {:<19} {}{}  gap cal {:.2} withheld {:.2}{}{}  {}",
+        c.effect.name(),
+        params.join(" "),
+        form,
+        c.gap_calibration,
+        c.gap_withheld,
+        test,
+        res,
+        c.status
+    )
 }

@@ -1,13 +1,17 @@
 //! The candidate effects: model extensions that a baseline may leave out, each with one or two
 //! bounded parameters, applied to a full [`Scenario`].
 //!
-//! | effect | parameter (bounds) | what it does to the scenario |
-//! |---|---|---|
-//! | `adhesion` | `tension_ratio` (0–1) | the seed's tension spring: law `modified_continuous`, kt = ratio·kn |
-//! | `depth_profile` | `ratio` (1–30) | density and kn graded with depth, bottom = ratio·top, the bed's mean of each kept (linear, or exponential with `form`) |
-//! | `rolling_resistance` | `mu_r` (0–0.3) | elastic–plastic rolling resistance between discs (Ai et al. 2011) |
-//! | `size_spread` | `ratio` (1.05–2.5) | two radii r_min and ratio·r_min in equal numbers, the disc count set so that the solid area (and so the bed depth) is kept |
-//! | `wheel_friction` | `mu` (0.05–1.5) | the wheel–soil friction coefficient, apart from the soil's |
+//! | effect | parameter (bounds) | what it does to the scenario | nests the baseline at |
+//! |---|---|---|---|
+//! | `adhesion` | `tension_ratio` (0–1) | the seed's tension spring: law `modified_continuous`, kt = ratio·kn | 0 for the conventional law (kt = 0 and its damping sqrt(kt/kn)·cn = 0 leave the repulsive spring alone), the baseline's ratio for `modified_continuous` |
+//! | `depth_profile` | `ratio` (1–30) | density and kn graded with depth, bottom = ratio·top, the bed's mean of each kept (linear or exponential; both are fitted, see [`crate::diagnosis::diagnose::fit`]) | 1 for a uniform soil (either form) |
+//! | `rolling_resistance` | `mu_r` (0–0.3) | elastic–plastic rolling resistance between discs (Ai et al. 2011) | 0 (the torque's cap μr·r·\|Fn\| is 0), or the baseline's own elastic–plastic μr |
+//! | `size_spread` | `ratio` (1.0–2.5) | two radii r_min and ratio·r_min in equal numbers, the disc count set so that the solid area (and so the bed depth) is kept | the baseline's r_max/r_min when it has one or two radii (drawn in equal numbers) |
+//! | `wheel_friction` | `mu` (0.05–1.5) | the wheel–soil friction coefficient, apart from the soil's | the baseline's wheel friction |
+//!
+//! The nesting value ([`Effect::nesting`]) is where the candidate model *is* the baseline, so that
+//! the likelihood-ratio test of the diagnosis compares nested models: the baseline is the
+//! candidate with its parameter held at that value.
 //!
 //! Keeping the mean density and the solid area fixed means each effect changes the soil's
 //! structure, not simply its amount. Density and stiffness are graded together so that ρ/kn, and
@@ -106,9 +110,10 @@ impl Effect {
             upper: 0.3,
             start: 0.05,
         }];
+        // from 1.0, so that a baseline with one radius (or two, r_max/r_min ≥ 1) nests in it
         const SIZE: [ParamDef; 1] = [ParamDef {
             name: "ratio",
-            lower: 1.05,
+            lower: 1.0,
             upper: 2.5,
             start: 1.5,
         }];
@@ -125,6 +130,45 @@ impl Effect {
             Effect::SizeSpread => &SIZE,
             Effect::WheelFriction => &FRICTION,
         }
+    }
+
+    /// The parameters (in the order of [`Effect::params`]) at which the effect leaves `sc` as it
+    /// is: the baseline nested in the candidate. None when no parameter set within the bounds
+    /// does (a baseline already graded, with three radii, with another rolling-resistance model,
+    /// or a wheel friction outside the bounds).
+    pub fn nesting(self, sc: &ScenarioSpec) -> Option<Vec<f64>> {
+        let soil = &sc.soil;
+        let v = match self {
+            Effect::Adhesion => match soil.contact.law {
+                ContactLaw::Conventional => 0.0,
+                ContactLaw::ModifiedContinuous => soil.contact.tension_ratio,
+                ContactLaw::Modified => return None,
+            },
+            Effect::DepthProfile => match (soil.density_kg_m3, soil.kn_n_m) {
+                (DepthProfile::Uniform { .. }, DepthProfile::Uniform { .. }) => 1.0,
+                _ => return None,
+            },
+            Effect::RollingResistance => match soil.contact.rolling {
+                RollingResistance::Off => 0.0,
+                RollingResistance::ElasticPlastic {
+                    mu_r,
+                    kr_nm_rad: None,
+                } => mu_r,
+                _ => return None,
+            },
+            Effect::SizeSpread => {
+                let r = &soil.radii_m;
+                let lo = r.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = r.iter().copied().fold(0.0, f64::max);
+                match r.len() {
+                    1 | 2 => hi / lo,
+                    _ => return None,
+                }
+            }
+            Effect::WheelFriction => sc.wheel.friction,
+        };
+        let d = self.params()[0];
+        (v.is_finite() && v >= d.lower && v <= d.upper).then(|| vec![v])
     }
 
     /// Applies the effect with parameters `p` (in the order of [`Effect::params`]) to `sc`.
@@ -274,6 +318,57 @@ mod tests {
         assert_eq!(sc.soil.radii_m, vec![0.002, 0.004]);
         // within the rounding of one disc
         assert!((area(&sc) / before - 1.0).abs() < 1.0 / sc.soil.disc_count as f64);
+    }
+
+    #[test]
+    fn each_effect_at_its_nesting_value_is_the_baseline() {
+        // quick-standard with the conventional law: uniform soil, no rolling resistance, radii
+        // 2.0/2.5 mm, wheel friction 0.52
+        let base = preset("quick-standard")
+            .unwrap()
+            .modified(|s| s.soil.contact.law = ContactLaw::Conventional)
+            .unwrap();
+        let want = [
+            (Effect::Adhesion, 0.0),
+            (Effect::DepthProfile, 1.0),
+            (Effect::RollingResistance, 0.0),
+            (Effect::SizeSpread, 1.25),
+            (Effect::WheelFriction, 0.52),
+        ];
+        for (e, v) in want {
+            let x = e.nesting(base.spec()).unwrap();
+            assert!((x[0] - v).abs() < 1e-12, "{e:?}: {x:?}");
+            for form in [ProfileForm::Linear, ProfileForm::Exponential] {
+                let mut sc = base.clone();
+                e.apply(&mut sc, &x, form).unwrap();
+                let (a, b) = (sc.spec(), base.spec());
+                // the same physics: equal specs, or (adhesion, rolling resistance) a law whose
+                // extra term is zero
+                match e {
+                    Effect::Adhesion => assert_eq!(a.soil.contact.tension_ratio, 0.0),
+                    Effect::RollingResistance => assert!(matches!(
+                        a.soil.contact.rolling,
+                        RollingResistance::ElasticPlastic { mu_r, .. } if mu_r == 0.0
+                    )),
+                    Effect::SizeSpread => {
+                        assert_eq!(a.soil.disc_count, b.soil.disc_count);
+                        for (x, y) in a.soil.radii_m.iter().zip(&b.soil.radii_m) {
+                            assert!((x / y - 1.0).abs() < 1e-12, "{x} {y}");
+                        }
+                    }
+                    _ => assert_eq!(
+                        serde_json::to_value(a).unwrap(),
+                        serde_json::to_value(b).unwrap(),
+                        "{e:?} {form:?}"
+                    ),
+                }
+            }
+        }
+        // no nesting value: three radii
+        let three = base
+            .modified(|s| s.soil.radii_m = vec![0.002, 0.0025, 0.003])
+            .unwrap();
+        assert_eq!(Effect::SizeSpread.nesting(three.spec()), None);
     }
 
     #[test]

@@ -73,7 +73,8 @@ pub struct CandidateResult {
     /// Gap on the withheld points with the fitted parameters.
     #[serde(deserialize_with = "nan_null")]
     pub gap_withheld: f64,
-    /// BIC-style score on the calibration points, χ² + k·ln N (lower is better).
+    /// BIC-style score on the calibration points, χ² + k·ln N (lower is better; k counts a
+    /// fitted profile form).
     #[serde(deserialize_with = "nan_null")]
     pub score: f64,
     /// Baseline's score minus this one (positive: better than the baseline).
@@ -88,6 +89,97 @@ pub struct CandidateResult {
     pub note: String,
     /// Every parameter set tried, with its calibration gap.
     pub trace: Vec<TraceRow>,
+    /// The likelihood-ratio test against the baseline nested in it (null for a failed fit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lr: Option<LrTest>,
+    /// Δχ² on the withheld points: the baseline's χ² there minus this candidate's (positive:
+    /// it predicts the points the fit never saw better than the baseline).
+    #[serde(default, deserialize_with = "nan_null")]
+    pub delta_chi2_withheld: f64,
+    /// The smallest change of its parameter that this data set would detect.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolution: Option<Resolution>,
+    /// 95 % interval of each fitted parameter (Laplace approximation, clipped to its bounds).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub intervals: Vec<Interval>,
+    /// `depth_profile` with both forms fitted: each form's best parameters and calibration gap;
+    /// `form` is the one kept.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub forms: Vec<FormFit>,
+}
+
+/// The test of one candidate against the baseline, which is the candidate with its parameters at
+/// the nesting value (see [`crate::diagnosis::effects`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct LrTest {
+    /// The parameters at which the candidate is the baseline (empty: it does not nest it, and the
+    /// χ²(k) reference is an approximation).
+    pub nesting: BTreeMap<String, f64>,
+    /// Δχ² = χ²_cal,0 − χ²_cal at the fitted parameters, as simulated.
+    #[serde(deserialize_with = "nan_null")]
+    pub delta_chi2: f64,
+    /// Δχ² of the linearised model: the baseline's residuals projected on the candidate's
+    /// sensitivity, regressed over its runs away from the nesting value.
+    #[serde(deserialize_with = "nan_null")]
+    pub delta_chi2_linearised: f64,
+    /// The statistic tested: the smaller of the two.
+    #[serde(deserialize_with = "nan_null")]
+    pub statistic: f64,
+    /// Degrees of freedom k of the χ²(k) reference: the free parameters (+1 for a fitted form).
+    pub dof: usize,
+    /// P(χ²(k) ≥ statistic).
+    #[serde(deserialize_with = "nan_null")]
+    pub p_value: f64,
+    /// The p value adjusted by Holm's step-down over every candidate of the diagnosis.
+    #[serde(deserialize_with = "nan_null")]
+    pub p_holm: f64,
+    /// p_holm ≤ α.
+    pub significant: bool,
+}
+
+/// The smallest change of a parameter from its nesting value that this data set would detect.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct Resolution {
+    /// The parameter.
+    pub parameter: String,
+    /// Where the change is counted from: the nesting value (or the fitted value when the
+    /// candidate does not nest the baseline).
+    #[serde(deserialize_with = "nan_null")]
+    pub from: f64,
+    /// |δθ| at which the Δχ² the effect itself adds, F·δθ², reaches the gate's critical value
+    /// (null: the data do not respond to the parameter at all).
+    pub min_detectable: Option<f64>,
+    /// |δθ| detected with 80 % power: F·δθ² = (z₁₋α′/₂ + z₀.₈)².
+    pub min_detectable_80: Option<f64>,
+    /// sqrt(F), F = Σ_cal (∂μ/∂θ / σ)²: the calibration points' sensitivity in units of noise
+    /// per unit of the parameter.
+    #[serde(deserialize_with = "nan_null")]
+    pub sensitivity: f64,
+}
+
+/// A 95 % interval of a fitted parameter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct Interval {
+    /// The parameter.
+    pub parameter: String,
+    /// Lower end (clipped to the parameter's lower bound).
+    #[serde(deserialize_with = "nan_null")]
+    pub lower: f64,
+    /// Upper end (clipped to the upper bound).
+    #[serde(deserialize_with = "nan_null")]
+    pub upper: f64,
+}
+
+/// One profile form of `depth_profile`, fitted.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct FormFit {
+    /// The form.
+    pub form: ProfileForm,
+    /// Its best parameters.
+    pub params: BTreeMap<String, f64>,
+    /// Its calibration gap (with the scatter that weighted the fit).
+    #[serde(deserialize_with = "nan_null")]
+    pub gap_calibration: f64,
 }
 
 /// One evaluation of the fit.
@@ -127,6 +219,14 @@ pub struct Verdict {
     /// Whether the winner removes the residual pattern that the breakdown found.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pattern: Option<PatternCheck>,
+    /// The omnibus check, reported but no longer a precondition: the baseline's gap above the
+    /// noise level.
+    #[serde(default)]
+    pub gap_exceeds_noise: bool,
+    /// Candidates not named, each with the smallest change of its parameter that these data would
+    /// detect: "below this data's resolution" rather than "absent".
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub below_resolution: Vec<String>,
 }
 
 /// Does the winner remove the gap where the breakdown put it?
@@ -189,6 +289,9 @@ pub struct PointReport {
     /// Pull (N).
     #[serde(deserialize_with = "nan_null")]
     pub pull_n: f64,
+    /// Bed seeds every model ran on here (0 in reports made before seeds were set per point).
+    #[serde(default)]
+    pub seeds: usize,
     /// The observations.
     pub observations: Vec<ObservationRow>,
 }
@@ -203,9 +306,10 @@ pub enum CandidateSpec {
     Full {
         /// The effect.
         effect: Effect,
-        /// Profile form (depth_profile only).
-        #[serde(default)]
-        form: ProfileForm,
+        /// Profile form (depth_profile only): fixed to this form; absent, both are fitted and the
+        /// better kept.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        form: Option<ProfileForm>,
     },
 }
 
@@ -217,11 +321,17 @@ impl CandidateSpec {
         }
     }
 
-    /// The profile form.
-    pub fn form(&self) -> ProfileForm {
+    /// The profile forms to fit: the one given, or (depth_profile) both; the form does not
+    /// matter to the other effects, which get one fit.
+    pub fn forms(&self) -> Vec<ProfileForm> {
         match *self {
-            CandidateSpec::Name(_) => ProfileForm::Linear,
-            CandidateSpec::Full { form, .. } => form,
+            CandidateSpec::Full {
+                form: Some(form), ..
+            } => vec![form],
+            _ if self.effect() == Effect::DepthProfile => {
+                vec![ProfileForm::Linear, ProfileForm::Exponential]
+            }
+            _ => vec![ProfileForm::Linear],
         }
     }
 }
@@ -236,14 +346,22 @@ pub struct Settings {
     pub evaluations: usize,
     /// Bed seeds averaged per operating point. Default 2 (at least 2 to estimate the scatter).
     pub seeds: usize,
+    /// Most bed seeds at a point: where the simulated mean's variance σ_s²/n exceeds the measured
+    /// value's own (σ_m² + b·σ_s²), the point gets seeds until it does not, up to this. Default 4
+    /// (never below `seeds`).
+    pub max_seeds: usize,
     /// First bed seed; seeds are first_seed, first_seed + 1, …; default the baseline's.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub first_seed: Option<u64>,
-    /// Least score gain (BIC units) for a candidate to count as better than the baseline.
-    /// Default 6 ("strong" evidence).
+    /// Level α of the likelihood-ratio gate, family-wise over the candidates (Holm). Default 0.05.
     #[serde(deserialize_with = "nan_null")]
-    pub min_score_gain: f64,
-    /// Least withheld-gap shrink for the winner not to count as overfitting. Default 0.1.
+    pub alpha: f64,
+    /// A further, optional requirement: the least score gain (BIC units) over the baseline. Not
+    /// set by default (the likelihood-ratio gate decides); reports made before the gate carry 6.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_score_gain: Option<f64>,
+    /// Least withheld-gap shrink for the winner not to count as overfitting; it must shrink in any
+    /// case (its withheld Δχ² > 0). Default 0.
     #[serde(deserialize_with = "nan_null")]
     pub min_withheld_shrink: f64,
 }
@@ -257,9 +375,11 @@ impl Default for Settings {
                 .collect(),
             evaluations: 10,
             seeds: 2,
+            max_seeds: 4,
             first_seed: None,
-            min_score_gain: 6.0,
-            min_withheld_shrink: 0.1,
+            alpha: 0.05,
+            min_score_gain: None,
+            min_withheld_shrink: 0.0,
         }
     }
 }
@@ -270,6 +390,11 @@ pub const MAX_EVALUATIONS: usize = 100;
 pub const MAX_SEEDS: usize = 16;
 
 impl Settings {
+    /// The most seeds any point may get: `max_seeds`, but never fewer than `seeds`.
+    pub fn seed_cap(&self) -> usize {
+        self.max_seeds.max(self.seeds)
+    }
+
     /// Checks ranges, naming the first bad field.
     pub fn validate(&self) -> Result<(), super::DiagnosisError> {
         let bad = |f: &str, m: &str| super::DiagnosisError::Settings {
@@ -285,8 +410,16 @@ impl Settings {
         if !(1..=MAX_SEEDS).contains(&self.seeds) {
             return Err(bad("seeds", "must be between 1 and 16"));
         }
-        if !(self.min_score_gain.is_finite() && self.min_score_gain >= 0.0) {
-            return Err(bad("min_score_gain", "must be a finite number ≥ 0"));
+        if !(1..=MAX_SEEDS).contains(&self.max_seeds) {
+            return Err(bad("max_seeds", "must be between 1 and 16"));
+        }
+        if !(self.alpha > 0.0 && self.alpha <= 0.5) {
+            return Err(bad("alpha", "must be in (0, 0.5]"));
+        }
+        if let Some(g) = self.min_score_gain {
+            if !(g.is_finite() && g >= 0.0) {
+                return Err(bad("min_score_gain", "must be a finite number ≥ 0"));
+            }
         }
         if !(self.min_withheld_shrink.is_finite() && (0.0..1.0).contains(&self.min_withheld_shrink))
         {

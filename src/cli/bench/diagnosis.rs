@@ -3,8 +3,12 @@
 //! For each candidate effect, "measured" data are made by [`synthesize`] from the baseline with that
 //! effect switched on (the parameters below), on bed seeds the diagnosis does not use, with
 //! measurement noise; then the baseline, which lacks the effect, is diagnosed against all five
-//! candidates. A control adds no effect. Each case reports whether the verdict names the true effect
-//! (the control: none), and the withheld-gap shrink.
+//! candidates. A control adds no effect. The cases include weak effects (rolling resistance
+//! μr = 0.08, wheel friction 0.3 against the soil's 0.52) besides the strong ones. A case is a
+//! **hit** when the verdict names the true effect and the withheld gap is halved or at the noise
+//! level (the control: when none is named); each case reports the fitted parameters with their
+//! 95 % intervals against the truth, the winner's Holm-adjusted p, and the resolution of the true
+//! effect's parameter.
 //!
 //! The baseline is `quick-standard` with the conventional contact law (no adhesion), uniform soil,
 //! no rolling resistance, radii 2.0 and 2.5 mm, and the wheel–soil friction equal to the soil's
@@ -28,8 +32,10 @@ pub fn truths() -> Vec<Option<(Effect, &'static str, f64)>> {
         Some((Effect::Adhesion, "tension_ratio", 0.5)),
         Some((Effect::DepthProfile, "ratio", 20.0)),
         Some((Effect::RollingResistance, "mu_r", 0.2)),
+        Some((Effect::RollingResistance, "mu_r", 0.08)),
         Some((Effect::SizeSpread, "ratio", 2.4)),
         Some((Effect::WheelFriction, "mu", 0.1)),
+        Some((Effect::WheelFriction, "mu", 0.3)),
         None,
     ]
 }
@@ -80,10 +86,18 @@ pub struct BlindLine {
     pub truth_params: BTreeMap<String, f64>,
     /// The verdict's effect.
     pub found: Option<Effect>,
-    /// Whether it is the truth.
+    /// Named the true effect (the control: none) and the withheld gap halved or at the noise level.
     pub hit: bool,
-    /// Its fitted parameters.
+    /// The true effect's candidate: its fitted parameters, with or without the verdict.
     pub fitted: BTreeMap<String, f64>,
+    /// Their 95 % intervals, [lower, upper] by name.
+    pub fitted_interval: BTreeMap<String, [f64; 2]>,
+    /// The true effect's candidate: its Holm-adjusted p against the baseline.
+    pub p_holm: Option<f64>,
+    /// The true effect's parameter: the smallest change these data would detect.
+    pub resolution: Option<f64>,
+    /// Whether the baseline's gap is above the noise level (the old omnibus gate).
+    pub gap_exceeds_noise: bool,
     /// Baseline gap (all points).
     pub baseline_gap: f64,
     /// Withheld gap before and after, and the shrink.
@@ -110,15 +124,41 @@ pub fn run_blind(
         let spec = blind_spec(truth, 100 + k as u64, repeats);
         let (data, _truth_file) = synthesize(&spec, sim, &|_| {}, &|| false)?;
         let report = diagnose(&data, settings, sim, &|_| {}, &|| false)?;
-        let name = truth.map_or("control", |t| t.0.name());
-        crate::artefacts::diagnosis::write_diagnosis(&report, &out.join(name))?;
+        let name = match truth {
+            Some((e, p, v)) => format!("{}-{p}-{v}", e.name()),
+            None => "control".into(),
+        };
+        crate::artefacts::diagnosis::write_diagnosis(&report, &out.join(&name))?;
         let v = &report.verdict;
+        let own = truth.and_then(|t| report.candidates.iter().find(|c| c.effect == t.0));
+        let wh_noise = crate::diagnosis::gap::noise_gap(
+            report
+                .points
+                .iter()
+                .filter(|p| p.split == "withheld")
+                .map(|p| p.observations.len())
+                .sum(),
+        );
+        let named = v.effect == truth.map(|t| t.0);
         let line = BlindLine {
             truth: truth.map(|t| t.0),
             truth_params: spec.truth.map(|t| t.params).unwrap_or_default(),
             found: v.effect,
-            hit: v.effect == truth.map(|t| t.0),
-            fitted: v.params.clone(),
+            hit: named && (truth.is_none() || v.shrink >= 0.5 || v.gap_withheld_after <= wh_noise),
+            fitted: own.map(|c| c.params.clone()).unwrap_or_default(),
+            fitted_interval: own
+                .map(|c| {
+                    c.intervals
+                        .iter()
+                        .map(|i| (i.parameter.clone(), [i.lower, i.upper]))
+                        .collect()
+                })
+                .unwrap_or_default(),
+            p_holm: own.and_then(|c| c.lr.as_ref()).map(|t| t.p_holm),
+            resolution: own
+                .and_then(|c| c.resolution.as_ref())
+                .and_then(|r| r.min_detectable),
+            gap_exceeds_noise: v.gap_exceeds_noise,
             baseline_gap: report.baseline_gap,
             gap_withheld_before: v.gap_withheld_before,
             gap_withheld_after: v.gap_withheld_after,

@@ -54,6 +54,10 @@ pub fn pooled_scatter(plan: &Plan, baseline: &Baseline, fits: &[CandidateFit]) -
 pub struct Gap {
     /// Residuals at every point.
     pub res_all: Vec<Residual>,
+    /// Residuals at the calibration points.
+    pub res_cal: Vec<Residual>,
+    /// Residuals at the withheld points.
+    pub res_wh: Vec<Residual>,
     /// Gap over every point.
     pub all: f64,
     /// Gap on the calibration points.
@@ -81,5 +85,7 @@ pub fn measure_gap(plan: &Plan, baseline: &PointSims, scatter: &Scatter) -> Gap 
         n_cal: res_cal.len().max(1) as f64,
         noise: noise_gap(res_all.len()),
         res_all,
+        res_cal,
+        res_wh,
     }
 }

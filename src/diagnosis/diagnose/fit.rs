@@ -11,6 +11,11 @@
 //! fails scores +∞. The best parameters are then simulated at the withheld points, which the
 //! fit never saw, so that step 3 can confirm or refute the winner and every candidate reports its
 //! withheld gap.
+//!
+//! **The profile form.** `depth_profile` (unless its form is given) is fitted twice, linear and
+//! exponential, each with the full budget; the form with the lower χ²_cal is kept, and the choice
+//! counts as one more parameter in its score and its likelihood-ratio test (k = 2). The other
+//! form's runs still pool into the scatter.
 
 use nalgebra::DVector;
 
@@ -36,8 +41,12 @@ pub struct CandidateFit {
     pub best: Option<DVector<f64>>,
     /// The best parameters' simulations at the withheld points.
     pub withheld: Option<PointSims>,
+    /// The best objective (χ²_cal with the preliminary scatter; +∞ if nothing ran).
+    pub best_f: f64,
     /// The first failure.
     pub error: Option<String>,
+    /// The other profile forms fitted (depth_profile), each with its own runs; empty otherwise.
+    pub others: Vec<CandidateFit>,
 }
 
 impl CandidateFit {
@@ -46,12 +55,21 @@ impl CandidateFit {
         self.kept.iter().find(|(y, _)| y == x).map(|(_, sims)| sims)
     }
 
-    /// Every run of this candidate: each parameter set's, then the withheld ones.
-    pub fn runs(&self) -> impl Iterator<Item = &PointSims> {
-        self.kept
-            .iter()
-            .map(|(_, sims)| sims)
-            .chain(self.withheld.iter())
+    /// Every run of this candidate: each parameter set's, then the withheld ones, then those of
+    /// the other forms.
+    pub fn runs(&self) -> Box<dyn Iterator<Item = &PointSims> + '_> {
+        Box::new(
+            self.kept
+                .iter()
+                .map(|(_, sims)| sims)
+                .chain(self.withheld.iter())
+                .chain(self.others.iter().flat_map(|o| o.runs())),
+        )
+    }
+
+    /// Whether the form was chosen by the fit (both forms tried): one more degree of freedom.
+    pub fn form_fitted(&self) -> bool {
+        !self.others.is_empty()
     }
 }
 
@@ -65,17 +83,26 @@ pub fn fit_candidates(
     let objective = |sims: &PointSims| chi2(&plan.residuals(&plan.cal_obs, sims, prelim));
     let mut fits: Vec<CandidateFit> = Vec::new();
     for cand in &settings.candidates {
-        let mut fit = fit(
-            runner,
-            cand.effect(),
-            cand.form(),
-            settings,
-            plan,
-            &objective,
-        )?;
-        if (runner.cancelled)() {
-            return Err(DiagnosisError::Cancelled);
+        let mut tried = Vec::new();
+        for form in cand.forms() {
+            tried.push(fit(
+                runner,
+                cand.effect(),
+                form,
+                settings,
+                plan,
+                &objective,
+            )?);
+            if (runner.cancelled)() {
+                return Err(DiagnosisError::Cancelled);
+            }
         }
+        // the form with the lower χ²_cal (the first on a tie, or when nothing ran)
+        let i = (0..tried.len())
+            .min_by(|&a, &b| tried[a].best_f.total_cmp(&tried[b].best_f))
+            .unwrap_or(0);
+        let mut fit = tried.remove(i);
+        fit.others = tried;
         simulate_withheld(runner, plan, &mut fit)?;
         fits.push(fit);
     }
@@ -129,9 +156,11 @@ fn fit(
         form,
         trace: search.trace.iter().map(|e| (e.x.clone(), e.f)).collect(),
         best: search.best.f.is_finite().then(|| search.best.x.clone()),
+        best_f: search.best.f,
         kept,
         withheld: None,
         error,
+        others: Vec::new(),
     })
 }
 

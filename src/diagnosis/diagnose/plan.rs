@@ -1,15 +1,18 @@
 //! What a diagnosis will simulate and compare, fixed before the first simulation: the scenario of
 //! each point, the bed seeds, the calibration/withheld split and the observations on each side.
 //!
-//! With S seeds, P points, C candidates, an evaluation budget E and P_cal, P_wh calibration and
-//! withheld points, the planned number of simulations (the progress's denominator, an upper
-//! bound: a fit may stop before its budget) is
+//! With S_p seeds at point p, C fits (a candidate with both profile forms counts twice), an
+//! evaluation budget E and the calibration and withheld points, the planned number of simulations
+//! (the progress's denominator, an upper bound: a fit may stop before its budget) is
 //!
 //! ```text
-//! total = S · (P + C · (E · P_cal + P_wh))
+//! total = Σ_all S_p + C · (E · Σ_cal S_p + Σ_wh S_p)
 //! ```
+//!
+//! first with S_p = `seeds` everywhere, then again once the baseline's scatter has set the seeds
+//! of each point ([`super::seeds`]).
 
-use std::sync::atomic::AtomicUsize;
+use std::sync::atomic::{AtomicU64, AtomicUsize};
 
 use crate::wheel::spec::Scenario;
 
@@ -82,18 +85,29 @@ impl Plan {
         cancelled: &'a (dyn Fn() -> bool + Sync),
     ) -> Runner<'a> {
         let first = settings.first_seed.unwrap_or(base[0].run.seed);
-        let seeds: Vec<u64> = (0..settings.seeds as u64).map(|k| first + k).collect();
-        let per_candidate = settings.evaluations * self.cal.len() + self.wh.len();
-        let total = seeds.len() * (base.len() + settings.candidates.len() * per_candidate);
+        let seeds: Vec<u64> = (0..settings.seed_cap() as u64)
+            .map(|k| first.wrapping_add(k))
+            .collect();
+        let counts = vec![settings.seeds; base.len()];
+        let total = self.planned(settings, &counts);
         Runner {
             sim,
             base,
             seeds,
-            total,
+            counts,
+            total: AtomicUsize::new(total),
             done: AtomicUsize::new(0),
+            reported: AtomicU64::new(0),
             progress,
             cancelled,
         }
+    }
+
+    /// The simulations planned with `counts[p]` seeds at point p.
+    pub fn planned(&self, settings: &Settings, counts: &[usize]) -> usize {
+        let sum = |ps: &[usize]| ps.iter().map(|&p| counts[p]).sum::<usize>();
+        let fits: usize = settings.candidates.iter().map(|c| c.forms().len()).sum();
+        sum(&self.all) + fits * (settings.evaluations * sum(&self.cal) + sum(&self.wh))
     }
 }
 

@@ -7,12 +7,13 @@ use super::super::report_schema::{ObservationRow, PointReport};
 use super::plan::Plan;
 
 /// One row per point; `base` and `winner` are residuals over every observation, in the same
-/// order.
+/// order; `seeds[p]` the bed seeds point p ran on.
 pub fn point_reports(
     data: &MeasuredData,
     plan: &Plan,
     base: &[Residual],
     winner: Option<&[Residual]>,
+    seeds: &[usize],
 ) -> Vec<PointReport> {
     data.points
         .iter()
@@ -29,6 +30,7 @@ pub fn point_reports(
             lug: lug_name(p.lug.as_ref(), &data.baseline),
             vertical_load_n: p.vertical_load_n,
             pull_n: p.pull_n,
+            seeds: seeds[i],
             observations: observation_rows(base, winner, i),
         })
         .collect()

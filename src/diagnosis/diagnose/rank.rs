@@ -1,28 +1,37 @@
-//! Step 3a, the ranking: each fitted candidate scored on the calibration points with the final
-//! scatter, best first.
+//! Step 3a, the ranking and the tests: each fitted candidate scored on the calibration points with
+//! the final scatter, tested against the baseline nested in it, best score first.
 //!
-//! With k parameters, N_cal calibration residuals and χ²_cal at the fitted parameters,
+//! With k free parameters (+1 for a profile form chosen by the fit), N_cal calibration residuals
+//! and χ²_cal at the fitted parameters,
 //!
 //! ```text
 //! gap_cal = sqrt(χ²_cal / N_cal)
 //! S       = χ²_cal + k · ln N_cal       (BIC-style; lower is better)
 //! gain    = S₀ − S                      (S₀ = χ²_cal,0, the baseline's score)
+//! Δχ²     = χ²_cal,0 − χ²_cal           (the likelihood ratio, [`super::lr`])
+//! Δχ²_wh  = χ²_wh,0 − χ²_wh             (the same on the withheld points)
 //! ```
 //!
-//! A candidate without simulations at both the calibration and the withheld points is `failed`
-//! and scores +∞, so it ranks last.
+//! and each candidate's resolution and parameter intervals ([`super::sensitivity`]). A candidate
+//! without simulations at both the calibration and the withheld points is `failed` and scores +∞,
+//! so it ranks last.
 
 use std::collections::BTreeMap;
 
 use nalgebra::DVector;
 
 use super::super::effects::Effect;
-use super::super::gap::{chi2, gap, Scatter};
-use super::super::report_schema::{CandidateResult, TraceRow};
+use super::super::gap::{chi2, gap, residual_vector, Scatter};
+use super::super::report_schema::{CandidateResult, FormFit, LrTest, Resolution, TraceRow};
 use super::baseline::Gap;
 use super::fit::CandidateFit;
+use super::lr::{critical, holm, p_value};
 use super::plan::Plan;
 use super::runner::PointSims;
+use super::sensitivity::{
+    laplace_intervals, linearised_delta_chi2, resolution, sensitivity_at, sensitivity_at_nesting,
+    Run,
+};
 
 /// A scored candidate, with the simulations of its best parameters at every point.
 pub struct Ranked {
@@ -32,21 +41,49 @@ pub struct Ranked {
     pub sims: Option<PointSims>,
 }
 
-/// Scores every fit and sorts them by score, lowest first.
-pub fn rank(fits: Vec<CandidateFit>, plan: &Plan, scatter: &Scatter, base: &Gap) -> Vec<Ranked> {
+/// What every candidate is judged against.
+pub struct Context<'a> {
+    /// The split and observations.
+    pub plan: &'a Plan,
+    /// The final scatter.
+    pub scatter: &'a Scatter,
+    /// The baseline's figures.
+    pub base: &'a Gap,
+    /// Each candidate's nesting value, in the order of the fits.
+    pub nesting: Vec<Option<DVector<f64>>>,
+    /// The gate's level.
+    pub alpha: f64,
+}
+
+/// Scores and tests every fit, then sorts them by score, lowest first.
+pub fn rank(fits: Vec<CandidateFit>, cx: &Context) -> Vec<Ranked> {
+    let m = fits.len();
     let mut ranked: Vec<Ranked> = fits
         .into_iter()
-        .map(|f| score(f, plan, scatter, base))
+        .zip(&cx.nesting)
+        .map(|(f, n)| score(f, cx, n.as_ref(), m))
         .collect();
+    let p: Vec<f64> = ranked
+        .iter()
+        .map(|r| r.result.lr.as_ref().map_or(1.0, |t| t.p_value))
+        .collect();
+    for (r, ph) in ranked.iter_mut().zip(holm(&p)) {
+        if let Some(t) = &mut r.result.lr {
+            t.p_holm = ph;
+            t.significant = ph <= cx.alpha;
+        }
+    }
     ranked.sort_by(|a, b| a.result.score.total_cmp(&b.result.score));
     ranked
 }
 
-/// Scores one fit.
-fn score(fit: CandidateFit, plan: &Plan, scatter: &Scatter, base: &Gap) -> Ranked {
+/// Scores and tests one fit; `m` candidates share the gate.
+fn score(fit: CandidateFit, cx: &Context, nesting: Option<&DVector<f64>>, m: usize) -> Ranked {
+    let (plan, scatter, base) = (cx.plan, cx.scatter, cx.base);
     let chi2_cal = |sims: &PointSims| chi2(&plan.residuals(&plan.cal_obs, sims, scatter));
     let n_cal = base.n_cal;
-    let k = fit.effect.params().len() as f64;
+    let defs = fit.effect.params();
+    let dof = defs.len() + usize::from(fit.form_fitted());
     let mut result = CandidateResult {
         effect: fit.effect,
         form: (fit.effect == Effect::DepthProfile).then_some(fit.form),
@@ -59,23 +96,111 @@ fn score(fit: CandidateFit, plan: &Plan, scatter: &Scatter, base: &Gap) -> Ranke
         gap_withheld: f64::NAN,
         score: f64::INFINITY,
         score_gain: f64::NEG_INFINITY,
-        evaluations: fit.trace.len(),
+        evaluations: fit.trace.len() + fit.others.iter().map(|o| o.trace.len()).sum::<usize>(),
         status: "failed".into(),
         note: fit.error.clone().unwrap_or_default(),
         trace: trace_rows(&fit, &chi2_cal, n_cal),
+        lr: None,
+        delta_chi2_withheld: f64::NAN,
+        resolution: None,
+        intervals: Vec::new(),
+        forms: forms(&fit, n_cal),
     };
     let best_sims = fit.best.as_ref().and_then(|b| fit.sims_of(b));
     let mut sims = None;
-    if let (Some(cal_sims), Some(wh_sims)) = (best_sims, &fit.withheld) {
+    if let (Some(best), Some(cal_sims), Some(wh_sims)) = (&fit.best, best_sims, &fit.withheld) {
         let c = chi2_cal(cal_sims);
+        let wh = plan.residuals(&plan.wh_obs, wh_sims, scatter);
         result.gap_calibration = (c / n_cal).sqrt();
-        result.gap_withheld = gap(&plan.residuals(&plan.wh_obs, wh_sims, scatter));
-        result.score = c + k * n_cal.ln();
+        result.gap_withheld = gap(&wh);
+        result.delta_chi2_withheld = chi2(&base.res_wh) - chi2(&wh);
+        result.score = c + dof as f64 * n_cal.ln();
         result.score_gain = base.score - result.score;
         result.status = "fitted".into();
+        let runs = runs(&fit, plan, scatter);
+        let z0 = residual_vector(&base.res_cal);
+        let direct = base.score - c;
+        let lin = nesting.and_then(|n| linearised_delta_chi2(&z0, &runs, n, defs));
+        let statistic = lin.map_or(direct, |l| l.min(direct));
+        result.lr = Some(LrTest {
+            nesting: nesting.map(|n| named(fit.effect, n)).unwrap_or_default(),
+            delta_chi2: direct,
+            delta_chi2_linearised: lin.unwrap_or(f64::NAN),
+            statistic,
+            dof,
+            p_value: p_value(statistic, dof),
+            p_holm: 1.0,
+            significant: false,
+        });
+        let best_run = runs.iter().find(|r| &r.x == best);
+        let s_best = best_run.and_then(|b| sensitivity_at(b, &runs, defs));
+        result.intervals = laplace_intervals(best, s_best.as_ref(), defs);
+        result.resolution = Some(resolution_of(
+            &z0,
+            &runs,
+            nesting,
+            best,
+            s_best.as_ref().map(|s| s.column(0).into_owned()),
+            critical(cx.alpha, m, dof),
+            fit.effect,
+        ));
         sims = Some(merged(cal_sims, wh_sims));
     }
     Ranked { result, sims }
+}
+
+/// The resolution of the (first) parameter: from the nesting value when there is one, else from
+/// the fitted value with the sensitivity there.
+fn resolution_of(
+    z0: &DVector<f64>,
+    runs: &[Run],
+    nesting: Option<&DVector<f64>>,
+    best: &DVector<f64>,
+    s_best: Option<DVector<f64>>,
+    crit: f64,
+    effect: Effect,
+) -> Resolution {
+    let def = &effect.params()[0];
+    match nesting {
+        Some(n) => resolution(
+            def,
+            n[0],
+            sensitivity_at_nesting(z0, runs, n[0], def).as_ref(),
+            crit,
+        ),
+        None => resolution(def, best[0], s_best.as_ref(), crit),
+    }
+}
+
+/// Each parameter set that ran, with its calibration residuals (finite ones only).
+fn runs(fit: &CandidateFit, plan: &Plan, scatter: &Scatter) -> Vec<Run> {
+    fit.kept
+        .iter()
+        .map(|(x, sims)| Run {
+            x: x.clone(),
+            r: residual_vector(&plan.residuals(&plan.cal_obs, sims, scatter)),
+        })
+        .filter(|r| r.r.iter().all(|v| v.is_finite()))
+        .collect()
+}
+
+/// Both forms' fits, when the form was chosen by the fit.
+fn forms(fit: &CandidateFit, n_cal: f64) -> Vec<FormFit> {
+    if !fit.form_fitted() {
+        return Vec::new();
+    }
+    std::iter::once(fit)
+        .chain(&fit.others)
+        .map(|f| FormFit {
+            form: f.form,
+            params: f
+                .best
+                .as_ref()
+                .map(|b| named(f.effect, b))
+                .unwrap_or_default(),
+            gap_calibration: (f.best_f / n_cal).sqrt(),
+        })
+        .collect()
 }
 
 /// The fit's trace with each parameter set's calibration gap under the final scatter (a set

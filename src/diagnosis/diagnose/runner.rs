@@ -1,11 +1,16 @@
 //! Running the simulations of a diagnosis: models × points × bed seeds, all in parallel.
 //!
-//! A batch of M models at P points with S seeds is M·P·S independent simulations. The scenarios
-//! are built first (the point's baseline scenario, the seed, then the model's effect), handed to
-//! [`Simulator::prepare`] so that shared beds are settled once, and then simulated side by side.
-//! The progress is the fraction done of the simulations planned for the whole diagnosis.
+//! A batch of M models at P points, point p on S_p seeds, is M·Σ S_p independent simulations. The
+//! scenarios are built first (the point's baseline scenario, the seed, then the model's effect),
+//! handed to [`Simulator::prepare`] so that shared beds are settled once, and then simulated side
+//! by side. The progress is the fraction done of the simulations planned for the whole diagnosis
+//! (never reported lower than before, when more seeds raise the plan).
+//!
+//! **Common random numbers.** Point p runs on the seeds `seeds[..S_p]` whatever the model: the
+//! baseline and every candidate's parameter sets see the same beds, so that their differences are
+//! the effect's and not the beds'.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 use nalgebra::DVector;
 use rayon::prelude::*;
@@ -59,12 +64,16 @@ pub struct Runner<'a> {
     pub sim: &'a dyn Simulator,
     /// The scenario of each point (baseline).
     pub base: Vec<Scenario>,
-    /// Bed seeds.
+    /// Bed seeds, as many as the most any point may get.
     pub seeds: Vec<u64>,
+    /// Seeds of each point: point p runs on `seeds[..counts[p]]`.
+    pub counts: Vec<usize>,
     /// Simulations expected in all.
-    pub total: usize,
+    pub total: AtomicUsize,
     /// Simulations done.
     pub done: AtomicUsize,
+    /// The highest fraction reported so far (f64 bits; non-negative, so they order as the values).
+    pub reported: AtomicU64,
     /// Called with the fraction done.
     pub progress: &'a (dyn Fn(f64) + Sync),
     /// True when the caller wants to stop.
@@ -80,9 +89,20 @@ impl Runner<'_> {
         models: &[Model],
         points: &[usize],
     ) -> Result<Vec<Result<PointSims, DiagnosisError>>, DiagnosisError> {
+        self.run_seeds(models, points, &|p| 0..self.counts[p])
+    }
+
+    /// As [`Runner::run`], point p on the seeds `seeds[range(p)]` only (the extra seeds a point
+    /// gets after the baseline's first runs).
+    pub fn run_seeds(
+        &self,
+        models: &[Model],
+        points: &[usize],
+        range: &dyn Fn(usize) -> std::ops::Range<usize>,
+    ) -> Result<Vec<Result<PointSims, DiagnosisError>>, DiagnosisError> {
         // the scenarios first, so that the simulator can prepare their beds before the parallel
         // part (see [`Simulator::prepare`])
-        let tasks = self.tasks(models, points);
+        let tasks = self.tasks(models, points, range);
         let ready: Vec<&Scenario> = tasks.iter().filter_map(|t| t.2.as_ref().ok()).collect();
         self.sim.prepare(&ready, self.cancelled);
         let results: Vec<(usize, usize, Result<SimObservables, DiagnosisError>)> = tasks
@@ -109,11 +129,16 @@ impl Runner<'_> {
     }
 
     /// The scenarios of a batch, model by model, point by point, seed by seed.
-    fn tasks(&self, models: &[Model], points: &[usize]) -> Vec<Task> {
+    fn tasks(
+        &self,
+        models: &[Model],
+        points: &[usize],
+        range: &dyn Fn(usize) -> std::ops::Range<usize>,
+    ) -> Vec<Task> {
         let mut tasks = Vec::new();
         for (m, model) in models.iter().enumerate() {
             for &p in points {
-                for &seed in &self.seeds {
+                for &seed in &self.seeds[range(p)] {
                     tasks.push((m, p, model.scenario(&self.base[p], seed)));
                 }
             }
@@ -132,7 +157,10 @@ impl Runner<'_> {
             sc.and_then(|sc| self.sim.simulate(&sc, self.cancelled))
         };
         let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
-        (self.progress)((done as f64 / self.total.max(1) as f64).min(1.0));
+        let total = self.total.load(Ordering::Relaxed).max(1);
+        let f = (done as f64 / total as f64).min(1.0);
+        let before = self.reported.fetch_max(f.to_bits(), Ordering::Relaxed);
+        (self.progress)(f.max(f64::from_bits(before)));
         r
     }
 

@@ -1,0 +1,266 @@
+//! What the runs of a fit tell about the data's power: the linearised likelihood ratio, the
+//! resolution of a parameter and the interval of a fitted one, all in the space of the normalised
+//! calibration residuals r = (m − μ(θ))/σ_total, so that no σ is needed apart from the residuals'
+//! own (every model runs on the same seeds, so σ_total of an observation is the same for all).
+//!
+//! With z₀ the baseline's residuals (the candidate at its nesting value θ₀) and S = −∂r/∂θ the
+//! standardised sensitivity (N_cal × k), the linear model r(θ) ≈ z₀ − S·(θ − θ₀) gives
+//!
+//! ```text
+//! Δχ²_lin = z₀ᵀ S (SᵀS)⁻¹ Sᵀ z₀            (k = 1: (s·z₀)²/|s|², θ clipped to its bounds)
+//! F       = SᵀS                              (Fisher information; χ² curvature = 2F)
+//! ```
+//!
+//! * **Linearised Δχ²** ([`linearised_delta_chi2`]): S is the least-squares slope of each residual
+//!   over the candidate's runs *away from* θ₀. Under the null (θ = θ₀) z₀ ~ N(0, I) when σ_total is
+//!   right, and S is independent of z₀ whenever the simulation's noise is a part common to every
+//!   parameter set on a bed plus a part that changes with it (a common part shifts all runs alike
+//!   and drops out of a slope); so Δχ²_lin ~ χ²(k) exactly, however much the DEM's runs decorrelate
+//!   as θ changes. The Δχ² as simulated picks the best of E noisy parameter sets, and overshoots
+//!   χ²(k) when they decorrelate; the gate therefore tests the smaller of the two.
+//! * **Resolution** ([`resolution`]): S at θ₀ by the finite difference between the baseline and the
+//!   candidate's run nearest θ₀; the effect of a change δθ adds F·δθ² to the expected Δχ² (its
+//!   non-centrality), which reaches the gate's critical value c at δθ = sqrt(c/F), and gives 80 %
+//!   power at δθ = (sqrt(c) + z₀.₈)/sqrt(F) (the normal approximation of the χ²(1) tail, exact to
+//!   within the far tail). The noise in a finite difference can only add to |S|, so with runs that
+//!   decorrelate the resolution is if anything optimistic.
+//! * **Interval** ([`laplace_intervals`]): S at θ̂ by central differences over the runs nearest θ̂
+//!   along each parameter (one-sided at a bound), covariance (SᵀS)⁻¹ (the Laplace approximation:
+//!   the χ² surface's Gauss–Newton Hessian 2SᵀS inverted, times 2), and θ̂ ± 1.96·sqrt(cov_dd)
+//!   clipped to the bounds. A singular SᵀS (the data do not respond) gives the whole range.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::super::effects::{Effect, ParamDef};
+use super::super::report_schema::{Interval, Resolution};
+use crate::wheel::spec::Scenario;
+
+/// z₀.₉₇₅: the half-width of a 95 % interval in standard deviations.
+const Z_95: f64 = 1.959_963_984_540_054;
+/// z₀.₈: the extra standard deviations for 80 % power.
+const Z_80: f64 = 0.841_621_233_572_914_3;
+
+/// One run of a fit: its parameters and its calibration residuals.
+pub struct Run {
+    /// Parameters.
+    pub x: DVector<f64>,
+    /// Normalised residuals at the calibration observations, in the plan's order.
+    pub r: DVector<f64>,
+}
+
+/// The nesting value of `effect`, the same at every point's scenario, or None.
+pub fn nesting_of(effect: Effect, scenarios: &[Scenario]) -> Option<DVector<f64>> {
+    let mut it = scenarios.iter().map(|s| effect.nesting(s.spec()));
+    let first = it.next()??;
+    it.all(|n| n.as_ref() == Some(&first))
+        .then(|| DVector::from_vec(first))
+}
+
+/// Whether two values of a parameter are the same (to 1e-12 of its bounds' span).
+fn same1(a: f64, b: f64, d: &ParamDef) -> bool {
+    (a - b).abs() <= 1e-12 * (d.upper - d.lower).max(1.0)
+}
+
+/// Whether two parameter sets are the same.
+fn same(a: &DVector<f64>, b: &DVector<f64>, defs: &[ParamDef]) -> bool {
+    (0..defs.len()).all(|d| same1(a[d], b[d], &defs[d]))
+}
+
+/// Δχ²_lin of the module docs: the slopes over `runs` away from `nesting`, the baseline's
+/// residuals `z0`. None when fewer than k + 1 runs remain, or the slopes are not identified.
+pub fn linearised_delta_chi2(
+    z0: &DVector<f64>,
+    runs: &[Run],
+    nesting: &DVector<f64>,
+    defs: &[ParamDef],
+) -> Option<f64> {
+    let k = defs.len();
+    let away: Vec<&Run> = runs.iter().filter(|r| !same(&r.x, nesting, defs)).collect();
+    if away.len() < k + 1 {
+        return None;
+    }
+    let e = away.len();
+    let mean_x = away.iter().fold(DVector::zeros(k), |a, r| a + &r.x) / e as f64;
+    let mean_r = away.iter().fold(DVector::zeros(z0.len()), |a, r| a + &r.r) / e as f64;
+    // centred design X (E × k) and responses Y (E × N)
+    let x = DMatrix::from_fn(e, k, |j, d| away[j].x[d] - mean_x[d]);
+    let y = DMatrix::from_fn(e, z0.len(), |j, i| away[j].r[i] - mean_r[i]);
+    let xtx_inv = (x.transpose() * &x).try_inverse()?;
+    // slopes of r (N × k); S = −slope
+    let slope = (xtx_inv * x.transpose() * y).transpose();
+    if k == 1 {
+        let s = -slope.column(0).into_owned();
+        let ss = s.norm_squared();
+        if ss.is_nan() || ss <= 0.0 {
+            return Some(0.0);
+        }
+        // δ minimising |z₀ − s·δ|², clipped so that θ₀ + δ stays in the bounds
+        let theta0 = nesting[0];
+        let d = s.dot(z0) / ss;
+        let d = (theta0 + d).clamp(defs[0].lower, defs[0].upper) - theta0;
+        return Some(z0.norm_squared() - (z0 - s * d).norm_squared());
+    }
+    let s = -slope;
+    let sts_inv = (s.transpose() * &s).try_inverse()?;
+    let proj = s.transpose() * z0;
+    Some((proj.transpose() * sts_inv * proj)[(0, 0)])
+}
+
+/// The resolution of a one-parameter effect, counted from `from` (θ₀, or θ̂ without a nesting
+/// value) with the sensitivity `s` there, at the gate's critical value `crit`.
+pub fn resolution(def: &ParamDef, from: f64, s: Option<&DVector<f64>>, crit: f64) -> Resolution {
+    let f = s.map_or(0.0, |s| s.norm_squared());
+    let ok = f > 0.0 && f.is_finite();
+    Resolution {
+        parameter: def.name.into(),
+        from,
+        min_detectable: ok.then(|| (crit / f).sqrt()),
+        min_detectable_80: ok.then(|| (crit.sqrt() + Z_80) / f.sqrt()),
+        sensitivity: f.sqrt(),
+    }
+}
+
+/// S at the nesting value θ₀ (one parameter): the finite difference between the baseline's
+/// residuals `z0` and the run nearest θ₀ that is not at θ₀.
+pub fn sensitivity_at_nesting(
+    z0: &DVector<f64>,
+    runs: &[Run],
+    theta0: f64,
+    def: &ParamDef,
+) -> Option<DVector<f64>> {
+    let near = runs
+        .iter()
+        .filter(|r| !same1(r.x[0], theta0, def))
+        .min_by(|a, b| (a.x[0] - theta0).abs().total_cmp(&(b.x[0] - theta0).abs()))?;
+    // S = −∂r/∂θ
+    Some((z0 - &near.r) / (near.x[0] - theta0))
+}
+
+/// S at `best` by differences along each parameter over the nearest runs on either side (central
+/// where both exist). None when some parameter has no neighbouring run.
+pub fn sensitivity_at(best: &Run, runs: &[Run], defs: &[ParamDef]) -> Option<DMatrix<f64>> {
+    let k = defs.len();
+    let mut s = DMatrix::zeros(best.r.len(), k);
+    for (d, def) in defs.iter().enumerate() {
+        // runs differing from θ̂ along d only
+        let along: Vec<&Run> = runs
+            .iter()
+            .filter(|r| {
+                (0..k).all(|e| e == d || same1(r.x[e], best.x[e], &defs[e]))
+                    && !same1(r.x[d], best.x[d], def)
+            })
+            .collect();
+        let side = |sign: f64| {
+            along
+                .iter()
+                .filter(|r| (r.x[d] - best.x[d]) * sign > 0.0)
+                .min_by(|a, b| {
+                    (a.x[d] - best.x[d])
+                        .abs()
+                        .total_cmp(&(b.x[d] - best.x[d]).abs())
+                })
+                .copied()
+        };
+        let (lo, hi) = (side(-1.0), side(1.0));
+        let (a, b) = match (lo, hi) {
+            (Some(l), Some(h)) => (l, h),
+            (Some(l), None) => (l, best),
+            (None, Some(h)) => (best, h),
+            (None, None) => return None,
+        };
+        let col = (&a.r - &b.r) / (b.x[d] - a.x[d]);
+        s.set_column(d, &col);
+    }
+    Some(s)
+}
+
+/// 95 % Laplace intervals at `best` from the sensitivity `s` there (None: the whole range).
+pub fn laplace_intervals(
+    best: &DVector<f64>,
+    s: Option<&DMatrix<f64>>,
+    defs: &[ParamDef],
+) -> Vec<Interval> {
+    let cov = s.and_then(|s| (s.transpose() * s).try_inverse());
+    defs.iter()
+        .enumerate()
+        .map(|(d, def)| {
+            let half = cov
+                .as_ref()
+                .map(|c| c[(d, d)])
+                .filter(|v| v.is_finite() && *v >= 0.0)
+                .map_or(f64::INFINITY, |v| Z_95 * v.sqrt());
+            Interval {
+                parameter: def.name.into(),
+                lower: (best[d] - half).max(def.lower),
+                upper: (best[d] + half).min(def.upper),
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DEF: ParamDef = ParamDef {
+        name: "a",
+        lower: 0.0,
+        upper: 1.0,
+        start: 0.5,
+    };
+
+    /// r(θ) = z₀ − s·θ exactly: the linear model is the truth.
+    fn runs(z0: &DVector<f64>, s: &DVector<f64>, thetas: &[f64]) -> Vec<Run> {
+        thetas
+            .iter()
+            .map(|&t| Run {
+                x: DVector::from_element(1, t),
+                r: z0 - s * t,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_linearised_ratio_of_a_linear_model_is_the_projection_of_the_residuals() {
+        let z0 = DVector::from_vec(vec![1.0, 2.0, -0.5]);
+        let s = DVector::from_vec(vec![2.0, 1.0, 0.0]);
+        let rs = runs(&z0, &s, &[0.0, 0.25, 0.5, 0.75]);
+        let t = linearised_delta_chi2(&z0, &rs, &DVector::from_element(1, 0.0), &[DEF]).unwrap();
+        // (s·z₀)²/|s|² = 16/5, at δ = 0.8 inside the bounds
+        assert!((t - 3.2).abs() < 1e-12, "{t}");
+        // the optimum beyond the lower bound: clipped at θ = 0, no gain
+        let t =
+            linearised_delta_chi2(&(-&z0), &rs, &DVector::from_element(1, 0.0), &[DEF]).unwrap();
+        assert!(t.abs() < 1e-12, "{t}");
+    }
+
+    #[test]
+    fn resolution_and_interval_scale_with_the_sensitivity() {
+        let z0 = DVector::from_vec(vec![0.3, -0.2]);
+        let s = DVector::from_vec(vec![3.0, 4.0]);
+        let rs = runs(&z0, &s, &[0.25, 0.5, 0.75]);
+        let s0 = sensitivity_at_nesting(&z0, &rs, 0.0, &DEF).unwrap();
+        assert!((&s0 - &s).norm() < 1e-12);
+        // F = 25: δθ = sqrt(3.84/25)
+        let r = resolution(&DEF, 0.0, Some(&s0), 3.84);
+        assert!((r.min_detectable.unwrap() - (3.84f64 / 25.0).sqrt()).abs() < 1e-12);
+        assert!((r.sensitivity - 5.0).abs() < 1e-12);
+        let best = Run {
+            x: DVector::from_element(1, 0.5),
+            r: &z0 - &s * 0.5,
+        };
+        let sb = sensitivity_at(&best, &rs, &[DEF]).unwrap();
+        let iv = laplace_intervals(&best.x, Some(&sb), &[DEF]);
+        // sd = 1/5
+        assert!(
+            (iv[0].upper - 0.5 - Z_95 / 5.0).abs() < 1e-12,
+            "{:?}",
+            iv[0]
+        );
+        // no response: no resolution, the whole range
+        let flat = resolution(&DEF, 0.0, Some(&DVector::zeros(2)), 3.84);
+        assert_eq!(flat.min_detectable, None);
+        let whole = laplace_intervals(&best.x, Some(&DMatrix::zeros(2, 1)), &[DEF]);
+        assert_eq!((whole[0].lower, whole[0].upper), (0.0, 1.0));
+    }
+}
