@@ -46,6 +46,17 @@ fn blind_adhesion_is_named_and_the_withheld_gap_shrinks_by_half() {
     );
     assert_eq!(r.candidates[0].effect, Effect::Adhesion);
     assert!(r.verdict.pattern.as_ref().unwrap().matches);
+    // the test, the interval and the resolution of every candidate, in the report and its page
+    let c = &r.candidates[0];
+    assert!(c.lr.as_ref().unwrap().significant);
+    let iv = &c.intervals[0];
+    assert!(iv.lower <= 0.6 && 0.6 <= iv.upper, "{iv:?}");
+    assert!(c.resolution.as_ref().unwrap().min_detectable.unwrap() < 0.1);
+    let html = crate::artefacts::diagnosis::html(&r, &[]);
+    assert!(
+        html.contains("<th>Holm p</th>") && html.contains("±0.0"),
+        "{html}"
+    );
     // report.json reads back, failed values and all
     let json = serde_json::to_string(&r).unwrap();
     let back: DiagnosisReport = serde_json::from_str(&json).unwrap();

@@ -104,8 +104,9 @@ fn tolerance(n: u64) -> usize {
 
 #[test]
 fn on_null_data_the_gate_passes_a_candidate_in_at_most_five_percent_of_data_sets() {
-    // the simulation's scatter four times the ordinary (slip ±0.02, as large as the instrument's
-    // σ), common to every model on a bed; 200 null data sets, four candidates (five fits)
+    // the simulation's scatter four times the ordinary (slip ±0.02 uniform, sd 0.012, against the
+    // instrument's 0.02), common to every model on a bed; 200 null data sets, four candidates
+    // (five fits)
     let sim = Analytic {
         scale: 4.0,
         decorrelated: false,
