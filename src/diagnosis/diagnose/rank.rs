@@ -29,8 +29,8 @@ use super::lr::{critical, holm, p_value};
 use super::plan::Plan;
 use super::runner::PointSims;
 use super::sensitivity::{
-    laplace_intervals, linearised_delta_chi2, resolution, sensitivity_at, sensitivity_at_nesting,
-    Run,
+    laplace_intervals, linearised_delta_chi2, local_sensitivity, resolution, sensitivity_at,
+    sensitivity_at_nesting, Run,
 };
 
 /// A scored candidate, with the simulations of its best parameters at every point.
@@ -133,7 +133,12 @@ fn score(fit: CandidateFit, cx: &Context, nesting: Option<&DVector<f64>>, m: usi
             significant: false,
         });
         let best_run = runs.iter().find(|r| &r.x == best);
-        let s_best = best_run.and_then(|b| sensitivity_at(b, &runs, defs));
+        let s_best = if defs.len() == 1 {
+            local_sensitivity(&runs, best[0], &defs[0])
+                .map(|s| nalgebra::DMatrix::from_column_slice(s.len(), 1, s.as_slice()))
+        } else {
+            best_run.and_then(|b| sensitivity_at(b, &runs, defs))
+        };
         result.intervals = laplace_intervals(best, s_best.as_ref(), defs);
         result.resolution = Some(resolution_of(
             &z0,
@@ -165,7 +170,9 @@ fn resolution_of(
         Some(n) => resolution(
             def,
             n[0],
-            sensitivity_at_nesting(z0, runs, n[0], def).as_ref(),
+            local_sensitivity(runs, n[0], def)
+                .or_else(|| sensitivity_at_nesting(z0, runs, n[0], def))
+                .as_ref(),
             crit,
         ),
         None => resolution(def, best[0], s_best.as_ref(), crit),

@@ -18,16 +18,17 @@
 //!   and drops out of a slope); so Δχ²_lin ~ χ²(k) exactly, however much the DEM's runs decorrelate
 //!   as θ changes. The Δχ² as simulated picks the best of E noisy parameter sets, and overshoots
 //!   χ²(k) when they decorrelate; the gate therefore tests the smaller of the two.
-//! * **Resolution** ([`resolution`]): S at θ₀ by the finite difference between the baseline and the
-//!   candidate's run nearest θ₀; the effect of a change δθ adds F·δθ² to the expected Δχ² (its
-//!   non-centrality), which reaches the gate's critical value c at δθ = sqrt(c/F), and gives 80 %
-//!   power at δθ = (sqrt(c) + z₀.₈)/sqrt(F) (the normal approximation of the χ²(1) tail, exact to
-//!   within the far tail). The noise in a finite difference can only add to |S|, so with runs that
-//!   decorrelate the resolution is if anything optimistic.
-//! * **Interval** ([`laplace_intervals`]): S at θ̂ by central differences over the runs nearest θ̂
-//!   along each parameter (one-sided at a bound), covariance (SᵀS)⁻¹ (the Laplace approximation:
-//!   the χ² surface's Gauss–Newton Hessian 2SᵀS inverted, times 2), and θ̂ ± 1.96·sqrt(cov_dd)
-//!   clipped to the bounds. A singular SᵀS (the data do not respond) gives the whole range.
+//! * **Resolution** ([`resolution`]): S at θ₀ by a local regression over the runs nearest θ₀ with
+//!   the runs' own scatter taken out ([`local_sensitivity`]; the finite difference between the
+//!   baseline and the nearest run when there are too few runs); the effect of a change δθ adds
+//!   F·δθ² to the expected Δχ² (its non-centrality), which reaches the gate's critical value c at
+//!   δθ = sqrt(c/F), and gives 80 % power at δθ = (sqrt(c) + z₀.₈)/sqrt(F) (the normal
+//!   approximation of the χ²(1) tail, exact to within the far tail).
+//! * **Interval** ([`laplace_intervals`]): S at θ̂ by the same local regression around θ̂ (one
+//!   parameter; with more, central differences over the runs nearest θ̂ along each), covariance
+//!   (SᵀS)⁻¹ (the Laplace approximation: the χ² surface's Gauss–Newton Hessian 2SᵀS inverted,
+//!   times 2), and θ̂ ± 1.96·sqrt(cov_dd) clipped to the bounds. A singular SᵀS (the data do not
+//!   respond) gives the whole range.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -118,6 +119,49 @@ pub fn resolution(def: &ParamDef, from: f64, s: Option<&DVector<f64>>, crit: f64
         min_detectable_80: ok.then(|| (crit.sqrt() + Z_80) / f.sqrt()),
         sensitivity: f.sqrt(),
     }
+}
+
+/// Runs nearest the value a local regression looks at.
+pub const LOCAL_RUNS: usize = 6;
+
+/// S at `at` (one parameter) by a local regression: each residual's least-squares slope b_i over
+/// the [`LOCAL_RUNS`] runs nearest `at`, with the noise the runs carry taken out of the information,
+///
+/// ```text
+/// F = max( Σ b_i² − Σ σ̂_i²/Sxx, 0 ),   σ̂_i² = Σ_j e_ij² / (K − 2)
+/// ```
+///
+/// (e the regression's residuals, Sxx = Σ (x_j − x̄)²; E b_i² = s_i² + σ_i²/Sxx). On the DEM a
+/// changed parameter changes the run's dynamics, and the scatter of runs a small step apart
+/// would otherwise pass for sensitivity. Returned scaled so that |S|² = F; None with fewer than
+/// three runs or one distinct value.
+pub fn local_sensitivity(runs: &[Run], at: f64, def: &ParamDef) -> Option<DVector<f64>> {
+    let mut near: Vec<&Run> = runs.iter().collect();
+    near.sort_by(|a, b| (a.x[0] - at).abs().total_cmp(&(b.x[0] - at).abs()));
+    near.truncate(LOCAL_RUNS);
+    let k = near.len();
+    let xbar = near.iter().map(|r| r.x[0]).sum::<f64>() / k as f64;
+    let sxx: f64 = near.iter().map(|r| (r.x[0] - xbar).powi(2)).sum();
+    if k < 3 || sxx <= 1e-24 * (def.upper - def.lower).max(1.0).powi(2) {
+        return None;
+    }
+    let n = near[0].r.len();
+    let rbar = near.iter().fold(DVector::zeros(n), |a, r| a + &r.r) / k as f64;
+    let b = near.iter().fold(DVector::zeros(n), |a, r| {
+        a + (&r.r - &rbar) * (r.x[0] - xbar)
+    }) / sxx;
+    let noise: f64 = (0..n)
+        .map(|i| {
+            let ss: f64 = near
+                .iter()
+                .map(|r| (r.r[i] - rbar[i] - b[i] * (r.x[0] - xbar)).powi(2))
+                .sum();
+            ss / (k - 2) as f64 / sxx
+        })
+        .sum();
+    let bb = b.norm_squared();
+    let f = (bb - noise).max(0.0);
+    Some(if bb > 0.0 { -b * (f / bb).sqrt() } else { b })
 }
 
 /// S at the nesting value θ₀ (one parameter): the finite difference between the baseline's
