@@ -137,12 +137,15 @@ function summary(body) {
   const points = Array.isArray(body.measured.points) ? body.measured.points.length : 0;
   const s = body.settings;
   const seeds = s.seeds ?? 2;
+  const cap = Math.max(seeds, s.max_seeds ?? 4);
   const evaluations = s.evaluations ?? 10;
-  const planned = seeds * (points + s.candidates.length * evaluations * points);
+  const runs = points + s.candidates.length * evaluations * points;
+  const planned = seeds * runs;
   $("measured-summary").textContent = `${points} operating point${points === 1 ? "" : "s"}` +
     (body.measured.description ? ` · ${body.measured.description}` : "");
-  $("planned").textContent = `up to ${planned} simulations (${seeds} seeds × (${points} baseline + ` +
-    `${s.candidates.length} candidates × ${evaluations} evaluations × ${points} points))`;
+  $("planned").textContent = `${planned} simulations at most at ${seeds} seeds a point (${points} baseline + ` +
+    `${s.candidates.length} candidates × ${evaluations} evaluations × ${points} points); ` +
+    `up to ${cap * runs} where a noisy point gets up to ${cap} seeds (max_seeds)`;
 }
 
 /** Checks the inputs as they change; Diagnose is enabled only for a request worth sending. */

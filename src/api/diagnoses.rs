@@ -175,7 +175,9 @@ fn checked(new: NewDiagnosis, ceilings: &Ceilings) -> Result<Value, ApiError> {
             )
         })?;
     }
-    let planned = settings.seeds
+    // the most it can run: a point whose simulated mean is noisier than its data gets seeds up
+    // to `max_seeds`
+    let planned = settings.seed_cap()
         * (measured.points.len()
             + settings.candidates.len() * settings.evaluations * measured.points.len());
     if planned > MAX_SIMULATIONS {

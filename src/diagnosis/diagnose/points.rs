@@ -7,12 +7,13 @@ use super::super::report_schema::{ObservationRow, PointReport};
 use super::plan::Plan;
 
 /// One row per point; `base` and `winner` are residuals over every observation, in the same
-/// order.
+/// order; `seeds[p]` the bed seeds point p ran on.
 pub fn point_reports(
     data: &MeasuredData,
     plan: &Plan,
     base: &[Residual],
     winner: Option<&[Residual]>,
+    seeds: &[usize],
 ) -> Vec<PointReport> {
     data.points
         .iter()
@@ -31,6 +32,7 @@ pub fn point_reports(
             mode: p.mode.name().into(),
             pull_n: p.pull_n,
             slip: p.prescribed_slip(),
+            seeds: seeds[i],
             observations: observation_rows(base, winner, i),
         })
         .collect()
