@@ -595,6 +595,7 @@ mod tests {
             mode: mode.into(),
             pull_n: (!slip_mode).then_some(control),
             slip: slip_mode.then_some(control),
+            seeds: 2,
             observations: vec![ObservationRow {
                 observable: "sinkage".into(),
                 at: None,
