@@ -21,13 +21,13 @@
 //! run's dynamics do.
 
 use crate::dem::{ContactLaw, RollingResistance};
+use crate::diagnosis::data::PointMode;
 use crate::diagnosis::effects::{Effect, ProfileForm};
 use crate::diagnosis::observe::{SimObservables, Simulator};
 use crate::diagnosis::report_schema::{CandidateSpec, Settings};
 use crate::diagnosis::synth::{synthesize, Observe, SynthPoint, SynthSpec, TruthEffect};
 use crate::diagnosis::{DiagnosisError, MeasuredData};
 use crate::wheel::measure::LugForceBin;
-use crate::diagnosis::data::PointMode;
 use crate::wheel::spec::{Mode, Scenario};
 use serde_json::json;
 

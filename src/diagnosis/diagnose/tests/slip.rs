@@ -104,7 +104,12 @@ fn slip_controlled_control_without_an_effect_finds_none() {
 #[test]
 fn wheel_friction_on_slip_controlled_data_is_told_from_adhesion() {
     // μ 0.72 shifts the drawbar pull by 1 N at every slip and leaves the sinkage alone
-    let data = synth_slip(truth(Effect::WheelFriction, "mu", 0.72, ProfileForm::Linear));
+    let data = synth_slip(truth(
+        Effect::WheelFriction,
+        "mu",
+        0.72,
+        ProfileForm::Linear,
+    ));
     let r = diagnose(&data, &settings(), &ANALYTIC, &|_| {}, &|| false).unwrap();
     assert_eq!(
         r.verdict.effect,
