@@ -173,6 +173,11 @@ impl<'a> WheelBody<'a> {
 impl Boundary for WheelBody<'_> {
     type Output = WheelRecord;
 
+    /// The bounding test, inlined into the world's disc pass: of a seed bed's 8,379 discs only
+    /// the few dozen within the lug tips' circle go on to [`WheelBody::near_disc_force`], so the
+    /// others cost a distance test instead of a call (callgrind: the call was ~6% of a pass's
+    /// instructions).
+    #[inline(always)]
     fn disc_force(
         &self,
         d: &Disc,
@@ -180,8 +185,7 @@ impl Boundary for WheelBody<'_> {
         h: &mut BodyHistory,
         dt: f64,
     ) -> Option<([f64; 3], WheelRecord)> {
-        let p = [d.x, d.y];
-        let rc = sub(p, self.centre_m);
+        let rc = sub([d.x, d.y], self.centre_m);
         let reach = self.outer_m + d.r;
         let dist2 = dot(rc, rc);
         if dist2 >= reach * reach {
@@ -190,6 +194,24 @@ impl Boundary for WheelBody<'_> {
             }
             return None;
         }
+        self.near_disc_force(d, kn, h, dt, rc, dist2)
+    }
+}
+
+impl WheelBody<'_> {
+    /// [`Boundary::disc_force`] for a disc within reach of the lug tips: `rc` = P − C and
+    /// `dist2` = |P − C|² as the bounding test computed them.
+    #[inline(never)]
+    fn near_disc_force(
+        &self,
+        d: &Disc,
+        kn: f64,
+        h: &mut BodyHistory,
+        dt: f64,
+        rc: P2,
+        dist2: f64,
+    ) -> Option<([f64; 3], WheelRecord)> {
+        let p = [d.x, d.y];
         let mut total = [0.0; 3];
         let mut rec = WheelRecord {
             lugs: [(NO_LUG, [0.0; 2]); 2],

@@ -106,9 +106,14 @@ pub struct ScenarioLine {
 }
 
 /// The seed-scale run: the seed's preliminary simulation (8,379 discs, 4 s at 1e-4 s, lug type-1,
-/// 8 N load, 6 N pull), timed from a settled bed.
-pub fn seed_scenario() -> crate::wheel::spec::Scenario {
-    crate::wheel::spec::preset("seed-preliminary").expect("preset exists")
+/// 8 N load, 6 N pull), timed from a settled bed; `duration_s` shortens it (a profile of a few
+/// hundred steps needs no 40,000), checked as `run.duration_s` of a spec would be.
+pub fn seed_scenario(duration_s: Option<f64>) -> Result<crate::wheel::spec::Scenario> {
+    let spec = match duration_s {
+        Some(d) => serde_json::json!({"preset": "seed-preliminary", "run": {"duration_s": d}}),
+        None => serde_json::json!({"preset": "seed-preliminary"}),
+    };
+    Ok(crate::wheel::spec::from_value(spec)?)
 }
 
 /// Times `scenario` on `settled`.
@@ -117,7 +122,9 @@ pub fn scenario(
     scenario: &crate::wheel::spec::Scenario,
     settled: &World,
 ) -> Result<ScenarioLine> {
-    let out = crate::wheel::run::run(scenario, settled, &mut |_| true)?;
+    // on a rayon thread: each step's two parallel loops then start on the pool they run on
+    // instead of waking a pool thread from outside (as `lugdem run` and the workers do)
+    let out = crate::dem::on_pool(|| crate::wheel::run::run(scenario, settled, &mut |_| true))?;
     let p = out.result.performance;
     Ok(ScenarioLine {
         scenario: name.into(),
@@ -151,5 +158,16 @@ mod tests {
         assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
         assert_eq!(median(&mut [4.0, 1.0, 2.0, 3.0]), 2.5);
         assert!(median(&mut []).is_nan());
+    }
+
+    #[test]
+    fn a_shortened_seed_scenario_keeps_the_preset_and_refuses_a_negative_duration_by_its_path() {
+        let full = seed_scenario(None).unwrap();
+        assert_eq!(full.run.duration_s, 4.0);
+        let short = seed_scenario(Some(0.1)).unwrap();
+        assert_eq!(short.run.duration_s, 0.1);
+        assert_eq!(short.soil.disc_count, full.soil.disc_count);
+        let e = seed_scenario(Some(-1.0)).unwrap_err();
+        assert!(e.to_string().contains("run.duration_s"), "{e}");
     }
 }

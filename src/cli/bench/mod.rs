@@ -67,6 +67,11 @@ pub struct Args {
     /// For `--scenario comparison`: the presets.
     #[arg(long, value_delimiter = ',', default_values_t = ["quick-linear".to_string(), "seed-linear".to_string()])]
     presets: Vec<String>,
+    /// For `--scenario seed`: the driven duration (s) instead of the preset's 4 s (e.g. 0.1 for a
+    /// 1,000-step run under a profiler; at least 0.085 s, a quarter of a lug passage after the
+    /// transient).
+    #[arg(long)]
+    duration_s: Option<f64>,
     /// For `--scenario workers`: a PostgreSQL server URL whose user may create databases.
     #[arg(long, env = "LUGDEM_BENCH_DATABASE")]
     database: Option<String>,
@@ -130,7 +135,7 @@ pub fn run(args: Args) -> Result<()> {
         return Ok(());
     }
     if let Scenario::Seed = args.scenario {
-        let scenario = kernel::seed_scenario();
+        let scenario = kernel::seed_scenario(args.duration_s)?;
         let settled =
             progress::settling(|p| bedfile::cached_with(&scenario.bed_spec(), &args.cache, p))?;
         let line = kernel::scenario("seed-preliminary", &scenario, &settled)?;
