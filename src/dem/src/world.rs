@@ -5,12 +5,10 @@
 //!    when few discs moved, only their pairs are searched again (and only they get new reference
 //!    positions); otherwise the whole list is rebuilt, every `sort_every` full builds after
 //!    reordering the discs by grid cell so that neighbours sit close in memory.
-//! 2. Pair pass, in parallel over runs of whole rows (about 2,048 pairs each): each listed
-//!    pair in overlap gets its contact force once, stored per pair ([`crate::contact`] gives the
-//!    laws), and each disc's own row is summed as it is computed.
+//! 2. Pair pass, in parallel over pairs: each listed pair in overlap gets its contact force once,
+//!    stored per pair ([`crate::contact`] gives the laws).
 //! 3. Disc pass, in parallel over discs: sum the forces of the disc's pairs in a fixed order (its own
-//!    row, as the pair pass left it, then the reverse row), add the walls, the boundary (e.g. the
-//!    wheel) and gravity, then
+//!    row, then the reverse row), add the walls, the boundary (e.g. the wheel) and gravity, then
 //!
 //!    v ← v + dt·F/m,   ω ← ω + dt·τ/I,   x ← x + dt·v,
 //!
@@ -45,7 +43,7 @@ use crate::parallel::det_sum;
 use crate::params::ContactParams;
 use crate::walls::{keep_inside, wall_forces, Bin};
 
-/// Pairs per parallel task in the pair pass (a task takes whole rows, so about this many).
+/// Pairs per parallel task in the pair pass.
 const PAIR_CHUNK: usize = 2048;
 /// A rebuild updates the list partially when fewer than 1/PARTIAL_BELOW of the discs moved beyond
 /// skin/2 (see [`NeighbourList::update_moved`]).
@@ -205,10 +203,6 @@ pub struct World {
     wall_force: Vec<[f64; 4]>,
     #[serde(skip)]
     pair_force: Vec<PairForce>,
-    /// Each disc's own-row sums (Σ f_x, Σ f_y, Σ r·f_t + M_r over the pairs it is first in), left
-    /// by the pair pass for the disc pass.
-    #[serde(skip)]
-    own_sum: Vec<[f64; 3]>,
     #[serde(skip)]
     pair_const: Vec<PairConst>,
     /// Verlet skin (m), from `skin_fraction` and the smallest radius.
@@ -289,7 +283,6 @@ impl World {
             body_hist: vec![BodyHistory::default(); n],
             wall_force: Vec::new(),
             pair_force: Vec::new(),
-            own_sum: Vec::new(),
             pair_const: Vec::new(),
             skin_m: params.skin_fraction * r_min,
             nl: NeighbourList::default(),
@@ -684,57 +677,67 @@ impl World {
     }
 
     /// The pair pass, compiled once per law and rolling model (see [`crate::contact::law_code`]).
-    ///
-    /// A task takes a run of whole rows, so that it can sum each disc's own row while its forces
-    /// are in registers, in the order the disc pass used to read them back: from 0, pair by pair,
-    /// f_x, f_y and r_i·f_t + M_r (a pair out of contact adds zeros, as before). The sums are
-    /// bit for bit those of a gather; the disc pass only adds the reverse row to them.
     fn pair_pass_for<const LAW: u8, const ROLLING: bool>(&mut self) {
         let discs = &self.discs;
-        let n = discs.len();
-        let (start, pj) = (&self.nl.start, &self.nl.pj);
+        let (pi, pj) = (&self.nl.pi, &self.nl.pj);
         let consts = &self.pair_const;
         let law = LawFactors::new(&self.params.contact);
         let dt = self.params.time_step_s;
-        self.own_sum.resize(n, [0.0; 3]);
-        // split pairs, histories and own sums at row boundaries, ~PAIR_CHUNK pairs a task
-        let mut tasks = Vec::with_capacity(self.pair_force.len() / PAIR_CHUNK + 2);
-        let (mut forces, mut hists, mut owns) = (
-            &mut self.pair_force[..],
-            &mut self.nl.hist[..],
-            &mut self.own_sum[..],
-        );
-        let mut d0 = 0;
-        while d0 < n {
-            let target = start[d0] as usize + PAIR_CHUNK;
-            // the first row boundary at or past the target (start[d0] < target: d1 > d0)
-            let d1 = start.partition_point(|&s| (s as usize) < target).min(n);
-            let pairs = (start[d1] - start[d0]) as usize;
-            let (f, f_rest) = std::mem::take(&mut forces).split_at_mut(pairs);
-            let (h, h_rest) = std::mem::take(&mut hists).split_at_mut(pairs);
-            let (o, o_rest) = std::mem::take(&mut owns).split_at_mut(d1 - d0);
-            (forces, hists, owns) = (f_rest, h_rest, o_rest);
-            tasks.push((d0, f, h, o));
-            d0 = d1;
-        }
-        tasks.into_par_iter().for_each(|(d0, forces, hists, owns)| {
-            let base = start[d0] as usize;
-            for (row, own) in owns.iter_mut().enumerate() {
-                let i = d0 + row;
-                let a = &discs[i];
-                let (k0, k1) = (start[i] as usize - base, start[i + 1] as usize - base);
-                let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
-                for k in k0..k1 {
-                    let b = &discs[pj[base + k] as usize];
+        self.pair_force
+            .par_chunks_mut(PAIR_CHUNK)
+            .zip(self.nl.hist.par_chunks_mut(PAIR_CHUNK))
+            .enumerate()
+            .for_each(|(c, (forces, hists))| {
+                let base = c * PAIR_CHUNK;
+                let n = forces.len();
+                let (pi, pj, consts) = (
+                    &pi[base..base + n],
+                    &pj[base..base + n],
+                    &consts[base..base + n],
+                );
+                for k in 0..n {
+                    let a = &discs[pi[k] as usize];
+                    let b = &discs[pj[k] as usize];
                     let (f, h) = (&mut forces[k], &mut hists[k]);
-                    *f = pair_force::<LAW, ROLLING>(&law, a, b, &consts[base + k], h, dt);
-                    fx += f.fx;
-                    fy += f.fy;
-                    tq += a.r * f.ft + f.mr;
+                    let (dx, dy) = (b.x - a.x, b.y - a.y);
+                    let r_sum = a.r + b.r;
+                    let d2 = dx * dx + dy * dy;
+                    if d2 >= r_sum * r_sum {
+                        *f = PairForce::default();
+                        *h = crate::contact::PairHistory::EMPTY;
+                        continue;
+                    }
+                    let d = d2.sqrt();
+                    let (nx, ny) = if d > 1e-12 * r_sum {
+                        let inv_d = 1.0 / d;
+                        (dx * inv_d, dy * inv_d)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    let (tx, ty) = (-ny, nx);
+                    let spin = a.w * a.r + b.w * b.r;
+                    let rvx = b.vx - a.vx - spin * tx;
+                    let rvy = b.vy - a.vy - spin * ty;
+                    let pc = consts[k];
+                    let contact = PairContact {
+                        d_m: d,
+                        r_sum_m: r_sum,
+                        r_eff_m: if ROLLING { a.r * b.r / r_sum } else { 0.0 },
+                        vn_m_s: rvx * nx + rvy * ny,
+                        vt_m_s: rvx * tx + rvy * ty,
+                        spin_rel_rad_s: a.w - b.w,
+                        kn_n_m: pc.kn,
+                        cn_n_s_m: pc.cn,
+                    };
+                    let cf = disc_disc_for::<LAW, ROLLING>(&law, &contact, h, dt);
+                    *f = PairForce {
+                        fx: -cf.fn_n * nx + cf.ft_n * tx,
+                        fy: -cf.fn_n * ny + cf.ft_n * ty,
+                        ft: cf.ft_n,
+                        mr: cf.mr_nm,
+                    };
                 }
-                *own = [fx, fy, tq];
-            }
-        });
+            });
     }
 
     /// Gathers, integrates, and returns (first slot that blew up, whether any disc moved more than
@@ -747,7 +750,6 @@ impl World {
         let rebuild_disp2 = 0.25 * self.skin_m * self.skin_m;
         let nl = &self.nl;
         let pf = &self.pair_force;
-        let own_sum = &self.own_sum;
         let kn = &self.kn;
         let params = &self.params;
         let dt = params.time_step_s;
@@ -768,10 +770,15 @@ impl World {
                 let mut moved_far = false;
                 let mut stops = 0u64;
                 let mut wall_acc = [0.0; 4];
-                let (own, rev_start) = (&own_sum[base..], &nl.rev_start[base..]);
+                let (start, rev_start) = (&nl.start[base..], &nl.rev_start[base..]);
                 let x_ref = &nl.x_ref[base..];
                 for (k, d) in discs.iter_mut().enumerate() {
-                    let [mut fx, mut fy, mut tq] = own[k];
+                    let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
+                    for f in &pf[start[k] as usize..start[k + 1] as usize] {
+                        fx += f.fx;
+                        fy += f.fy;
+                        tq += d.r * f.ft + f.mr;
+                    }
                     for &kp in &nl.rev_pair[rev_start[k] as usize..rev_start[k + 1] as usize] {
                         let f = &pf[kp as usize];
                         fx -= f.fx;
@@ -850,54 +857,6 @@ impl World {
         w.params.validate()?;
         w.compute_pair_const();
         Ok(w)
-    }
-}
-
-/// The force of one listed pair (zero out of overlap, where the history is reset), for a law and
-/// rolling model fixed at compile time; i = `a`, j = `b` (see [`crate::contact`] for the frame).
-#[inline(always)]
-fn pair_force<const LAW: u8, const ROLLING: bool>(
-    law: &LawFactors,
-    a: &Disc,
-    b: &Disc,
-    pc: &PairConst,
-    h: &mut crate::contact::PairHistory,
-    dt: f64,
-) -> PairForce {
-    let (dx, dy) = (b.x - a.x, b.y - a.y);
-    let r_sum = a.r + b.r;
-    let d2 = dx * dx + dy * dy;
-    if d2 >= r_sum * r_sum {
-        *h = crate::contact::PairHistory::EMPTY;
-        return PairForce::default();
-    }
-    let d = d2.sqrt();
-    let (nx, ny) = if d > 1e-12 * r_sum {
-        let inv_d = 1.0 / d;
-        (dx * inv_d, dy * inv_d)
-    } else {
-        (1.0, 0.0)
-    };
-    let (tx, ty) = (-ny, nx);
-    let spin = a.w * a.r + b.w * b.r;
-    let rvx = b.vx - a.vx - spin * tx;
-    let rvy = b.vy - a.vy - spin * ty;
-    let contact = PairContact {
-        d_m: d,
-        r_sum_m: r_sum,
-        r_eff_m: if ROLLING { a.r * b.r / r_sum } else { 0.0 },
-        vn_m_s: rvx * nx + rvy * ny,
-        vt_m_s: rvx * tx + rvy * ty,
-        spin_rel_rad_s: a.w - b.w,
-        kn_n_m: pc.kn,
-        cn_n_s_m: pc.cn,
-    };
-    let cf = disc_disc_for::<LAW, ROLLING>(law, &contact, h, dt);
-    PairForce {
-        fx: -cf.fn_n * nx + cf.ft_n * tx,
-        fy: -cf.fn_n * ny + cf.ft_n * ty,
-        ft: cf.ft_n,
-        mr: cf.mr_nm,
     }
 }
 
