@@ -316,42 +316,35 @@ impl NeighbourList {
         let mut hist = Vec::with_capacity(self.len() + new_pairs.len());
         start.push(0u32);
         let mut next = 0; // cursor into new_pairs
+        let mut row: Vec<(u32, PairHistory)> = Vec::with_capacity(32);
         for i in 0..n {
+            row.clear();
             let (k0, k1) = (self.start[i] as usize, self.start[i + 1] as usize);
             let old_row = &self.pj[k0..k1];
             let old_hist = |j: u32| match old_row.binary_search(&j) {
                 Ok(p) => self.hist[k0 + p],
                 Err(_) => PairHistory::EMPTY,
             };
-            // row i's searched pairs, sorted by j (every one has a mover in it)
-            let first = next;
+            if !moved[i] {
+                for (k, &j) in old_row.iter().enumerate() {
+                    if !moved[j as usize] {
+                        row.push((j, self.hist[k0 + k]));
+                    }
+                }
+            }
             while next < new_pairs.len() && new_pairs[next].0 as usize == i {
+                let j = new_pairs[next].1;
+                if moved[i] || moved[j as usize] {
+                    row.push((j, old_hist(j)));
+                }
                 next += 1;
             }
-            let mut fresh = new_pairs[first..next]
-                .iter()
-                .map(|&(_, j)| j)
-                .filter(|&j| moved[i] || moved[j as usize])
-                .peekable();
-            // the kept pairs (neither disc moved) are the old row filtered, still sorted by j,
-            // and no kept pair is a searched one: merging the two gives the sorted row
-            let kept: &[u32] = if moved[i] { &[] } else { old_row };
-            for (k, &j) in kept.iter().enumerate() {
-                if moved[j as usize] {
-                    continue;
-                }
-                while let Some(f) = fresh.next_if(|&f| f < j) {
-                    pj.push(f);
-                    hist.push(old_hist(f));
-                }
+            row.sort_unstable_by_key(|e| e.0);
+            for &(j, h) in &row {
+                pi.push(i as u32);
                 pj.push(j);
-                hist.push(self.hist[k0 + k]);
+                hist.push(h);
             }
-            for f in fresh {
-                pj.push(f);
-                hist.push(old_hist(f));
-            }
-            pi.resize(pj.len(), i as u32);
             start.push(pj.len() as u32);
         }
         NeighbourList::indexed(start, pi, pj, hist, refs)
