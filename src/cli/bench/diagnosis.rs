@@ -12,8 +12,16 @@
 //!
 //! The baseline is `quick-standard` with the conventional contact law (no adhesion), uniform soil,
 //! no rolling resistance, radii 2.0 and 2.5 mm, and the wheel–soil friction equal to the soil's
-//! (0.52). Operating points: 40 N load, pulls 4, 8, 12 and 16 N, each the mean of `repeats` tests; the
-//! lowest and highest pulls are withheld.
+//! (0.52). Two rigs:
+//! * **pull-controlled**: 40 N load, pulls 4, 8, 12 and 16 N, slip, sinkage, lug forces and the
+//!   rut observed; the lowest and highest pulls are withheld;
+//! * **slip-controlled** (the carriage sets the slip, as on most single-wheel testbeds): 40 N
+//!   load, the lugged wheel at slips 0.1, 0.25 and 0.4 and a smooth wheel (`lug: "none"`) at
+//!   0.15 and 0.35; drawbar pull, torque and sinkage observed; the lowest and highest slip (the
+//!   lugged wheel's 0.1 and 0.4) are withheld. Its effect strengths differ from the CI slip
+//!   test's.
+//!
+//! Each point is the mean of `repeats` tests. `--cases a,b` runs only the named cases.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -22,55 +30,147 @@ use anyhow::Result;
 use serde::Serialize;
 use serde_json::json;
 
+use crate::diagnosis::data::PointMode;
 use crate::diagnosis::effects::ProfileForm;
 use crate::diagnosis::synth::{synthesize, SynthPoint, SynthSpec, TruthEffect, SYNTH_SCHEMA};
 use crate::diagnosis::{diagnose, Effect, Settings, Simulator};
 
-/// The reference effects of the blind cases and their parameters.
-pub fn truths() -> Vec<Option<(Effect, &'static str, f64)>> {
+/// The rig of a blind case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Rig {
+    /// The pull is held, the slip is measured.
+    Pull,
+    /// The slip is prescribed, the drawbar pull is measured.
+    Slip,
+}
+
+/// A blind case: the effect in the data (None: a control) and the rig.
+#[derive(Debug, Clone, Copy)]
+pub struct Case {
+    /// The true effect, its parameter and value.
+    pub truth: Option<(Effect, &'static str, f64)>,
+    /// The rig.
+    pub rig: Rig,
+}
+
+impl Case {
+    /// The case's name: `<effect>-<parameter>-<value>` or `control`, `slip-` first on the slip rig.
+    pub fn name(&self) -> String {
+        let base = match self.truth {
+            Some((e, p, v)) => format!("{}-{p}-{v}", e.name()),
+            None => "control".into(),
+        };
+        match self.rig {
+            Rig::Pull => base,
+            Rig::Slip => format!("slip-{base}"),
+        }
+    }
+}
+
+/// The blind cases: every candidate effect on the pull rig (rolling resistance and wheel
+/// friction also weak), three on the slip rig, and a control on each; in the order they run.
+pub fn cases() -> Vec<Case> {
+    let pull = |truth| Case {
+        truth,
+        rig: Rig::Pull,
+    };
+    let slip = |truth| Case {
+        truth,
+        rig: Rig::Slip,
+    };
+    // the weak effects and the slip rig first: they are what this benchmark is for
     vec![
-        Some((Effect::Adhesion, "tension_ratio", 0.5)),
-        Some((Effect::DepthProfile, "ratio", 20.0)),
-        Some((Effect::RollingResistance, "mu_r", 0.2)),
-        Some((Effect::RollingResistance, "mu_r", 0.08)),
-        Some((Effect::SizeSpread, "ratio", 2.4)),
-        Some((Effect::WheelFriction, "mu", 0.1)),
-        Some((Effect::WheelFriction, "mu", 0.3)),
-        None,
+        pull(Some((Effect::RollingResistance, "mu_r", 0.08))),
+        pull(Some((Effect::WheelFriction, "mu", 0.3))),
+        slip(Some((Effect::Adhesion, "tension_ratio", 0.35))),
+        slip(Some((Effect::WheelFriction, "mu", 0.25))),
+        slip(Some((Effect::RollingResistance, "mu_r", 0.12))),
+        slip(None),
+        pull(None),
+        pull(Some((Effect::DepthProfile, "ratio", 20.0))),
+        pull(Some((Effect::SizeSpread, "ratio", 2.4))),
+        pull(Some((Effect::Adhesion, "tension_ratio", 0.5))),
+        pull(Some((Effect::RollingResistance, "mu_r", 0.2))),
+        pull(Some((Effect::WheelFriction, "mu", 0.1))),
     ]
+}
+
+/// The operating points of a rig.
+fn rig_points(rig: Rig) -> Vec<SynthPoint> {
+    let point =
+        |id: String, lug: Option<serde_json::Value>, pull: Option<f64>, slip: Option<f64>| {
+            SynthPoint {
+                id,
+                mode: if slip.is_some() {
+                    PointMode::Slip
+                } else {
+                    PointMode::Pull
+                },
+                lug,
+                vertical_load_n: 40.0,
+                pull_n: pull,
+                slip,
+                conditions: None,
+            }
+        };
+    match rig {
+        Rig::Pull => [4.0, 8.0, 12.0, 16.0]
+            .iter()
+            .map(|&p| point(format!("pull-{p}"), None, Some(p), None))
+            .collect(),
+        Rig::Slip => {
+            let lugged = [0.1, 0.25, 0.4]
+                .iter()
+                .map(|&s| point(format!("lugged-slip-{s}"), None, None, Some(s)));
+            let smooth = [0.15, 0.35].iter().map(|&s| {
+                point(
+                    format!("smooth-slip-{s}"),
+                    Some(json!("none")),
+                    None,
+                    Some(s),
+                )
+            });
+            lugged.chain(smooth).collect()
+        }
+    }
 }
 
 /// The synthesis spec of one blind case; `noise_seed` varies the noise, `repeats` is the number of
 /// tests (beds) averaged per point.
-pub fn blind_spec(truth: Option<(Effect, &str, f64)>, noise_seed: u64, repeats: u32) -> SynthSpec {
+pub fn blind_spec(case: Case, noise_seed: u64, repeats: u32) -> SynthSpec {
+    let observe = match case.rig {
+        Rig::Pull => crate::diagnosis::synth::Observe {
+            rut_x_m: vec![0.2, 0.25, 0.3],
+            ..Default::default()
+        },
+        Rig::Slip => crate::diagnosis::synth::Observe {
+            slip: false,
+            sinkage: true,
+            drawbar_pull: true,
+            torque: true,
+            lug_force_angles_deg: Vec::new(),
+            rut_x_m: Vec::new(),
+        },
+    };
     SynthSpec {
         schema: SYNTH_SCHEMA.into(),
-        description: match truth {
-            Some((e, _, _)) => format!("blind test: data made with {}", e.name()),
-            None => "blind test: control, no effect added".into(),
+        description: match case.truth {
+            Some((e, _, _)) => format!(
+                "blind test ({:?} rig): data made with {}",
+                case.rig,
+                e.name()
+            ),
+            None => format!("blind test ({:?} rig): control, no effect added", case.rig),
         },
         baseline: json!({"preset": "quick-standard", "soil": {"contact": {"law": "conventional"}}}),
-        truth: truth.map(|(effect, name, v)| TruthEffect {
+        truth: case.truth.map(|(effect, name, v)| TruthEffect {
             effect,
             params: [(name.to_string(), v)].into(),
             form: ProfileForm::Linear,
         }),
-        points: [4.0, 8.0, 12.0, 16.0]
-            .iter()
-            .map(|&pull| SynthPoint {
-                id: format!("pull-{pull}"),
-                mode: Default::default(),
-                lug: None,
-                vertical_load_n: 40.0,
-                pull_n: Some(pull),
-                slip: None,
-                conditions: None,
-            })
-            .collect(),
-        observe: crate::diagnosis::synth::Observe {
-            rut_x_m: vec![0.2, 0.25, 0.3],
-            ..Default::default()
-        },
+        points: rig_points(case.rig),
+        observe,
         noise: Default::default(),
         seed: noise_seed,
         bed_seed: 1001,
@@ -82,6 +182,10 @@ pub fn blind_spec(truth: Option<(Effect, &str, f64)>, noise_seed: u64, repeats: 
 /// One case's line.
 #[derive(Debug, Serialize)]
 pub struct BlindLine {
+    /// The case's name.
+    pub case: String,
+    /// The rig.
+    pub rig: Rig,
     /// The true effect (null: control).
     pub truth: Option<Effect>,
     /// Its parameters.
@@ -119,17 +223,27 @@ pub fn run_blind(
     sim: &dyn Simulator,
     settings: &Settings,
     repeats: u32,
+    only: &[String],
     out: &Path,
 ) -> Result<Vec<BlindLine>> {
+    let all = cases();
+    if let Some(bad) = only.iter().find(|n| !all.iter().any(|c| &c.name() == *n)) {
+        let names: Vec<String> = all.iter().map(Case::name).collect();
+        anyhow::bail!(
+            "--cases: no case `{bad}`; the cases are {}",
+            names.join(", ")
+        );
+    }
     let mut lines = Vec::new();
-    for (k, truth) in truths().into_iter().enumerate() {
-        let spec = blind_spec(truth, 100 + k as u64, repeats);
+    for (k, case) in all.into_iter().enumerate() {
+        let name = case.name();
+        if !only.is_empty() && !only.contains(&name) {
+            continue;
+        }
+        let truth = case.truth;
+        let spec = blind_spec(case, 100 + k as u64, repeats);
         let (data, _truth_file) = synthesize(&spec, sim, &|_| {}, &|| false)?;
         let report = diagnose(&data, settings, sim, &|_| {}, &|| false)?;
-        let name = match truth {
-            Some((e, p, v)) => format!("{}-{p}-{v}", e.name()),
-            None => "control".into(),
-        };
         crate::artefacts::diagnosis::write_diagnosis(&report, &out.join(&name))?;
         let v = &report.verdict;
         let own = truth.and_then(|t| report.candidates.iter().find(|c| c.effect == t.0));
@@ -143,6 +257,8 @@ pub fn run_blind(
         );
         let named = v.effect == truth.map(|t| t.0);
         let line = BlindLine {
+            case: name,
+            rig: case.rig,
             truth: truth.map(|t| t.0),
             truth_params: spec.truth.map(|t| t.params).unwrap_or_default(),
             found: v.effect,

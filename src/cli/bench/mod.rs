@@ -61,6 +61,10 @@ pub struct Args {
     /// Diagnosis: where the blind cases' reports go.
     #[arg(long, default_value = "out/blind")]
     out: PathBuf,
+    /// Diagnosis: run only these blind cases (comma-separated names, e.g.
+    /// `control,slip-adhesion-tension_ratio-0.35`); all by default.
+    #[arg(long, value_delimiter = ',')]
+    cases: Vec<String>,
     /// For `--scenario comparison`: beds per lug.
     #[arg(long, default_value_t = 5)]
     replicates: usize,
@@ -92,8 +96,20 @@ pub fn run(args: Args) -> Result<()> {
             evaluations: args.evaluations,
             ..Default::default()
         };
-        let lines = diagnosis::run_blind(&sim, &settings, args.tests_per_point, &args.out)?;
+        let lines = diagnosis::run_blind(
+            &sim,
+            &settings,
+            args.tests_per_point,
+            &args.cases,
+            &args.out,
+        )?;
         let hits = lines.iter().filter(|l| l.hit).count();
+        let effects = lines.iter().filter(|l| l.truth.is_some()).count();
+        let effect_hits = lines.iter().filter(|l| l.truth.is_some() && l.hit).count();
+        let controls_named = lines
+            .iter()
+            .filter(|l| l.truth.is_none() && l.found.is_some())
+            .count();
         let shrinks: Vec<f64> = lines
             .iter()
             .filter(|l| l.truth.is_some() && l.hit)
@@ -102,7 +118,9 @@ pub fn run(args: Args) -> Result<()> {
         outln!(
             "{}",
             serde_json::json!({"scenario": "diagnosis", "cases": lines.len(), "hits": hits,
-                "hit_rate": hits as f64 / lines.len() as f64,
+                "hit_rate": hits as f64 / lines.len().max(1) as f64,
+                "effect_cases": effects, "effect_hits": effect_hits,
+                "controls_named": controls_named,
                 "shrink_of_hits": shrinks})
         )?;
         return Ok(());
