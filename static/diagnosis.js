@@ -140,12 +140,15 @@ function summary(body) {
   const cap = Math.max(seeds, s.max_seeds ?? 4);
   const evaluations = s.evaluations ?? 10;
   const runs = points + s.candidates.length * evaluations * points;
-  const planned = seeds * runs;
+  // the next tests: two models at up to next_test_points points, on `seeds` seeds
+  const next = (s.next_tests ?? 5) === 0 ? 0 : 2 * (s.next_test_points ?? 12) * seeds;
+  const planned = seeds * runs + next;
   $("measured-summary").textContent = `${points} operating point${points === 1 ? "" : "s"}` +
     (body.measured.description ? ` · ${body.measured.description}` : "");
   $("planned").textContent = `${planned} simulations at most at ${seeds} seeds a point (${points} baseline + ` +
-    `${s.candidates.length} candidates × ${evaluations} evaluations × ${points} points); ` +
-    `up to ${cap * runs} where a noisy point gets up to ${cap} seeds (max_seeds)`;
+    `${s.candidates.length} candidates × ${evaluations} evaluations × ${points} points` +
+    (next ? ` + up to ${next} for the next tests` : "") + `); ` +
+    `up to ${cap * runs + next} where a noisy point gets up to ${cap} seeds (max_seeds)`;
 }
 
 /** Checks the inputs as they change; Diagnose is enabled only for a request worth sending. */
@@ -266,6 +269,7 @@ function showReport(d) {
     el("td", { class: "num", text: num(c.gap_calibration, 2) }),
     el("td", { class: "num", text: num(c.gap_withheld, 2) }),
     el("td", { text: c.status + (c.note ? ` — ${c.note}` : "") }))));
+  showNextTests(r.next_tests);
   const json = URL.createObjectURL(new Blob([JSON.stringify(r, null, 2)], { type: "application/json" }));
   $("downloads").replaceChildren(
     el("a", { href: json, download: `diagnosis-${d.id}-report.json`, text: "report.json" }),
@@ -273,6 +277,28 @@ function showReport(d) {
   $("report-frame").src = `/api/diagnoses/${d.id}/report.html`;
   $("no-report").hidden = true;
   $("report").hidden = false;
+}
+
+/** The next test to run: the sentence ("To tell adhesion from rolling_resistance, measure …
+ * at …") and the rows, or why there are none (reports made before it have none). */
+function showNextTests(n) {
+  const rows = n && Array.isArray(n.rows) ? n.rows : [];
+  const [a, b] = n && Array.isArray(n.candidates) ? n.candidates : [];
+  $("next-summary").textContent = rows.length ? n.summary : `No next test${n && n.note ? `: ${n.note}` : "."}`;
+  $("next-table").hidden = rows.length === 0;
+  $("next-a").textContent = `${a ?? "A"} (95 % interval)`;
+  $("next-b").textContent = `${b ?? "B"} (95 % interval)`;
+  // three significant digits: the observables run from millimetres of sinkage to newtons
+  const sig = (v) => (typeof v === "number" && Number.isFinite(v) ? String(Number(v.toPrecision(3))) : "–");
+  const pred = (p) => `${sig(p.mean)} (${sig(p.lower)} … ${sig(p.upper)}, n = ${p.n})`;
+  $("next-table").tBodies[0].replaceChildren(...rows.map((r) => el("tr", {},
+    el("td", { text: `${r.mode === "slip" ? `slip ${r.slip}` : `pull ${r.pull_n} N`}, ${r.vertical_load_n} N, lug ${r.lug}` }),
+    el("td", { text: r.observable.replaceAll("_", " ") + (r.at !== undefined && r.at !== null ? ` at ${r.at}` : "") }),
+    el("td", { class: "num", text: pred(r.a) }),
+    el("td", { class: "num", text: pred(r.b) }),
+    el("td", { class: "num", text: sig(r.sigma_meas) }),
+    el("td", { class: "num", text: num(r.z, 1) }),
+    el("td", { class: "num", text: r.repeats ?? "–" }))));
 }
 
 async function refreshHistory() {

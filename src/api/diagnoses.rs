@@ -176,16 +176,18 @@ fn checked(new: NewDiagnosis, ceilings: &Ceilings) -> Result<Value, ApiError> {
         })?;
     }
     // the most it can run: a point whose simulated mean is noisier than its data gets seeds up
-    // to `max_seeds`
+    // to `max_seeds`; the next tests add two models at up to `next_test_points` points
     let planned = settings.seed_cap()
         * (measured.points.len()
-            + settings.candidates.len() * settings.evaluations * measured.points.len());
+            + settings.candidates.len() * settings.evaluations * measured.points.len())
+        + crate::diagnosis::diagnose::next_test::planned(&settings);
     if planned > MAX_SIMULATIONS {
         return Err(ApiError::invalid(
             "out_of_range",
             format!(
                 "this diagnosis would plan up to {planned} simulations; the service takes at most \
-                 {MAX_SIMULATIONS} (fewer points, candidates, evaluations or seeds)"
+                 {MAX_SIMULATIONS} (fewer points, candidates, evaluations, seeds or \
+                 next_test_points)"
             ),
             Some("settings.evaluations".into()),
         ));

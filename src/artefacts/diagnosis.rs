@@ -13,7 +13,8 @@
 //! * `lug_forces_<id>.svg`: horizontal and vertical lug force against the angle, per point.
 //!
 //! A plot with nothing to draw is left out. The page also has the point table: each point's mode,
-//! lug, load, control (pull or slip), split and range.
+//! lug, load, control (pull or slip), split and range; and the next test to run
+//! ([`super::next_tests`]).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -348,7 +349,7 @@ fn file_safe(s: &str) -> String {
         .collect()
 }
 
-fn esc(s: &str) -> String {
+pub(super) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -441,6 +442,7 @@ pub fn html(r: &DiagnosisReport, plots: &[(String, String)]) -> String {
         );
     }
     h.push_str(&candidate_table(r));
+    h.push_str(&super::next_tests::section(&r.next_tests));
     h.push_str("<h2>Plots</h2>");
     for (name, svg) in plots {
         let _ = write!(

@@ -26,7 +26,7 @@ macro_rules! out {
 
 mod bed_cmd;
 pub mod bench;
-mod diagnose_cmd;
+pub(crate) mod diagnose_cmd;
 mod presets_cmd;
 pub mod progress;
 mod run_cmd;

@@ -32,7 +32,9 @@
 //! * [`rank`]: the scores S, the tests and the ranking, with [`lr`] and [`sensitivity`];
 //! * [`verdict`]: step 3, the shrink and the verdict;
 //! * [`pattern`]: whether the winner removes the χ² where the breakdown put it;
-//! * [`points`]: the point-by-point table.
+//! * [`points`]: the point-by-point table;
+//! * [`next_test`]: the next tests to run, where the top two candidates differ most relative to
+//!   the noise, at the rig's untested operating points.
 
 use std::time::Instant;
 
@@ -45,6 +47,7 @@ use super::DiagnosisError;
 pub mod baseline;
 pub mod fit;
 pub mod lr;
+pub mod next_test;
 pub mod pattern;
 pub mod plan;
 pub mod points;
@@ -60,6 +63,7 @@ pub use runner::{Model, PointSims, Runner};
 
 use baseline::{measure_gap, pooled_scatter, simulate_baseline};
 use fit::fit_candidates;
+use next_test::next_tests;
 use pattern::pattern;
 use plan::{point_scenarios, Plan};
 use points::point_reports;
@@ -111,6 +115,8 @@ pub fn diagnose(
     if let Some(w) = &winner_res {
         verdict.pattern = Some(pattern(&gap.res_all, w, &plan.ranges));
     }
+    // 4. the next tests: where the top two candidates differ most, at points the data lack
+    let next_tests = next_tests(&mut runner, data, &plan, settings, &ranked, &scatter)?;
 
     Ok(DiagnosisReport {
         schema: REPORT_SCHEMA.into(),
@@ -125,6 +131,7 @@ pub fn diagnose(
         scatter,
         candidates: ranked.into_iter().map(|f| f.result).collect(),
         verdict,
+        next_tests,
         settings: settings.clone(),
         simulations: runner.simulations(),
         wall_s: started.elapsed().as_secs_f64(),

@@ -48,6 +48,10 @@ pub struct DiagnosisReport {
     pub verdict: Verdict,
     /// Point by point: measured, baseline, and the winning effect's model.
     pub points: Vec<PointReport>,
+    /// The next tests to run: where the top two candidates' predictions differ most relative to
+    /// the noise (empty in reports made before it).
+    #[serde(default)]
+    pub next_tests: NextTests,
     /// How it was run.
     pub settings: Settings,
     /// Simulations run.
@@ -55,6 +59,89 @@ pub struct DiagnosisReport {
     /// Wall time (s).
     #[serde(deserialize_with = "nan_null")]
     pub wall_s: f64,
+}
+
+/// The next tests to run ([`crate::diagnosis::diagnose::next_test`]): the operating points and
+/// observables where the top two candidates' predictions differ most relative to the noise.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct NextTests {
+    /// The two models compared, A then B: the top two candidates by score with a usable fit, or
+    /// the one candidate and `baseline` (empty when none is usable).
+    pub candidates: Vec<String>,
+    /// Operating points simulated for it (each on `seeds` bed seeds, every model).
+    #[serde(default)]
+    pub points: usize,
+    /// Bed seeds each model ran on at each of those points.
+    #[serde(default)]
+    pub seeds: usize,
+    /// The best rows, highest separation z first.
+    pub rows: Vec<NextTestRow>,
+    /// In words: what to measure, where, to tell A from B.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub summary: String,
+    /// Why there are no rows, or other remarks.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub note: String,
+}
+
+/// One proposed test: an operating point the data do not have and an observable the rig measures
+/// there, with both models' predictions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct NextTestRow {
+    /// `pull` or `slip`.
+    pub mode: String,
+    /// The prescribed pull (N), pull mode.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pull_n: Option<f64>,
+    /// The prescribed slip, slip mode.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slip: Option<f64>,
+    /// Vertical load (N).
+    #[serde(deserialize_with = "nan_null")]
+    pub vertical_load_n: f64,
+    /// Lug section name; `none` for a wheel without lugs.
+    pub lug: String,
+    /// Observable name (as in the point table).
+    pub observable: String,
+    /// Lug angle (°) or rut position (m), where it applies.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at: Option<f64>,
+    /// Model A's prediction.
+    pub a: Prediction,
+    /// Model B's prediction.
+    pub b: Prediction,
+    /// The typical (median) measured uncertainty of this observable in the data, one test.
+    #[serde(deserialize_with = "nan_null")]
+    pub sigma_meas: f64,
+    /// The bed-to-bed scatter one rig test adds (the simulation's pooled seed-to-seed sd), 0 when
+    /// the data's uncertainties already include it.
+    #[serde(deserialize_with = "nan_null")]
+    pub sigma_bed: f64,
+    /// Separation z = |μ_A − μ_B| / sqrt(σ_meas² + σ_bed² + s_A²/n_A + s_B²/n_B).
+    #[serde(deserialize_with = "nan_null")]
+    pub z: f64,
+    /// Tests (repeats) that resolve the difference at 95 % with 80 % power,
+    /// ⌈((z₀.₉₇₅ + z₀.₈)/z)²⌉ ≥ 1; null when the models do not differ there.
+    pub repeats: Option<u64>,
+}
+
+/// A model's predicted mean at a point over its bed seeds, with a 95 % interval for the mean.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct Prediction {
+    /// Mean over the seeds.
+    #[serde(deserialize_with = "nan_null")]
+    pub mean: f64,
+    /// Lower end of the 95 % interval of the mean (Student t).
+    #[serde(deserialize_with = "nan_null")]
+    pub lower: f64,
+    /// Upper end.
+    #[serde(deserialize_with = "nan_null")]
+    pub upper: f64,
+    /// Seed-to-seed sd s (the point's runs pooled with the diagnosis's scatter).
+    #[serde(deserialize_with = "nan_null")]
+    pub sd: f64,
+    /// Seeds n.
+    pub n: usize,
 }
 
 /// One candidate effect, fitted.
@@ -375,6 +462,13 @@ pub struct Settings {
     /// case (its withheld Δχ² > 0). Default 0.
     #[serde(deserialize_with = "nan_null")]
     pub min_withheld_shrink: f64,
+    /// Rows of the next tests to report (where the top two candidates differ most); 0 switches
+    /// them off and runs none of their simulations. Default 5.
+    pub next_tests: usize,
+    /// Most operating points simulated for the next tests (a space-filling subset of the rig's
+    /// feasible points when there are more); each costs 2 models × `seeds` simulations. Default
+    /// 12.
+    pub next_test_points: usize,
 }
 
 impl Default for Settings {
@@ -391,6 +485,8 @@ impl Default for Settings {
             alpha: 0.05,
             min_score_gain: None,
             min_withheld_shrink: 0.0,
+            next_tests: 5,
+            next_test_points: 12,
         }
     }
 }
@@ -399,6 +495,10 @@ impl Default for Settings {
 pub const MAX_EVALUATIONS: usize = 100;
 /// Most seeds per point.
 pub const MAX_SEEDS: usize = 16;
+/// Most next-test rows.
+pub const MAX_NEXT_TESTS: usize = 50;
+/// Most operating points simulated for the next tests.
+pub const MAX_NEXT_TEST_POINTS: usize = 48;
 
 impl Settings {
     /// The most seeds any point may get: `max_seeds`, but never fewer than `seeds`.
@@ -435,6 +535,12 @@ impl Settings {
         if !(self.min_withheld_shrink.is_finite() && (0.0..1.0).contains(&self.min_withheld_shrink))
         {
             return Err(bad("min_withheld_shrink", "must be in [0, 1)"));
+        }
+        if self.next_tests > MAX_NEXT_TESTS {
+            return Err(bad("next_tests", "must be between 0 (off) and 50"));
+        }
+        if !(1..=MAX_NEXT_TEST_POINTS).contains(&self.next_test_points) {
+            return Err(bad("next_test_points", "must be between 1 and 48"));
         }
         Ok(())
     }

@@ -6,11 +6,13 @@
 //! (the progress's denominator, an upper bound: a fit may stop before its budget) is
 //!
 //! ```text
-//! total = Σ_all S_p + C · (E · Σ_cal S_p + Σ_wh S_p)
+//! total = Σ_all S_p + C · (E · Σ_cal S_p + Σ_wh S_p) + 2 · P_next · S
 //! ```
 //!
 //! first with S_p = `seeds` everywhere, then again once the baseline's scatter has set the seeds
-//! of each point ([`super::seeds`]).
+//! of each point ([`super::seeds`]). The last term is the next tests' most (two models at up to
+//! `next_test_points` points on `seeds` seeds, [`super::next_test`]), lowered to what they run once
+//! their points are known.
 
 use std::sync::atomic::{AtomicU64, AtomicUsize};
 
@@ -106,7 +108,9 @@ impl Plan {
     pub fn planned(&self, settings: &Settings, counts: &[usize]) -> usize {
         let sum = |ps: &[usize]| ps.iter().map(|&p| counts[p]).sum::<usize>();
         let fits: usize = settings.candidates.iter().map(|c| c.forms().len()).sum();
-        sum(&self.all) + fits * (settings.evaluations * sum(&self.cal) + sum(&self.wh))
+        sum(&self.all)
+            + fits * (settings.evaluations * sum(&self.cal) + sum(&self.wh))
+            + super::next_test::planned(settings)
     }
 }
 

@@ -1,7 +1,7 @@
 //! The diagnosis on an analytic stand-in for the DEM ([`analytic`]), whose effects have known
 //! signatures: the blind hit, the control, overfitting and cancellation here; the gate's power and
 //! false-positive rate in [`power`]; intervals, resolution, profile forms and seeds in [`fits`];
-//! slip-controlled data in [`slip`].
+//! slip-controlled data in [`slip`]; the next tests to run in [`next_test`].
 use super::diagnose;
 use crate::diagnosis::effects::{Effect, ProfileForm};
 use crate::diagnosis::report_schema::{CandidateSpec, DiagnosisReport, Settings};
@@ -9,6 +9,7 @@ use crate::diagnosis::DiagnosisError;
 
 mod analytic;
 mod fits;
+mod next_test;
 mod power;
 mod slip;
 
@@ -63,8 +64,10 @@ fn blind_adhesion_is_named_and_the_withheld_gap_shrinks_by_half() {
     let json = serde_json::to_string(&r).unwrap();
     let back: DiagnosisReport = serde_json::from_str(&json).unwrap();
     assert_eq!(back.verdict.effect, r.verdict.effect);
-    // progress counts every planned simulation at most once
-    assert!(r.simulations <= 2 * (4 + 2 * (16 * 2 + 2)));
+    // progress counts every planned simulation at most once: the baseline, two candidates' fits
+    // and withheld runs, and the next tests (two models at pulls 10 and 22 N, two seeds each)
+    assert_eq!(r.next_tests.points, 2);
+    assert!(r.simulations <= 2 * (4 + 2 * (16 * 2 + 2)) + 2 * 2 * 2);
 }
 
 #[test]

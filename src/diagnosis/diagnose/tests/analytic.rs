@@ -53,7 +53,7 @@ pub fn jitter(key: u64, salt: u64) -> f64 {
 }
 
 /// The effects' parameters read back from a scenario: (t, μ, μr).
-fn params(sc: &Scenario) -> (f64, f64, f64) {
+pub fn params(sc: &Scenario) -> (f64, f64, f64) {
     let t = match sc.soil.contact.law {
         ContactLaw::ModifiedContinuous => sc.soil.contact.tension_ratio,
         _ => 0.0,

@@ -7,6 +7,7 @@ use crate::diagnosis::diagnose;
 use crate::diagnosis::effects::{Effect, ProfileForm};
 use crate::diagnosis::observe::{SimObservables, Simulator};
 use crate::diagnosis::DiagnosisError;
+use crate::diagnosis::Settings;
 use crate::wheel::spec::Scenario;
 
 #[test]
@@ -166,7 +167,12 @@ fn every_model_runs_on_the_same_seeds_and_noisy_points_get_more() {
     let mut d = data(&sp, &ANALYTIC);
     d.uncertainty.includes_bed_scatter = true;
     let rec = Recording(Mutex::new(Vec::new()));
-    let s = with(&[Effect::Adhesion, Effect::WheelFriction]);
+    // the measured points only: the next tests' points (on `seeds` seeds) are checked in
+    // next_test.rs
+    let s = Settings {
+        next_tests: 0,
+        ..with(&[Effect::Adhesion, Effect::WheelFriction])
+    };
     let r = diagnose(&d, &s, &rec, &|_| {}, &|| false).unwrap();
     assert!(
         r.points.iter().all(|p| p.seeds == 4),
