@@ -80,6 +80,9 @@ pub(crate) fn run_blind(synth_spec: &Value) -> (Value, Value, tempfile::TempDir)
             "adhesion,wheel_friction",
             "--evaluations",
             "6",
+            // the next tests on four proposed points only: CI time
+            "--next-test-points",
+            "4",
         ],
         &cache(),
     );

@@ -59,6 +59,16 @@ fn slip_controlled_blind_adhesion_is_named_from_drawbar_pull_and_sinkage() {
         shrink >= 0.5 || after <= noise,
         "withheld gap shrank by {shrink} to {after} (noise level {noise})"
     );
+    // the next test: the two best candidates compared at up to four untested points
+    let next = &report["next_tests"];
+    assert_eq!(next["candidates"][0], "adhesion", "{next}");
+    let rows = next["rows"].as_array().unwrap();
+    assert!(!rows.is_empty() && rows.len() <= 5, "{next}");
+    assert!(
+        rows.windows(2)
+            .all(|w| w[0]["z"].as_f64().unwrap() >= w[1]["z"].as_f64().unwrap()),
+        "rows sorted by separation: {next}"
+    );
     let html = std::fs::read_to_string(dir.path().join("report/report.html")).unwrap();
     assert!(
         html.contains("Verdict: adhesion"),
