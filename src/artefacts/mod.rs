@@ -13,6 +13,7 @@
 pub mod comparison;
 pub mod csv;
 pub mod diagnosis;
+pub mod optimise;
 pub mod plots;
 pub mod snapshots;
 pub mod sweep;

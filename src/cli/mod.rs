@@ -1,5 +1,5 @@
-//! The command line: `lugdem serve`, `worker`, `run`, `sweep`, `synth`, `diagnose`, `presets`,
-//! `bed`, `bench`.
+//! The command line: `lugdem serve`, `worker`, `run`, `sweep`, `synth`, `diagnose`, `optimise`,
+//! `presets`, `bed`, `bench`.
 //!
 //! Errors are printed as one message with its causes ("error: loading bed x.bed: cannot read saved
 //! bed: …") and exit code 1; the process never panics on bad input.
@@ -27,6 +27,7 @@ macro_rules! out {
 mod bed_cmd;
 pub mod bench;
 mod diagnose_cmd;
+pub mod optimise_cmd;
 mod presets_cmd;
 pub mod progress;
 mod run_cmd;
@@ -64,6 +65,8 @@ enum Command {
     Synth(synth_cmd::Args),
     /// Sim-to-real gap diagnosis of a measured data set: where, why, and how far it shrinks.
     Diagnose(diagnose_cmd::Args),
+    /// The lug section of a family that maximises an objective, with its intervals.
+    Optimise(optimise_cmd::Args),
     /// Serve the HTTP API with its job workers (127.0.0.1:8080, ./lugdem.db).
     Serve(serve_cmd::Args),
     /// Run queued jobs from a shared database, with no HTTP (one of a cluster's workers).
@@ -103,6 +106,7 @@ pub fn main() -> ExitCode {
         Command::Sweep(a) => sweep_cmd::run(a),
         Command::Synth(a) => synth_cmd::run(a),
         Command::Diagnose(a) => diagnose_cmd::run(a),
+        Command::Optimise(a) => optimise_cmd::run(a),
         Command::Serve(a) => serve_cmd::run(a),
         Command::Worker(a) => worker_cmd::run(a),
     };

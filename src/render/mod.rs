@@ -21,6 +21,7 @@
 pub mod bed_picture;
 pub mod lug_preview;
 pub mod plot;
+pub mod scatter;
 pub mod vtk;
 
 pub use bed_picture::{bed_svg, Picture};

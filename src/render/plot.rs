@@ -16,21 +16,21 @@ use plotters::prelude::*;
 use super::ReportError;
 
 /// Picture size of every chart, in pixels.
-const SIZE_PX: (u32, u32) = (800, 500);
+pub(super) const SIZE_PX: (u32, u32) = (800, 500);
 
 /// Font sizes as plotters takes them; its SVG backend writes 0.8 of the size as `font-size`
 /// (a 24 is an SVG font-size of 19.2 px). The form shows a chart 500–800 px wide, so tick labels
 /// read as 12–19 px there; plotters' default of 12 (9.6 px in the SVG) read as 6–8 px.
-const CAPTION_PX: u32 = 30;
+pub(super) const CAPTION_PX: u32 = 30;
 /// Axis titles ("angle (deg)").
-const AXIS_DESC_PX: u32 = 26;
+pub(super) const AXIS_DESC_PX: u32 = 26;
 /// Tick labels.
-const TICK_PX: u32 = 24;
+pub(super) const TICK_PX: u32 = 24;
 /// Legend entries.
-const LEGEND_PX: u32 = 22;
+pub(super) const LEGEND_PX: u32 = 22;
 
 /// Series colours (cycled when there are more series than colours).
-const PALETTE: [RGBColor; 8] = [
+pub(super) const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -372,7 +372,7 @@ impl Ranged for CategoryAxis {
 }
 
 /// Smallest and largest value of a non-empty iterator of finite numbers.
-fn min_max(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+pub(super) fn min_max(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     values.fold(None, |acc, v| match acc {
         None => Some((v, v)),
         Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
@@ -385,7 +385,7 @@ fn min_max(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
 /// is finite and well above `f64` rounding, hence the relative floor.
 /// Finally the top is raised so that the fraction `headroom` (< 1) of the
 /// axis stays free above the padded data.
-fn padded_range(
+pub(super) fn padded_range(
     (lo, hi): (f64, f64),
     headroom: f64,
     axis: &str,
@@ -415,7 +415,7 @@ fn padded_range(
 }
 
 /// Turns any `plotters` error into [`ReportError::Plot`].
-fn plot_err(e: impl std::fmt::Display) -> ReportError {
+pub(super) fn plot_err(e: impl std::fmt::Display) -> ReportError {
     ReportError::Plot(e.to_string())
 }
 

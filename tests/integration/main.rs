@@ -14,6 +14,7 @@ mod diagnosis_blind_slip;
 mod fuzz;
 mod golden_results;
 mod lug_comparison;
+mod optimise;
 mod scaleout;
 mod shared_beds;
 mod store;

@@ -1,0 +1,274 @@
+//! `lugdem optimise SPEC --out DIR`: the lug section of the family that maximises the objective
+//! for a wheel, a soil and a condition, with how sure that is ([`crate::optimise`]).
+//!
+//! SPEC (a file, or inline JSON starting with `{`) is a study: every key optional,
+//!
+//! ```json
+//! {"scenario": {"preset": "quick-linear"},           // the run spec of `lugdem run`
+//!  "objective": "efficiency",                         // or tractive_force, net_traction (slip mode)
+//!  "pareto": "force_efficiency",                      // or traction_resistance
+//!  "family": {"bounds": {"height_m": [0.008, 0.03]}, "constraints": {"area_m2": [1.5e-4, 3e-4]}},
+//!  "search": {"budget": 200, "initial": 16, "beds_first": 3, "beds_max": 8, "seed": 1},
+//!  "confirm_beds": 8}
+//! ```
+//!
+//! `search.first_bed_seed` defaults to the scenario's `run.seed`. The options `--budget`,
+//! `--objective`, `--seed`, `--initial`, `--replicates-max` (beds_max) and `--confirm-beds`
+//! override the spec. A bad key or value is refused by its path (`search.beds_max`,
+//! `scenario.wheel.pul_n`, `family.bounds.height_m`) before anything runs.
+//!
+//! The beds (`beds_max` for the search, `confirm_beds` fresh ones) are settled first, or read
+//! from the cache; then a progress bar with the time left counts the simulations up to the most
+//! the study can run. Files: see [`crate::artefacts::optimise`].
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use anyhow::{anyhow, bail, Context, Result};
+use serde_json::Value;
+
+use crate::artefacts;
+use crate::bedfile;
+use crate::cli::progress;
+use crate::dem::World;
+use crate::optimise::dem::{check_objective, DemEvaluator};
+use crate::optimise::evaluate::Objective;
+use crate::optimise::study::{self, StudyConfig};
+use crate::wheel::spec::{self, Scenario};
+
+/// Arguments of `lugdem optimise`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The study (file or inline JSON), e.g. '{"scenario": {"preset": "quick-linear"}}'.
+    spec: String,
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+    /// Most simulations of the search (design, race, refinement).
+    #[arg(long)]
+    budget: Option<usize>,
+    /// efficiency (F/T), tractive_force (F) or net_traction (slip mode).
+    #[arg(long, value_parser = parse_objective)]
+    objective: Option<Objective>,
+    /// Seed of the space-filling design.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Candidates of the space-filling design.
+    #[arg(long)]
+    initial: Option<usize>,
+    /// Most beds a candidate runs on (the last rung, the refinement's decisions).
+    #[arg(long)]
+    replicates_max: Option<usize>,
+    /// Fresh beds of the confirmation (0: none).
+    #[arg(long)]
+    confirm_beds: Option<usize>,
+    /// Directory caching settled beds.
+    #[arg(long, env = "LUGDEM_CACHE_DIR", default_value = "target/lugdem-cache")]
+    cache: PathBuf,
+}
+
+fn parse_objective(s: &str) -> Result<Objective, String> {
+    Objective::parse(s).ok_or_else(|| {
+        let names: Vec<&str> = Objective::ALL.iter().map(|o| o.key()).collect();
+        format!("`{s}` is not an objective; one of {}", names.join(", "))
+    })
+}
+
+/// A study read and checked: the scenario and the configuration.
+pub struct StudySpec {
+    /// The wheel, soil and condition.
+    pub scenario: Scenario,
+    /// The study.
+    pub config: StudyConfig,
+}
+
+/// Reads a study from JSON, naming the first bad field by its path.
+pub fn parse_study(mut value: Value) -> Result<StudySpec> {
+    let Some(map) = value.as_object_mut() else {
+        bail!("the study spec is not a JSON object");
+    };
+    let scenario_value = map
+        .remove("scenario")
+        .unwrap_or_else(|| serde_json::json!({"preset": "quick-linear"}));
+    let scenario = spec::from_value(scenario_value).map_err(|e| match &e {
+        spec::SpecError::Field { path, message } => anyhow!("`scenario.{path}`: {message}"),
+        other => match other.field() {
+            Some(path) => anyhow!("`scenario.{path}`: {other}"),
+            None => anyhow!("`scenario`: {other}"),
+        },
+    })?;
+    let seeded = map
+        .get("search")
+        .and_then(|s| s.get("first_bed_seed"))
+        .is_some();
+    let mut config: StudyConfig =
+        crate::strict_json::from_value(value).map_err(|e| anyhow!("{e}"))?;
+    if !seeded {
+        config.search.first_bed_seed = scenario.run.seed;
+    }
+    Ok(StudySpec { scenario, config })
+}
+
+/// Checks what a study needs before anything runs.
+pub fn check(s: &StudySpec) -> Result<()> {
+    s.config.search.check().map_err(|e| anyhow!("{e}"))?;
+    s.config
+        .family
+        .bounds
+        .check()
+        .map_err(|e| anyhow!("`family.{}`: {e}", e.parameter()))?;
+    check_objective(&s.scenario, s.config.objective).map_err(|e| anyhow!(e))?;
+    if crate::optimise::search::design(&s.config.family, &s.config.search).len()
+        < s.config.search.initial
+    {
+        bail!(
+            "`family`: fewer than {} sections of the bounds meet the constraints (widen \
+             `family.bounds` or `family.constraints.area_m2`)",
+            s.config.search.initial
+        );
+    }
+    Ok(())
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let text = if args.spec.trim_start().starts_with('{') {
+        args.spec.clone()
+    } else {
+        std::fs::read_to_string(&args.spec).with_context(|| format!("reading {}", args.spec))?
+    };
+    let value: Value = serde_json::from_str(&text).context("the study spec is not JSON")?;
+    let mut s = parse_study(value)?;
+    let c = &mut s.config;
+    if let Some(b) = args.budget {
+        c.search.budget = b;
+    }
+    if let Some(o) = args.objective {
+        c.objective = o;
+    }
+    if let Some(v) = args.seed {
+        c.search.seed = v;
+    }
+    if let Some(v) = args.initial {
+        c.search.initial = v;
+    }
+    if let Some(v) = args.replicates_max {
+        c.search.beds_max = v;
+    }
+    if let Some(v) = args.confirm_beds {
+        c.confirm_beds = Some(v);
+    }
+    check(&s)?;
+    let cfg = s.config;
+    let started = std::time::Instant::now();
+    let mut beds: BTreeMap<u64, World> = BTreeMap::new();
+    for k in 0..cfg.search.beds_max + cfg.confirm_beds() {
+        let seed = cfg.search.bed_seed(k);
+        let spec = s.scenario.with_seed(seed).bed_spec();
+        let bed = progress::settling(|p| bedfile::cached_with(&spec, &args.cache, p))
+            .with_context(|| format!("settling the bed of seed {seed}"))?;
+        beds.insert(seed, bed);
+    }
+    let settle_wall_s = started.elapsed().as_secs_f64();
+    let started = std::time::Instant::now();
+    let pb = progress::bar(cfg.max_simulations() as u64, "simulations");
+    let tick = || pb.inc(1);
+    let evaluator = DemEvaluator {
+        base: &s.scenario,
+        beds: &beds,
+        tick: &tick,
+    };
+    let result = study::run(&evaluator, &cfg);
+    pb.finish_and_clear();
+    let run_wall_s = started.elapsed().as_secs_f64();
+    let json = serde_json::json!({
+        "schema": "lugdem.optimise/1",
+        "scenario": s.scenario,
+        "settle_wall_s": settle_wall_s,
+        "run_wall_s": run_wall_s,
+        "result": result,
+    });
+    let title = format!(
+        "Lug section optimisation — {}, {} at {}",
+        s.scenario.preset,
+        cfg.objective.key(),
+        match s.scenario.wheel.mode {
+            spec::Mode::Pull => format!("pull {} N", s.scenario.wheel.pull_n),
+            spec::Mode::Slip => format!("slip {}", s.scenario.wheel.slip),
+        }
+    );
+    let files =
+        artefacts::optimise::study_files(&result, &json, s.scenario.wheel.rim_radius_m, &title)?;
+    for (name, text) in files {
+        let p = args.out.join(&name);
+        if let Some(parent) = p.parent() {
+            std::fs::create_dir_all(parent)
+                .with_context(|| format!("creating {}", parent.display()))?;
+        }
+        std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
+    }
+    out!("{}", summary(&result))?;
+    eprintln!(
+        "{} simulations in {run_wall_s:.1} s (settling {settle_wall_s:.1} s); files in {}",
+        result.simulations.total,
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// The summary printed on standard output: the confirmation first.
+pub fn summary(r: &study::StudyResult) -> String {
+    let o = r.config.objective.key();
+    let e = |x: &study::Estimate| match x.ci95 {
+        Some(h) => format!("{:.4} ± {h:.4} (n = {})", x.mean, x.n),
+        None => format!("{:.4} (n = {})", x.mean, x.n),
+    };
+    let d = |x: &study::Difference| {
+        format!(
+            "{:+.4} ± {} (n = {}, Holm p = {})",
+            x.mean,
+            x.ci95.map_or("–".into(), |h| format!("{h:.4}")),
+            x.n,
+            x.p_holm.map_or("–".into(), |p| format!("{p:.3}"))
+        )
+    };
+    let mut s = String::new();
+    let Some(best) = &r.best else {
+        return "no candidate survived the search\n".into();
+    };
+    if let Some(c) = &r.confirmation {
+        s += &format!(
+            "confirmation on {} fresh beds: {best} {o} = {}, {} = {}, difference {}\n",
+            c.seeds.len(),
+            e(&c.best),
+            c.builtin,
+            e(&c.builtin_objective),
+            d(&c.difference)
+        );
+    }
+    if let (Some(sec), Some(obj)) = (&r.best_section, &r.best_objective) {
+        s += &format!(
+            "best {best}: height {:.1} mm, base {:.1} mm, top {:.1} mm, lead lean {:.1}°, tip \
+             round {:.1} mm; {o} in the search {}\n",
+            sec.height_m * 1e3,
+            sec.base_width_m * 1e3,
+            sec.top_width_m * 1e3,
+            sec.lead_lean_deg,
+            sec.tip_round_m * 1e3,
+            e(obj)
+        );
+    }
+    for b in &r.builtins {
+        s += &format!("  best − {}: {}\n", b.name, d(&b.difference));
+    }
+    s += &format!(
+        "{} runners-up not significantly different; {} simulations ({} search of budget {}, every \
+         candidate on {} beds: {})\n",
+        r.runners_up.len(),
+        r.simulations.total,
+        r.simulations.search,
+        r.simulations.budget,
+        r.config.search.beds_max,
+        r.simulations.exhaustive
+    );
+    s
+}

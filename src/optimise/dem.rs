@@ -1,0 +1,81 @@
+//! The DEM evaluator: each job is one wheel pass ([`crate::wheel::run`]) of the base scenario with
+//! the job's lug on the settled bed of the job's seed, the jobs of a batch in parallel. The beds
+//! come from the caller (a map of settled worlds by seed), so that this layer does no IO.
+
+use std::collections::BTreeMap;
+
+use rayon::prelude::*;
+
+use crate::dem::World;
+use crate::wheel::run::run;
+use crate::wheel::spec::{LugSpec, Mode, Scenario};
+
+use super::evaluate::{Evaluator, Figures, Job, Objective};
+
+/// Runs jobs on the DEM.
+pub struct DemEvaluator<'a> {
+    /// The scenario: soil, wheel, condition (pull or slip) and run; its lug and seed are replaced.
+    pub base: &'a Scenario,
+    /// The settled bed of every seed a job may ask for.
+    pub beds: &'a BTreeMap<u64, World>,
+    /// Called after each finished pass (for a progress bar).
+    pub tick: &'a (dyn Fn() + Sync),
+}
+
+/// Why the base scenario does not suit an objective: net traction in pull mode is the applied pull
+/// (the steady wheel balances it), the same for every section.
+pub fn check_objective(base: &Scenario, objective: Objective) -> Result<(), String> {
+    if objective == Objective::NetTraction && base.wheel.mode == Mode::Pull {
+        return Err(
+            "`objective`: net_traction needs `scenario.wheel.mode` \"slip\" (in pull mode the \
+             steady net traction balances the pull, whatever the section)"
+                .into(),
+        );
+    }
+    Ok(())
+}
+
+impl DemEvaluator<'_> {
+    fn one(&self, job: &Job) -> Result<Figures, String> {
+        let bed = self
+            .beds
+            .get(&job.seed)
+            .ok_or_else(|| format!("no settled bed of seed {}", job.seed))?;
+        let scenario = self
+            .base
+            .modified(|s| {
+                s.lug = LugSpec::Polygon {
+                    name: job.shape.name().to_string(),
+                    vertices_m: job.shape.vertices_m().to_vec(),
+                };
+                s.run.seed = job.seed;
+            })
+            .map_err(|e| e.to_string())?;
+        let out = run(&scenario, bed, &mut |_| true).map_err(|e| e.to_string())?;
+        let r = &out.result;
+        Ok(Figures {
+            thrust_n: r.lug.thrust_n,
+            rolling_resistance_n: r.lug.rolling_resistance_n,
+            tractive_force_n: r.lug.tractive_force_n,
+            tractive_efficiency: r.lug.tractive_efficiency,
+            net_traction_n: r.wheel.net_traction_n,
+            slip: r.slip,
+            sinkage_m: r.sinkage_m,
+            pull_held: r.pull_held,
+        })
+    }
+}
+
+impl Evaluator for DemEvaluator<'_> {
+    fn evaluate(&self, jobs: &[Job]) -> Vec<Result<Figures, String>> {
+        crate::dem::on_pool(|| {
+            jobs.par_iter()
+                .map(|j| {
+                    let r = self.one(j);
+                    (self.tick)();
+                    r
+                })
+                .collect()
+        })
+    }
+}

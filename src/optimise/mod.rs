@@ -1,0 +1,27 @@
+//! Lug section optimisation (issue 15): given a wheel, a soil and an operating condition, the
+//! section of a bounded family that maximises an objective, and how sure that is.
+//!
+//! * [`family`]: the sections (height, base and top width, lean of the leading face, tip
+//!   rounding), their bounds and the designer's constraints, each refusal naming its parameter;
+//! * [`evaluate`]: the figures of one pass, the objectives (F/T, F, net traction), and the
+//!   [`evaluate::Evaluator`] seam; [`dem`] runs the DEM, [`analytic`] is a stand-in with a known
+//!   optimum for the tests;
+//! * [`search`]: a space-filling design, a race over paired beds (successive halving with a
+//!   significance cut, Holm), a compass refinement whose steps are accepted only when
+//!   significant;
+//! * [`study`]: the best section with its 95 % interval, the runners-up it cannot be told apart
+//!   from, its paired difference from the four built-ins, the Pareto front, and the confirmation
+//!   on fresh beds.
+//!
+//! Pure but for [`dem`], which runs wheel passes on beds its caller settled; the command line is
+//! `lugdem optimise` ([`crate::cli`]), the files [`crate::artefacts::optimise`].
+
+pub mod analytic;
+pub mod dem;
+pub mod evaluate;
+pub mod family;
+pub mod search;
+pub mod study;
+
+#[cfg(test)]
+mod tests;

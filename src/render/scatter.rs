@@ -1,0 +1,114 @@
+//! A scatter chart: groups of points, one colour and marker size each, no lines — the
+//! optimisation report's objective against each parameter and its Pareto front. Same size, fonts
+//! and axis rules as [`super::plot`].
+
+use plotters::prelude::*;
+
+use super::plot::{
+    min_max, padded_range, plot_err, AXIS_DESC_PX, CAPTION_PX, LEGEND_PX, PALETTE, SIZE_PX, TICK_PX,
+};
+use super::ReportError;
+
+/// One group of points of [`scatter_svg`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PointGroup {
+    /// Legend name.
+    pub name: String,
+    /// The points; non-finite ones are skipped.
+    pub points: Vec<(f64, f64)>,
+    /// Marker radius (px).
+    pub size: u32,
+    /// Joins the points in the order given (a front), as well as marking them.
+    pub joined: bool,
+}
+
+/// Draws the groups as an 800 × 500 px SVG scatter chart with a legend.
+///
+/// # Errors
+/// [`ReportError::NoData`] without a finite point, [`ReportError::InvalidInput`] for a range
+/// that overflows, [`ReportError::Plot`] if the backend fails.
+pub fn scatter_svg(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    groups: &[PointGroup],
+) -> Result<String, ReportError> {
+    let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let all = groups.iter().flat_map(|g| g.points.iter().filter(finite));
+    let (Some(xs), Some(ys)) = (min_max(all.clone().map(|p| p.0)), min_max(all.map(|p| p.1)))
+    else {
+        return Err(ReportError::NoData(format!(
+            "scatter chart '{title}' has no finite points"
+        )));
+    };
+    let x_range = padded_range(xs, 0.0, "x")?;
+    let y_range = padded_range(ys, 0.15, "y")?;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE_PX).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut cc = ChartBuilder::on(&root)
+            .margin(15)
+            .x_label_area_size(64)
+            .y_label_area_size(110)
+            .caption(title, ("sans-serif", CAPTION_PX))
+            .build_cartesian_2d(x_range, y_range)
+            .map_err(plot_err)?;
+        cc.configure_mesh()
+            .label_style(("sans-serif", TICK_PX))
+            .axis_desc_style(("sans-serif", AXIS_DESC_PX))
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .draw()
+            .map_err(plot_err)?;
+        for (i, g) in groups.iter().enumerate() {
+            let colour = PALETTE[i % PALETTE.len()];
+            let pts: Vec<(f64, f64)> = g.points.iter().filter(finite).copied().collect();
+            if g.joined {
+                cc.draw_series(LineSeries::new(pts.clone(), colour.stroke_width(1)))
+                    .map_err(plot_err)?;
+            }
+            let size = g.size.max(1);
+            cc.draw_series(
+                pts.iter()
+                    .map(|&p| Circle::new(p, size, colour.mix(0.8).filled())),
+            )
+            .map_err(plot_err)?
+            .label(g.name.as_str())
+            .legend(move |(x, y)| Circle::new((x + 10, y), size, colour.filled()));
+        }
+        cc.configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", LEGEND_PX))
+            .draw()
+            .map_err(plot_err)?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_scatter_draws_one_circle_per_finite_point_and_refuses_no_data() {
+        let g = PointGroup {
+            name: "candidates".into(),
+            points: vec![(1.0, 2.0), (2.0, 3.0), (f64::NAN, 1.0)],
+            size: 4,
+            joined: false,
+        };
+        let svg = scatter_svg("t", "x (m)", "y", &[g]).unwrap();
+        assert!(svg.starts_with("<svg"));
+        // two data points and one legend marker
+        assert_eq!(svg.matches("<circle").count(), 3);
+        let empty = PointGroup::default();
+        assert!(matches!(
+            scatter_svg("t", "x", "y", &[empty]),
+            Err(ReportError::NoData(_))
+        ));
+    }
+}
