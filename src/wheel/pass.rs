@@ -683,6 +683,45 @@ mod tests {
         );
     }
 
+    /// The result without its wall time, and the final discs' bits: what must not depend on
+    /// the pair kernel or the thread count.
+    fn outcome(out: &RunOutput) -> (serde_json::Value, Vec<[u64; 8]>) {
+        let mut v = serde_json::to_value(&out.result).unwrap();
+        v["performance"].as_object_mut().unwrap().remove("wall_s");
+        let discs = out
+            .last
+            .discs
+            .iter()
+            .map(|d| [d.x, d.y, d.vx, d.vy, d.w, d.r, d.inv_m, d.inv_i].map(f64::to_bits))
+            .collect();
+        (v, discs)
+    }
+
+    #[test]
+    fn a_short_pass_is_bit_for_bit_the_same_with_the_scalar_and_vector_pair_kernels_and_on_1_and_2_threads(
+    ) {
+        // issue 14: the AVX2 pair kernel evaluates the same IEEE operations in the same order
+        // (crate::dem::pair_kernel), and nothing is summed across threads
+        let sc = parse(
+            r#"{"preset": "quick-preliminary", "wheel": {"pull_n": 6}, "run": {"duration_s": 0.1}}"#,
+        )
+        .unwrap();
+        let on = |threads: usize, scalar: bool| {
+            let mut bed = quick_preliminary_bed().clone();
+            bed.set_scalar_kernel(scalar);
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let out = pool.install(|| run(&sc, &bed, &mut |_| true)).unwrap();
+            outcome(&out)
+        };
+        let reference = on(1, true);
+        assert!(reference.0["performance"]["steps"].as_u64().unwrap() >= 1000);
+        assert_eq!(on(1, false), reference, "vector kernel, 1 thread");
+        assert_eq!(on(2, false), reference, "vector kernel, 2 threads");
+    }
+
     fn out_shape(out: &RunOutput) -> &crate::wheel::geometry::WheelShape {
         &out.shape
     }

@@ -7,6 +7,7 @@
 //! * [`contact`]: the contact laws and their equations;
 //! * [`world`]: the time step, parallel and deterministic;
 //! * [`neighbour`]: the cell grid and Verlet list;
+//! * [`pair_kernel`]: the disc–disc force of every listed pair, scalar or AVX2 (bitwise equal);
 //! * [`bed`]: filling and settling a bed, and measuring it;
 //! * [`presets`]: the seed's soils;
 //! * [`boundary`]: how a rigid body (the wheel) joins the step.
@@ -19,6 +20,7 @@ pub mod contact;
 pub mod disc;
 pub mod error;
 pub mod neighbour;
+pub mod pair_kernel;
 pub mod parallel;
 pub mod params;
 pub mod presets;

@@ -35,10 +35,11 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::boundary::{BodyHistory, Boundary, NoBoundary};
-use crate::contact::{damping_coefficient, disc_disc_for, law_code, LawFactors, PairContact};
+use crate::contact::{damping_coefficient, law_code, LawFactors};
 use crate::disc::{Disc, DiscInit};
 use crate::error::{non_negative, positive, DemError};
 use crate::neighbour::NeighbourList;
+use crate::pair_kernel::{pair_chunk, vector_available, PairChunk, PairConst, PairForce};
 use crate::parallel::det_sum;
 use crate::params::ContactParams;
 use crate::walls::{keep_inside, wall_forces, Bin};
@@ -141,28 +142,6 @@ impl WorldParams {
     }
 }
 
-/// The force of one pair, as the pair pass leaves it for the disc pass.
-#[derive(Debug, Clone, Copy, Default)]
-#[repr(C)]
-struct PairForce {
-    /// Force on i (N).
-    fx: f64,
-    fy: f64,
-    /// Tangential force f_t (N), for the torques r·f_t.
-    ft: f64,
-    /// Rolling torque on i (N·m).
-    mr: f64,
-}
-
-/// Constants of one listed pair, fixed between neighbour-list builds.
-#[derive(Debug, Clone, Copy, Default)]
-struct PairConst {
-    /// Compression stiffness 2·kn_i·kn_j/(kn_i + kn_j) (N/m).
-    kn: f64,
-    /// Normal damping coefficient 2·ζ·sqrt(m_eff·kn) (N·s/m).
-    cn: f64,
-}
-
 /// Wall reactions summed over the discs: what the bin feels.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct WallReactions {
@@ -219,6 +198,9 @@ pub struct World {
     /// Discs stopped at a wall (see [`crate::walls`]) since the world was built or read.
     #[serde(skip)]
     wall_stops: u64,
+    /// Whether the pair pass keeps to the scalar kernel ([`World::set_scalar_kernel`]).
+    #[serde(skip)]
+    scalar_kernel: bool,
     needs_rebuild: bool,
 }
 
@@ -292,6 +274,7 @@ impl World {
             full_rebuilds: 0,
             partial_since_full: 0,
             wall_stops: 0,
+            scalar_kernel: false,
             needs_rebuild: true,
         };
         world.check_time_step(params.time_step_s, 0.0)?;
@@ -397,6 +380,13 @@ impl World {
         self.kn[slot] = kn_n_m;
         self.needs_rebuild = true;
         Ok(())
+    }
+
+    /// Keeps the pair pass to its scalar kernel (`true`) or lets it take the AVX2 kernel where
+    /// the machine has one (`false`, the default). Both give bitwise the same states
+    /// ([`crate::pair_kernel`]); this is for the tests that check it and for side-by-side timing.
+    pub fn set_scalar_kernel(&mut self, scalar: bool) {
+        self.scalar_kernel = scalar;
     }
 
     /// Forces a neighbour-list rebuild before the next step.
@@ -683,6 +673,7 @@ impl World {
         let consts = &self.pair_const;
         let law = LawFactors::new(&self.params.contact);
         let dt = self.params.time_step_s;
+        let vector = !self.scalar_kernel && vector_available();
         self.pair_force
             .par_chunks_mut(PAIR_CHUNK)
             .zip(self.nl.hist.par_chunks_mut(PAIR_CHUNK))
@@ -690,53 +681,19 @@ impl World {
             .for_each(|(c, (forces, hists))| {
                 let base = c * PAIR_CHUNK;
                 let n = forces.len();
-                let (pi, pj, consts) = (
-                    &pi[base..base + n],
-                    &pj[base..base + n],
-                    &consts[base..base + n],
+                pair_chunk::<LAW, ROLLING>(
+                    discs,
+                    PairChunk {
+                        pi: &pi[base..base + n],
+                        pj: &pj[base..base + n],
+                        consts: &consts[base..base + n],
+                        forces,
+                        hists,
+                    },
+                    &law,
+                    dt,
+                    vector,
                 );
-                for k in 0..n {
-                    let a = &discs[pi[k] as usize];
-                    let b = &discs[pj[k] as usize];
-                    let (f, h) = (&mut forces[k], &mut hists[k]);
-                    let (dx, dy) = (b.x - a.x, b.y - a.y);
-                    let r_sum = a.r + b.r;
-                    let d2 = dx * dx + dy * dy;
-                    if d2 >= r_sum * r_sum {
-                        *f = PairForce::default();
-                        *h = crate::contact::PairHistory::EMPTY;
-                        continue;
-                    }
-                    let d = d2.sqrt();
-                    let (nx, ny) = if d > 1e-12 * r_sum {
-                        let inv_d = 1.0 / d;
-                        (dx * inv_d, dy * inv_d)
-                    } else {
-                        (1.0, 0.0)
-                    };
-                    let (tx, ty) = (-ny, nx);
-                    let spin = a.w * a.r + b.w * b.r;
-                    let rvx = b.vx - a.vx - spin * tx;
-                    let rvy = b.vy - a.vy - spin * ty;
-                    let pc = consts[k];
-                    let contact = PairContact {
-                        d_m: d,
-                        r_sum_m: r_sum,
-                        r_eff_m: if ROLLING { a.r * b.r / r_sum } else { 0.0 },
-                        vn_m_s: rvx * nx + rvy * ny,
-                        vt_m_s: rvx * tx + rvy * ty,
-                        spin_rel_rad_s: a.w - b.w,
-                        kn_n_m: pc.kn,
-                        cn_n_s_m: pc.cn,
-                    };
-                    let cf = disc_disc_for::<LAW, ROLLING>(&law, &contact, h, dt);
-                    *f = PairForce {
-                        fx: -cf.fn_n * nx + cf.ft_n * tx,
-                        fy: -cf.fn_n * ny + cf.ft_n * ty,
-                        ft: cf.ft_n,
-                        mr: cf.mr_nm,
-                    };
-                }
             });
     }
 
