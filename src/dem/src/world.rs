@@ -514,7 +514,15 @@ impl World {
         }
         out.clear();
         self.pair_pass();
-        let (first_bad, moved_far, stops) = self.disc_pass(body, out);
+        let rolling = !matches!(
+            self.params.contact.rolling,
+            crate::params::RollingResistance::Off
+        );
+        let (first_bad, moved_far, stops) = if rolling {
+            self.disc_pass::<B, true>(body, out)
+        } else {
+            self.disc_pass::<B, false>(body, out)
+        };
         self.wall_stops += stops;
         self.time_s += self.params.time_step_s;
         self.steps += 1;
@@ -699,7 +707,13 @@ impl World {
 
     /// Gathers, integrates, and returns (first slot that blew up, whether any disc moved more than
     /// skin/2 since the last neighbour build, how many discs were stopped at a wall).
-    fn disc_pass<B: Boundary>(
+    ///
+    /// Without rolling resistance (`ROLLING` false) every pair's rolling torque is +0.0 and is not
+    /// read: r·f_t + 0.0 and r·f_t − 0.0 differ from r·f_t only for r·f_t = −0.0, and adding a
+    /// zero of either sign to the torque sum, which starts at +0.0 and so is never −0.0, gives
+    /// the same bits; the states are bitwise those of the general loop, one load and one add less
+    /// a pair and side.
+    fn disc_pass<B: Boundary, const ROLLING: bool>(
         &mut self,
         body: &B,
         out: &mut Vec<(u32, B::Output)>,
@@ -734,13 +748,21 @@ impl World {
                     for f in &pf[start[k] as usize..start[k + 1] as usize] {
                         fx += f.fx;
                         fy += f.fy;
-                        tq += d.r * f.ft + f.mr;
+                        tq += if ROLLING {
+                            d.r * f.ft + f.mr
+                        } else {
+                            d.r * f.ft
+                        };
                     }
                     for &kp in &nl.rev_pair[rev_start[k] as usize..rev_start[k + 1] as usize] {
                         let f = &pf[kp as usize];
                         fx -= f.fx;
                         fy -= f.fy;
-                        tq += d.r * f.ft - f.mr;
+                        tq += if ROLLING {
+                            d.r * f.ft - f.mr
+                        } else {
+                            d.r * f.ft
+                        };
                     }
                     let kn_i = kn[base + k];
                     if d.x < d.r || d.x > width - d.r || d.y < d.r {
