@@ -354,6 +354,8 @@ mod avx2 {
             _mm256_storeu_pd(lanes[0].as_mut_ptr(), xi);
             _mm256_storeu_pd(lanes[1].as_mut_ptr(), dmin);
             _mm256_storeu_pd(lanes[2].as_mut_ptr(), roll);
+            // q indexes the three lane arrays and the record offsets alike
+            #[allow(clippy::needless_range_loop)]
             for q in 0..4 {
                 *h.add(3 * q) = lanes[0][q];
                 *h.add(3 * q + 1) = lanes[1][q];
