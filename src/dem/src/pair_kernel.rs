@@ -398,15 +398,16 @@ mod tests {
     /// 4,097 pairs among 600 discs in a 6 cm square, radii 1–3 mm: about half the pairs in overlap,
     /// some coincident, with histories that stick, slide, and sit ahead of or behind the
     /// closest approach.
-    fn case(
-        seed: u64,
-    ) -> (
-        Vec<Disc>,
-        Vec<u32>,
-        Vec<u32>,
-        Vec<PairConst>,
-        Vec<PairHistory>,
-    ) {
+    /// Discs, pairs (i, j), their constants and histories.
+    struct Case {
+        discs: Vec<Disc>,
+        pi: Vec<u32>,
+        pj: Vec<u32>,
+        consts: Vec<PairConst>,
+        hists: Vec<PairHistory>,
+    }
+
+    fn case(seed: u64) -> Case {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut discs: Vec<Disc> = (0..600)
             .map(|_| {
@@ -456,11 +457,23 @@ mod tests {
                 roll_nm: rng.random_range(-1e-5..1e-5),
             });
         }
-        (discs, pi, pj, consts, hists)
+        Case {
+            discs,
+            pi,
+            pj,
+            consts,
+            hists,
+        }
     }
 
     fn run<const LAW: u8>(law: ContactLaw, vector: bool) -> (Vec<PairForce>, Vec<PairHistory>) {
-        let (discs, pi, pj, consts, mut hists) = case(14);
+        let Case {
+            discs,
+            pi,
+            pj,
+            consts,
+            mut hists,
+        } = case(14);
         let mut forces = vec![PairForce::default(); pi.len()];
         let factors = LawFactors::new(&ContactParams {
             law,
