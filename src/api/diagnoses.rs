@@ -285,7 +285,7 @@ pub async fn cancel(
 ) -> Result<Json<Diagnosis>, ApiError> {
     let id = diagnosis_id(p)?;
     let d = find(&s, id).await?;
-    if !crate::store::lease::cancel(&s.store, &diagnoses::TABLE, id).await? {
+    if !diagnoses::cancel(&s.store, id).await? {
         return Err(ApiError::conflict(
             format!("diagnosis {id} has already ended ({})", d.status),
             None,

@@ -25,8 +25,9 @@ pub const FORCE_WINDOW_DEG: f64 = 5.0;
 /// Column width of the rut profile (m).
 pub const RUT_COLUMN_M: f64 = 0.005;
 
-/// The observables of one simulated test.
-#[derive(Debug, Clone, PartialEq)]
+/// The observables of one simulated test. Serde, so that a simulation run by another worker comes
+/// back through the store (`diagnosis_sims.result`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SimObservables {
     /// Steady slip.
     pub slip: f64,

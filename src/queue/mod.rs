@@ -7,7 +7,8 @@
 //! * [`worker`]: the one skeleton every kind of work runs in ([`worker::Work`], `run_one`), the
 //!   step [`run_next`] and the loop [`worker_loop`] on top; tests drain the queue by calling the
 //!   step.
-//! * [`job`] and [`diagnosis`]: the two kinds of work, each only what is its own (where its input
+//! * [`job`], [`diagnosis`] and [`diagnosis_sims`]: the kinds of work (a job, a diagnosis, one
+//!   simulation of a diagnosis run by any worker), each only what is its own (where its input
 //!   comes from, the run, where its output goes). A new kind is one more `impl Work`.
 //! * [`lease_keeper`]: the lease renewal and the progress writer of a running row.
 //! * [`orphans`]: handing back the rows of dead processes of this machine at start-up.
@@ -21,6 +22,7 @@
 
 pub mod beds;
 pub mod diagnosis;
+pub mod diagnosis_sims;
 pub mod job;
 mod lease_keeper;
 pub mod orphans;
@@ -28,6 +30,7 @@ pub mod wake;
 pub mod worker;
 
 pub use diagnosis::run_next_diagnosis;
+pub use diagnosis_sims::{run_next_simulation, QueueSimulator};
 pub use job::run_next_job;
 pub use orphans::reclaim_orphans_of_this_host;
 pub use worker::{run_next, worker_loop, Outcome, Queue, DEFAULT_LEASE_S};

@@ -5,10 +5,10 @@
 //! in a crash loop.
 
 use crate::store::lease::{self, WorkTable};
-use crate::store::{diagnoses, jobs, Store, StoreError};
+use crate::store::{diagnoses, diagnosis_sims, jobs, Store, StoreError};
 
 /// Every table of leased work.
-const TABLES: [&WorkTable; 2] = [&jobs::TABLE, &diagnoses::TABLE];
+const TABLES: [&WorkTable; 3] = [&jobs::TABLE, &diagnoses::TABLE, &diagnosis_sims::TABLE];
 
 /// Whether `holder` (`host:pid/n`, of this `host`) names a process that no longer exists.
 fn holder_is_dead(host: &str, holder: &str) -> bool {

@@ -30,6 +30,9 @@ pub enum Outcome {
     Ran(i64),
     /// Ran (to done, failed or cancelled) the diagnosis of this id, or handed it back.
     Diagnosed(i64),
+    /// Ran (to done or failed) the diagnosis simulation (`diagnosis_sims` row) of this id, or
+    /// handed it back.
+    Simulated(i64),
     /// Nothing was queued.
     EmptyQueue,
 }
@@ -254,8 +257,19 @@ async fn run_claimed<W: Work>(
     Ok(())
 }
 
-/// One step of a worker: the oldest claimable job, or else the oldest claimable diagnosis.
+/// One step of a worker: the oldest claimable simulation of a running diagnosis, or else the
+/// oldest claimable job, or else the oldest claimable diagnosis.
+///
+/// Why a diagnosis's simulations first: a running diagnosis already holds a worker (its
+/// coordinator), which waits for them; helping it ends that work before new work starts, and a
+/// worker never takes on a second diagnosis while one is short of hands (the cluster's workers
+/// then all end up coordinating diagnoses of their own, none helping). Jobs still come before new
+/// diagnoses, as before.
 pub async fn run_next(q: &Queue) -> Result<Outcome, StoreError> {
+    match run_one::<super::diagnosis_sims::DiagnosisSimWork>(q).await? {
+        Outcome::EmptyQueue => {}
+        ran => return Ok(ran),
+    }
     match run_one::<super::job::JobWork>(q).await? {
         Outcome::EmptyQueue => run_one::<super::diagnosis::DiagnosisWork>(q).await,
         ran => Ok(ran),
@@ -269,6 +283,9 @@ pub async fn worker_loop(q: Queue) {
         match run_next(&q).await {
             Ok(Outcome::Ran(id)) => tracing::info!(job = id, "job ended"),
             Ok(Outcome::Diagnosed(id)) => tracing::info!(diagnosis = id, "diagnosis ended"),
+            Ok(Outcome::Simulated(id)) => {
+                tracing::debug!(item = id, "diagnosis simulation ended")
+            }
             Ok(Outcome::EmptyQueue) => {
                 let _ = tokio::time::timeout(super::wake::IDLE_POLL, q.wake.notified()).await;
             }

@@ -32,6 +32,9 @@ pub struct Diagnosis {
     pub finished_at: Option<String>,
     /// Claims so far.
     pub attempts: i64,
+    /// Its simulations on the shared queue, by state (`GET /api/diagnoses/{id}` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub simulations: Option<super::diagnosis_sims::SimCounts>,
     /// The report (schema `lugdem.diagnosis/1`) once done.
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(value_type = Object)]
@@ -71,6 +74,7 @@ impl Row {
                 started_at: self.started_at,
                 finished_at: self.finished_at,
                 attempts: self.attempt,
+                simulations: None,
                 report,
             },
             self.request,
@@ -110,7 +114,7 @@ pub async fn submit(store: &Store, request: &Value) -> Result<Diagnosis, StoreEr
     Ok(row.into_diagnosis()?.0)
 }
 
-/// The diagnosis of `id`.
+/// The diagnosis of `id`, with the counts of its simulations by state.
 pub async fn get(store: &Store, id: i64) -> Result<Option<Diagnosis>, StoreError> {
     let row: Option<Row> = on_backend!(store, pool => {
         sqlx::query_as(concat!("SELECT ", columns!(), " FROM diagnoses WHERE id = $1"))
@@ -118,7 +122,11 @@ pub async fn get(store: &Store, id: i64) -> Result<Option<Diagnosis>, StoreError
             .fetch_optional(pool)
             .await?
     });
-    row.map(|r| r.into_diagnosis().map(|(d, _)| d)).transpose()
+    let Some((mut d, _)) = row.map(Row::into_diagnosis).transpose()? else {
+        return Ok(None);
+    };
+    d.simulations = Some(super::diagnosis_sims::counts(store, id).await?);
+    Ok(Some(d))
 }
 
 /// At most `limit` diagnoses by id, those after the id `after` (keyset pagination), without
@@ -195,4 +203,23 @@ pub async fn finish(
     report_json: &str,
 ) -> Result<bool, StoreError> {
     fenced(store, &FINISH, id, attempt, Extra::Text(report_json)).await
+}
+
+/// Cancels a queued or running diagnosis and, in the same transaction, its queued and running
+/// simulations ([`super::diagnosis_sims`]: a helper running one sees its lease lost and stops);
+/// false if the diagnosis had already ended (or does not exist).
+pub async fn cancel(store: &Store, id: i64) -> Result<bool, StoreError> {
+    let (cancel, items) = (
+        TABLE.cancel.pick(store),
+        super::diagnosis_sims::CANCEL_OF.pick(store),
+    );
+    Ok(on_backend!(store, pool => {
+        let mut tx = pool.begin().await?;
+        let n = sqlx::query(cancel).bind(id).execute(&mut *tx).await?.rows_affected();
+        if n == 1 {
+            sqlx::query(items).bind(id).execute(&mut *tx).await?;
+        }
+        tx.commit().await?;
+        n == 1
+    }))
 }

@@ -29,6 +29,7 @@ pub mod backfill;
 pub mod beds;
 pub mod comparison;
 pub mod diagnoses;
+pub mod diagnosis_sims;
 pub mod jobs;
 pub mod lease;
 pub mod lugs;

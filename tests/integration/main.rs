@@ -11,6 +11,7 @@ mod db_restart;
 mod deadlock;
 mod diagnosis_blind;
 mod diagnosis_blind_slip;
+mod diagnosis_queue;
 mod fuzz;
 mod golden_results;
 mod lug_comparison;

@@ -4,6 +4,7 @@
 pub mod api;
 pub mod comparison;
 pub mod diagnosis;
+pub mod diagnosis_workers;
 pub mod kernel;
 pub mod workers;
 
@@ -32,6 +33,9 @@ pub enum Scenario {
     /// Throughput of 1 and 2 `lugdem worker` processes on PostgreSQL (`--database`; `--threads`
     /// gives the worker counts).
     Workers,
+    /// One diagnosis on 1 and 2 `lugdem worker` processes on PostgreSQL (`--database`;
+    /// `--threads` gives the worker counts): its simulations shared through the queue.
+    DiagnosisWorkers,
 }
 
 /// Arguments of `lugdem bench`.
@@ -72,7 +76,8 @@ pub struct Args {
     /// transient).
     #[arg(long)]
     duration_s: Option<f64>,
-    /// For `--scenario workers`: a PostgreSQL server URL whose user may create databases.
+    /// For `--scenario workers` and `diagnosis-workers`: a PostgreSQL server URL whose user may
+    /// create databases.
     #[arg(long, env = "LUGDEM_BENCH_DATABASE")]
     database: Option<String>,
 }
@@ -122,6 +127,30 @@ pub fn run(args: Args) -> Result<()> {
             outln!(
                 "{}",
                 serde_json::json!({"scenario": "workers", "ratio": b.jobs_per_s / a.jobs_per_s,
+                    "of_workers": [a.workers, b.workers]})
+            )?;
+        }
+        return Ok(());
+    }
+    if let Scenario::DiagnosisWorkers = args.scenario {
+        let Some(url) = args.database.as_deref() else {
+            anyhow::bail!("--scenario diagnosis-workers needs --database postgres://…");
+        };
+        let rt = tokio::runtime::Builder::new_multi_thread()
+            .enable_all()
+            .build()?;
+        let lines = rt.block_on(diagnosis_workers::diagnosis_workers(
+            url,
+            &args.threads,
+            args.cache.clone(),
+        ))?;
+        for line in &lines {
+            outln!("{}", serde_json::to_string(line)?)?;
+        }
+        if let (Some(a), Some(b)) = (lines.first(), lines.last()) {
+            outln!(
+                "{}",
+                serde_json::json!({"scenario": "diagnosis-workers", "ratio": a.wall_s / b.wall_s,
                     "of_workers": [a.workers, b.workers]})
             )?;
         }

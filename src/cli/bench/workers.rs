@@ -46,7 +46,7 @@ fn sweep() -> Result<Vec<(Scenario, i64)>> {
 }
 
 /// `admin_url` with its database replaced by `name`.
-fn with_database(admin_url: &str, name: &str) -> Result<String> {
+pub(super) fn with_database(admin_url: &str, name: &str) -> Result<String> {
     let (base, query) = match admin_url.split_once('?') {
         Some((b, q)) => (b, format!("?{q}")),
         None => (admin_url, String::new()),
@@ -58,7 +58,7 @@ fn with_database(admin_url: &str, name: &str) -> Result<String> {
     Ok(format!("{server}/{name}{query}"))
 }
 
-async fn admin(admin_url: &str, sql: String) -> Result<()> {
+pub(super) async fn admin(admin_url: &str, sql: String) -> Result<()> {
     let mut conn = PgConnection::connect(admin_url)
         .await
         .context("connecting to the PostgreSQL server")?;
@@ -67,7 +67,7 @@ async fn admin(admin_url: &str, sql: String) -> Result<()> {
     Ok(())
 }
 
-fn spawn_worker(url: &str, cache: &Path) -> Result<Child> {
+pub(super) fn spawn_worker(url: &str, cache: &Path) -> Result<Child> {
     Command::new(std::env::current_exe()?)
         .args(["worker", "--database", url, "--threads", "1", "--cache"])
         .arg(cache)

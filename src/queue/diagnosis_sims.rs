@@ -1,0 +1,471 @@
+//! A diagnosis's simulations on the shared queue: the worker running a diagnosis (its
+//! coordinator) queues each batch's scenarios as items of `diagnosis_sims`
+//! ([`crate::store::diagnosis_sims`]) and every idle worker of the cluster claims and runs them,
+//! so that N workers help one diagnosis.
+//!
+//! **The coordinator** is a [`QueueSimulator`], the [`Simulator`] its diagnosis runs on. The
+//! runner hands it a batch in [`Simulator::prepare`] before the parallel part, and there the whole
+//! batch is brought to an end, on the coordinator's own blocking thread:
+//! 1. the batch's items are inserted (insert-or-ignore, one transaction) and the workers woken;
+//!    items already done (a resumed diagnosis) are read back, not run again;
+//! 2. the beds of the batch are fetched, as [`crate::diagnosis::DemSimulator`] does, off the pool;
+//! 3. the coordinator's rayon threads walk the batch from its end (helpers take the oldest item
+//!    first), each claiming the next claimable item ([`diagnosis_sims::claim_key`]) and running
+//!    it (the wheel pass, nothing that waits);
+//! 4. what other workers hold is waited for by polling their rows every [`POLL`], claiming any
+//!    that comes back to the queue or whose lease runs out (its holder died).
+//!
+//! [`Simulator::simulate`] then only reads the batch's results. Why not wait inside `simulate`,
+//! on the rayon threads: a pool thread blocked on another worker's item cannot run anything else,
+//! and the item may be waiting for that very pool (a worker of the same process) or, through work
+//! stealing, sit below the waiting frame on the same thread's stack; either hangs. Here only the
+//! coordinator's blocking thread waits, and the pool only runs simulations. The price: the
+//! diagnosis's progress moves batch by batch.
+//!
+//! **Helpers** are every worker with nothing of its own: [`DiagnosisSimWork`] is an item as a kind
+//! of [`Work`], claimed with [`diagnosis_sims::claim_next`] under a lease, its bed obtained as a
+//! job's is, its result stored fenced by its attempt. A helper that dies leaves the item to its
+//! lease; the coordinator (or another helper) runs it again.
+//!
+//! **Resuming.** A diagnosis whose coordinator died is claimed again by the lease logic of
+//! [`super::diagnosis`]; `diagnose` replays the same batches (it is deterministic given its
+//! results), and every item done before is read from the table. Every result, whoever ran it, is
+//! the value read back from its stored JSON, so the resumed report equals an uninterrupted one.
+//!
+//! Cancelling: `cancelled()` stops the claims and the running passes (their items are handed
+//! back); a cancelled diagnosis's items are cancelled with it ([`super::super::store::diagnoses`]),
+//! so a helper running one sees its lease lost and stops.
+
+use std::collections::{HashMap, HashSet};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use rayon::prelude::*;
+use tokio::runtime::Handle;
+use tokio::sync::Notify;
+
+use super::lease_keeper::keep_lease;
+use super::worker::{persist, run_one, Outcome, Prepared, Queue, Ran, Work};
+use crate::dem::World;
+use crate::diagnosis::{DiagnosisError, SimObservables, Simulator};
+use crate::store::diagnosis_sims::{self, ItemState};
+use crate::store::lease::{self, LeaseTerms, WorkTable};
+use crate::store::{Store, StoreError};
+use crate::wheel::run::RunError;
+use crate::wheel::spec::Scenario;
+
+/// How often a coordinator looks at the items other workers hold.
+pub const POLL: Duration = Duration::from_millis(200);
+
+/// What a finished item gave: its observables, or why it failed.
+type Ended = Result<SimObservables, String>;
+
+/// The [`Simulator`] of a diagnosis's coordinator (module docs).
+pub struct QueueSimulator {
+    store: Store,
+    diagnosis_id: i64,
+    cache_dir: PathBuf,
+    runtime: Handle,
+    lease: LeaseTerms,
+    wake: Arc<Notify>,
+    /// Beds fetched by `prepare`, by the bed spec's JSON.
+    beds: Mutex<HashMap<String, Result<Arc<World>, String>>>,
+    /// Results of the items seen so far, by key.
+    results: Mutex<HashMap<String, Ended>>,
+    /// Passes this simulator ran itself (not read from the table nor run by a helper).
+    ran_here: AtomicUsize,
+}
+
+impl QueueSimulator {
+    /// The coordinator of diagnosis `diagnosis_id`: its items are claimed with `lease`, their beds
+    /// come through `cache_dir` and `store`, `wake` rouses this process's idle workers. Called on
+    /// a thread outside the runtime of `runtime` (its calls block on it).
+    pub fn new(
+        store: Store,
+        diagnosis_id: i64,
+        cache_dir: PathBuf,
+        runtime: Handle,
+        lease: LeaseTerms,
+        wake: Arc<Notify>,
+    ) -> QueueSimulator {
+        QueueSimulator {
+            store,
+            diagnosis_id,
+            cache_dir,
+            runtime,
+            lease,
+            wake,
+            beds: Mutex::new(HashMap::new()),
+            results: Mutex::new(HashMap::new()),
+            ran_here: AtomicUsize::new(0),
+        }
+    }
+
+    /// How many passes this coordinator ran itself.
+    pub fn ran_here(&self) -> usize {
+        self.ran_here.load(Ordering::Relaxed)
+    }
+
+    fn known(&self, key: &str) -> bool {
+        self.results.lock().expect("results").contains_key(key)
+    }
+
+    fn record(&self, key: &str, r: Ended) {
+        self.results
+            .lock()
+            .expect("results")
+            .insert(key.to_string(), r);
+    }
+
+    /// The bed of `sc`, fetched once per bed spec (on the calling thread: never a pool thread).
+    fn bed(&self, sc: &Scenario) -> Result<Arc<World>, String> {
+        let key = serde_json::to_string(&sc.bed_spec()).expect("bed spec serialises");
+        if let Some(r) = self.beds.lock().expect("beds").get(&key) {
+            return r.clone();
+        }
+        let r = self
+            .runtime
+            .block_on(super::beds::obtain(
+                &self.store,
+                &self.cache_dir,
+                &sc.bed_spec(),
+                &|_| {},
+            ))
+            .map(|(w, _)| Arc::new(w))
+            .map_err(|e| format!("{e:#}"));
+        self.beds.lock().expect("beds").insert(key, r.clone());
+        r
+    }
+
+    /// The prepared bed of `sc` (None: not prepared, which `prepare` rules out).
+    fn prepared_bed(&self, sc: &Scenario) -> Option<Result<Arc<World>, String>> {
+        let key = serde_json::to_string(&sc.bed_spec()).expect("bed spec serialises");
+        self.beds.lock().expect("beds").get(&key).cloned()
+    }
+
+    /// Reads the states of this diagnosis's items, records those that ended; the keys of `batch`
+    /// still without a result, and which of them may be claimed now.
+    fn refresh(
+        &self,
+        batch: &[(String, &Scenario)],
+    ) -> Result<(Vec<usize>, Vec<usize>), StoreError> {
+        let states = self.runtime.block_on(diagnosis_sims::states(
+            &self.store,
+            self.diagnosis_id,
+            false,
+        ))?;
+        let mut claimable = HashSet::new();
+        for (key, state, _) in states {
+            if self.known(&key) {
+                continue;
+            }
+            match state {
+                ItemState::Done(_) => {
+                    let r = self.runtime.block_on(diagnosis_sims::result(
+                        &self.store,
+                        self.diagnosis_id,
+                        &key,
+                    ))?;
+                    if let Some(obs) = r {
+                        self.record(&key, Ok(obs));
+                    }
+                }
+                ItemState::Failed(m) => self.record(&key, Err(m)),
+                ItemState::Claimable => {
+                    claimable.insert(key);
+                }
+                ItemState::Held | ItemState::Cancelled => {}
+            }
+        }
+        let open: Vec<usize> = (0..batch.len())
+            .filter(|&i| !self.known(&batch[i].0))
+            .collect();
+        let now = open
+            .iter()
+            .copied()
+            .filter(|&i| claimable.contains(&batch[i].0))
+            .collect();
+        Ok((open, now))
+    }
+
+    /// Claims and runs the items `todo` of `batch` on this process's rayon threads, each thread
+    /// taking the next one, last first.
+    fn run_claimable(
+        &self,
+        batch: &[(String, &Scenario)],
+        todo: &[usize],
+        cancelled: &(dyn Fn() -> bool + Sync),
+    ) {
+        let next = AtomicUsize::new(0);
+        let threads = rayon::current_num_threads().min(todo.len()).max(1);
+        crate::dem::on_pool(|| {
+            (0..threads).into_par_iter().for_each(|_| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                if i >= todo.len() || cancelled() {
+                    return;
+                }
+                let (key, sc) = &batch[todo[todo.len() - 1 - i]];
+                if self.known(key) {
+                    continue;
+                }
+                match self.runtime.block_on(diagnosis_sims::claim_key(
+                    &self.store,
+                    &self.lease,
+                    self.diagnosis_id,
+                    key,
+                )) {
+                    Ok(Some((id, attempt))) => self.run_item(id, attempt, key, sc, cancelled),
+                    Ok(None) => {}
+                    Err(e) => tracing::warn!(diagnosis = self.diagnosis_id, "claiming: {e}"),
+                }
+            })
+        });
+    }
+
+    /// Runs the claimed item `id` (attempt `attempt`) here, under its lease, and stores its end.
+    fn run_item(
+        &self,
+        id: i64,
+        attempt: i64,
+        key: &str,
+        sc: &Scenario,
+        cancelled: &(dyn Fn() -> bool + Sync),
+    ) {
+        let table: &'static WorkTable = &diagnosis_sims::TABLE;
+        let store = &self.store;
+        let bed = match self.prepared_bed(sc) {
+            Some(Ok(bed)) => bed,
+            other => {
+                // not the item's fault (the store, or a bed that failed to settle here): handed
+                // back, and this diagnosis fails with the reason
+                let m = match other {
+                    Some(Err(m)) => m,
+                    _ => "its bed was not prepared".into(),
+                };
+                let _ = self
+                    .runtime
+                    .block_on(lease::release(store, table, id, attempt));
+                self.record(key, Err(format!("preparing the bed: {m}")));
+                return;
+            }
+        };
+        let lost = Arc::new(AtomicBool::new(false));
+        let keeper = self.runtime.spawn(keep_lease(
+            store.clone(),
+            self.lease.clone(),
+            table,
+            id,
+            attempt,
+            lost.clone(),
+        ));
+        let out = crate::wheel::run::run(sc, &bed, &mut |_| {
+            !cancelled() && !lost.load(Ordering::Relaxed)
+        });
+        keeper.abort();
+        self.ran_here.fetch_add(1, Ordering::Relaxed);
+        let write = match out {
+            Ok(out) => {
+                let json = diagnosis_sims::encode(&SimObservables::from_run(&out, sc.soil.width_m));
+                let written = self.runtime.block_on(persist("writing a simulation", || {
+                    diagnosis_sims::finish(store, id, attempt, &json)
+                }));
+                match (written, diagnosis_sims::decode(&json)) {
+                    // the value as stored, the one a resumed diagnosis reads
+                    (Ok(true), Ok(obs)) => self.record(key, Ok(obs)),
+                    (Ok(true), Err(e)) => self.record(key, Err(e.to_string())),
+                    // taken over (its lease ran out) or cancelled: the table says what became of it
+                    (Ok(false), _) => {}
+                    (Err(e), _) => self.record(key, Err(format!("storing the result: {e}"))),
+                }
+                Ok(())
+            }
+            Err(RunError::Cancelled) if lost.load(Ordering::Relaxed) => Ok(()),
+            Err(RunError::Cancelled) => self
+                .runtime
+                .block_on(lease::release(store, table, id, attempt))
+                .map(|_| ()),
+            Err(e) => {
+                let m = e.to_string();
+                let r = self
+                    .runtime
+                    .block_on(lease::fail(store, table, id, attempt, &m));
+                self.record(key, Err(m));
+                r.map(|_| ())
+            }
+        };
+        if let Err(e) = write {
+            tracing::warn!(
+                diagnosis = self.diagnosis_id,
+                id,
+                "ending a simulation: {e}"
+            );
+        }
+    }
+
+    /// Brings the batch to an end (module docs, steps 1–4); returns early when cancelled.
+    fn complete(
+        &self,
+        scenarios: &[&Scenario],
+        cancelled: &(dyn Fn() -> bool + Sync),
+    ) -> Result<(), StoreError> {
+        let mut seen = HashSet::new();
+        let batch: Vec<(String, &Scenario)> = scenarios
+            .iter()
+            .map(|sc| (diagnosis_sims::key_of(sc), *sc))
+            .filter(|(k, _)| seen.insert(k.clone()))
+            .collect();
+        let new: Vec<(String, String)> = batch
+            .iter()
+            .filter(|(k, _)| !self.known(k))
+            .map(|(k, sc)| {
+                (
+                    k.clone(),
+                    serde_json::to_string(sc).expect("scenario serialises"),
+                )
+            })
+            .collect();
+        if new.is_empty() {
+            return Ok(());
+        }
+        self.runtime.block_on(diagnosis_sims::insert_batch(
+            &self.store,
+            self.diagnosis_id,
+            &new,
+        ))?;
+        self.wake.notify_waiters();
+        // beds and claims from the end of the batch: helpers claim from its start (oldest item
+        // first), so the two meet in the middle instead of queueing on the same bed's settling
+        let (open, _) = self.refresh(&batch)?;
+        for &i in open.iter().rev() {
+            if cancelled() {
+                return Ok(());
+            }
+            let _ = self.bed(batch[i].1);
+        }
+        loop {
+            if cancelled() {
+                return Ok(());
+            }
+            let (open, now) = self.refresh(&batch)?;
+            if open.is_empty() {
+                return Ok(());
+            }
+            if now.is_empty() {
+                std::thread::sleep(POLL);
+            } else {
+                self.run_claimable(&batch, &now, cancelled);
+            }
+        }
+    }
+}
+
+impl Simulator for QueueSimulator {
+    fn prepare(&self, scenarios: &[&Scenario], cancelled: &(dyn Fn() -> bool + Sync)) {
+        if let Err(e) = self.complete(scenarios, cancelled) {
+            // left for `simulate` to report, item by item
+            tracing::warn!(diagnosis = self.diagnosis_id, "running a batch: {e}");
+            for sc in scenarios {
+                let key = diagnosis_sims::key_of(sc);
+                if !self.known(&key) {
+                    self.record(&key, Err(format!("the queue: {e}")));
+                }
+            }
+        }
+    }
+
+    fn simulate(
+        &self,
+        scenario: &Scenario,
+        cancelled: &(dyn Fn() -> bool + Sync),
+    ) -> Result<SimObservables, DiagnosisError> {
+        let key = diagnosis_sims::key_of(scenario);
+        match self.results.lock().expect("results").get(&key) {
+            Some(Ok(obs)) => Ok(obs.clone()),
+            Some(Err(m)) => Err(DiagnosisError::Simulation(m.clone())),
+            None if cancelled() => Err(DiagnosisError::Cancelled),
+            None => Err(DiagnosisError::Simulation(
+                "simulation not run: its batch was not prepared".into(),
+            )),
+        }
+    }
+}
+
+/// The items of `diagnosis_sims`, run by any worker with nothing of its own (module docs).
+pub(crate) struct DiagnosisSimWork;
+
+impl Work for DiagnosisSimWork {
+    const NAME: &'static str = "diagnosis simulation";
+    const TABLE: &'static WorkTable = &diagnosis_sims::TABLE;
+    // the pass sends at most fifty values (every 2 %)
+    const PROGRESS_EVERY: Duration = Duration::ZERO;
+    type Claimed = Scenario;
+    type Input = (Scenario, World);
+    /// The observables' JSON.
+    type Output = String;
+
+    async fn claim(q: &Queue) -> Result<Option<(i64, i64, Scenario)>, StoreError> {
+        Ok(diagnosis_sims::claim_next(&q.store, &q.lease)
+            .await?
+            .map(|c| (c.id, c.attempt, c.scenario)))
+    }
+
+    async fn prepare(
+        q: &Queue,
+        scenario: Scenario,
+    ) -> Result<Prepared<(Scenario, World)>, StoreError> {
+        let settling = |f: f64| tracing::debug!("settling the bed: {:.0} %", 100.0 * f);
+        match super::beds::obtain(&q.store, &q.cache_dir, &scenario.bed_spec(), &settling).await {
+            Ok((world, _)) => Ok(Prepared::Ready((scenario, world))),
+            Err(e) => match e.downcast::<StoreError>() {
+                Ok(store) if store.is_unavailable() => Err(store),
+                Ok(store) => Ok(Prepared::Refused(format!("preparing the bed: {store}"))),
+                Err(e) => Ok(Prepared::Refused(format!("preparing the bed: {e:#}"))),
+            },
+        }
+    }
+
+    fn run(
+        (scenario, settled): (Scenario, World),
+        progress: &(dyn Fn(f64) + Sync),
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> Ran<String> {
+        crate::dem::on_pool(|| {
+            let mut last = 0.0;
+            let out = crate::wheel::run::run(&scenario, &settled, &mut |f| {
+                if f - last >= 0.02 || f >= 1.0 {
+                    last = f;
+                    progress(f);
+                }
+                !stop()
+            });
+            match out {
+                Ok(out) => Ran::Done(diagnosis_sims::encode(&SimObservables::from_run(
+                    &out,
+                    scenario.soil.width_m,
+                ))),
+                Err(RunError::Cancelled) => Ran::Stopped,
+                Err(e) => Ran::Failed(e.to_string()),
+            }
+        })
+    }
+
+    async fn finish(
+        store: &Store,
+        id: i64,
+        attempt: i64,
+        json: &String,
+    ) -> Result<bool, StoreError> {
+        diagnosis_sims::finish(store, id, attempt, json).await
+    }
+
+    fn outcome(id: i64) -> Outcome {
+        Outcome::Simulated(id)
+    }
+}
+
+/// Claims the oldest claimable simulation of a running diagnosis and runs it to its end.
+pub async fn run_next_simulation(q: &Queue) -> Result<Outcome, StoreError> {
+    run_one::<DiagnosisSimWork>(q).await
+}
