@@ -9,18 +9,22 @@
 //! 1. the batch's items are inserted (insert-or-ignore, one transaction) and the workers woken;
 //!    items already done (a resumed diagnosis) are read back, not run again;
 //! 2. the beds of the batch are fetched, as [`crate::diagnosis::DemSimulator`] does, off the pool;
-//! 3. the coordinator's rayon threads walk the batch from its end (helpers take the oldest item
-//!    first), each claiming the next claimable item ([`diagnosis_sims::claim_key`]) and running
-//!    it (the wheel pass, nothing that waits);
+//! 3. the coordinator walks the batch from its end (helpers take the oldest item first),
+//!    claiming one claimable item per rayon thread ([`diagnosis_sims::claim_key`]), runs those
+//!    passes side by side on the pool (the passes alone: nothing there waits), stores their ends,
+//!    and again;
 //! 4. what other workers hold is waited for by polling their rows every [`POLL`], claiming any
 //!    that comes back to the queue or whose lease runs out (its holder died).
 //!
 //! [`Simulator::simulate`] then only reads the batch's results. Why not wait inside `simulate`,
 //! on the rayon threads: a pool thread blocked on another worker's item cannot run anything else,
 //! and the item may be waiting for that very pool (a worker of the same process) or, through work
-//! stealing, sit below the waiting frame on the same thread's stack; either hangs. Here only the
-//! coordinator's blocking thread waits, and the pool only runs simulations. The price: the
-//! diagnosis's progress moves batch by batch.
+//! stealing, sit below the waiting frame on the same thread's stack; either hangs. For the same
+//! reason no pool thread calls the runtime (claims, renewals, writes): a runtime thread that
+//! waits for the pool (loading a bed rebuilds its neighbour lists there) would wait for ever on a
+//! pool waiting for that runtime. Here only the coordinator's blocking thread waits or calls the
+//! store, and the pool only runs passes. The price: the diagnosis's progress moves batch by
+//! batch.
 //!
 //! **Helpers** are every worker with nothing of its own: [`DiagnosisSimWork`] is an item as a kind
 //! of [`Work`], claimed with [`diagnosis_sims::claim_next`] under a lease, its bed obtained as a
@@ -190,23 +194,26 @@ impl QueueSimulator {
         Ok((open, now))
     }
 
-    /// Claims and runs the items `todo` of `batch` on this process's rayon threads, each thread
-    /// taking the next one, last first.
+    /// Claims up to one item of `todo` (last first) per rayon thread, runs the claimed passes side
+    /// by side on the pool and stores their ends; again until `todo` is walked. Claims and writes
+    /// happen here, on the coordinator's thread: a pool thread blocked on the runtime could hang
+    /// the process (a runtime thread waiting for the pool, the pool waiting for the runtime).
     fn run_claimable(
         &self,
         batch: &[(String, &Scenario)],
         todo: &[usize],
         cancelled: &(dyn Fn() -> bool + Sync),
     ) {
-        let next = AtomicUsize::new(0);
-        let threads = rayon::current_num_threads().min(todo.len()).max(1);
-        crate::dem::on_pool(|| {
-            (0..threads).into_par_iter().for_each(|_| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                if i >= todo.len() || cancelled() {
-                    return;
+        let table: &'static WorkTable = &diagnosis_sims::TABLE;
+        let threads = rayon::current_num_threads().max(1);
+        let mut rest = todo.iter().rev().copied();
+        loop {
+            let mut claimed = Vec::new();
+            for i in rest.by_ref() {
+                if cancelled() {
+                    break;
                 }
-                let (key, sc) = &batch[todo[todo.len() - 1 - i]];
+                let (key, sc) = &batch[i];
                 if self.known(key) {
                     continue;
                 }
@@ -216,58 +223,81 @@ impl QueueSimulator {
                     self.diagnosis_id,
                     key,
                 )) {
-                    Ok(Some((id, attempt))) => self.run_item(id, attempt, key, sc, cancelled),
+                    Ok(Some((id, attempt))) => match self.prepared_bed(sc) {
+                        Some(Ok(bed)) => {
+                            let lost = Arc::new(AtomicBool::new(false));
+                            let keeper = self.runtime.spawn(keep_lease(
+                                self.store.clone(),
+                                self.lease.clone(),
+                                table,
+                                id,
+                                attempt,
+                                lost.clone(),
+                            ));
+                            claimed.push((id, attempt, key.as_str(), *sc, bed, lost, keeper));
+                        }
+                        other => {
+                            // not the item's fault (the store, or a bed that failed to settle
+                            // here): handed back, and this diagnosis fails with the reason
+                            let m = match other {
+                                Some(Err(m)) => m,
+                                _ => "its bed was not prepared".into(),
+                            };
+                            let _ = self.runtime.block_on(lease::release(
+                                &self.store,
+                                table,
+                                id,
+                                attempt,
+                            ));
+                            self.record(key, Err(format!("preparing the bed: {m}")));
+                        }
+                    },
                     Ok(None) => {}
                     Err(e) => tracing::warn!(diagnosis = self.diagnosis_id, "claiming: {e}"),
                 }
-            })
-        });
+                if claimed.len() >= threads {
+                    break;
+                }
+            }
+            if claimed.is_empty() {
+                return;
+            }
+            // the passes alone on the pool: nothing there waits for the runtime
+            let outs: Vec<_> = crate::dem::on_pool(|| {
+                claimed
+                    .par_iter()
+                    .map(|(_, _, _, sc, bed, lost, _)| {
+                        crate::wheel::run::run(sc, bed, &mut |_| {
+                            !cancelled() && !lost.load(Ordering::Relaxed)
+                        })
+                        .map(|out| {
+                            diagnosis_sims::encode(&SimObservables::from_run(&out, sc.soil.width_m))
+                        })
+                    })
+                    .collect()
+            });
+            for ((id, attempt, key, _, _, lost, keeper), out) in claimed.into_iter().zip(outs) {
+                keeper.abort();
+                self.ran_here.fetch_add(1, Ordering::Relaxed);
+                self.end_item(id, attempt, key, out, lost.load(Ordering::Relaxed));
+            }
+        }
     }
 
-    /// Runs the claimed item `id` (attempt `attempt`) here, under its lease, and stores its end.
-    fn run_item(
+    /// Stores the end of the pass of item `id` (attempt `attempt`) run here: its result, its
+    /// failure, or (cancelled) the item handed back; `lost`: its lease was lost meanwhile.
+    fn end_item(
         &self,
         id: i64,
         attempt: i64,
         key: &str,
-        sc: &Scenario,
-        cancelled: &(dyn Fn() -> bool + Sync),
+        out: Result<String, RunError>,
+        lost: bool,
     ) {
         let table: &'static WorkTable = &diagnosis_sims::TABLE;
         let store = &self.store;
-        let bed = match self.prepared_bed(sc) {
-            Some(Ok(bed)) => bed,
-            other => {
-                // not the item's fault (the store, or a bed that failed to settle here): handed
-                // back, and this diagnosis fails with the reason
-                let m = match other {
-                    Some(Err(m)) => m,
-                    _ => "its bed was not prepared".into(),
-                };
-                let _ = self
-                    .runtime
-                    .block_on(lease::release(store, table, id, attempt));
-                self.record(key, Err(format!("preparing the bed: {m}")));
-                return;
-            }
-        };
-        let lost = Arc::new(AtomicBool::new(false));
-        let keeper = self.runtime.spawn(keep_lease(
-            store.clone(),
-            self.lease.clone(),
-            table,
-            id,
-            attempt,
-            lost.clone(),
-        ));
-        let out = crate::wheel::run::run(sc, &bed, &mut |_| {
-            !cancelled() && !lost.load(Ordering::Relaxed)
-        });
-        keeper.abort();
-        self.ran_here.fetch_add(1, Ordering::Relaxed);
         let write = match out {
-            Ok(out) => {
-                let json = diagnosis_sims::encode(&SimObservables::from_run(&out, sc.soil.width_m));
+            Ok(json) => {
                 let written = self.runtime.block_on(persist("writing a simulation", || {
                     diagnosis_sims::finish(store, id, attempt, &json)
                 }));
@@ -281,7 +311,7 @@ impl QueueSimulator {
                 }
                 Ok(())
             }
-            Err(RunError::Cancelled) if lost.load(Ordering::Relaxed) => Ok(()),
+            Err(RunError::Cancelled) if lost => Ok(()),
             Err(RunError::Cancelled) => self
                 .runtime
                 .block_on(lease::release(store, table, id, attempt))
