@@ -47,7 +47,7 @@ pub fn request() -> Value {
         .iter()
         .map(|p| {
             json!({
-                "vertical_load_n": 40.0, "pull_n": p,
+                "id": format!("pull-{p}"), "vertical_load_n": 40.0, "pull_n": p,
                 "slip": {"value": 0.03 * p}, "sinkage_m": {"value": 0.02}
             })
         })
