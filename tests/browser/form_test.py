@@ -301,7 +301,9 @@ def diagnosis_story(form, base, measured):
     for b in boxes[1:]:
         b.click()
     form.type("evaluations", "2")
-    assert form.el("planned").text.startswith("18 simulations at most at 2 seeds"), form.el("planned").text
+    # the next tests on two proposed points: 2 models × 2 points × 2 seeds = 8 more than 18
+    form.type("more-settings", '{"next_test_points": 2}')
+    assert form.el("planned").text.startswith("26 simulations at most at 2 seeds"), form.el("planned").text
     form.el("submit").click()
     form.wait(lambda: form.el("status").text.startswith(("#1 queued", "#1 running")) or None, 30)
     assert not form.el("submit").is_enabled(), "Diagnose is disabled while it runs"
@@ -321,7 +323,15 @@ def diagnosis_story(form, base, measured):
     rows = d.find_elements(By.CSS_SELECTOR, "#candidate-table tbody tr")
     assert len(rows) == 1 and rows[0].find_elements(By.TAG_NAME, "td")[0].text == "adhesion"
     assert f"{report['candidates'][0]['score_gain']:.1f}" in rows[0].text
-    assert report["simulations"] <= 36  # 2 seeds a point, up to 4 (max_seeds) where noisy
+    assert report["simulations"] <= 44  # 2 seeds a point, up to 4 (max_seeds) where noisy; 8 next tests
+    # the next test to run: the page shows the report's rows and its sentence
+    next_rows = report["next_tests"]["rows"]
+    shown = d.find_elements(By.CSS_SELECTOR, "#next-table tbody tr")
+    assert len(shown) == len(next_rows), (len(shown), report["next_tests"])
+    if next_rows:
+        assert form.el("next-summary").text == report["next_tests"]["summary"]
+    else:
+        assert form.el("next-summary").text.startswith("No next test")
     form.wait(lambda: d.execute_script(
         "const f = document.getElementById('report-frame');"
         "return f.contentDocument && f.contentDocument.body && f.contentDocument.body.innerText.length > 100;"), 30)
