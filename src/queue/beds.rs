@@ -112,3 +112,27 @@ pub async fn obtain(
     shared.release().await?;
     Ok((world, BedSource::Settled))
 }
+
+/// The settled bed of a claimed scenario, as a [`Prepared`](super::worker::Prepared) input of
+/// the kinds of work that run one pass (a job, a diagnosis's simulation). A store that cannot be
+/// reached is not the work's fault: the error is returned and the row left to its lease, so that
+/// another attempt runs it; any other failure refuses the row. Settling (once per bed) shows in
+/// the logs.
+pub(crate) async fn prepare_bed(
+    q: &super::worker::Queue,
+    scenario: crate::wheel::spec::Scenario,
+) -> std::result::Result<
+    super::worker::Prepared<(crate::wheel::spec::Scenario, World)>,
+    store::StoreError,
+> {
+    use super::worker::Prepared;
+    let settling = |f: f64| tracing::debug!("settling the bed: {:.0} %", 100.0 * f);
+    match obtain(&q.store, &q.cache_dir, &scenario.bed_spec(), &settling).await {
+        Ok((world, _)) => Ok(Prepared::Ready((scenario, world))),
+        Err(e) => match e.downcast::<store::StoreError>() {
+            Ok(err) if err.is_unavailable() => Err(err),
+            Ok(err) => Ok(Prepared::Refused(format!("preparing the bed: {err}"))),
+            Err(e) => Ok(Prepared::Refused(format!("preparing the bed: {e:#}"))),
+        },
+    }
+}

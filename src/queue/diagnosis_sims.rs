@@ -445,15 +445,7 @@ impl Work for DiagnosisSimWork {
         q: &Queue,
         scenario: Scenario,
     ) -> Result<Prepared<(Scenario, World)>, StoreError> {
-        let settling = |f: f64| tracing::debug!("settling the bed: {:.0} %", 100.0 * f);
-        match super::beds::obtain(&q.store, &q.cache_dir, &scenario.bed_spec(), &settling).await {
-            Ok((world, _)) => Ok(Prepared::Ready((scenario, world))),
-            Err(e) => match e.downcast::<StoreError>() {
-                Ok(store) if store.is_unavailable() => Err(store),
-                Ok(store) => Ok(Prepared::Refused(format!("preparing the bed: {store}"))),
-                Err(e) => Ok(Prepared::Refused(format!("preparing the bed: {e:#}"))),
-            },
-        }
+        super::beds::prepare_bed(q, scenario).await
     }
 
     fn run(

@@ -72,17 +72,8 @@ impl Work for JobWork {
                 "refused by this worker's ceilings: {e}"
             )));
         }
-        // a job's progress is its run's; settling a bed (once per bed) shows in the logs
-        let settling = |f: f64| tracing::debug!("settling the bed: {:.0} %", 100.0 * f);
-        match super::beds::obtain(&q.store, &q.cache_dir, &scenario.bed_spec(), &settling).await {
-            Ok((world, _)) => Ok(Prepared::Ready((scenario, world))),
-            Err(e) => match e.downcast::<StoreError>() {
-                // not the job's fault: leave it to its lease, another attempt will run it
-                Ok(store) if store.is_unavailable() => Err(store),
-                Ok(store) => Ok(Prepared::Refused(format!("preparing the bed: {store}"))),
-                Err(e) => Ok(Prepared::Refused(format!("preparing the bed: {e:#}"))),
-            },
-        }
+        // a job's progress is its run's
+        super::beds::prepare_bed(q, scenario).await
     }
 
     fn run(
