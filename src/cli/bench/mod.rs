@@ -59,6 +59,10 @@ pub struct Args {
     /// Diagnosis: parameter sets per candidate.
     #[arg(long, default_value_t = 10)]
     evaluations: usize,
+    /// Diagnosis: rows of the next tests in each case's report (0: none, and none of their
+    /// simulations; the hit rule does not read them, so the benchmark's default skips them).
+    #[arg(long, default_value_t = 0)]
+    next_tests: usize,
     /// Diagnosis: tests (beds) averaged per measured point.
     #[arg(long, default_value_t = 3)]
     tests_per_point: u32,
@@ -99,6 +103,7 @@ pub fn run(args: Args) -> Result<()> {
         let sim = super::diagnose_cmd::dem_simulator(&args.cache);
         let settings = crate::diagnosis::Settings {
             evaluations: args.evaluations,
+            next_tests: args.next_tests,
             ..Default::default()
         };
         let lines = diagnosis::run_blind(
