@@ -233,15 +233,24 @@ pub struct Resolution {
     /// candidate does not nest the baseline).
     #[serde(deserialize_with = "nan_null")]
     pub from: f64,
-    /// |δθ| at which the Δχ² the effect itself adds, F·δθ², reaches the gate's critical value
+    /// |δθ| at which the Δχ² the effect itself adds, F·efficiency·δθ², reaches the gate's critical value
     /// (null: the data do not respond to the parameter at all).
     pub min_detectable: Option<f64>,
-    /// |δθ| detected with 80 % power: F·δθ² = (z₁₋α′/₂ + z₀.₈)².
+    /// |δθ| detected with 80 % power: F·efficiency·δθ² = (sqrt(c) + z₀.₈)².
     pub min_detectable_80: Option<f64>,
     /// sqrt(F), F = Σ_cal (∂μ/∂θ / σ)²: the calibration points' sensitivity in units of noise
     /// per unit of the parameter.
     #[serde(deserialize_with = "nan_null")]
     pub sensitivity: f64,
+    /// The share of F that the gate's linearised test sees through the noise of its slopes, in
+    /// [0, 1]; `min_detectable` counts with F·efficiency (1 in reports made before it existed).
+    #[serde(default = "one", deserialize_with = "nan_null")]
+    pub efficiency: f64,
+}
+
+/// The efficiency of a report written before it existed.
+fn one() -> f64 {
+    1.0
 }
 
 /// A 95 % interval of a fitted parameter.

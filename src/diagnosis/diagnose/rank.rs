@@ -30,7 +30,7 @@ use super::plan::Plan;
 use super::runner::PointSims;
 use super::sensitivity::{
     laplace_intervals, linearised_delta_chi2, local_sensitivity, resolution, sensitivity_at,
-    sensitivity_at_nesting, Run,
+    sensitivity_at_nesting, slope_efficiency, Run,
 };
 
 /// A scored candidate, with the simulations of its best parameters at every point.
@@ -174,8 +174,10 @@ fn resolution_of(
                 .or_else(|| sensitivity_at_nesting(z0, runs, n[0], def))
                 .as_ref(),
             crit,
+            slope_efficiency(runs, n[0], def),
         ),
-        None => resolution(def, best[0], s_best.as_ref(), crit),
+        // no nesting value, no linearised test: the fit's own sensitivity, all of it
+        None => resolution(def, best[0], s_best.as_ref(), crit, 1.0),
     }
 }
 

@@ -23,7 +23,10 @@
 //!   baseline and the nearest run when there are too few runs); the effect of a change δθ adds
 //!   F·δθ² to the expected Δχ² (its non-centrality), which reaches the gate's critical value c at
 //!   δθ = sqrt(c/F), and gives 80 % power at δθ = (sqrt(c) + z₀.₈)/sqrt(F) (the normal
-//!   approximation of the χ²(1) tail, exact to within the far tail).
+//!   approximation of the χ²(1) tail, exact to within the far tail). F there is the information
+//!   the gate's test can use: the linearised Δχ² projects z₀ on slopes that carry the runs'
+//!   noise, which dilutes it to F·η, η = F/E|b|² ([`slope_efficiency`]); without η the resolution
+//!   promised changes that the test, on noisy DEM runs, would mostly miss.
 //! * **Interval** ([`laplace_intervals`]): S at θ̂ by the same local regression around θ̂ (one
 //!   parameter; with more, central differences over the runs nearest θ̂ along each), covariance
 //!   (SᵀS)⁻¹ (the Laplace approximation: the χ² surface's Gauss–Newton Hessian 2SᵀS inverted,
@@ -108,16 +111,24 @@ pub fn linearised_delta_chi2(
 }
 
 /// The resolution of a one-parameter effect, counted from `from` (θ₀, or θ̂ without a nesting
-/// value) with the sensitivity `s` there, at the gate's critical value `crit`.
-pub fn resolution(def: &ParamDef, from: f64, s: Option<&DVector<f64>>, crit: f64) -> Resolution {
-    let f = s.map_or(0.0, |s| s.norm_squared());
+/// value) with the sensitivity `s` there, at the gate's critical value `crit`, for a test that
+/// sees the share `efficiency` of the information ([`slope_efficiency`]; 1: all of it).
+pub fn resolution(
+    def: &ParamDef,
+    from: f64,
+    s: Option<&DVector<f64>>,
+    crit: f64,
+    efficiency: f64,
+) -> Resolution {
+    let f = s.map_or(0.0, |s| s.norm_squared()) * efficiency;
     let ok = f > 0.0 && f.is_finite();
     Resolution {
         parameter: def.name.into(),
         from,
         min_detectable: ok.then(|| (crit / f).sqrt()),
         min_detectable_80: ok.then(|| (crit.sqrt() + Z_80) / f.sqrt()),
-        sensitivity: f.sqrt(),
+        sensitivity: s.map_or(0.0, |s| s.norm()),
+        efficiency,
     }
 }
 
@@ -139,29 +150,63 @@ pub fn local_sensitivity(runs: &[Run], at: f64, def: &ParamDef) -> Option<DVecto
     let mut near: Vec<&Run> = runs.iter().collect();
     near.sort_by(|a, b| (a.x[0] - at).abs().total_cmp(&(b.x[0] - at).abs()));
     near.truncate(LOCAL_RUNS);
-    let k = near.len();
-    let xbar = near.iter().map(|r| r.x[0]).sum::<f64>() / k as f64;
-    let sxx: f64 = near.iter().map(|r| (r.x[0] - xbar).powi(2)).sum();
-    if k < 3 || sxx <= 1e-24 * (def.upper - def.lower).max(1.0).powi(2) {
+    let (b, noise) = slopes_and_noise(&near, def)?;
+    let bb = b.norm_squared();
+    let f = (bb - noise).max(0.0);
+    Some(if bb > 0.0 { -b * (f / bb).sqrt() } else { b })
+}
+
+/// The least-squares slopes b of every residual over `runs` (one parameter) and the noise they
+/// carry, Σ σ̂_i²/Sxx ([`local_sensitivity`]); None with fewer than three runs or one distinct
+/// value.
+fn slopes_and_noise(runs: &[&Run], def: &ParamDef) -> Option<(DVector<f64>, f64)> {
+    let k = runs.len();
+    if k < 3 {
         return None;
     }
-    let n = near[0].r.len();
-    let rbar = near.iter().fold(DVector::zeros(n), |a, r| a + &r.r) / k as f64;
-    let b = near.iter().fold(DVector::zeros(n), |a, r| {
+    let xbar = runs.iter().map(|r| r.x[0]).sum::<f64>() / k as f64;
+    let sxx: f64 = runs.iter().map(|r| (r.x[0] - xbar).powi(2)).sum();
+    if sxx <= 1e-24 * (def.upper - def.lower).max(1.0).powi(2) {
+        return None;
+    }
+    let n = runs[0].r.len();
+    let rbar = runs.iter().fold(DVector::zeros(n), |a, r| a + &r.r) / k as f64;
+    let b = runs.iter().fold(DVector::zeros(n), |a, r| {
         a + (&r.r - &rbar) * (r.x[0] - xbar)
     }) / sxx;
     let noise: f64 = (0..n)
         .map(|i| {
-            let ss: f64 = near
+            let ss: f64 = runs
                 .iter()
                 .map(|r| (r.r[i] - rbar[i] - b[i] * (r.x[0] - xbar)).powi(2))
                 .sum();
             ss / (k - 2) as f64 / sxx
         })
         .sum();
-    let bb = b.norm_squared();
-    let f = (bb - noise).max(0.0);
-    Some(if bb > 0.0 { -b * (f / bb).sqrt() } else { b })
+    Some((b, noise))
+}
+
+/// The share of the information F that the linearised Δχ² can use (one parameter). The test
+/// projects z₀ on the slopes b over the runs away from θ₀, noise and all: with z₀ = s·δθ + ε the
+/// projection's non-centrality is (b·s)²δθ²/|b|² ≈ (F²/|b|²)·δθ², since E|b|² = F + noise. So a
+/// change of the parameter is seen with the information F·η, η = F/|b|², not F; the resolution
+/// counts with F·η. Estimated over the test's own runs as F̂/|b|², F̂ = max(|b|² − noise, 0); 1
+/// when there are too few of them to tell, or no slope at all.
+///
+/// (The noise estimate also holds what a straight line misses of the response over those runs;
+/// the test's slope is the straight line, so that too is lost to it.)
+pub fn slope_efficiency(runs: &[Run], nesting: f64, def: &ParamDef) -> f64 {
+    let away: Vec<&Run> = runs
+        .iter()
+        .filter(|r| !same1(r.x[0], nesting, def))
+        .collect();
+    match slopes_and_noise(&away, def) {
+        Some((b, noise)) if b.norm_squared() > 0.0 => {
+            let bb = b.norm_squared();
+            (bb - noise).max(0.0) / bb
+        }
+        _ => 1.0,
+    }
 }
 
 /// S at the nesting value θ₀ (one parameter): the finite difference between the baseline's
@@ -286,7 +331,7 @@ mod tests {
         let s0 = sensitivity_at_nesting(&z0, &rs, 0.0, &DEF).unwrap();
         assert!((&s0 - &s).norm() < 1e-12);
         // F = 25: δθ = sqrt(3.84/25)
-        let r = resolution(&DEF, 0.0, Some(&s0), 3.84);
+        let r = resolution(&DEF, 0.0, Some(&s0), 3.84, 1.0);
         assert!((r.min_detectable.unwrap() - (3.84f64 / 25.0).sqrt()).abs() < 1e-12);
         assert!((r.sensitivity - 5.0).abs() < 1e-12);
         let best = Run {
@@ -302,9 +347,82 @@ mod tests {
             iv[0]
         );
         // no response: no resolution, the whole range
-        let flat = resolution(&DEF, 0.0, Some(&DVector::zeros(2)), 3.84);
+        let flat = resolution(&DEF, 0.0, Some(&DVector::zeros(2)), 3.84, 1.0);
         assert_eq!(flat.min_detectable, None);
         let whole = laplace_intervals(&best.x, Some(&DMatrix::zeros(2, 1)), &[DEF]);
         assert_eq!((whole[0].lower, whole[0].upper), (0.0, 1.0));
+    }
+
+    /// The resolution's promise, checked by simulation: a linear response with unit measurement
+    /// noise (F = 30), eight runs whose residuals each carry their own noise (τ = 0.35, as DEM
+    /// runs a parameter step apart do), and the true change set to the `min_detectable_80` of F
+    /// and the estimated slope efficiency. The linearised test must then detect it in 80 % of
+    /// data sets (400 of them, ±0.07: 3.5 binomial sd), which it does only with the efficiency
+    /// counted; F alone promised a change the test catches in about half of them. With no
+    /// change, it passes in about α.
+    #[test]
+    fn the_reported_80_percent_change_is_detected_in_80_percent_of_noisy_data_sets() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let mut normal = move || -> f64 { StandardNormal.sample(&mut rng) };
+        let n = 40;
+        let f_true = 30.0;
+        let s = DVector::from_fn(n, |_, _| normal());
+        let s = &s * (f_true / s.norm_squared()).sqrt();
+        let thetas: Vec<f64> = (0..8).map(|j| 0.05 + 0.45 * j as f64 / 7.0).collect();
+        let tau = 0.35;
+        let crit = 3.841_458_820_694_124; // χ²(1) at 0.95
+        let nesting = DVector::from_element(1, 0.0);
+        let data = |normal: &mut dyn FnMut() -> f64, delta: f64| {
+            let z0 = &s * delta + DVector::from_fn(n, |_, _| normal());
+            let rs: Vec<Run> = thetas
+                .iter()
+                .map(|&t| Run {
+                    x: DVector::from_element(1, t),
+                    r: &z0 - &s * t + DVector::from_fn(n, |_, _| tau * normal()),
+                })
+                .collect();
+            (z0, rs)
+        };
+        // the efficiency as data sets estimate it (averaged over 50), against the law
+        // E|b|² = F + N τ²/Sxx, and the 80 % change the resolution reports with it
+        let eff = (0..50)
+            .map(|_| slope_efficiency(&data(&mut normal, 0.0).1, 0.0, &DEF))
+            .sum::<f64>()
+            / 50.0;
+        let xbar = thetas.iter().sum::<f64>() / 8.0;
+        let sxx: f64 = thetas.iter().map(|t| (t - xbar).powi(2)).sum();
+        let eff_law = f_true / (f_true + n as f64 * tau * tau / sxx);
+        assert!(
+            (eff - eff_law).abs() < 0.1,
+            "efficiency {eff} against {eff_law}"
+        );
+        let d80 = resolution(&DEF, 0.0, Some(&s), crit, eff)
+            .min_detectable_80
+            .unwrap();
+        let power = |normal: &mut dyn FnMut() -> f64, delta: f64| {
+            (0..400)
+                .filter(|_| {
+                    let (z0, rs) = data(normal, delta);
+                    linearised_delta_chi2(&z0, &rs, &nesting, &[DEF]).unwrap() > crit
+                })
+                .count() as f64
+                / 400.0
+        };
+        let p80 = power(&mut normal, d80);
+        assert!(
+            (p80 - 0.8).abs() <= 0.07,
+            "power {p80} at the reported {d80}"
+        );
+        let naive = (crit.sqrt() + Z_80) / f_true.sqrt();
+        let p_naive = power(&mut normal, naive);
+        assert!(p_naive < 0.65, "power {p_naive} at F's own {naive}");
+        let p0 = power(&mut normal, 0.0);
+        eprintln!(
+            "efficiency {eff:.3} (law {eff_law:.3}); detected in {p80:.3} at the reported \
+             {d80:.3}, {p_naive:.3} at F's own {naive:.3}, {p0:.3} with no change"
+        );
+        assert!(p0 <= 0.05 + 0.035, "false positives {p0}");
     }
 }
