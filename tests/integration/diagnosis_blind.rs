@@ -9,7 +9,7 @@
 //! * a malformed data set: the error names the field.
 //!
 //! The full set (every effect, all five candidates) is `lugdem bench --scenario diagnosis`; here two
-//! candidates and six parameter sets each keep CI short.
+//! candidates, four parameter sets each and no next tests keep CI short.
 
 use std::path::{Path, PathBuf};
 
@@ -36,14 +36,25 @@ fn synth_spec(truth: Value, noise_seed: u64) -> Value {
     })
 }
 
-/// Synthesises and diagnoses; returns (report.json, truth.json, the report directory).
+/// Synthesises and diagnoses, without the next tests; returns (report.json, truth.json, the
+/// report directory).
 fn blind(truth: Value, noise_seed: u64) -> (Value, Value, tempfile::TempDir) {
-    run_blind(&synth_spec(truth, noise_seed))
+    run_blind(&synth_spec(truth, noise_seed), NextTests::None)
 }
 
-/// `lugdem synth` on `synth_spec`, then `lugdem diagnose` with the CI's two candidates and six
+/// Whether a blind test plans the next tests (their simulations run after the verdict and do not
+/// change it; only the test that checks them pays for them).
+#[derive(Clone, Copy, PartialEq)]
+pub(crate) enum NextTests {
+    /// None (`--next-tests 0`).
+    None,
+    /// On four proposed points.
+    FourPoints,
+}
+
+/// `lugdem synth` on `synth_spec`, then `lugdem diagnose` with the CI's two candidates and four
 /// evaluations; returns (report.json, truth.json, the report directory).
-pub(crate) fn run_blind(synth_spec: &Value) -> (Value, Value, tempfile::TempDir) {
+pub(crate) fn run_blind(synth_spec: &Value, next: NextTests) -> (Value, Value, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
     let spec = dir.path().join("synth.json");
     std::fs::write(&spec, synth_spec.to_string()).unwrap();
@@ -70,22 +81,23 @@ pub(crate) fn run_blind(synth_spec: &Value) -> (Value, Value, tempfile::TempDir)
     let data = std::fs::read_to_string(&measured).unwrap();
     assert!(!data.contains("truth") && !data.contains("tension_ratio"));
     let report_dir = dir.path().join("report");
-    let out = lugdem(
-        &[
-            "diagnose",
-            &s(&measured),
-            "--out",
-            &s(&report_dir),
-            "--candidates",
-            "adhesion,wheel_friction",
-            "--evaluations",
-            "6",
-            // the next tests on four proposed points only: CI time
-            "--next-test-points",
-            "4",
-        ],
-        &cache(),
-    );
+    let (report_s, measured_s) = (s(&report_dir), s(&measured));
+    let mut args = vec![
+        "diagnose",
+        &measured_s,
+        "--out",
+        &report_s,
+        "--candidates",
+        "adhesion,wheel_friction",
+        "--evaluations",
+        "4",
+    ];
+    // CI time: the next tests on four proposed points, or none
+    args.extend(match next {
+        NextTests::None => ["--next-tests", "0"],
+        NextTests::FourPoints => ["--next-test-points", "4"],
+    });
+    let out = lugdem(&args, &cache());
     assert!(
         out.status.success(),
         "{}",

@@ -9,11 +9,11 @@
 //! * a malformed slip-mode data set: `lugdem diagnose` exits non-zero naming the field.
 //!
 //! The cost is that of the pull-mode blind tests ([`super::diagnosis_blind`]): four points, two
-//! candidates, six parameter sets each, two seeds.
+//! candidates, four parameter sets each, two seeds; only the adhesion case plans next tests.
 
 use serde_json::{json, Value};
 
-use super::diagnosis_blind::{cache, run_blind};
+use super::diagnosis_blind::{cache, run_blind, NextTests};
 use crate::helpers::lugdem;
 
 /// Slips 0.1, 0.2, 0.3 and 0.5 at 40 N on the quick preset's lugged wheel, drawbar pull and
@@ -36,10 +36,13 @@ fn slip_spec(truth: Value, noise_seed: u64) -> Value {
 
 #[test]
 fn slip_controlled_blind_adhesion_is_named_from_drawbar_pull_and_sinkage() {
-    let (report, truth, dir) = run_blind(&slip_spec(
-        json!({"effect": "adhesion", "params": {"tension_ratio": 0.5}}),
-        7,
-    ));
+    let (report, truth, dir) = run_blind(
+        &slip_spec(
+            json!({"effect": "adhesion", "params": {"tension_ratio": 0.5}}),
+            7,
+        ),
+        NextTests::FourPoints,
+    );
     assert_eq!(truth["effect"], "adhesion");
     // the data hold drawbar pull and sinkage at prescribed slips, nothing else
     let observed: Vec<&str> = report["points"][0]["observations"]
@@ -82,7 +85,7 @@ fn slip_controlled_blind_adhesion_is_named_from_drawbar_pull_and_sinkage() {
 
 #[test]
 fn slip_controlled_control_without_an_effect_finds_none() {
-    let (report, truth, _dir) = run_blind(&slip_spec(Value::Null, 8));
+    let (report, truth, _dir) = run_blind(&slip_spec(Value::Null, 8), NextTests::None);
     assert_eq!(truth["effect"], Value::Null);
     let v = &report["verdict"];
     assert_eq!(v["effect"], Value::Null, "{}", v["reason"]);
