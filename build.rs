@@ -13,6 +13,10 @@ fn set(var: &str) -> bool {
 
 fn main() {
     println!("cargo::rerun-if-changed=build.rs");
+    // `sqlx::migrate!` embeds migrations/ at compile time; without this, a change to the
+    // migrations alone would leave a binary with the old set (a rerun build script rebuilds the
+    // crate)
+    println!("cargo::rerun-if-changed=migrations");
     for var in [
         "LUGDEM_TEST_POSTGRES_URL",
         "LUGDEM_TEST_POSTGRES_RESTART",
