@@ -16,7 +16,8 @@
 //!   filters match; `GET /api/comparison/plot.svg?…` its bars with 95 % whiskers
 //! * `POST /api/sweeps` {lug_ids, pulls_n, replicates?, …} → 202 {id, job_ids, condition_keys,
 //!   queued}; `GET /api/sweeps?limit=&after=`, `GET /api/sweeps/{id}` (jobs with replicate and bed,
-//!   counts by status, progress, condition keys, curves)
+//!   counts by status, progress, condition keys, curves), `DELETE /api/sweeps/{id}` (cancels its
+//!   queued and running jobs that no other sweep holds)
 //! * `POST /api/diagnoses` {measured, settings?} → 202; `GET /api/diagnoses?limit=&after=`,
 //!   `GET /api/diagnoses/{id}` (status, progress, report), `GET /api/diagnoses/{id}/report.html`,
 //!   `DELETE /api/diagnoses/{id}`
@@ -39,6 +40,7 @@ pub mod page;
 pub mod presets;
 pub mod serve;
 pub mod static_files;
+pub mod sweep_cancel;
 pub mod sweeps;
 
 use std::sync::Arc;
@@ -92,7 +94,10 @@ pub fn app(state: AppState) -> Router {
         .route("/api/comparison", get(comparison::comparison))
         .route("/api/comparison/plot.svg", get(comparison::plot))
         .route("/api/sweeps", get(sweeps::list).post(sweeps::create))
-        .route("/api/sweeps/{id}", get(sweeps::get_one))
+        .route(
+            "/api/sweeps/{id}",
+            get(sweeps::get_one).delete(sweep_cancel::cancel),
+        )
         .route(
             "/api/diagnoses",
             get(diagnoses::list)

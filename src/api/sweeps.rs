@@ -266,6 +266,11 @@ pub async fn get_one(
     p: Result<Path<i64>, PathRejection>,
 ) -> Result<Json<SweepView>, ApiError> {
     let Path(id) = p.map_err(|_| ApiError::not_found("sweep"))?;
+    Ok(Json(view(&s, id).await?))
+}
+
+/// The view of sweep `id` (404 when there is none).
+pub(crate) async fn view(s: &AppState, id: i64) -> Result<SweepView, ApiError> {
     let jobs = sweeps::jobs_with_results(&s.store, id)
         .await?
         .ok_or_else(|| ApiError::not_found("sweep"))?;
@@ -331,7 +336,7 @@ pub async fn get_one(
             })
         })
         .collect();
-    Ok(Json(SweepView {
+    Ok(SweepView {
         id,
         done: counts.done,
         total: counts.total(),
@@ -341,7 +346,7 @@ pub async fn get_one(
         condition_keys,
         jobs: list,
         curves,
-    }))
+    })
 }
 
 /// What the list reads of a stored request: the keys of [`NewSweep`], each optional, any other

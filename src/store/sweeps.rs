@@ -82,6 +82,57 @@ pub async fn jobs_of(store: &Store, id: i64) -> Result<Option<Vec<i64>>, StoreEr
     }))
 }
 
+/// Cancels the queued and running jobs of sweep `id` that only it holds, in one transaction.
+const CANCEL_OWN: super::Sql = super::sql!(
+    "UPDATE jobs SET status = 'cancelled', lease_expires_ms = NULL, finished_at = ",
+    now!(),
+    " WHERE status IN ('queued', 'running') \
+     AND id IN (SELECT job_id FROM sweep_jobs WHERE sweep_id = $1) \
+     AND NOT EXISTS (SELECT 1 FROM sweep_jobs o WHERE o.job_id = jobs.id AND o.sweep_id <> $1) \
+     RETURNING id"
+);
+
+/// What cancelling a sweep did.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Cancelled {
+    /// The jobs cancelled: queued or running, held by this sweep alone.
+    pub cancelled: Vec<i64>,
+    /// Queued or running jobs left to run because another sweep holds them too (a job of an
+    /// identical spec is one job, [`create`]).
+    pub shared: Vec<i64>,
+}
+
+/// Cancels sweep `id`: every queued or running job that no other sweep holds is cancelled (a
+/// running one's worker sees its lease gone and stops); jobs another sweep also holds run on.
+/// Finished jobs and their results stay. None if there is no such sweep.
+pub async fn cancel(store: &Store, id: i64) -> Result<Option<Cancelled>, StoreError> {
+    let sql = CANCEL_OWN.pick(store);
+    Ok(on_backend!(store, pool => {
+        let mut tx = pool.begin().await?;
+        let exists: Option<i64> = sqlx::query_scalar("SELECT id FROM sweeps WHERE id = $1")
+            .bind(id)
+            .fetch_optional(&mut *tx)
+            .await?;
+        match exists {
+            None => None,
+            Some(_) => {
+                let mut cancelled: Vec<i64> =
+                    sqlx::query_scalar(sql).bind(id).fetch_all(&mut *tx).await?;
+                cancelled.sort_unstable();
+                let shared: Vec<i64> = sqlx::query_scalar(
+                    "SELECT j.id FROM jobs j JOIN sweep_jobs s ON s.job_id = j.id \
+                     WHERE s.sweep_id = $1 AND j.status IN ('queued', 'running') ORDER BY j.id",
+                )
+                .bind(id)
+                .fetch_all(&mut *tx)
+                .await?;
+                tx.commit().await?;
+                Some(Cancelled { cancelled, shared })
+            }
+        }
+    }))
+}
+
 /// The typed jobs of sweep `id`, in order, each with its typed result when done; None if there is
 /// no such sweep.
 pub async fn jobs_with_results(

@@ -384,6 +384,70 @@ each_backend!(
 );
 
 each_backend!(
+    a_cancelled_sweep_stops_its_own_queued_jobs_and_leaves_a_job_another_sweep_shares,
+    |url| async move {
+        let t = spawn_app(url, 100).await;
+        // sweep A: lugs 1 and 2 at 2 N; sweep B: lug 1 at 2 N (A's job: one spec, one job) and 6 N
+        let (s, a, text) = t
+            .call(
+                "POST",
+                "/api/sweeps",
+                Some(r#"{"lug_ids": [1, 2], "pulls_n": [2], "duration_s": 0.35}"#),
+            )
+            .await;
+        assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+        let (s, b, text) = t
+            .call(
+                "POST",
+                "/api/sweeps",
+                Some(r#"{"lug_ids": [1], "pulls_n": [2, 6], "duration_s": 0.35}"#),
+            )
+            .await;
+        assert_eq!(s, StatusCode::ACCEPTED, "{text}");
+        let ids = |v: &Value| -> Vec<i64> {
+            v["job_ids"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|j| j.as_i64().unwrap())
+                .collect()
+        };
+        let (ja, jb) = (ids(&a), ids(&b));
+        assert_eq!(ja[0], jb[0], "the shared spec is one job");
+        let a_id = a["id"].as_i64().unwrap();
+        let (s, v, text) = t.call("DELETE", &format!("/api/sweeps/{a_id}"), None).await;
+        assert_eq!(s, StatusCode::OK, "{text}");
+        assert_eq!(v["cancelled_job_ids"], json!([ja[1]]), "{text}");
+        assert_eq!(v["shared_job_ids"], json!([ja[0]]), "{text}");
+        assert_eq!(v["sweep"]["counts"]["cancelled"], 1, "{text}");
+        assert_eq!(v["sweep"]["counts"]["queued"], 1, "{text}");
+        // the workers run B's two jobs, never A's own
+        let mut ran = 0;
+        while run_next_job(&t.queue).await.unwrap() != Outcome::EmptyQueue {
+            ran += 1;
+        }
+        assert_eq!(ran, 2);
+        let (_, v, _) = t.call("GET", &format!("/api/jobs/{}", ja[1]), None).await;
+        assert_eq!(v["status"], "cancelled");
+        let (_, v, _) = t
+            .call("GET", &format!("/api/sweeps/{}", b["id"]), None)
+            .await;
+        assert_eq!(v["done"], 2);
+        // nothing left to cancel: 409; no such sweep: 404
+        let (s, v, text) = t.call("DELETE", &format!("/api/sweeps/{a_id}"), None).await;
+        assert_eq!(s, StatusCode::CONFLICT, "{text}");
+        assert!(v["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("every job has ended"));
+        for uri in ["/api/sweeps/77", "/api/sweeps/abc"] {
+            let (s, _, _) = t.call("DELETE", uri, None).await;
+            assert_eq!(s, StatusCode::NOT_FOUND, "{uri}");
+        }
+    }
+);
+
+each_backend!(
     the_openapi_document_describes_every_endpoint_and_the_docs_page_is_served,
     |url| async move {
         let t = spawn_app(url, 100).await;
@@ -1648,7 +1712,7 @@ mod replicates {
                     operations += 1;
                 }
             }
-            assert_eq!(operations, 24, "every route of the API");
+            assert_eq!(operations, 25, "every route of the API");
             assert!(
                 doc["paths"]["/api/sweeps"]["get"].is_object(),
                 "the sweeps' list"
