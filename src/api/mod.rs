@@ -21,6 +21,11 @@
 //! * `POST /api/diagnoses` {measured, settings?} → 202; `GET /api/diagnoses?limit=&after=`,
 //!   `GET /api/diagnoses/{id}` (status, progress, report), `GET /api/diagnoses/{id}/report.html`,
 //!   `DELETE /api/diagnoses/{id}`
+//! * `POST /api/optimisations` {scenario?, objective?, pareto?, family?, search?, confirm_beds?}
+//!   → 202; `GET /api/optimisations?limit=&after=`, `GET /api/optimisations/{id}` (status,
+//!   progress, simulations, study.json), `GET /api/optimisations/{id}/files/{name}` (report.html,
+//!   candidates.csv, study.json, plots/*.svg), `POST /api/optimisations/{id}/lug` {name,
+//!   description?} (the best section stored as a lug), `DELETE /api/optimisations/{id}`
 //! * `/` the browser form (`static/`, compiled in)
 //!
 //! Bodies are limited to 64 KiB (a diagnosis's to 1 MiB); bad input is a 4xx with
@@ -36,6 +41,7 @@ pub mod error;
 pub mod jobs;
 pub mod lugs;
 pub mod openapi;
+pub mod optimisations;
 pub mod page;
 pub mod presets;
 pub mod serve;
@@ -110,6 +116,22 @@ pub fn app(state: AppState) -> Router {
         .route(
             "/api/diagnoses/{id}/report.html",
             get(diagnoses::report_html),
+        )
+        .route(
+            "/api/optimisations",
+            get(optimisations::list).post(optimisations::create),
+        )
+        .route(
+            "/api/optimisations/{id}",
+            get(optimisations::get_one).delete(optimisations::cancel),
+        )
+        .route(
+            "/api/optimisations/{id}/files/{*name}",
+            get(optimisations::file),
+        )
+        .route(
+            "/api/optimisations/{id}/lug",
+            axum::routing::post(optimisations::save_best),
         )
         .merge(openapi::routes())
         .merge(static_files::routes())

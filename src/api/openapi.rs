@@ -40,6 +40,12 @@ use super::AppState;
         super::diagnoses::get_one,
         super::diagnoses::report_html,
         super::diagnoses::cancel,
+        super::optimisations::create,
+        super::optimisations::list,
+        super::optimisations::get_one,
+        super::optimisations::file,
+        super::optimisations::save_best,
+        super::optimisations::cancel,
     ),
     components(schemas(
         crate::store::lugs::Lug,
@@ -60,7 +66,8 @@ use super::AppState;
         super::comparison::LugRow,
         crate::compare::ComparisonRow,
         super::diagnoses::NewDiagnosis,
-        crate::store::diagnoses::Diagnosis,
+        crate::store::studies::Study,
+        super::optimisations::SaveBest,
         super::error::ErrorBody,
         super::error::ErrorDetail,
     ))

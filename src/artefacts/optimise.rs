@@ -14,12 +14,14 @@ use std::fmt::Write as _;
 use anyhow::Result;
 use serde::Serialize;
 
+use crate::optimise::evaluate::Objective;
 use crate::optimise::family::{Section, PARAMETERS};
 use crate::optimise::search::{Origin, Status};
 use crate::optimise::study::{Difference, Estimate, StudyResult};
 use crate::render::lug_preview::lug_preview_svg;
 use crate::render::plot::notice_svg;
 use crate::render::scatter::{scatter_svg, PointGroup};
+use crate::wheel::spec::{Mode, Scenario};
 
 /// The columns of `candidates.csv`, in order.
 pub const CANDIDATE_COLUMNS: &str = "name,origin,refine_step,height_m,base_width_m,top_width_m,\
@@ -395,6 +397,40 @@ pub fn report_html(
         esc(&r.search.log.join("\n"))
     );
     h
+}
+
+/// The schema of study.json.
+pub const SCHEMA: &str = "lugdem.optimise/1";
+
+/// study.json: the schema, the scenario, the wall times (s) and the result; the CLI writes it,
+/// the service stores it as the study's report (its beds are settled as the simulations need
+/// them, so its `settle_wall_s` is null and `run_wall_s` counts both).
+pub fn study_json(
+    scenario: &Scenario,
+    result: &StudyResult,
+    settle_wall_s: Option<f64>,
+    run_wall_s: f64,
+) -> serde_json::Value {
+    serde_json::json!({
+        "schema": SCHEMA,
+        "scenario": scenario,
+        "settle_wall_s": settle_wall_s,
+        "run_wall_s": run_wall_s,
+        "result": result,
+    })
+}
+
+/// The report's title: the preset, the objective and the condition.
+pub fn title(scenario: &Scenario, objective: Objective) -> String {
+    format!(
+        "Lug section optimisation — {}, {} at {}",
+        scenario.preset,
+        objective.key(),
+        match scenario.wheel.mode {
+            Mode::Pull => format!("pull {} N", scenario.wheel.pull_n),
+            Mode::Slip => format!("slip {}", scenario.wheel.slip),
+        }
+    )
 }
 
 /// Every file of a study: `candidates.csv`, `study.json`, `report.html`, `plots/*.svg`.

@@ -24,17 +24,17 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{anyhow, Context, Result};
 use serde_json::Value;
 
 use crate::artefacts;
 use crate::bedfile;
 use crate::cli::progress;
 use crate::dem::World;
-use crate::optimise::dem::{check_objective, DemEvaluator};
+use crate::optimise::dem::DemEvaluator;
 use crate::optimise::evaluate::Objective;
-use crate::optimise::study::{self, StudyConfig};
-use crate::wheel::spec::{self, Scenario};
+use crate::optimise::spec;
+use crate::optimise::study;
 
 /// Arguments of `lugdem optimise`.
 #[derive(Debug, clap::Args)]
@@ -74,62 +74,6 @@ fn parse_objective(s: &str) -> Result<Objective, String> {
     })
 }
 
-/// A study read and checked: the scenario and the configuration.
-pub struct StudySpec {
-    /// The wheel, soil and condition.
-    pub scenario: Scenario,
-    /// The study.
-    pub config: StudyConfig,
-}
-
-/// Reads a study from JSON, naming the first bad field by its path.
-pub fn parse_study(mut value: Value) -> Result<StudySpec> {
-    let Some(map) = value.as_object_mut() else {
-        bail!("the study spec is not a JSON object");
-    };
-    let scenario_value = map
-        .remove("scenario")
-        .unwrap_or_else(|| serde_json::json!({"preset": "quick-linear"}));
-    let scenario = spec::from_value(scenario_value).map_err(|e| match &e {
-        spec::SpecError::Field { path, message } => anyhow!("`scenario.{path}`: {message}"),
-        other => match other.field() {
-            Some(path) => anyhow!("`scenario.{path}`: {other}"),
-            None => anyhow!("`scenario`: {other}"),
-        },
-    })?;
-    let seeded = map
-        .get("search")
-        .and_then(|s| s.get("first_bed_seed"))
-        .is_some();
-    let mut config: StudyConfig =
-        crate::strict_json::from_value(value).map_err(|e| anyhow!("{e}"))?;
-    if !seeded {
-        config.search.first_bed_seed = scenario.run.seed;
-    }
-    Ok(StudySpec { scenario, config })
-}
-
-/// Checks what a study needs before anything runs.
-pub fn check(s: &StudySpec) -> Result<()> {
-    s.config.search.check().map_err(|e| anyhow!("{e}"))?;
-    s.config
-        .family
-        .bounds
-        .check()
-        .map_err(|e| anyhow!("`family.{}`: {e}", e.parameter()))?;
-    check_objective(&s.scenario, s.config.objective).map_err(|e| anyhow!(e))?;
-    if crate::optimise::search::design(&s.config.family, &s.config.search).len()
-        < s.config.search.initial
-    {
-        bail!(
-            "`family`: fewer than {} sections of the bounds meet the constraints (widen \
-             `family.bounds` or `family.constraints.area_m2`)",
-            s.config.search.initial
-        );
-    }
-    Ok(())
-}
-
 pub fn run(args: Args) -> Result<()> {
     let text = if args.spec.trim_start().starts_with('{') {
         args.spec.clone()
@@ -137,7 +81,7 @@ pub fn run(args: Args) -> Result<()> {
         std::fs::read_to_string(&args.spec).with_context(|| format!("reading {}", args.spec))?
     };
     let value: Value = serde_json::from_str(&text).context("the study spec is not JSON")?;
-    let mut s = parse_study(value)?;
+    let mut s = spec::parse(value).map_err(|e| anyhow!("{e}"))?;
     let c = &mut s.config;
     if let Some(b) = args.budget {
         c.search.budget = b;
@@ -157,7 +101,7 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(v) = args.confirm_beds {
         c.confirm_beds = Some(v);
     }
-    check(&s)?;
+    spec::check(&s).map_err(|e| anyhow!("{e}"))?;
     let cfg = s.config;
     let started = std::time::Instant::now();
     let mut beds: BTreeMap<u64, World> = BTreeMap::new();
@@ -180,22 +124,9 @@ pub fn run(args: Args) -> Result<()> {
     let result = study::run(&evaluator, &cfg);
     pb.finish_and_clear();
     let run_wall_s = started.elapsed().as_secs_f64();
-    let json = serde_json::json!({
-        "schema": "lugdem.optimise/1",
-        "scenario": s.scenario,
-        "settle_wall_s": settle_wall_s,
-        "run_wall_s": run_wall_s,
-        "result": result,
-    });
-    let title = format!(
-        "Lug section optimisation — {}, {} at {}",
-        s.scenario.preset,
-        cfg.objective.key(),
-        match s.scenario.wheel.mode {
-            spec::Mode::Pull => format!("pull {} N", s.scenario.wheel.pull_n),
-            spec::Mode::Slip => format!("slip {}", s.scenario.wheel.slip),
-        }
-    );
+    let json =
+        artefacts::optimise::study_json(&s.scenario, &result, Some(settle_wall_s), run_wall_s);
+    let title = artefacts::optimise::title(&s.scenario, cfg.objective);
     let files =
         artefacts::optimise::study_files(&result, &json, s.scenario.wheel.rim_radius_m, &title)?;
     for (name, text) in files {

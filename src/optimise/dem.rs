@@ -27,12 +27,24 @@ pub struct DemEvaluator<'a> {
 pub fn check_objective(base: &Scenario, objective: Objective) -> Result<(), String> {
     if objective == Objective::NetTraction && base.wheel.mode == Mode::Pull {
         return Err(
-            "`objective`: net_traction needs `scenario.wheel.mode` \"slip\" (in pull mode the \
-             steady net traction balances the pull, whatever the section)"
+            "net_traction needs `scenario.wheel.mode` \"slip\" (in pull mode the steady net \
+             traction balances the pull, whatever the section)"
                 .into(),
         );
     }
     Ok(())
+}
+
+/// The scenario of `job`: `base` with the job's lug (as a polygon) on the bed of its seed.
+pub fn scenario_of(base: &Scenario, job: &Job) -> Result<Scenario, String> {
+    base.modified(|s| {
+        s.lug = LugSpec::Polygon {
+            name: job.shape.name().to_string(),
+            vertices_m: job.shape.vertices_m().to_vec(),
+        };
+        s.run.seed = job.seed;
+    })
+    .map_err(|e| e.to_string())
 }
 
 impl DemEvaluator<'_> {
@@ -41,28 +53,9 @@ impl DemEvaluator<'_> {
             .beds
             .get(&job.seed)
             .ok_or_else(|| format!("no settled bed of seed {}", job.seed))?;
-        let scenario = self
-            .base
-            .modified(|s| {
-                s.lug = LugSpec::Polygon {
-                    name: job.shape.name().to_string(),
-                    vertices_m: job.shape.vertices_m().to_vec(),
-                };
-                s.run.seed = job.seed;
-            })
-            .map_err(|e| e.to_string())?;
+        let scenario = scenario_of(self.base, job)?;
         let out = run(&scenario, bed, &mut |_| true).map_err(|e| e.to_string())?;
-        let r = &out.result;
-        Ok(Figures {
-            thrust_n: r.lug.thrust_n,
-            rolling_resistance_n: r.lug.rolling_resistance_n,
-            tractive_force_n: r.lug.tractive_force_n,
-            tractive_efficiency: r.lug.tractive_efficiency,
-            net_traction_n: r.wheel.net_traction_n,
-            slip: r.slip,
-            sinkage_m: r.sinkage_m,
-            pull_held: r.pull_held,
-        })
+        Ok(Figures::of_run(&out.result))
     }
 }
 

@@ -6,6 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::wheel::lug::LugShape;
+use crate::wheel::run::RunResult;
 
 use super::family::Section;
 
@@ -29,6 +30,22 @@ pub struct Figures {
     pub sinkage_m: f64,
     /// Whether the wheel held its pull (always true in slip mode).
     pub pull_held: bool,
+}
+
+impl Figures {
+    /// The figures of a finished wheel pass.
+    pub fn of_run(r: &RunResult) -> Figures {
+        Figures {
+            thrust_n: r.lug.thrust_n,
+            rolling_resistance_n: r.lug.rolling_resistance_n,
+            tractive_force_n: r.lug.tractive_force_n,
+            tractive_efficiency: r.lug.tractive_efficiency,
+            net_traction_n: r.wheel.net_traction_n,
+            slip: r.slip,
+            sinkage_m: r.sinkage_m,
+            pull_held: r.pull_held,
+        }
+    }
 }
 
 /// What the search maximises.

@@ -6,6 +6,8 @@
 //! * [`evaluate`]: the figures of one pass, the objectives (F/T, F, net traction), and the
 //!   [`evaluate::Evaluator`] seam; [`dem`] runs the DEM, [`analytic`] is a stand-in with a known
 //!   optimum for the tests;
+//! * [`spec`]: a study as a user writes it (scenario and configuration), read and checked, each
+//!   refusal naming its field;
 //! * [`search`]: a space-filling design, a race over paired beds (successive halving with a
 //!   significance cut, Holm), a compass refinement whose steps are accepted only when
 //!   significant;
@@ -21,6 +23,7 @@ pub mod dem;
 pub mod evaluate;
 pub mod family;
 pub mod search;
+pub mod spec;
 pub mod study;
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! A diagnosis as a kind of [`Work`]: its simulations queued as items of `diagnosis_sims`, run by
 //! this worker's rayon pool and by every idle worker of the cluster
-//! ([`super::diagnosis_sims::QueueSimulator`]), their beds from the file cache, the store or
+//! ([`super::sims::QueueSimulator`]), their beds from the file cache, the store or
 //! settling, as for jobs ([`super::beds`]); the report stored once. A diagnosis claimed again
 //! (its worker died or shut down) reads the simulations already done instead of running them.
 
@@ -13,7 +13,7 @@ use serde_json::Value;
 
 use tokio::sync::Notify;
 
-use super::diagnosis_sims::QueueSimulator;
+use super::sims::QueueSimulator;
 use super::worker::{run_one, Outcome, Prepared, Queue, Ran, Work};
 use crate::diagnosis::{diagnose, DiagnosisError, MeasuredData, Settings};
 use crate::store::lease::{LeaseTerms, WorkTable};

@@ -7,9 +7,10 @@
 //! * [`worker`]: the one skeleton every kind of work runs in ([`worker::Work`], `run_one`), the
 //!   step [`run_next`] and the loop [`worker_loop`] on top; tests drain the queue by calling the
 //!   step.
-//! * [`job`], [`diagnosis`] and [`diagnosis_sims`]: the kinds of work (a job, a diagnosis, one
-//!   simulation of a diagnosis run by any worker), each only what is its own (where its input
-//!   comes from, the run, where its output goes). A new kind is one more `impl Work`.
+//! * [`job`], [`diagnosis`], [`optimisation`] and [`sims`]: the kinds of work (a job, a
+//!   diagnosis, an optimisation study, one simulation of a study run by any worker), each only
+//!   what is its own (where its input comes from, the run, where its output goes). A new kind is
+//!   one more `impl Work`.
 //! * [`lease_keeper`]: the lease renewal and the progress writer of a running row.
 //! * [`orphans`]: handing back the rows of dead processes of this machine at start-up.
 //! * [`beds`]: where a run's settled bed comes from.
@@ -22,15 +23,20 @@
 
 pub mod beds;
 pub mod diagnosis;
-pub mod diagnosis_sims;
 pub mod job;
 mod lease_keeper;
+pub mod optimisation;
 pub mod orphans;
+pub mod sims;
 pub mod wake;
 pub mod worker;
 
 pub use diagnosis::run_next_diagnosis;
-pub use diagnosis_sims::{run_next_simulation, QueueSimulator};
 pub use job::run_next_job;
+pub use optimisation::run_next_optimisation;
 pub use orphans::reclaim_orphans_of_this_host;
+pub use sims::{
+    run_next_optimisation_simulation, run_next_simulation, QueueEvaluator, QueueRunner,
+    QueueSimulator,
+};
 pub use worker::{run_next, worker_loop, Outcome, Queue, DEFAULT_LEASE_S};

@@ -5,10 +5,16 @@
 //! in a crash loop.
 
 use crate::store::lease::{self, WorkTable};
-use crate::store::{diagnoses, diagnosis_sims, jobs, Store, StoreError};
+use crate::store::{diagnoses, diagnosis_sims, jobs, optimisations, Store, StoreError};
 
 /// Every table of leased work.
-const TABLES: [&WorkTable; 3] = [&jobs::TABLE, &diagnoses::TABLE, &diagnosis_sims::TABLE];
+const TABLES: [&WorkTable; 5] = [
+    &jobs::TABLE,
+    &diagnoses::TABLE,
+    &diagnosis_sims::TABLE,
+    &optimisations::OPTIMISATIONS.work,
+    &optimisations::SIMS.work,
+];
 
 /// Whether `holder` (`host:pid/n`, of this `host`) names a process that no longer exists.
 fn holder_is_dead(host: &str, holder: &str) -> bool {
@@ -23,7 +29,7 @@ fn holder_is_dead(host: &str, holder: &str) -> bool {
     })
 }
 
-/// Hands back the running jobs and diagnoses of dead processes of this machine, or fails those at
+/// Hands back the running jobs, studies and study simulations of dead processes of this machine, or fails those at
 /// their last attempt. A holder counts as dead when it names this host and its pid has no `/proc`
 /// entry; where there is no `/proc`, nothing is handed back and leases do the work. Returns how
 /// many were queued again and how many failed.

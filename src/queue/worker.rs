@@ -30,8 +30,10 @@ pub enum Outcome {
     Ran(i64),
     /// Ran (to done, failed or cancelled) the diagnosis of this id, or handed it back.
     Diagnosed(i64),
-    /// Ran (to done or failed) the diagnosis simulation (`diagnosis_sims` row) of this id, or
-    /// handed it back.
+    /// Ran (to done, failed or cancelled) the optimisation study of this id, or handed it back.
+    Optimised(i64),
+    /// Ran (to done or failed) the study simulation (a `diagnosis_sims` or `optimisation_sims`
+    /// row) of this id, or handed it back.
     Simulated(i64),
     /// Nothing was queued.
     EmptyQueue,
@@ -257,21 +259,30 @@ async fn run_claimed<W: Work>(
     Ok(())
 }
 
-/// One step of a worker: the oldest claimable simulation of a running diagnosis, or else the
-/// oldest claimable job, or else the oldest claimable diagnosis.
+/// One step of a worker: the oldest claimable simulation of a running diagnosis, or else of a
+/// running optimisation study, or else the oldest claimable job, or else the oldest claimable
+/// diagnosis, or else the oldest claimable optimisation study.
 ///
-/// Why a diagnosis's simulations first: a running diagnosis already holds a worker (its
-/// coordinator), which waits for them; helping it ends that work before new work starts, and a
-/// worker never takes on a second diagnosis while one is short of hands (the cluster's workers
-/// then all end up coordinating diagnoses of their own, none helping). Jobs still come before new
-/// diagnoses, as before.
+/// Why a study's simulations first: a running study already holds a worker (its coordinator),
+/// which waits for them; helping it ends that work before new work starts, and a worker never
+/// takes on a second study while one is short of hands (the cluster's workers then all end up
+/// coordinating studies of their own, none helping). Jobs still come before new studies, as
+/// before.
 pub async fn run_next(q: &Queue) -> Result<Outcome, StoreError> {
-    match run_one::<super::diagnosis_sims::DiagnosisSimWork>(q).await? {
+    match run_one::<super::sims::DiagnosisSimWork>(q).await? {
+        Outcome::EmptyQueue => {}
+        ran => return Ok(ran),
+    }
+    match run_one::<super::sims::OptimisationSimWork>(q).await? {
         Outcome::EmptyQueue => {}
         ran => return Ok(ran),
     }
     match run_one::<super::job::JobWork>(q).await? {
-        Outcome::EmptyQueue => run_one::<super::diagnosis::DiagnosisWork>(q).await,
+        Outcome::EmptyQueue => {}
+        ran => return Ok(ran),
+    }
+    match run_one::<super::diagnosis::DiagnosisWork>(q).await? {
+        Outcome::EmptyQueue => run_one::<super::optimisation::OptimisationWork>(q).await,
         ran => Ok(ran),
     }
 }
@@ -283,8 +294,11 @@ pub async fn worker_loop(q: Queue) {
         match run_next(&q).await {
             Ok(Outcome::Ran(id)) => tracing::info!(job = id, "job ended"),
             Ok(Outcome::Diagnosed(id)) => tracing::info!(diagnosis = id, "diagnosis ended"),
+            Ok(Outcome::Optimised(id)) => {
+                tracing::info!(optimisation = id, "optimisation study ended")
+            }
             Ok(Outcome::Simulated(id)) => {
-                tracing::debug!(item = id, "diagnosis simulation ended")
+                tracing::debug!(item = id, "study simulation ended")
             }
             Ok(Outcome::EmptyQueue) => {
                 let _ = tokio::time::timeout(super::wake::IDLE_POLL, q.wake.notified()).await;

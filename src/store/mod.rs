@@ -22,8 +22,9 @@
 //! missing. The columns a query selects on (a job's condition) are copied from the typed scenario
 //! into indexed columns on insert ([`jobs`], [`comparison`]).
 //!
-//! Jobs and diagnoses are both leased work: one set of claim/renew/progress/release/fail/cancel
-//! functions in [`lease`] serves both, each table described by a [`lease::WorkTable`].
+//! Jobs, studies (diagnoses, optimisations) and the studies' simulations are all leased work: one
+//! set of claim/renew/progress/release/fail/cancel functions in [`lease`] serves them, each table
+//! described by a [`lease::WorkTable`]; [`studies`] and [`sims`] serve both kinds of study.
 
 pub mod backfill;
 pub mod beds;
@@ -33,8 +34,11 @@ pub mod diagnosis_sims;
 pub mod jobs;
 pub mod lease;
 pub mod lugs;
-mod null_as_nan;
+pub(crate) mod null_as_nan;
+pub mod optimisations;
+pub mod sims;
 pub mod status;
+pub mod studies;
 pub mod sweeps;
 
 pub use status::Status;

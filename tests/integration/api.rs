@@ -1712,11 +1712,19 @@ mod replicates {
                     operations += 1;
                 }
             }
-            assert_eq!(operations, 25, "every route of the API");
+            assert_eq!(operations, 31, "every route of the API");
             assert!(
                 doc["paths"]["/api/sweeps"]["get"].is_object(),
                 "the sweeps' list"
             );
+            for (path, method) in [
+                ("/api/optimisations", "post"),
+                ("/api/optimisations/{id}", "delete"),
+                ("/api/optimisations/{id}/files/{name}", "get"),
+                ("/api/optimisations/{id}/lug", "post"),
+            ] {
+                assert!(doc["paths"][path][method].is_object(), "{method} {path}");
+            }
         }
     );
 }

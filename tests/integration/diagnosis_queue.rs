@@ -247,7 +247,7 @@ each_backend!(
             .await
             .unwrap()
             .expect("an item of a queued diagnosis is claimable");
-        assert_eq!((held.diagnosis_id, held.attempt), (id, 1));
+        assert_eq!((held.owner_id, held.attempt), (id, 1));
         assert_eq!(held.scenario, sc(2.0), "the oldest first, read back typed");
 
         let (s, v, _) = t

@@ -15,6 +15,7 @@ mod diagnosis_queue;
 mod fuzz;
 mod golden_results;
 mod lug_comparison;
+mod optimisation_queue;
 mod optimise;
 mod scaleout;
 mod shared_beds;

@@ -4,8 +4,8 @@
 pub mod api;
 pub mod comparison;
 pub mod diagnosis;
-pub mod diagnosis_workers;
 pub mod kernel;
+pub mod study_workers;
 pub mod workers;
 
 use std::path::PathBuf;
@@ -36,6 +36,9 @@ pub enum Scenario {
     /// One diagnosis on 1 and 2 `lugdem worker` processes on PostgreSQL (`--database`;
     /// `--threads` gives the worker counts): its simulations shared through the queue.
     DiagnosisWorkers,
+    /// One optimisation study on 1 and 2 `lugdem worker` processes on PostgreSQL (`--database`;
+    /// `--threads` gives the worker counts): each candidate simulation a work item.
+    OptimisationWorkers,
 }
 
 /// Arguments of `lugdem bench`.
@@ -155,14 +158,22 @@ pub fn run(args: Args) -> Result<()> {
         }
         return Ok(());
     }
-    if let Scenario::DiagnosisWorkers = args.scenario {
+    if let Scenario::DiagnosisWorkers | Scenario::OptimisationWorkers = args.scenario {
+        let kind = match args.scenario {
+            Scenario::DiagnosisWorkers => study_workers::Kind::Diagnosis,
+            _ => study_workers::Kind::Optimisation,
+        };
         let Some(url) = args.database.as_deref() else {
-            anyhow::bail!("--scenario diagnosis-workers needs --database postgres://…");
+            anyhow::bail!(
+                "--scenario {} needs --database postgres://…",
+                kind.scenario()
+            );
         };
         let rt = tokio::runtime::Builder::new_multi_thread()
             .enable_all()
             .build()?;
-        let lines = rt.block_on(diagnosis_workers::diagnosis_workers(
+        let lines = rt.block_on(study_workers::study_workers(
+            kind,
             url,
             &args.threads,
             args.cache.clone(),
@@ -173,7 +184,7 @@ pub fn run(args: Args) -> Result<()> {
         if let (Some(a), Some(b)) = (lines.first(), lines.last()) {
             outln!(
                 "{}",
-                serde_json::json!({"scenario": "diagnosis-workers", "ratio": a.wall_s / b.wall_s,
+                serde_json::json!({"scenario": kind.scenario(), "ratio": a.wall_s / b.wall_s,
                     "of_workers": [a.workers, b.workers]})
             )?;
         }

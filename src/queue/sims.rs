@@ -1,46 +1,52 @@
-//! A diagnosis's simulations on the shared queue: the worker running a diagnosis (its
-//! coordinator) queues each batch's scenarios as items of `diagnosis_sims`
-//! ([`crate::store::diagnosis_sims`]) and every idle worker of the cluster claims and runs them,
-//! so that N workers help one diagnosis.
+//! A study's simulations on the shared queue: the worker running a diagnosis or an optimisation
+//! study (its coordinator) queues each batch's scenarios as items of the study's simulations
+//! table ([`crate::store::sims`]: `diagnosis_sims`, `optimisation_sims`) and every idle worker of
+//! the cluster claims and runs them, so that N workers help one study. What differs between the
+//! two kinds is only what an item's result is ([`SimKind`]): a diagnosis keeps the pass's
+//! [`SimObservables`], a study its candidate's [`Figures`].
 //!
-//! **The coordinator** is a [`QueueSimulator`], the [`Simulator`] its diagnosis runs on. The
-//! runner hands it a batch in [`Simulator::prepare`] before the parallel part, and there the whole
-//! batch is brought to an end, on the coordinator's own blocking thread:
+//! **The coordinator** is a [`QueueRunner`]: the [`Simulator`] a diagnosis runs on
+//! ([`QueueSimulator`]), the [`Evaluator`] of a study ([`QueueEvaluator`]). It is handed a batch
+//! (a diagnosis's runner calls [`Simulator::prepare`] before the parallel part, a study's search
+//! hands [`Evaluator::evaluate`] a batch of candidates), and there the whole batch is brought to
+//! an end, on the coordinator's own blocking thread:
 //! 1. the batch's items are inserted (insert-or-ignore, one transaction) and the workers woken;
-//!    items already done (a resumed diagnosis) are read back, not run again;
+//!    items already done (a resumed study) are read back, not run again;
 //! 2. the beds of the batch are fetched, as [`crate::diagnosis::DemSimulator`] does, off the pool;
 //! 3. the coordinator walks the batch from its end (helpers take the oldest item first),
-//!    claiming one claimable item per rayon thread ([`diagnosis_sims::claim_key`]), runs those
+//!    claiming one claimable item per rayon thread ([`sims::claim_key`]), runs those
 //!    passes side by side on the pool (the passes alone: nothing there waits), stores their ends,
 //!    and again;
 //! 4. what other workers hold is waited for by polling their rows every [`POLL`], claiming any
 //!    that comes back to the queue or whose lease runs out (its holder died).
 //!
-//! [`Simulator::simulate`] then only reads the batch's results. Why not wait inside `simulate`,
-//! on the rayon threads: a pool thread blocked on another worker's item cannot run anything else,
-//! and the item may be waiting for that very pool (a worker of the same process) or, through work
-//! stealing, sit below the waiting frame on the same thread's stack; either hangs. For the same
-//! reason no pool thread calls the runtime (claims, renewals, writes): a runtime thread that
-//! waits for the pool (loading a bed rebuilds its neighbour lists there) would wait for ever on a
-//! pool waiting for that runtime. Here only the coordinator's blocking thread waits or calls the
-//! store, and the pool only runs passes. The price: the diagnosis's progress moves batch by
-//! batch.
+//! Once a batch is complete, [`Simulator::simulate`] and [`Evaluator::evaluate`] only read its
+//! results. Why not wait inside `simulate`, on the rayon threads: a pool thread blocked on
+//! another worker's item cannot run anything else, and the item may be waiting for that very pool
+//! (a worker of the same process) or, through work stealing, sit below the waiting frame on the
+//! same thread's stack; either hangs. For the same reason no pool thread calls the runtime
+//! (claims, renewals, writes): a runtime thread that waits for the pool (loading a bed rebuilds
+//! its neighbour lists there) would wait for ever on a pool waiting for that runtime. Here only
+//! the coordinator's blocking thread waits or calls the store, and the pool only runs passes. The
+//! price: the study's progress moves batch by batch.
 //!
-//! **Helpers** are every worker with nothing of its own: [`DiagnosisSimWork`] is an item as a kind
-//! of [`Work`], claimed with [`diagnosis_sims::claim_next`] under a lease, its bed obtained as a
+//! **Helpers** are every worker with nothing of its own: [`SimWork`] is an item as a kind of
+//! [`Work`], claimed with [`sims::claim_next`] under a lease, its bed obtained as a
 //! job's is, its result stored fenced by its attempt. A helper that dies leaves the item to its
 //! lease; the coordinator (or another helper) runs it again.
 //!
-//! **Resuming.** A diagnosis whose coordinator died is claimed again by the lease logic of
-//! [`super::diagnosis`]; `diagnose` replays the same batches (it is deterministic given its
-//! results), and every item done before is read from the table. Every result, whoever ran it, is
-//! the value read back from its stored JSON, so the resumed report equals an uninterrupted one.
+//! **Resuming.** A study whose coordinator died is claimed again by the lease logic of
+//! [`super::diagnosis`] or [`super::optimisation`]; it replays the same batches (`diagnose` and
+//! the search are deterministic given their results), and every item done before is read from
+//! the table. Every result, whoever ran it, is the value read back from its stored JSON, so the
+//! resumed report equals an uninterrupted one.
 //!
 //! Cancelling: `cancelled()` stops the claims and the running passes (their items are handed
-//! back); a cancelled diagnosis's items are cancelled with it ([`super::super::store::diagnoses`]),
-//! so a helper running one sees its lease lost and stops.
+//! back); a cancelled study's items are cancelled with it ([`crate::store::studies::cancel`]), so
+//! a helper running one sees its lease lost and stops.
 
 use std::collections::{HashMap, HashSet};
+use std::marker::PhantomData;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
@@ -54,49 +60,100 @@ use super::lease_keeper::keep_lease;
 use super::worker::{persist, run_one, Outcome, Prepared, Queue, Ran, Work};
 use crate::dem::World;
 use crate::diagnosis::{DiagnosisError, SimObservables, Simulator};
-use crate::store::diagnosis_sims::{self, ItemState};
+use crate::optimise::dem::scenario_of;
+use crate::optimise::evaluate::{Evaluator, Figures, Job};
 use crate::store::lease::{self, LeaseTerms, WorkTable};
-use crate::store::{Store, StoreError};
-use crate::wheel::run::RunError;
+use crate::store::sims::{self, ItemState, SimTable};
+use crate::store::{diagnosis_sims, optimisations, Store, StoreError};
+use crate::wheel::run::{RunError, RunOutput};
 use crate::wheel::spec::Scenario;
 
 /// How often a coordinator looks at the items other workers hold.
 pub const POLL: Duration = Duration::from_millis(200);
 
-/// What a finished item gave: its observables, or why it failed.
-type Ended = Result<SimObservables, String>;
+/// A kind of study's simulations: its table and what an item's result is.
+pub trait SimKind: Send + Sync + 'static {
+    /// What a done item gives.
+    type Result: Clone + Send + Sync + 'static;
+    /// Its table's statements.
+    const SIMS: &'static SimTable;
+    /// For logs and messages.
+    const NAME: &'static str;
+    /// The JSON stored of a finished pass of `sc`.
+    fn encode(out: &RunOutput, sc: &Scenario) -> String;
+    /// A result from its stored JSON.
+    fn decode(json: &str) -> Result<Self::Result, StoreError>;
+}
 
-/// The [`Simulator`] of a diagnosis's coordinator (module docs).
-pub struct QueueSimulator {
+/// A diagnosis's simulations (`diagnosis_sims`): each keeps the pass's [`SimObservables`].
+pub struct DiagnosisSims;
+
+impl SimKind for DiagnosisSims {
+    type Result = SimObservables;
+    const SIMS: &'static SimTable = &diagnosis_sims::SIMS;
+    const NAME: &'static str = "diagnosis simulation";
+    fn encode(out: &RunOutput, sc: &Scenario) -> String {
+        diagnosis_sims::encode(&SimObservables::from_run(out, sc.soil.width_m))
+    }
+    fn decode(json: &str) -> Result<SimObservables, StoreError> {
+        diagnosis_sims::decode(json)
+    }
+}
+
+/// An optimisation study's simulations (`optimisation_sims`): each keeps its candidate's
+/// [`Figures`].
+pub struct OptimisationSims;
+
+impl SimKind for OptimisationSims {
+    type Result = Figures;
+    const SIMS: &'static SimTable = &optimisations::SIMS;
+    const NAME: &'static str = "optimisation simulation";
+    fn encode(out: &RunOutput, _sc: &Scenario) -> String {
+        optimisations::encode(&Figures::of_run(&out.result))
+    }
+    fn decode(json: &str) -> Result<Figures, StoreError> {
+        optimisations::decode(json)
+    }
+}
+
+/// What a finished item gave: its result, or why it failed.
+type Ended<R> = Result<R, String>;
+
+/// The coordinator of one study's simulations (module docs).
+pub struct QueueRunner<K: SimKind> {
     store: Store,
-    diagnosis_id: i64,
+    owner_id: i64,
     cache_dir: PathBuf,
     runtime: Handle,
     lease: LeaseTerms,
     wake: Arc<Notify>,
-    /// Beds fetched by `prepare`, by the bed spec's JSON.
+    /// Beds fetched for a batch, by the bed spec's JSON.
     beds: Mutex<HashMap<String, Result<Arc<World>, String>>>,
     /// Results of the items seen so far, by key.
-    results: Mutex<HashMap<String, Ended>>,
-    /// Passes this simulator ran itself (not read from the table nor run by a helper).
+    results: Mutex<HashMap<String, Ended<K::Result>>>,
+    /// Passes this coordinator ran itself (not read from the table nor run by a helper).
     ran_here: AtomicUsize,
+    kind: PhantomData<K>,
 }
 
-impl QueueSimulator {
-    /// The coordinator of diagnosis `diagnosis_id`: its items are claimed with `lease`, their beds
-    /// come through `cache_dir` and `store`, `wake` rouses this process's idle workers. Called on
-    /// a thread outside the runtime of `runtime` (its calls block on it).
+/// The [`Simulator`] of a diagnosis's coordinator.
+pub type QueueSimulator = QueueRunner<DiagnosisSims>;
+
+impl<K: SimKind> QueueRunner<K> {
+    /// The coordinator of study `owner_id`: its items are claimed with `lease`, their beds come
+    /// through `cache_dir` and `store`, `wake` rouses this process's idle workers. Called on a
+    /// thread outside the runtime of `runtime` (its calls block on it).
     pub fn new(
         store: Store,
-        diagnosis_id: i64,
+        owner_id: i64,
         cache_dir: PathBuf,
         runtime: Handle,
         lease: LeaseTerms,
         wake: Arc<Notify>,
-    ) -> QueueSimulator {
-        QueueSimulator {
+    ) -> QueueRunner<K> {
+        QueueRunner {
             store,
-            diagnosis_id,
+            owner_id,
             cache_dir,
             runtime,
             lease,
@@ -104,6 +161,7 @@ impl QueueSimulator {
             beds: Mutex::new(HashMap::new()),
             results: Mutex::new(HashMap::new()),
             ran_here: AtomicUsize::new(0),
+            kind: PhantomData,
         }
     }
 
@@ -116,11 +174,16 @@ impl QueueSimulator {
         self.results.lock().expect("results").contains_key(key)
     }
 
-    fn record(&self, key: &str, r: Ended) {
+    fn record(&self, key: &str, r: Ended<K::Result>) {
         self.results
             .lock()
             .expect("results")
             .insert(key.to_string(), r);
+    }
+
+    /// What the item `key` gave, once its batch is complete (None: not ended).
+    fn ended(&self, key: &str) -> Option<Ended<K::Result>> {
+        self.results.lock().expect("results").get(key).cloned()
     }
 
     /// The bed of `sc`, fetched once per bed spec (on the calling thread: never a pool thread).
@@ -143,23 +206,21 @@ impl QueueSimulator {
         r
     }
 
-    /// The prepared bed of `sc` (None: not prepared, which `prepare` rules out).
+    /// The prepared bed of `sc` (None: not prepared, which `complete` rules out).
     fn prepared_bed(&self, sc: &Scenario) -> Option<Result<Arc<World>, String>> {
         let key = serde_json::to_string(&sc.bed_spec()).expect("bed spec serialises");
         self.beds.lock().expect("beds").get(&key).cloned()
     }
 
-    /// Reads the states of this diagnosis's items, records those that ended; the keys of `batch`
+    /// Reads the states of this study's items, records those that ended; the keys of `batch`
     /// still without a result, and which of them may be claimed now.
     fn refresh(
         &self,
         batch: &[(String, &Scenario)],
     ) -> Result<(Vec<usize>, Vec<usize>), StoreError> {
-        let states = self.runtime.block_on(diagnosis_sims::states(
-            &self.store,
-            self.diagnosis_id,
-            false,
-        ))?;
+        let states =
+            self.runtime
+                .block_on(sims::states(&self.store, K::SIMS, self.owner_id, false))?;
         let mut claimable = HashSet::new();
         for (key, state, _) in states {
             if self.known(&key) {
@@ -167,13 +228,14 @@ impl QueueSimulator {
             }
             match state {
                 ItemState::Done(_) => {
-                    let r = self.runtime.block_on(diagnosis_sims::result(
+                    let r = self.runtime.block_on(sims::result(
                         &self.store,
-                        self.diagnosis_id,
+                        K::SIMS,
+                        self.owner_id,
                         &key,
                     ))?;
-                    if let Some(obs) = r {
-                        self.record(&key, Ok(obs));
+                    if let Some(json) = r {
+                        self.record(&key, Ok(K::decode(&json)?));
                     }
                 }
                 ItemState::Failed(m) => self.record(&key, Err(m)),
@@ -204,7 +266,7 @@ impl QueueSimulator {
         todo: &[usize],
         cancelled: &(dyn Fn() -> bool + Sync),
     ) {
-        let table: &'static WorkTable = &diagnosis_sims::TABLE;
+        let table: &'static WorkTable = &K::SIMS.work;
         let threads = rayon::current_num_threads().max(1);
         let mut rest = todo.iter().rev().copied();
         loop {
@@ -217,10 +279,11 @@ impl QueueSimulator {
                 if self.known(key) {
                     continue;
                 }
-                match self.runtime.block_on(diagnosis_sims::claim_key(
+                match self.runtime.block_on(sims::claim_key(
                     &self.store,
+                    K::SIMS,
                     &self.lease,
-                    self.diagnosis_id,
+                    self.owner_id,
                     key,
                 )) {
                     Ok(Some((id, attempt))) => match self.prepared_bed(sc) {
@@ -238,7 +301,7 @@ impl QueueSimulator {
                         }
                         other => {
                             // not the item's fault (the store, or a bed that failed to settle
-                            // here): handed back, and this diagnosis fails with the reason
+                            // here): handed back, and this study fails with the reason
                             let m = match other {
                                 Some(Err(m)) => m,
                                 _ => "its bed was not prepared".into(),
@@ -253,7 +316,7 @@ impl QueueSimulator {
                         }
                     },
                     Ok(None) => {}
-                    Err(e) => tracing::warn!(diagnosis = self.diagnosis_id, "claiming: {e}"),
+                    Err(e) => tracing::warn!(owner = self.owner_id, "{}: claiming: {e}", K::NAME),
                 }
                 if claimed.len() >= threads {
                     break;
@@ -270,9 +333,7 @@ impl QueueSimulator {
                         crate::wheel::run::run(sc, bed, &mut |_| {
                             !cancelled() && !lost.load(Ordering::Relaxed)
                         })
-                        .map(|out| {
-                            diagnosis_sims::encode(&SimObservables::from_run(&out, sc.soil.width_m))
-                        })
+                        .map(|out| K::encode(&out, sc))
                     })
                     .collect()
             });
@@ -294,16 +355,16 @@ impl QueueSimulator {
         out: Result<String, RunError>,
         lost: bool,
     ) {
-        let table: &'static WorkTable = &diagnosis_sims::TABLE;
+        let table: &'static WorkTable = &K::SIMS.work;
         let store = &self.store;
         let write = match out {
             Ok(json) => {
                 let written = self.runtime.block_on(persist("writing a simulation", || {
-                    diagnosis_sims::finish(store, id, attempt, &json)
+                    sims::finish(store, K::SIMS, id, attempt, &json)
                 }));
-                match (written, diagnosis_sims::decode(&json)) {
-                    // the value as stored, the one a resumed diagnosis reads
-                    (Ok(true), Ok(obs)) => self.record(key, Ok(obs)),
+                match (written, K::decode(&json)) {
+                    // the value as stored, the one a resumed study reads
+                    (Ok(true), Ok(r)) => self.record(key, Ok(r)),
                     (Ok(true), Err(e)) => self.record(key, Err(e.to_string())),
                     // taken over (its lease ran out) or cancelled: the table says what became of it
                     (Ok(false), _) => {}
@@ -326,11 +387,7 @@ impl QueueSimulator {
             }
         };
         if let Err(e) = write {
-            tracing::warn!(
-                diagnosis = self.diagnosis_id,
-                id,
-                "ending a simulation: {e}"
-            );
+            tracing::warn!(owner = self.owner_id, id, "ending a {}: {e}", K::NAME);
         }
     }
 
@@ -343,7 +400,7 @@ impl QueueSimulator {
         let mut seen = HashSet::new();
         let batch: Vec<(String, &Scenario)> = scenarios
             .iter()
-            .map(|sc| (diagnosis_sims::key_of(sc), *sc))
+            .map(|sc| (sims::key_of(sc), *sc))
             .filter(|(k, _)| seen.insert(k.clone()))
             .collect();
         let new: Vec<(String, String)> = batch
@@ -359,9 +416,10 @@ impl QueueSimulator {
         if new.is_empty() {
             return Ok(());
         }
-        self.runtime.block_on(diagnosis_sims::insert_batch(
+        self.runtime.block_on(sims::insert_batch(
             &self.store,
-            self.diagnosis_id,
+            K::SIMS,
+            self.owner_id,
             &new,
         ))?;
         self.wake.notify_waiters();
@@ -389,20 +447,25 @@ impl QueueSimulator {
             }
         }
     }
-}
 
-impl Simulator for QueueSimulator {
-    fn prepare(&self, scenarios: &[&Scenario], cancelled: &(dyn Fn() -> bool + Sync)) {
+    /// Brings the batch to an end, or records why it could not for every item still open.
+    fn complete_or_record(&self, scenarios: &[&Scenario], cancelled: &(dyn Fn() -> bool + Sync)) {
         if let Err(e) = self.complete(scenarios, cancelled) {
-            // left for `simulate` to report, item by item
-            tracing::warn!(diagnosis = self.diagnosis_id, "running a batch: {e}");
+            // left for the readers of the results to report, item by item
+            tracing::warn!(owner = self.owner_id, "{}: running a batch: {e}", K::NAME);
             for sc in scenarios {
-                let key = diagnosis_sims::key_of(sc);
+                let key = sims::key_of(sc);
                 if !self.known(&key) {
                     self.record(&key, Err(format!("the queue: {e}")));
                 }
             }
         }
+    }
+}
+
+impl Simulator for QueueRunner<DiagnosisSims> {
+    fn prepare(&self, scenarios: &[&Scenario], cancelled: &(dyn Fn() -> bool + Sync)) {
+        self.complete_or_record(scenarios, cancelled);
     }
 
     fn simulate(
@@ -410,10 +473,9 @@ impl Simulator for QueueSimulator {
         scenario: &Scenario,
         cancelled: &(dyn Fn() -> bool + Sync),
     ) -> Result<SimObservables, DiagnosisError> {
-        let key = diagnosis_sims::key_of(scenario);
-        match self.results.lock().expect("results").get(&key) {
-            Some(Ok(obs)) => Ok(obs.clone()),
-            Some(Err(m)) => Err(DiagnosisError::Simulation(m.clone())),
+        match self.ended(&sims::key_of(scenario)) {
+            Some(Ok(obs)) => Ok(obs),
+            Some(Err(m)) => Err(DiagnosisError::Simulation(m)),
             None if cancelled() => Err(DiagnosisError::Cancelled),
             None => Err(DiagnosisError::Simulation(
                 "simulation not run: its batch was not prepared".into(),
@@ -422,21 +484,81 @@ impl Simulator for QueueSimulator {
     }
 }
 
-/// The items of `diagnosis_sims`, run by any worker with nothing of its own (module docs).
-pub(crate) struct DiagnosisSimWork;
+/// The [`Evaluator`] of an optimisation study's coordinator: each job is the study's scenario
+/// with the job's lug on the bed of its seed, run as an item of `optimisation_sims`; `done` is
+/// called with the number of the study's items ended so far (its progress), `cancelled` stops the
+/// batch (its open jobs then fail with "cancelled", and the study's run is discarded).
+pub struct QueueEvaluator<'a> {
+    /// The coordinator.
+    pub runner: QueueRunner<OptimisationSims>,
+    /// The study's scenario (its lug and seed are replaced).
+    pub base: &'a Scenario,
+    /// Called with the count of ended jobs after each batch.
+    pub done: &'a (dyn Fn(usize) + Sync),
+    /// Whether the study was stopped.
+    pub cancelled: &'a (dyn Fn() -> bool + Sync),
+    /// Jobs ended so far.
+    ended: AtomicUsize,
+}
 
-impl Work for DiagnosisSimWork {
-    const NAME: &'static str = "diagnosis simulation";
-    const TABLE: &'static WorkTable = &diagnosis_sims::TABLE;
+impl<'a> QueueEvaluator<'a> {
+    /// An evaluator running `base`'s candidates through `runner`.
+    pub fn new(
+        runner: QueueRunner<OptimisationSims>,
+        base: &'a Scenario,
+        done: &'a (dyn Fn(usize) + Sync),
+        cancelled: &'a (dyn Fn() -> bool + Sync),
+    ) -> QueueEvaluator<'a> {
+        QueueEvaluator {
+            runner,
+            base,
+            done,
+            cancelled,
+            ended: AtomicUsize::new(0),
+        }
+    }
+}
+
+impl Evaluator for QueueEvaluator<'_> {
+    fn evaluate(&self, jobs: &[Job]) -> Vec<Result<Figures, String>> {
+        let scenarios: Vec<Result<Scenario, String>> =
+            jobs.iter().map(|j| scenario_of(self.base, j)).collect();
+        let ok: Vec<&Scenario> = scenarios.iter().filter_map(|s| s.as_ref().ok()).collect();
+        if !(self.cancelled)() {
+            self.runner.complete_or_record(&ok, self.cancelled);
+        }
+        let out: Vec<Result<Figures, String>> = scenarios
+            .iter()
+            .map(|s| match s {
+                Err(m) => Err(m.clone()),
+                Ok(sc) => match self.runner.ended(&sims::key_of(sc)) {
+                    Some(r) => r,
+                    None => Err("cancelled".into()),
+                },
+            })
+            .collect();
+        let n = self.ended.fetch_add(jobs.len(), Ordering::Relaxed) + jobs.len();
+        (self.done)(n);
+        out
+    }
+}
+
+/// The items of a study's simulations table, run by any worker with nothing of its own (module
+/// docs).
+pub(crate) struct SimWork<K>(PhantomData<K>);
+
+impl<K: SimKind> Work for SimWork<K> {
+    const NAME: &'static str = K::NAME;
+    const TABLE: &'static WorkTable = &K::SIMS.work;
     // the pass sends at most fifty values (every 2 %)
     const PROGRESS_EVERY: Duration = Duration::ZERO;
     type Claimed = Scenario;
     type Input = (Scenario, World);
-    /// The observables' JSON.
+    /// The result's JSON.
     type Output = String;
 
     async fn claim(q: &Queue) -> Result<Option<(i64, i64, Scenario)>, StoreError> {
-        Ok(diagnosis_sims::claim_next(&q.store, &q.lease)
+        Ok(sims::claim_next(&q.store, K::SIMS, &q.lease)
             .await?
             .map(|c| (c.id, c.attempt, c.scenario)))
     }
@@ -463,10 +585,7 @@ impl Work for DiagnosisSimWork {
                 !stop()
             });
             match out {
-                Ok(out) => Ran::Done(diagnosis_sims::encode(&SimObservables::from_run(
-                    &out,
-                    scenario.soil.width_m,
-                ))),
+                Ok(out) => Ran::Done(K::encode(&out, &scenario)),
                 Err(RunError::Cancelled) => Ran::Stopped,
                 Err(e) => Ran::Failed(e.to_string()),
             }
@@ -479,7 +598,7 @@ impl Work for DiagnosisSimWork {
         attempt: i64,
         json: &String,
     ) -> Result<bool, StoreError> {
-        diagnosis_sims::finish(store, id, attempt, json).await
+        sims::finish(store, K::SIMS, id, attempt, json).await
     }
 
     fn outcome(id: i64) -> Outcome {
@@ -487,7 +606,49 @@ impl Work for DiagnosisSimWork {
     }
 }
 
+/// A diagnosis's simulation as a helper's work.
+pub(crate) type DiagnosisSimWork = SimWork<DiagnosisSims>;
+
+/// An optimisation study's simulation as a helper's work.
+pub(crate) type OptimisationSimWork = SimWork<OptimisationSims>;
+
 /// Claims the oldest claimable simulation of a running diagnosis and runs it to its end.
 pub async fn run_next_simulation(q: &Queue) -> Result<Outcome, StoreError> {
     run_one::<DiagnosisSimWork>(q).await
+}
+
+/// Claims the oldest claimable simulation of a running optimisation study and runs it to its end.
+pub async fn run_next_optimisation_simulation(q: &Queue) -> Result<Outcome, StoreError> {
+    run_one::<OptimisationSimWork>(q).await
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::optimise::family::Family;
+    use crate::optimise::search::{design, SearchConfig};
+
+    /// A helper runs the scenario it reads back from the item's JSON, the coordinator the one it
+    /// holds: the two must be the same bit for bit, or the pass (chaotic, as every granular flow)
+    /// grows the last bit into another result and a study's answer depends on who ran what. The
+    /// vertices of designed sections are the awkward floats: every one must read back exactly
+    /// (serde_json's `float_roundtrip`).
+    #[test]
+    fn every_vertex_of_a_designed_section_reads_back_from_json_bit_for_bit() {
+        let cfg = SearchConfig {
+            initial: 200,
+            ..SearchConfig::default()
+        };
+        let mut checked = 0;
+        for section in design(&Family::default(), &cfg) {
+            let vertices = section.vertices_m().unwrap();
+            let back: Vec<[f64; 2]> =
+                serde_json::from_str(&serde_json::to_string(&vertices).unwrap()).unwrap();
+            for (a, b) in vertices.iter().zip(&back) {
+                assert_eq!(a[0].to_bits(), b[0].to_bits(), "{a:?} read back as {b:?}");
+                assert_eq!(a[1].to_bits(), b[1].to_bits(), "{a:?} read back as {b:?}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 1000, "{checked} vertices");
+    }
 }

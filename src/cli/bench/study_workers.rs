@@ -1,7 +1,12 @@
-//! `lugdem bench --scenario diagnosis-workers`: one diagnosis on a cluster of `lugdem worker`
-//! processes on one PostgreSQL, with 1 and then 2 worker processes of one simulation thread each
-//! (`--threads` gives the counts). One worker claims the diagnosis and coordinates it; every other
-//! worker claims its simulations from `diagnosis_sims` ([`crate::queue::diagnosis_sims`]).
+//! `lugdem bench --scenario diagnosis-workers` and `--scenario optimisation-workers`: one study
+//! (a diagnosis, an optimisation) on a cluster of `lugdem worker` processes on one PostgreSQL,
+//! with 1 and then 2 worker processes of one simulation thread each (`--threads` gives the
+//! counts). One worker claims the study and coordinates it; every other worker claims its
+//! simulations from `diagnosis_sims` or `optimisation_sims` ([`crate::queue::sims`]).
+//!
+//! The optimisation ([`optimisation_request`]): quick-linear (its own condition), efficiency, 8
+//! candidates on 2 to 3 beds with a budget of 24, confirmed on 3 fresh beds (at most 24 + 12 + 6
+//! simulations); its beds are settled into the file cache before the first round.
 //!
 //! The diagnosis ([`request`]): quick-linear beds, three pulls (2, 6, 10 N; the middle one
 //! calibrating), slip and sinkage measured, the candidates `wheel_friction` and
@@ -24,16 +29,60 @@ use serde::Serialize;
 use serde_json::{json, Value};
 
 use super::workers::{admin, spawn_worker, with_database};
+use crate::store::optimisations::OPTIMISATIONS;
+use crate::store::studies::{self, StudyTable};
 use crate::store::{diagnoses, Status, Store};
+
+/// Which kind of study a round runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// A sim-to-real gap diagnosis ([`request`]).
+    Diagnosis,
+    /// A lug section optimisation ([`optimisation_request`]).
+    Optimisation,
+}
+
+impl Kind {
+    /// The bench scenario's name.
+    pub fn scenario(self) -> &'static str {
+        match self {
+            Kind::Diagnosis => "diagnosis-workers",
+            Kind::Optimisation => "optimisation-workers",
+        }
+    }
+
+    fn table(self) -> &'static StudyTable {
+        match self {
+            Kind::Diagnosis => &diagnoses::DIAGNOSES,
+            Kind::Optimisation => &OPTIMISATIONS,
+        }
+    }
+
+    fn request(self) -> Value {
+        match self {
+            Kind::Diagnosis => request(),
+            Kind::Optimisation => optimisation_request(),
+        }
+    }
+
+    /// The study's simulations, from its report.
+    fn simulations(self, report: &Value) -> usize {
+        match self {
+            Kind::Diagnosis => report["simulations"].as_u64(),
+            Kind::Optimisation => report["result"]["simulations"]["total"].as_u64(),
+        }
+        .unwrap_or(0) as usize
+    }
+}
 
 /// One round's line.
 #[derive(Debug, Serialize)]
-pub struct DiagnosisWorkersLine {
+pub struct StudyWorkersLine {
     /// Scenario name.
     pub scenario: &'static str,
     /// Worker processes (one simulation thread each).
     pub workers: usize,
-    /// Simulations of the diagnosis (the report's `simulations`).
+    /// Simulations of the study (the report's count).
     pub simulations: usize,
     /// Simulation items (distinct scenarios) run, by the worker that ran them (`pid/n`).
     pub passes_by_worker: BTreeMap<String, i64>,
@@ -66,6 +115,32 @@ pub fn request() -> Value {
     })
 }
 
+/// The optimisation of every round (module docs).
+pub fn optimisation_request() -> Value {
+    json!({
+        "scenario": {"preset": "quick-linear"},
+        "objective": "efficiency",
+        "search": {"initial": 8, "beds_first": 2, "beds_max": 3, "budget": 24},
+        "confirm_beds": 3
+    })
+}
+
+/// Settles the beds of the study (the optimisation's search and confirmation beds, the
+/// diagnosis's baseline beds) into the file cache.
+async fn settle_beds(kind: Kind, cache: &Path) -> Result<()> {
+    if kind == Kind::Diagnosis {
+        return settle_baseline_beds(cache).await;
+    }
+    let spec = crate::optimise::spec::parse(optimisation_request())?;
+    let cfg = &spec.config;
+    for k in 0..cfg.search.beds_max + cfg.confirm_beds() {
+        let bed = spec.scenario.with_seed(cfg.search.bed_seed(k)).bed_spec();
+        let dir = cache.to_path_buf();
+        tokio::task::spawn_blocking(move || crate::bedfile::cached(&bed, &dir)).await??;
+    }
+    Ok(())
+}
+
 /// Settles the baseline's beds (the points share them: one per seed) into the file cache.
 async fn settle_baseline_beds(cache: &Path) -> Result<()> {
     let request: crate::queue::diagnosis::Request = serde_json::from_value(request())?;
@@ -80,8 +155,8 @@ async fn settle_baseline_beds(cache: &Path) -> Result<()> {
 }
 
 /// One round with `n` workers.
-async fn round(admin_url: &str, n: usize, cache: &Path) -> Result<DiagnosisWorkersLine> {
-    let name = format!("lugdem_bench_diag_{}_{n}", std::process::id());
+async fn round(kind: Kind, admin_url: &str, n: usize, cache: &Path) -> Result<StudyWorkersLine> {
+    let name = format!("lugdem_bench_study_{}_{n}", std::process::id());
     admin(admin_url, format!("DROP DATABASE IF EXISTS {name}")).await?;
     admin(admin_url, format!("CREATE DATABASE {name}")).await?;
     let url = with_database(admin_url, &name)?;
@@ -92,20 +167,21 @@ async fn round(admin_url: &str, n: usize, cache: &Path) -> Result<DiagnosisWorke
             .collect::<Result<Vec<_>>>()?;
         tokio::time::sleep(Duration::from_secs(2)).await; // connected and listening
         let t0 = Instant::now();
-        let d = diagnoses::submit(&store, &request()).await?;
+        let table = kind.table();
+        let d = studies::submit(&store, table, &kind.request()).await?;
         let d = loop {
-            let d = diagnoses::get(&store, d.id)
+            let d = studies::get(&store, table, d.id)
                 .await?
-                .ok_or_else(|| anyhow::anyhow!("diagnosis vanished"))?;
+                .ok_or_else(|| anyhow::anyhow!("the {} vanished", table.noun))?;
             match d.status {
                 Status::Done => break d,
                 Status::Failed | Status::Cancelled => {
-                    bail!("the diagnosis ended {}: {:?}", d.status, d.error)
+                    bail!("the {} ended {}: {:?}", table.noun, d.status, d.error)
                 }
                 _ => {}
             }
             if t0.elapsed() > Duration::from_secs(1800) {
-                bail!("the diagnosis did not finish in 30 min");
+                bail!("the {} did not finish in 30 min", table.noun);
             }
             tokio::time::sleep(Duration::from_millis(100)).await;
         };
@@ -114,12 +190,8 @@ async fn round(admin_url: &str, n: usize, cache: &Path) -> Result<DiagnosisWorke
             let _ = w.kill();
             let _ = w.wait();
         }
-        let simulations = d
-            .report
-            .as_ref()
-            .and_then(|r| r["simulations"].as_u64())
-            .unwrap_or(0) as usize;
-        let passes_by_worker = crate::store::diagnosis_sims::done_by_holder(&store, d.id)
+        let simulations = d.report.as_ref().map_or(0, |r| kind.simulations(r));
+        let passes_by_worker = crate::store::sims::done_by_holder(&store, table.sims, d.id)
             .await?
             .into_iter()
             .map(|(holder, k)| {
@@ -128,8 +200,8 @@ async fn round(admin_url: &str, n: usize, cache: &Path) -> Result<DiagnosisWorke
             })
             .collect();
         store.close().await;
-        Ok::<_, anyhow::Error>(DiagnosisWorkersLine {
-            scenario: "diagnosis-workers",
+        Ok::<_, anyhow::Error>(StudyWorkersLine {
+            scenario: kind.scenario(),
             workers: n,
             simulations,
             passes_by_worker,
@@ -146,21 +218,22 @@ async fn round(admin_url: &str, n: usize, cache: &Path) -> Result<DiagnosisWorke
 }
 
 /// Runs the rounds for each worker count.
-pub async fn diagnosis_workers(
+pub async fn study_workers(
+    kind: Kind,
     admin_url: &str,
     counts: &[usize],
     cache: PathBuf,
-) -> Result<Vec<DiagnosisWorkersLine>> {
+) -> Result<Vec<StudyWorkersLine>> {
     if !admin_url.starts_with("postgres") {
         bail!(
-            "--scenario diagnosis-workers needs --database postgres://… (a server it may create \
-             databases on)"
+            "--scenario {} needs --database postgres://… (a server it may create databases on)",
+            kind.scenario()
         );
     }
-    settle_baseline_beds(&cache).await?;
+    settle_beds(kind, &cache).await?;
     let mut lines = Vec::new();
     for &n in counts {
-        lines.push(round(admin_url, n, &cache).await?);
+        lines.push(round(kind, admin_url, n, &cache).await?);
     }
     Ok(lines)
 }
