@@ -79,7 +79,8 @@ pub struct Args {
     /// For `--scenario comparison`: beds per lug.
     #[arg(long, default_value_t = 5)]
     replicates: usize,
-    /// For `--scenario comparison`: the presets.
+    /// For `--scenario comparison`: the presets; for `optimisation-workers`: the first is the
+    /// study's preset.
     #[arg(long, value_delimiter = ',', default_values_t = ["quick-linear".to_string(), "seed-linear".to_string()])]
     presets: Vec<String>,
     /// For `--scenario seed`: the driven duration (s) instead of the preset's 4 s (e.g. 0.1 for a
@@ -161,7 +162,12 @@ pub fn run(args: Args) -> Result<()> {
     if let Scenario::DiagnosisWorkers | Scenario::OptimisationWorkers = args.scenario {
         let kind = match args.scenario {
             Scenario::DiagnosisWorkers => study_workers::Kind::Diagnosis,
-            _ => study_workers::Kind::Optimisation,
+            _ => study_workers::Kind::Optimisation(
+                args.presets
+                    .first()
+                    .cloned()
+                    .unwrap_or_else(|| "quick-linear".into()),
+            ),
         };
         let Some(url) = args.database.as_deref() else {
             anyhow::bail!(
@@ -173,7 +179,7 @@ pub fn run(args: Args) -> Result<()> {
             .enable_all()
             .build()?;
         let lines = rt.block_on(study_workers::study_workers(
-            kind,
+            &kind,
             url,
             &args.threads,
             args.cache.clone(),

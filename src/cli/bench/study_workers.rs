@@ -4,9 +4,10 @@
 //! counts). One worker claims the study and coordinates it; every other worker claims its
 //! simulations from `diagnosis_sims` or `optimisation_sims` ([`crate::queue::sims`]).
 //!
-//! The optimisation ([`optimisation_request`]): quick-linear (its own condition), efficiency, 8
-//! candidates on 2 to 3 beds with a budget of 24, confirmed on 3 fresh beds (at most 24 + 12 + 6
-//! simulations); its beds are settled into the file cache before the first round.
+//! The optimisation ([`optimisation_request`]): the first of `--presets` (default quick-linear)
+//! at its own condition, efficiency, 8 candidates on 2 to 3 beds with a budget of 24, confirmed
+//! on 3 fresh beds (at most 24 + 12 + 6 simulations); its beds are settled into the file cache
+//! before the first round.
 //!
 //! The diagnosis ([`request`]): quick-linear beds, three pulls (2, 6, 10 N; the middle one
 //! calibrating), slip and sinkage measured, the candidates `wheel_friction` and
@@ -34,42 +35,48 @@ use crate::store::studies::{self, StudyTable};
 use crate::store::{diagnoses, Status, Store};
 
 /// Which kind of study a round runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Kind {
     /// A sim-to-real gap diagnosis ([`request`]).
     Diagnosis,
-    /// A lug section optimisation ([`optimisation_request`]).
-    Optimisation,
+    /// A lug section optimisation ([`optimisation_request`]) on this preset.
+    Optimisation(String),
 }
 
 impl Kind {
     /// The bench scenario's name.
-    pub fn scenario(self) -> &'static str {
+    pub fn scenario(&self) -> &'static str {
         match self {
             Kind::Diagnosis => "diagnosis-workers",
-            Kind::Optimisation => "optimisation-workers",
+            Kind::Optimisation(_) => "optimisation-workers",
         }
     }
 
-    fn table(self) -> &'static StudyTable {
+    fn table(&self) -> &'static StudyTable {
         match self {
             Kind::Diagnosis => &diagnoses::DIAGNOSES,
-            Kind::Optimisation => &OPTIMISATIONS,
+            Kind::Optimisation(_) => &OPTIMISATIONS,
         }
     }
 
-    fn request(self) -> Value {
-        match self {
+    /// The request as the API stores it (a study spec read and checked, as `POST
+    /// /api/optimisations` does).
+    fn stored_request(&self) -> Result<Value> {
+        Ok(match self {
             Kind::Diagnosis => request(),
-            Kind::Optimisation => optimisation_request(),
-        }
+            Kind::Optimisation(preset) => {
+                let spec = crate::optimise::spec::parse(optimisation_request(preset))?;
+                crate::optimise::spec::check(&spec)?;
+                serde_json::to_value(&spec)?
+            }
+        })
     }
 
     /// The study's simulations, from its report.
-    fn simulations(self, report: &Value) -> usize {
+    fn simulations(&self, report: &Value) -> usize {
         match self {
             Kind::Diagnosis => report["simulations"].as_u64(),
-            Kind::Optimisation => report["result"]["simulations"]["total"].as_u64(),
+            Kind::Optimisation(_) => report["result"]["simulations"]["total"].as_u64(),
         }
         .unwrap_or(0) as usize
     }
@@ -116,9 +123,9 @@ pub fn request() -> Value {
 }
 
 /// The optimisation of every round (module docs).
-pub fn optimisation_request() -> Value {
+pub fn optimisation_request(preset: &str) -> Value {
     json!({
-        "scenario": {"preset": "quick-linear"},
+        "scenario": {"preset": preset},
         "objective": "efficiency",
         "search": {"initial": 8, "beds_first": 2, "beds_max": 3, "budget": 24},
         "confirm_beds": 3
@@ -127,11 +134,12 @@ pub fn optimisation_request() -> Value {
 
 /// Settles the beds of the study (the optimisation's search and confirmation beds, the
 /// diagnosis's baseline beds) into the file cache.
-async fn settle_beds(kind: Kind, cache: &Path) -> Result<()> {
-    if kind == Kind::Diagnosis {
-        return settle_baseline_beds(cache).await;
-    }
-    let spec = crate::optimise::spec::parse(optimisation_request())?;
+async fn settle_beds(kind: &Kind, cache: &Path) -> Result<()> {
+    let preset = match kind {
+        Kind::Diagnosis => return settle_baseline_beds(cache).await,
+        Kind::Optimisation(preset) => preset,
+    };
+    let spec = crate::optimise::spec::parse(optimisation_request(preset))?;
     let cfg = &spec.config;
     for k in 0..cfg.search.beds_max + cfg.confirm_beds() {
         let bed = spec.scenario.with_seed(cfg.search.bed_seed(k)).bed_spec();
@@ -155,7 +163,7 @@ async fn settle_baseline_beds(cache: &Path) -> Result<()> {
 }
 
 /// One round with `n` workers.
-async fn round(kind: Kind, admin_url: &str, n: usize, cache: &Path) -> Result<StudyWorkersLine> {
+async fn round(kind: &Kind, admin_url: &str, n: usize, cache: &Path) -> Result<StudyWorkersLine> {
     let name = format!("lugdem_bench_study_{}_{n}", std::process::id());
     admin(admin_url, format!("DROP DATABASE IF EXISTS {name}")).await?;
     admin(admin_url, format!("CREATE DATABASE {name}")).await?;
@@ -168,7 +176,7 @@ async fn round(kind: Kind, admin_url: &str, n: usize, cache: &Path) -> Result<St
         tokio::time::sleep(Duration::from_secs(2)).await; // connected and listening
         let t0 = Instant::now();
         let table = kind.table();
-        let d = studies::submit(&store, table, &kind.request()).await?;
+        let d = studies::submit(&store, table, &kind.stored_request()?).await?;
         let d = loop {
             let d = studies::get(&store, table, d.id)
                 .await?
@@ -219,7 +227,7 @@ async fn round(kind: Kind, admin_url: &str, n: usize, cache: &Path) -> Result<St
 
 /// Runs the rounds for each worker count.
 pub async fn study_workers(
-    kind: Kind,
+    kind: &Kind,
     admin_url: &str,
     counts: &[usize],
     cache: PathBuf,
