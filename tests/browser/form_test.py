@@ -97,7 +97,11 @@ class Form:
         assert saw_running
         assert not self.el("submit").is_enabled(), "Run is disabled while the job runs"
         if shot:
-            self.wait(lambda: self.el("status").text.startswith("running") or None, 120)
+            # the running state when the page shows it; a short job on a fast, idle machine can end
+            # between two of the page's polls (500 ms), so the job's end is as good a moment
+            ended = ("done", "failed", "cancelled", "refused")
+            self.wait(lambda: self.el("status").text.startswith("running")
+                      or self.el("status").text in ended or None, 120)
             self.d.save_screenshot(os.path.join(SHOTS, shot))
         self.wait(lambda: self.el("status").text in ("done", "failed", "cancelled", "refused"))
         status = self.el("status").text
