@@ -7,7 +7,9 @@
 //! stored lugs, jobs and comparisons to reopen), `compare.js` (a comparison of several lugs: its
 //! sweep, progress and table), `curves.js` (the charts drawn in the page as SVG). The diagnosis
 //! page (`/diagnosis`: `diagnosis.html`, `diagnosis.js`) queues a sim-to-real gap diagnosis of a
-//! pasted or uploaded data set, follows its progress and shows its report.
+//! pasted or uploaded data set, follows its progress and shows its report. The optimisation page
+//! (`/optimise`: `optimise.html`, `optimise.js`) queues a lug section optimisation study, follows
+//! it, shows its confirmation, best section and report, and stores the best section as a lug.
 //!
 //! `/static/presets.json` is the one generated file: every preset's scenario, from the same table
 //! the API runs (`crate::wheel::spec::all_presets`), so the form fills in a preset's own loads and
@@ -32,7 +34,7 @@ const SVG: &str = "image/svg+xml";
 
 /// Every file of `static/`: its path, content type and text. `docs/` holds the README's figures
 /// (drawn by the tool itself, e.g. a study's best sections from its report.html), served too.
-const FILES: [(&str, &str, &str); 14] = [
+const FILES: [(&str, &str, &str); 17] = [
     (
         "/static/docs/best-sections-seed-linear.svg",
         SVG,
@@ -59,6 +61,21 @@ const FILES: [(&str, &str, &str); 14] = [
         "/static/diagnosis.js",
         JS,
         include_str!("../../static/diagnosis.js"),
+    ),
+    (
+        "/optimise",
+        HTML,
+        include_str!("../../static/optimise.html"),
+    ),
+    (
+        "/static/optimise.html",
+        HTML,
+        include_str!("../../static/optimise.html"),
+    ),
+    (
+        "/static/optimise.js",
+        JS,
+        include_str!("../../static/optimise.js"),
     ),
     ("/static/api.js", JS, include_str!("../../static/api.js")),
     (
@@ -183,10 +200,12 @@ mod tests {
             }
         }
         assert!(checked >= 12, "{checked} references checked");
-        let page = FILES.iter().find(|f| f.0 == "/diagnosis").unwrap().2;
-        assert!(
-            page.contains("/static/diagnosis.js"),
-            "the diagnosis page loads its module"
-        );
+        for (page, module) in [
+            ("/diagnosis", "/static/diagnosis.js"),
+            ("/optimise", "/static/optimise.js"),
+        ] {
+            let body = FILES.iter().find(|f| f.0 == page).unwrap().2;
+            assert!(body.contains(module), "{page} loads its module");
+        }
     }
 }

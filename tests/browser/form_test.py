@@ -22,10 +22,16 @@ User stories, in order, on one `lugdem serve` of its own (in-memory database, fr
     one the API refuses shows the 422's path there; a data set made by `lugdem synth` is
     diagnosed (one candidate, two evaluations): Diagnose is disabled while it runs, its progress
     is shown, then the verdict, the gaps, the candidates and the full report page; reloaded on
-    its address it shows the same report, and the history lists it.
+    its address it shows the same report, and the history lists it;
+10. the optimisation page: a budget the page refuses (not a whole number ≥ 2 candidates) is shown
+    at its input, one the API refuses shows the 422's path (`search.budget`) there and queues
+    nothing; a tiny study runs (Optimise disabled meanwhile, its progress shown), then leads with
+    the confirmation on fresh beds, shows the best section and its report, and stores the best
+    section as a lug with one click (GET /api/lugs then holds its vertices); reloaded on its
+    address it shows the same study, and the history lists it.
 Screenshots go to tests/browser/screenshots/ (gitignored).
 
-    python3 tests/browser/form_test.py target/debug/lugdem [--only-compare | --only-diagnosis]
+    python3 tests/browser/form_test.py target/debug/lugdem [--only-compare | --only-diagnosis | --only-optimise]
 """
 import json
 import os
@@ -259,6 +265,60 @@ def compare_stories(form, base):
     return 2
 
 
+def optimisation_story(form, base):
+    d = form.d
+    d.get(base + "/optimise")
+    form.wait(lambda: d.find_element(By.TAG_NAME, "body").get_attribute("data-ready") == "true", 20)
+    options = [o.get_attribute("value") for o in d.find_elements(By.CSS_SELECTOR, "#preset option")]
+    assert PRESET in options and "seed-linear" in options, options
+    form.preset(PRESET)
+    # refused in the page, at the input
+    form.type("initial", "1")
+    assert "whole number" in form.error_at("initial"), form.error_at("initial")
+    assert not form.el("submit").is_enabled()
+    # refused by the API: its path at the input, and nothing queued
+    for id_, v in [("initial", "4"), ("beds-first", "2"), ("beds-max", "2"), ("budget", "3"),
+                   ("confirm-beds", "2"), ("duration", DURATION)]:
+        form.type(id_, v)
+    assert form.el("submit").is_enabled()
+    form.el("submit").click()
+    form.wait(lambda: "search.budget" in form.error_at("budget") or None, 20)
+    assert get_json(base, "/api/optimisations") == [], "a refused study is not queued"
+    # a tiny study: 4 candidates on 2 beds, the built-ins on them, 2 fresh beds
+    form.type("budget", "8")
+    assert form.error_at("budget") == ""
+    form.el("submit").click()
+    form.wait(lambda: form.el("status").text.startswith("#1 ") or None, 20)
+    assert not form.el("submit").is_enabled(), "Optimise is disabled while the study runs"
+    form.wait(lambda: form.el("report").is_displayed() or None, 300)
+    studies = get_json(base, "/api/optimisations")
+    assert [s["status"] for s in studies] == ["done"], studies
+    study = get_json(base, "/api/optimisations/1")
+    r = study["report"]["result"]
+    c = r["confirmation"]
+    text = form.el("confirmation").text
+    assert text.startswith(f"On 2 fresh beds: {r['best']}") and c["builtin"] in text, text
+    rows = d.find_elements(By.CSS_SELECTOR, "#best tbody tr")
+    assert any(r_.text.startswith("best − type-3") for r_ in rows), [r_.text for r_ in rows]
+    assert form.el("report-frame").get_attribute("src").endswith("/api/optimisations/1/files/report.html")
+    assert form.el("submit").is_enabled(), "Optimise is enabled again once the study has ended"
+    d.save_screenshot(os.path.join(SHOTS, "11-optimisation.png"))
+    # the best section as a lug, one click
+    form.type("lug-name", "browser-optimised")
+    form.el("save-lug").click()
+    form.wait(lambda: form.el("saved").get_attribute("data-lug") or None, 20)
+    lug = [l for l in get_json(base, "/api/lugs") if l["name"] == "browser-optimised"]
+    assert len(lug) == 1 and lug[0]["vertices_m"] == r["best_vertices_m"], lug
+    form.el("save-lug").click()
+    form.wait(lambda: "browser-optimised" in form.error_at("lug-name") or None, 20)
+    # reloaded on its address: the same study; the history lists it
+    d.get(base + "/optimise#1")
+    form.wait(lambda: form.el("report").is_displayed() or None, 30)
+    assert form.el("confirmation").text == text
+    assert d.find_elements(By.CSS_SELECTOR, "#history-studies [data-study='1']")
+    return 1
+
+
 def synth_data(binary, env):
     """A small slip/sinkage data set from `lugdem synth` (adhesion on, 3 pulls, short passes)."""
     d = tempfile.mkdtemp()
@@ -378,6 +438,10 @@ def main():
             if "--only-compare" in sys.argv:
                 compare_stories(form, base)
                 print("2 passed, 0 failed (comparison only)")
+                return
+            if "--only-optimise" in sys.argv:
+                optimisation_story(form, base)
+                print("1 passed, 0 failed (optimisation only)")
                 return
             if "--only-diagnosis" in sys.argv:
                 diagnosis_story(form, base, synth_data(binary, env))
@@ -503,6 +567,7 @@ def main():
             driver.set_window_size(1500, 1500)
             passed += compare_stories(form, base)
             passed += diagnosis_story(form, base, synth_data(binary, env))
+            passed += optimisation_story(form, base)
         finally:
             driver.quit()
     finally:
