@@ -68,3 +68,38 @@ export function el(tag, attrs = {}, ...children) {
   for (const c of children) e.append(c);
   return e;
 }
+
+/** The time left of a run, at the rate seen since the first poll that saw it run: `reset()` when
+ * another run is shown, `left(progress)` at each poll while it runs (seconds, or NaN before a
+ * rate is known). */
+export class TimeLeft {
+  constructor() { this.seen = null; }
+  reset() { this.seen = null; }
+  left(progress) {
+    const now = performance.now() / 1000;
+    if (this.seen === null || progress < this.seen.progress) this.seen = { t: now, progress };
+    const rate = (progress - this.seen.progress) / (now - this.seen.t);
+    return rate > 0 ? (1 - progress) / rate : NaN;
+  }
+}
+
+/** Fills `ul` with the studies of the paged list `path` (diagnoses, optimisations), newest first:
+ * a button each, `data-<attr>` its id, showing its id, when it was made and its status (its
+ * progress while it runs); a click calls `open(id)`. A list that cannot be read leaves `ul` as
+ * it is. */
+export async function fillStudyList(ul, path, attr, noun, open) {
+  let list;
+  try {
+    list = await listAll(path);
+  } catch (_) {
+    return;
+  }
+  ul.replaceChildren(...list.reverse().map((d) => {
+    const b = el("button", { type: "button", class: "history-item", [`data-${attr}`]: String(d.id), title: `reopen ${noun} ${d.id}` },
+      el("span", { class: "tag num", text: `#${d.id}` }),
+      el("span", { class: "name", text: d.created_at }),
+      el("span", { class: `status status-${d.status}`, text: d.status === "running" ? `${Math.round(100 * d.progress)} %` : d.status }));
+    b.addEventListener("click", () => open(d.id));
+    return el("li", {}, b);
+  }));
+}

@@ -9,7 +9,7 @@
 // (`measured.points[1].slip.sigma` at the data set, `settings.seeds` at the seeds).
 "use strict";
 
-import { api, ApiError, duration, el, listAll, num } from "./api.js";
+import { api, ApiError, duration, el, fillStudyList, num, TimeLeft } from "./api.js";
 
 const $ = (id) => document.getElementById(id);
 /** Shown while the OpenAPI document cannot be read: the effects of `lugdem.diagnosis/1`. */
@@ -18,7 +18,7 @@ const POLL_MS = 700;
 
 let polling = null;
 let current = null; // the id of the diagnosis shown
-let seen = null; // {t, progress} at the first poll that saw it run: the rate for the time left
+const timeLeft = new TimeLeft(); // the time left at the rate seen
 
 /** The effects with their descriptions, from the API's own schema of `Effect`. */
 async function effects() {
@@ -185,7 +185,7 @@ async function submit() {
 /** Shows diagnosis `id` and follows it until it ends. */
 function open(id) {
   current = id;
-  seen = null;
+  timeLeft.reset();
   history.replaceState(null, "", `#${id}`);
   $("report").hidden = true;
   $("no-report").hidden = false;
@@ -215,10 +215,8 @@ async function poll(id) {
   $("progress").value = d.progress;
   let text = `#${d.id} ${d.status} · ${Math.round(100 * d.progress)} %`;
   if (d.status === "running") {
-    const now = performance.now() / 1000;
-    if (seen === null || d.progress < seen.progress) seen = { t: now, progress: d.progress };
-    const rate = (d.progress - seen.progress) / (now - seen.t);
-    if (rate > 0) text += ` · about ${duration((1 - d.progress) / rate)} left`;
+    const left = timeLeft.left(d.progress);
+    if (Number.isFinite(left)) text += ` · about ${duration(left)} left`;
   }
   $("status").textContent = text;
   $("cancel").hidden = !(d.status === "queued" || d.status === "running");
@@ -301,21 +299,8 @@ function showNextTests(n) {
     el("td", { class: "num", text: r.repeats ?? "–" }))));
 }
 
-async function refreshHistory() {
-  let list;
-  try {
-    list = await listAll("/api/diagnoses?limit=100");
-  } catch (_) {
-    return;
-  }
-  $("history-diagnoses").replaceChildren(...list.reverse().map((d) => {
-    const b = el("button", { type: "button", class: "history-item", "data-diagnosis": String(d.id), title: `reopen diagnosis ${d.id}` },
-      el("span", { class: "tag num", text: `#${d.id}` }),
-      el("span", { class: "name", text: d.created_at }),
-      el("span", { class: `status status-${d.status}`, text: d.status === "running" ? `${Math.round(100 * d.progress)} %` : d.status }));
-    b.addEventListener("click", () => open(d.id));
-    return el("li", {}, b);
-  }));
+function refreshHistory() {
+  return fillStudyList($("history-diagnoses"), "/api/diagnoses?limit=100", "diagnosis", "diagnosis", open);
 }
 
 async function readFile() {

@@ -10,7 +10,7 @@
 // the preset or the duration, anything else at the merged JSON).
 "use strict";
 
-import { api, ApiError, duration, el, listAll, num } from "./api.js";
+import { api, ApiError, duration, el, fillStudyList, num, TimeLeft } from "./api.js";
 
 const $ = (id) => document.getElementById(id);
 const POLL_MS = 700;
@@ -27,7 +27,7 @@ const COUNTS = {
 
 let polling = null;
 let current = null; // the id of the study shown
-let seen = null; // {t, progress} at the first poll that saw it run: the rate for the time left
+const timeLeft = new TimeLeft(); // the time left at the rate seen
 
 /** Clears every field error, then shows `message` at the input `field` names. */
 function showError(message, field) {
@@ -126,7 +126,7 @@ async function submit() {
 
 function open(id) {
   current = id;
-  seen = null;
+  timeLeft.reset();
   history.replaceState(null, "", `#${id}`);
   $("report").hidden = true;
   $("no-report").hidden = false;
@@ -157,10 +157,8 @@ async function poll(id) {
   let text = `#${d.id} ${d.status} · ${Math.round(100 * d.progress)} %`;
   if (d.status === "running") {
     text += ` · simulations ${s.done ?? 0} done, ${s.running ?? 0} running, ${s.queued ?? 0} queued`;
-    const now = performance.now() / 1000;
-    if (seen === null || d.progress < seen.progress) seen = { t: now, progress: d.progress };
-    const rate = (d.progress - seen.progress) / (now - seen.t);
-    if (rate > 0) text += ` · at most about ${duration((1 - d.progress) / rate)} left`;
+    const left = timeLeft.left(d.progress);
+    if (Number.isFinite(left)) text += ` · at most about ${duration(left)} left`;
   }
   $("status").textContent = text;
   $("cancel").hidden = !(d.status === "queued" || d.status === "running");
@@ -249,21 +247,8 @@ async function saveLug() {
   }
 }
 
-async function refreshHistory() {
-  let list;
-  try {
-    list = await listAll("/api/optimisations?limit=100");
-  } catch (_) {
-    return;
-  }
-  $("history-studies").replaceChildren(...list.reverse().map((d) => {
-    const b = el("button", { type: "button", class: "history-item", "data-study": String(d.id), title: `reopen study ${d.id}` },
-      el("span", { class: "tag num", text: `#${d.id}` }),
-      el("span", { class: "name", text: d.created_at }),
-      el("span", { class: `status status-${d.status}`, text: d.status === "running" ? `${Math.round(100 * d.progress)} %` : d.status }));
-    b.addEventListener("click", () => open(d.id));
-    return el("li", {}, b);
-  }));
+function refreshHistory() {
+  return fillStudyList($("history-studies"), "/api/optimisations?limit=100", "study", "study", open);
 }
 
 /** The presets of the service, from GET /api/presets (its scenarios), else the form's copy. */

@@ -158,16 +158,15 @@ pub async fn file(
         .map_err(|_| ApiError::not_found("optimisation"))?;
     let (read, report) = done(&s, id).await?;
     let title = crate::artefacts::optimise::title(&read.scenario, read.result.config.objective);
-    let files = crate::artefacts::optimise::study_files(
+    let text = crate::artefacts::optimise::study_file(
         &read.result,
         &report,
         read.scenario.wheel.rim_radius_m,
         &title,
+        &name,
     )
-    .map_err(|e| ApiError::from(StoreError::Corrupt(format!("optimisation {id}: {e:#}"))))?;
-    let Some((_, text)) = files.into_iter().find(|(n, _)| *n == name) else {
-        return Err(ApiError::not_found("file"));
-    };
+    .map_err(|e| ApiError::from(StoreError::Corrupt(format!("optimisation {id}: {e:#}"))))?
+    .ok_or_else(|| ApiError::not_found("file"))?;
     let kind = match name.rsplit('.').next() {
         Some("html") => "text/html; charset=utf-8",
         Some("csv") => "text/csv; charset=utf-8",

@@ -458,6 +458,32 @@ pub fn study_files(
     Ok(files)
 }
 
+/// The one file `name` of [`study_files`], rendering only what it needs (a page that serves one
+/// file at a time, as the API does); None for a name that is not one of them.
+pub fn study_file(
+    r: &StudyResult,
+    study_json: &serde_json::Value,
+    rim_radius_m: f64,
+    title: &str,
+    name: &str,
+) -> Result<Option<String>> {
+    Ok(match name {
+        "candidates.csv" => Some(candidates_csv(r)),
+        "study.json" => Some(serde_json::to_string_pretty(study_json)?),
+        "report.html" => Some(report_html(r, &plots(r), rim_radius_m, title)),
+        _ => match name
+            .strip_prefix("plots/")
+            .and_then(|n| n.strip_suffix(".svg"))
+        {
+            Some(stem) => plots(r)
+                .into_iter()
+                .find(|(s, _)| s == stem)
+                .map(|(_, svg)| svg),
+            None => None,
+        },
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -490,5 +516,15 @@ mod tests {
             files.iter().filter(|f| f.0.starts_with("plots/")).count(),
             PARAMETERS.len() + 1
         );
+        // one file at a time, as the API serves them: the same text, and nothing else
+        for (name, text) in &files {
+            let one = study_file(&r, &serde_json::json!({}), 0.21, "t", name).unwrap();
+            assert_eq!(one.as_deref(), Some(text.as_str()), "{name}");
+        }
+        for name in ["nope.txt", "plots/nope.svg", "plots/pareto"] {
+            assert!(study_file(&r, &serde_json::json!({}), 0.21, "t", name)
+                .unwrap()
+                .is_none());
+        }
     }
 }

@@ -1,23 +1,17 @@
-//! A diagnosis as a kind of [`Work`]: its simulations queued as items of `diagnosis_sims`, run by
-//! this worker's rayon pool and by every idle worker of the cluster
-//! ([`super::sims::QueueSimulator`]), their beds from the file cache, the store or
-//! settling, as for jobs ([`super::beds`]); the report stored once. A diagnosis claimed again
-//! (its worker died or shut down) reads the simulations already done instead of running them.
-
-use std::path::PathBuf;
-use std::sync::Arc;
-use std::time::Duration;
+//! A diagnosis as a [`Study`] ([`super::study`]): its simulations queued as items of
+//! `diagnosis_sims`, run by this worker's rayon pool and by every idle worker of the cluster
+//! ([`super::sims::QueueSimulator`]), their beds from the file cache, the store or settling, as
+//! for jobs ([`super::beds`]); the report stored once. A diagnosis claimed again (its worker died
+//! or shut down) reads the simulations already done instead of running them.
 
 use serde::Deserialize;
-use serde_json::Value;
 
-use tokio::sync::Notify;
-
-use super::sims::QueueSimulator;
-use super::worker::{run_one, Outcome, Prepared, Queue, Ran, Work};
+use super::sims::{DiagnosisSims, QueueSimulator};
+use super::study::{Study, StudyWork};
+use super::worker::{run_one, Outcome, Queue, Ran};
 use crate::diagnosis::{diagnose, DiagnosisError, MeasuredData, Settings};
-use crate::store::lease::{LeaseTerms, WorkTable};
-use crate::store::{diagnoses, Store, StoreError};
+use crate::store::studies::StudyTable;
+use crate::store::{diagnoses, StoreError};
 
 /// What `POST /api/diagnoses` stores: the data set and the settings.
 #[derive(Debug, Clone, Deserialize)]
@@ -30,74 +24,21 @@ pub struct Request {
     pub settings: Settings,
 }
 
-/// The run's input: the request, and where its beds come from.
-pub(crate) struct Input {
-    id: i64,
-    request: Request,
-    store: Store,
-    cache_dir: PathBuf,
-    runtime: tokio::runtime::Handle,
-    lease: LeaseTerms,
-    wake: Arc<Notify>,
-}
+/// A diagnosis as a [`Study`].
+pub(crate) struct Diagnosis;
 
-/// The diagnoses of the `diagnoses` table.
-pub(crate) struct DiagnosisWork;
-
-impl Work for DiagnosisWork {
+impl Study for Diagnosis {
     const NAME: &'static str = "diagnosis";
-    const TABLE: &'static WorkTable = &diagnoses::TABLE;
-    // its simulations report often, from many threads: at most one write a second
-    const PROGRESS_EVERY: Duration = Duration::from_secs(1);
-    /// Its id and its request.
-    type Claimed = (i64, Value);
-    type Input = Input;
-    /// report.json.
-    type Output = String;
-
-    async fn claim(q: &Queue) -> Result<Option<(i64, i64, (i64, Value))>, StoreError> {
-        Ok(diagnoses::claim_next(&q.store, &q.lease)
-            .await?
-            .map(|c| (c.id, c.attempt, (c.id, c.request))))
-    }
-
-    async fn prepare(
-        q: &Queue,
-        (id, request): (i64, Value),
-    ) -> Result<Prepared<Input>, StoreError> {
-        Ok(match serde_json::from_value(request) {
-            Ok(request) => Prepared::Ready(Input {
-                id,
-                request,
-                store: q.store.clone(),
-                cache_dir: q.cache_dir.clone(),
-                runtime: tokio::runtime::Handle::current(),
-                lease: q.lease.clone(),
-                wake: q.wake.clone(),
-            }),
-            Err(e) => Prepared::Refused(format!("stored request unreadable: {e}")),
-        })
-    }
+    const TABLE: &'static StudyTable = &diagnoses::DIAGNOSES;
+    type Request = Request;
+    type Sims = DiagnosisSims;
 
     fn run(
-        input: Input,
+        request: Request,
+        sim: QueueSimulator,
         progress: &(dyn Fn(f64) + Sync),
         stop: &(dyn Fn() -> bool + Sync),
     ) -> Ran<String> {
-        let Input {
-            id,
-            request,
-            store,
-            cache_dir,
-            runtime,
-            lease,
-            wake,
-        } = input;
-        // Beds are fetched and other workers' simulations waited for in the simulator's
-        // `prepare`, on this blocking thread, never on the rayon threads that the settling of a
-        // bed (here or in a job next door) and the simulations need; so unlike a job, the
-        // diagnosis is not moved onto the pool as a whole.
-        let sim = QueueSimulator::new(store, id, cache_dir, runtime, lease, wake);
         match diagnose(&request.measured, &request.settings, &sim, progress, stop) {
             Ok(report) => Ran::Done(serde_json::to_string(&report).expect("report serialises")),
             Err(DiagnosisError::Cancelled) => Ran::Stopped,
@@ -105,19 +46,13 @@ impl Work for DiagnosisWork {
         }
     }
 
-    async fn finish(
-        store: &Store,
-        id: i64,
-        attempt: i64,
-        report: &String,
-    ) -> Result<bool, StoreError> {
-        diagnoses::finish(store, id, attempt, report).await
-    }
-
     fn outcome(id: i64) -> Outcome {
         Outcome::Diagnosed(id)
     }
 }
+
+/// The diagnoses of the `diagnoses` table as leased work.
+pub(crate) type DiagnosisWork = StudyWork<Diagnosis>;
 
 /// Claims the oldest claimable diagnosis and runs it to its end.
 pub async fn run_next_diagnosis(q: &Queue) -> Result<Outcome, StoreError> {

@@ -42,6 +42,29 @@ fn bed_after_picture(out: &RunOutput) -> Option<String> {
     }
 }
 
+/// One wheel pass of `scenario` on `settled`, as the kinds of work that run one pass (a job, a
+/// study's simulation) run it: the whole pass on a rayon thread — its steps' parallel loops then
+/// start on the pool they run on, instead of waking a pool thread from outside twice a step
+/// (which, on an otherwise idle machine, made a one-thread worker 2.7 times slower per job) — its
+/// progress sent every 2 % (at most fifty values) and `stop` polled every step.
+pub(crate) fn pass_on_pool(
+    scenario: &Scenario,
+    settled: &World,
+    progress: &(dyn Fn(f64) + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<RunOutput, RunError> {
+    crate::dem::on_pool(|| {
+        let mut last = 0.0;
+        crate::wheel::run::run(scenario, settled, &mut |f| {
+            if f - last >= 0.02 || f >= 1.0 {
+                last = f;
+                progress(f);
+            }
+            !stop()
+        })
+    })
+}
+
 /// The DEM jobs of the `jobs` table.
 pub(crate) struct JobWork;
 
@@ -81,31 +104,18 @@ impl Work for JobWork {
         progress: &(dyn Fn(f64) + Sync),
         stop: &(dyn Fn() -> bool + Sync),
     ) -> Ran<(String, String, Option<String>)> {
-        // the whole pass on a rayon thread: its steps' parallel loops then start on the pool they
-        // run on, instead of waking a pool thread from outside twice a step (which, on an
-        // otherwise idle machine, made a one-thread worker 2.7 times slower per job)
-        crate::dem::on_pool(|| {
-            let mut last = 0.0;
-            let out = crate::wheel::run::run(&scenario, &settled, &mut |f| {
-                if f - last >= 0.02 || f >= 1.0 {
-                    last = f;
-                    progress(f);
-                }
-                !stop()
-            });
-            match out {
-                Ok(out) => match serde_json::to_string(&out.result) {
-                    Ok(json) => Ran::Done((
-                        json,
-                        crate::artefacts::csv::lug_forces_csv(&out.result),
-                        bed_after_picture(&out),
-                    )),
-                    Err(e) => Ran::Failed(format!("writing result.json: {e}")),
-                },
-                Err(RunError::Cancelled) => Ran::Stopped,
-                Err(e) => Ran::Failed(format!("{:#}", anyhow::Error::from(e))),
-            }
-        })
+        match pass_on_pool(&scenario, &settled, progress, stop) {
+            Ok(out) => match serde_json::to_string(&out.result) {
+                Ok(json) => Ran::Done((
+                    json,
+                    crate::artefacts::csv::lug_forces_csv(&out.result),
+                    bed_after_picture(&out),
+                )),
+                Err(e) => Ran::Failed(format!("writing result.json: {e}")),
+            },
+            Err(RunError::Cancelled) => Ran::Stopped,
+            Err(e) => Ran::Failed(format!("{:#}", anyhow::Error::from(e))),
+        }
     }
 
     async fn finish(

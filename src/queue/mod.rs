@@ -10,7 +10,7 @@
 //! * [`job`], [`diagnosis`], [`optimisation`] and [`sims`]: the kinds of work (a job, a
 //!   diagnosis, an optimisation study, one simulation of a study run by any worker), each only
 //!   what is its own (where its input comes from, the run, where its output goes). A new kind is
-//!   one more `impl Work`.
+//!   one more `impl Work`; a new kind of study one more `impl Study` (`study.rs`).
 //! * [`lease_keeper`]: the lease renewal and the progress writer of a running row.
 //! * [`orphans`]: handing back the rows of dead processes of this machine at start-up.
 //! * [`beds`]: where a run's settled bed comes from.
@@ -28,6 +28,7 @@ mod lease_keeper;
 pub mod optimisation;
 pub mod orphans;
 pub mod sims;
+mod study;
 pub mod wake;
 pub mod worker;
 

@@ -141,8 +141,8 @@ pub type QueueSimulator = QueueRunner<DiagnosisSims>;
 
 impl<K: SimKind> QueueRunner<K> {
     /// The coordinator of study `owner_id`: its items are claimed with `lease`, their beds come
-    /// through `cache_dir` and `store`, `wake` rouses this process's idle workers. Called on a
-    /// thread outside the runtime of `runtime` (its calls block on it).
+    /// through `cache_dir` and `store`, `wake` rouses this process's idle workers. Its methods
+    /// block on `runtime`: call them only on a thread outside it (made anywhere).
     pub fn new(
         store: Store,
         owner_id: i64,
@@ -575,21 +575,11 @@ impl<K: SimKind> Work for SimWork<K> {
         progress: &(dyn Fn(f64) + Sync),
         stop: &(dyn Fn() -> bool + Sync),
     ) -> Ran<String> {
-        crate::dem::on_pool(|| {
-            let mut last = 0.0;
-            let out = crate::wheel::run::run(&scenario, &settled, &mut |f| {
-                if f - last >= 0.02 || f >= 1.0 {
-                    last = f;
-                    progress(f);
-                }
-                !stop()
-            });
-            match out {
-                Ok(out) => Ran::Done(K::encode(&out, &scenario)),
-                Err(RunError::Cancelled) => Ran::Stopped,
-                Err(e) => Ran::Failed(e.to_string()),
-            }
-        })
+        match super::job::pass_on_pool(&scenario, &settled, progress, stop) {
+            Ok(out) => Ran::Done(K::encode(&out, &scenario)),
+            Err(RunError::Cancelled) => Ran::Stopped,
+            Err(e) => Ran::Failed(e.to_string()),
+        }
     }
 
     async fn finish(

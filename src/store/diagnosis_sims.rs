@@ -52,17 +52,7 @@ pub async fn states(
     sims::states(store, &SIMS, diagnosis_id, with_results)
         .await?
         .into_iter()
-        .map(|(key, state, attempt)| {
-            let state = match state {
-                sims::ItemState::Done(Some(json)) => ItemState::Done(Some(decode(&json)?)),
-                sims::ItemState::Done(None) => ItemState::Done(None),
-                sims::ItemState::Failed(m) => ItemState::Failed(m),
-                sims::ItemState::Claimable => ItemState::Claimable,
-                sims::ItemState::Held => ItemState::Held,
-                sims::ItemState::Cancelled => ItemState::Cancelled,
-            };
-            Ok((key, state, attempt))
-        })
+        .map(|(key, state, attempt)| Ok((key, state.try_map(|json| decode(&json))?, attempt)))
         .collect()
 }
 

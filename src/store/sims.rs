@@ -45,6 +45,33 @@ pub struct SimTable {
     pub(crate) done_by_holder: &'static str,
 }
 
+/// The claimable condition of an item (queued, or running under a lease that ran out), inside
+/// [`sql!`](super::sql) where `now_ms!` is the dialect's clock in ms.
+macro_rules! sim_claimable {
+    () => {
+        concat!(
+            "(status = 'queued' OR (status = 'running' AND COALESCE(lease_expires_ms, 0) < ",
+            now_ms!(),
+            "))"
+        )
+    };
+}
+pub(crate) use sim_claimable;
+
+/// The `SET` of a claim after `UPDATE <table>`: `$1` lease (ms), `$2` holder.
+macro_rules! sim_claim_set {
+    () => {
+        concat!(
+            " SET status = 'running', progress = 0, started_at = ",
+            now!(),
+            ", attempt = attempt + 1, lease_expires_ms = ",
+            now_ms!(),
+            " + $1, claimed_by = $2"
+        )
+    };
+}
+pub(crate) use sim_claim_set;
+
 /// The [`SimTable`] of table `$table`, whose owner column `$owner_col` references `$owners`
 /// (`$noun` names an owner in messages).
 macro_rules! sim_table {
@@ -65,33 +92,21 @@ macro_rules! sim_table {
             claim_key: $crate::store::sql!(
                 "UPDATE ",
                 $table,
-                " SET status = 'running', progress = 0, started_at = ",
-                now!(),
-                ", attempt = attempt + 1, lease_expires_ms = ",
-                now_ms!(),
-                " + $1, claimed_by = $2",
+                $crate::store::sims::sim_claim_set!(),
                 " WHERE ",
                 $owner_col,
                 " = $3 AND key = $4 AND ",
-                "(status = 'queued' OR (status = 'running' AND COALESCE(lease_expires_ms, 0) < ",
-                now_ms!(),
-                "))",
+                $crate::store::sims::sim_claimable!(),
                 " RETURNING id, attempt"
             ),
             claim_next: $crate::store::sql!(
                 "UPDATE ",
                 $table,
-                " SET status = 'running', progress = 0, started_at = ",
-                now!(),
-                ", attempt = attempt + 1, lease_expires_ms = ",
-                now_ms!(),
-                " + $1, claimed_by = $2",
+                $crate::store::sims::sim_claim_set!(),
                 " WHERE id = (SELECT id FROM ",
                 $table,
                 " WHERE ",
-                "(status = 'queued' OR (status = 'running' AND COALESCE(lease_expires_ms, 0) < ",
-                now_ms!(),
-                "))",
+                $crate::store::sims::sim_claimable!(),
                 " AND ",
                 $owner_col,
                 " IN (SELECT id FROM ",
@@ -104,9 +119,7 @@ macro_rules! sim_table {
             ),
             states: $crate::store::sql!(
                 "SELECT key, status, ",
-                "(status = 'queued' OR (status = 'running' AND COALESCE(lease_expires_ms, 0) < ",
-                now_ms!(),
-                "))",
+                $crate::store::sims::sim_claimable!(),
                 " AS claimable, attempt, CASE WHEN $2 THEN result END AS result, error FROM ",
                 $table,
                 " WHERE ",
@@ -203,6 +216,19 @@ pub enum ItemState<R> {
     Held,
     /// Cancelled with its owner.
     Cancelled,
+}
+
+impl<R> ItemState<R> {
+    /// The same state with a done item's result turned by `f` (a stored JSON decoded).
+    pub fn try_map<S, E>(self, f: impl FnOnce(R) -> Result<S, E>) -> Result<ItemState<S>, E> {
+        Ok(match self {
+            ItemState::Done(r) => ItemState::Done(r.map(f).transpose()?),
+            ItemState::Failed(m) => ItemState::Failed(m),
+            ItemState::Claimable => ItemState::Claimable,
+            ItemState::Held => ItemState::Held,
+            ItemState::Cancelled => ItemState::Cancelled,
+        })
+    }
 }
 
 #[derive(FromRow)]

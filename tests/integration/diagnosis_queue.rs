@@ -14,7 +14,7 @@ use lugdem::store::{diagnoses, Store};
 use serde_json::{json, Value};
 
 use crate::each_backend;
-use crate::helpers::{spawn_app, TestApp};
+use crate::helpers::{shut_down_after, spawn_app, TestApp};
 
 /// A short diagnosis on quick beds: three pulls, slip and sinkage (a rut deeper than the model
 /// makes), one candidate with 2 parameter sets, 2 seeds a point and no more: 6 baseline runs, then
@@ -96,17 +96,11 @@ each_backend!(
         // the same again, its worker stopped once three simulations are done (as on SIGTERM: the
         // diagnosis and the items it was running go back to the queue)
         let b = submit(&t).await;
-        let shutdown = t.queue.shutdown.clone();
         let watcher = {
             let store = store.clone();
-            tokio::spawn(async move {
-                loop {
-                    if done_items(&store, b).await.len() >= 3 {
-                        shutdown.store(true, Ordering::Relaxed);
-                        return;
-                    }
-                    tokio::time::sleep(Duration::from_millis(20)).await;
-                }
+            shut_down_after(t.queue.shutdown.clone(), 3, move || {
+                let store = store.clone();
+                async move { done_items(&store, b).await.len() }
             })
         };
         assert_eq!(

@@ -17,7 +17,7 @@ use lugdem::store::{studies, Store};
 use serde_json::{json, Value};
 
 use crate::each_backend;
-use crate::helpers::{spawn_app, TestApp};
+use crate::helpers::{shut_down_after, spawn_app, TestApp};
 
 /// A tiny study on quick beds: 4 candidates × 2 beds (the budget ends the search there), the four
 /// built-ins on the best's 2 beds, the best and the best built-in on 2 fresh beds: at most 20
@@ -127,17 +127,11 @@ each_backend!(
         // the same study again, its worker stopped once three simulations are done (as on
         // SIGTERM: the study and the items it was running go back to the queue)
         let b = submit(&t, &study()).await;
-        let shutdown = t.queue.shutdown.clone();
         let watcher = {
             let store = store.clone();
-            tokio::spawn(async move {
-                loop {
-                    if done_items(&store, b).await.len() >= 3 {
-                        shutdown.store(true, Ordering::Relaxed);
-                        return;
-                    }
-                    tokio::time::sleep(Duration::from_millis(20)).await;
-                }
+            shut_down_after(t.queue.shutdown.clone(), 3, move || {
+                let store = store.clone();
+                async move { done_items(&store, b).await.len() }
             })
         };
         assert_eq!(

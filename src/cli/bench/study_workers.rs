@@ -29,10 +29,10 @@ use anyhow::{bail, Result};
 use serde::Serialize;
 use serde_json::{json, Value};
 
-use super::workers::{admin, spawn_worker, with_database};
+use super::workers::with_cluster;
 use crate::store::optimisations::OPTIMISATIONS;
 use crate::store::studies::{self, StudyTable};
-use crate::store::{diagnoses, Status, Store};
+use crate::store::{diagnoses, Status};
 
 /// Which kind of study a round runs.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -164,16 +164,7 @@ async fn settle_baseline_beds(cache: &Path) -> Result<()> {
 
 /// One round with `n` workers.
 async fn round(kind: &Kind, admin_url: &str, n: usize, cache: &Path) -> Result<StudyWorkersLine> {
-    let name = format!("lugdem_bench_study_{}_{n}", std::process::id());
-    admin(admin_url, format!("DROP DATABASE IF EXISTS {name}")).await?;
-    admin(admin_url, format!("CREATE DATABASE {name}")).await?;
-    let url = with_database(admin_url, &name)?;
-    let result = async {
-        let store = Store::open(&url).await?;
-        let mut workers = (0..n)
-            .map(|_| spawn_worker(&url, cache))
-            .collect::<Result<Vec<_>>>()?;
-        tokio::time::sleep(Duration::from_secs(2)).await; // connected and listening
+    with_cluster(admin_url, "study", n, cache, |store| async move {
         let t0 = Instant::now();
         let table = kind.table();
         let d = studies::submit(&store, table, &kind.stored_request()?).await?;
@@ -194,10 +185,6 @@ async fn round(kind: &Kind, admin_url: &str, n: usize, cache: &Path) -> Result<S
             tokio::time::sleep(Duration::from_millis(100)).await;
         };
         let wall_s = t0.elapsed().as_secs_f64();
-        for w in &mut workers {
-            let _ = w.kill();
-            let _ = w.wait();
-        }
         let simulations = d.report.as_ref().map_or(0, |r| kind.simulations(r));
         let passes_by_worker = crate::store::sims::done_by_holder(&store, table.sims, d.id)
             .await?
@@ -207,22 +194,15 @@ async fn round(kind: &Kind, admin_url: &str, n: usize, cache: &Path) -> Result<S
                 (holder.rsplit(':').next().unwrap_or(&holder).to_string(), k)
             })
             .collect();
-        store.close().await;
-        Ok::<_, anyhow::Error>(StudyWorkersLine {
+        Ok(StudyWorkersLine {
             scenario: kind.scenario(),
             workers: n,
             simulations,
             passes_by_worker,
             wall_s,
         })
-    }
-    .await;
-    admin(
-        admin_url,
-        format!("DROP DATABASE IF EXISTS {name} WITH (FORCE)"),
-    )
-    .await?;
-    result
+    })
+    .await
 }
 
 /// Runs the rounds for each worker count.

@@ -77,10 +77,23 @@ pub(super) fn spawn_worker(url: &str, cache: &Path) -> Result<Child> {
         .context("starting a worker")
 }
 
-/// One round with `n` workers.
-async fn round(admin_url: &str, n: usize, cache: &Path) -> Result<WorkersLine> {
-    // a name of digits only: it goes into CREATE DATABASE as is
-    let name = format!("lugdem_bench_{}_{n}", std::process::id());
+/// One round's cluster: a database of its own on the server of `admin_url`
+/// (`lugdem_bench_<tag>_<pid>_<n>`), `n` `lugdem worker --threads 1` processes on it, given two
+/// seconds to connect and listen; `body` runs on a store of that database; then the workers are
+/// killed and the database dropped, whatever `body` gave.
+pub(super) async fn with_cluster<T, F, Fut>(
+    admin_url: &str,
+    tag: &str,
+    n: usize,
+    cache: &Path,
+    body: F,
+) -> Result<T>
+where
+    F: FnOnce(Store) -> Fut,
+    Fut: std::future::Future<Output = Result<T>>,
+{
+    // a name of digits and underscores only: it goes into CREATE DATABASE as is
+    let name = format!("lugdem_bench_{tag}_{}_{n}", std::process::id());
     admin(admin_url, format!("DROP DATABASE IF EXISTS {name}")).await?;
     admin(admin_url, format!("CREATE DATABASE {name}")).await?;
     let url = with_database(admin_url, &name)?;
@@ -90,6 +103,26 @@ async fn round(admin_url: &str, n: usize, cache: &Path) -> Result<WorkersLine> {
             .map(|_| spawn_worker(&url, cache))
             .collect::<Result<Vec<_>>>()?;
         tokio::time::sleep(Duration::from_secs(2)).await; // connected and listening
+        let out = body(store.clone()).await;
+        for w in &mut workers {
+            let _ = w.kill();
+            let _ = w.wait();
+        }
+        store.close().await;
+        out
+    }
+    .await;
+    admin(
+        admin_url,
+        format!("DROP DATABASE IF EXISTS {name} WITH (FORCE)"),
+    )
+    .await?;
+    result
+}
+
+/// One round with `n` workers.
+async fn round(admin_url: &str, n: usize, cache: &Path) -> Result<WorkersLine> {
+    with_cluster(admin_url, "jobs", n, cache, |store| async move {
         let items = sweep()?;
         let t0 = Instant::now();
         sweeps::create(&store, &serde_json::json!({"bench": "workers"}), &items).await?;
@@ -112,26 +145,15 @@ async fn round(admin_url: &str, n: usize, cache: &Path) -> Result<WorkersLine> {
             tokio::time::sleep(Duration::from_millis(50)).await;
         }
         let wall_s = t0.elapsed().as_secs_f64();
-        for w in &mut workers {
-            let _ = w.kill();
-            let _ = w.wait();
-        }
-        store.close().await;
-        Ok::<_, anyhow::Error>(WorkersLine {
+        Ok(WorkersLine {
             scenario: "workers",
             workers: n,
             jobs: items.len(),
             wall_s,
             jobs_per_s: items.len() as f64 / wall_s,
         })
-    }
-    .await;
-    admin(
-        admin_url,
-        format!("DROP DATABASE IF EXISTS {name} WITH (FORCE)"),
-    )
-    .await?;
-    result
+    })
+    .await
 }
 
 /// Runs the rounds for each worker count; the lines, then the ratio of the last to the first.

@@ -5,13 +5,17 @@
 //! * [`app`]: [`spawn_app`], the API router on a store, called without a socket;
 //! * [`process`]: `lugdem` processes ([`lugdem`], [`spawn`], [`serve`]), killed when dropped
 //!   ([`Proc`]), and a loopback HTTP client ([`http`]);
-//! * [`wait_until`]: polling with a deadline that names what it waited for.
+//! * [`wait_until`]: polling with a deadline that names what it waited for; [`shut_down_after`]:
+//!   a worker stopped midway through a study, as on SIGTERM.
 #![allow(dead_code, unused_imports)]
 
 pub mod app;
 pub mod backends;
 pub mod process;
 
+use std::future::Future;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 pub use app::{spawn_app, spawn_app_with_token, TestApp};
@@ -37,4 +41,24 @@ pub fn wait_until<T>(
         );
         std::thread::sleep(poll);
     }
+}
+
+/// Sets `shutdown` (a worker's stop flag) once `done()` — the study's finished simulations —
+/// reaches `n`, polling every 20 ms: the study's worker then stops and hands it back, as on
+/// SIGTERM, with some of its simulations done and others not.
+pub fn shut_down_after<F, Fut>(
+    shutdown: Arc<AtomicBool>,
+    n: usize,
+    done: F,
+) -> tokio::task::JoinHandle<()>
+where
+    F: Fn() -> Fut + Send + 'static,
+    Fut: Future<Output = usize> + Send,
+{
+    tokio::spawn(async move {
+        while done().await < n {
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+        shutdown.store(true, Ordering::Relaxed);
+    })
 }

@@ -1,0 +1,106 @@
+//! A study (a diagnosis, an optimisation) as a kind of [`Work`]: claimed from its table, its
+//! stored request read back typed, run on a blocking thread as the coordinator of its simulations
+//! ([`QueueRunner`]: every worker of the cluster runs them, [`super::sims`]), its report stored
+//! once. What a kind of study adds is only its [`Study`]: its table, its request, its simulations
+//! and the run itself ([`super::diagnosis`], [`super::optimisation`]).
+//!
+//! The runner is made in `prepare`, on the runtime (its handle is taken there), and used only on
+//! the run's blocking thread: beds are fetched and other workers' simulations waited for there,
+//! never on the rayon threads that settling a bed (here or in a job next door) and the passes
+//! need, so unlike a job a study is not moved onto the pool as a whole.
+
+use std::marker::PhantomData;
+use std::time::Duration;
+
+use serde::de::DeserializeOwned;
+use serde_json::Value;
+
+use super::sims::{QueueRunner, SimKind};
+use super::worker::{Outcome, Prepared, Queue, Ran, Work};
+use crate::store::lease::WorkTable;
+use crate::store::studies::{self, StudyTable};
+use crate::store::{Store, StoreError};
+
+/// A kind of study: what [`StudyWork`] needs of it.
+pub(crate) trait Study: 'static {
+    /// For logs and messages.
+    const NAME: &'static str;
+    /// Its table.
+    const TABLE: &'static StudyTable;
+    /// The request as stored.
+    type Request: DeserializeOwned + Send + 'static;
+    /// Its simulations.
+    type Sims: SimKind;
+    /// Runs the study with `runner` coordinating its simulations: the report's JSON, or how it
+    /// ended otherwise.
+    fn run(
+        request: Self::Request,
+        runner: QueueRunner<Self::Sims>,
+        progress: &(dyn Fn(f64) + Sync),
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> Ran<String>;
+    /// The outcome of a step that ran study `id`.
+    fn outcome(id: i64) -> Outcome;
+}
+
+/// The studies of `S`'s table as leased work.
+pub(crate) struct StudyWork<S>(PhantomData<S>);
+
+impl<S: Study> Work for StudyWork<S> {
+    const NAME: &'static str = S::NAME;
+    const TABLE: &'static WorkTable = &S::TABLE.work;
+    // its simulations end often, from many threads: at most one write a second
+    const PROGRESS_EVERY: Duration = Duration::from_secs(1);
+    /// Its id and its request.
+    type Claimed = (i64, Value);
+    type Input = (S::Request, QueueRunner<S::Sims>);
+    /// The report's JSON.
+    type Output = String;
+
+    async fn claim(q: &Queue) -> Result<Option<(i64, i64, (i64, Value))>, StoreError> {
+        Ok(studies::claim_next(&q.store, S::TABLE, &q.lease)
+            .await?
+            .map(|c| (c.id, c.attempt, (c.id, c.request))))
+    }
+
+    async fn prepare(
+        q: &Queue,
+        (id, request): (i64, Value),
+    ) -> Result<Prepared<Self::Input>, StoreError> {
+        Ok(match serde_json::from_value(request) {
+            Ok(request) => Prepared::Ready((
+                request,
+                QueueRunner::new(
+                    q.store.clone(),
+                    id,
+                    q.cache_dir.clone(),
+                    tokio::runtime::Handle::current(),
+                    q.lease.clone(),
+                    q.wake.clone(),
+                ),
+            )),
+            Err(e) => Prepared::Refused(format!("stored request unreadable: {e}")),
+        })
+    }
+
+    fn run(
+        (request, runner): Self::Input,
+        progress: &(dyn Fn(f64) + Sync),
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> Ran<String> {
+        S::run(request, runner, progress, stop)
+    }
+
+    async fn finish(
+        store: &Store,
+        id: i64,
+        attempt: i64,
+        report: &String,
+    ) -> Result<bool, StoreError> {
+        studies::finish(store, S::TABLE, id, attempt, report).await
+    }
+
+    fn outcome(id: i64) -> Outcome {
+        S::outcome(id)
+    }
+}
