@@ -34,7 +34,7 @@ pub use report_schema::{DiagnosisReport, Settings};
 use thiserror::Error;
 
 /// Why a diagnosis (or a synthesis) cannot go on.
-#[derive(Debug, Error)]
+#[derive(Debug, Clone, Error)]
 pub enum DiagnosisError {
     /// The data set is malformed or out of range.
     #[error("`{field}`: {message}")]

@@ -31,6 +31,7 @@ use crate::dem::{BodyHistory, Boundary, ContactParams, Disc};
 
 use super::geometry::WheelShape;
 use super::lug::MAX_VERTICES;
+use super::lug_grid::LugGrid;
 use super::polygon::{closest_on_segment, contains, dot, sub, P2};
 
 /// What one disc did to the wheel during a step.
@@ -63,6 +64,14 @@ pub struct WheelBody<'a> {
     /// Lug vertices in world coordinates, and each lug's bounding circle (centre, radius).
     lugs: Vec<(Vec<P2>, P2, f64)>,
     outer_m: f64,
+    /// A bound on the distance of a lug's vertices from their centroid: the lug is rigid, so this
+    /// is computed once, in the lug's frame, and padded for the rounding of its turning
+    /// (a lug tested against a slightly larger circle gives the same contacts, see `set_pose`).
+    lug_radius_m: f64,
+    /// The largest disc radius [`WheelBody::lug_grid`] is built for (0: no grid).
+    disc_radius_bound_m: f64,
+    /// Which lugs a disc may touch, by grid cell ([`super::lug_grid`]).
+    lug_grid: LugGrid,
 }
 
 impl<'a> WheelBody<'a> {
@@ -96,9 +105,30 @@ impl<'a> WheelBody<'a> {
                 })
                 .collect(),
             outer_m: shape.outer_radius_m(),
+            lug_radius_m: lug_radius_bound_m(shape),
+            disc_radius_bound_m: 0.0,
+            lug_grid: LugGrid::default(),
         };
         body.set_pose(centre_m, velocity_m_s, theta_rad, omega_rad_s);
         body
+    }
+
+    /// The same wheel told that no disc is larger than `r_max_m`, so that it can look up the lugs
+    /// near a disc in a grid instead of testing all of them (a larger disc is still tested
+    /// against every lug).
+    pub fn with_disc_radius_bound(mut self, r_max_m: f64) -> Self {
+        self.disc_radius_bound_m = r_max_m;
+        self.rebuild_lug_grid();
+        self
+    }
+
+    fn rebuild_lug_grid(&mut self) {
+        self.lug_grid.rebuild(
+            self.centre_m,
+            self.outer_m,
+            self.disc_radius_bound_m,
+            self.lugs.iter().map(|l| (l.1, l.2)),
+        );
     }
 
     /// Moves the wheel to a new pose and motion, reusing the lug buffers: a pass builds its body
@@ -115,10 +145,13 @@ impl<'a> WheelBody<'a> {
                 v.iter().map(|p| p[0]).sum::<f64>() / n,
                 v.iter().map(|p| p[1]).sum::<f64>() / n,
             ];
-            *rad = v
-                .iter()
-                .map(|p| (p[0] - c[0]).hypot(p[1] - c[1]))
-                .fold(0.0, f64::max);
+            // the circle only decides which lugs' edges are tested: one a little larger than the
+            // tightest lets through lugs whose every edge test then finds no contact, so the
+            // forces are those of the tightest circle, bit for bit
+            *rad = self.lug_radius_m;
+        }
+        if self.disc_radius_bound_m > 0.0 {
+            self.rebuild_lug_grid();
         }
     }
 
@@ -168,6 +201,31 @@ impl<'a> WheelBody<'a> {
         let moment = rq[0] * on_wheel[1] - rq[1] * on_wheel[0];
         ([on_disc[0], on_disc[1], d.r * f.ft_n], on_wheel, moment)
     }
+}
+
+/// A bound on the distance of a lug's vertices from their centroid, from the lug's own frame
+/// (vertex (x, R + y)): the largest such distance, padded by 1e-12 relative and 1e-12 m for the
+/// rounding of the turned vertices and their centroid in world coordinates (~1e-16 of the
+/// coordinates, which are metres).
+fn lug_radius_bound_m(shape: &WheelShape) -> f64 {
+    let pts: Vec<P2> = shape
+        .lug
+        .points_m()
+        .map(|p| [p.x, shape.rim_radius_m + p.y])
+        .collect();
+    if pts.is_empty() {
+        return 0.0;
+    }
+    let n = pts.len() as f64;
+    let c = [
+        pts.iter().map(|p| p[0]).sum::<f64>() / n,
+        pts.iter().map(|p| p[1]).sum::<f64>() / n,
+    ];
+    let tight = pts
+        .iter()
+        .map(|p| (p[0] - c[0]).hypot(p[1] - c[1]))
+        .fold(0.0, f64::max);
+    tight * (1.0 + 1e-12) + 1e-12
 }
 
 impl Boundary for WheelBody<'_> {
@@ -260,8 +318,12 @@ impl WheelBody<'_> {
             ];
             add(self, h, 0, NO_LUG, r_rim + d.r - dist, [-u[0], -u[1]], q);
         }
-        // lugs
-        for (k, (v, c, rad)) in self.lugs.iter().enumerate() {
+        // lugs: those of the disc's grid cell (in increasing order), or all of them
+        let near = self.lug_grid.near(p, d.r);
+        let candidates = near.map_or(self.lugs.len(), <[u32]>::len);
+        for i in 0..candidates {
+            let k = near.map_or(i, |ks| ks[i] as usize);
+            let (v, c, rad) = &self.lugs[k];
             let to_c = sub(p, *c);
             let reach = rad + d.r;
             if dot(to_c, to_c) >= reach * reach {
@@ -392,6 +454,60 @@ mod tests {
             .disc_force(&disc_at(0.5, 0.5), 1000.0, &mut h2, 1e-4)
             .is_none());
         assert_eq!(h2, BodyHistory::default());
+    }
+
+    #[test]
+    fn the_lug_grid_gives_the_forces_records_and_histories_of_testing_every_lug_bit_for_bit() {
+        // issue 14: the grid only skips lugs out of reach, and keeps the lugs' order
+        for lug in ["type-1", "type-3", "type-4"] {
+            let s = WheelShape::new(0.21, 20, LugShape::builtin(lug).unwrap()).unwrap();
+            let contact = ContactParams::default();
+            let (c, v) = ([0.31, 0.25], [0.05, -0.01]);
+            let mut all = WheelBody::new(&s, contact, 0.5, c, v, 0.0, 1.4);
+            let mut grid =
+                WheelBody::new(&s, contact, 0.5, c, v, 0.0, 1.4).with_disc_radius_bound(0.0025);
+            let mut contacts = 0;
+            for pose in 0..5 {
+                let theta = 0.0137 + 0.071 * pose as f64;
+                all.set_pose(c, v, theta, 1.4);
+                grid.set_pose(c, v, theta, 1.4);
+                // a lattice of discs over the lower part of the wheel, rim and lugs included
+                for ix in 0..160 {
+                    for iy in 0..45 {
+                        let p = [
+                            0.31 - 0.16 + 0.002 * ix as f64,
+                            0.25 - 0.245 + 0.0011 * iy as f64,
+                        ];
+                        for r in [0.002, 0.0025] {
+                            let mut d = Disc::new(p[0], p[1], r, 1e-3);
+                            (d.vx, d.vy, d.w) = (0.01, -0.02, 0.3);
+                            let (mut ha, mut hg) = (BodyHistory::default(), BodyHistory::default());
+                            for _ in 0..2 {
+                                let fa = all.disc_force(&d, 1800.0, &mut ha, 1e-4);
+                                let fg = grid.disc_force(&d, 1800.0, &mut hg, 1e-4);
+                                let bits = |f: &Option<([f64; 3], WheelRecord)>| {
+                                    f.map(|(f, r)| {
+                                        (
+                                            f.map(f64::to_bits),
+                                            r.force_n.map(f64::to_bits),
+                                            r.moment_nm.to_bits(),
+                                            r.lugs.map(|(k, f)| (k, f.map(f64::to_bits))),
+                                        )
+                                    })
+                                };
+                                assert_eq!(bits(&fa), bits(&fg), "{lug} at {p:?}, r {r}");
+                                assert_eq!(ha, hg);
+                                contacts += usize::from(fa.is_some());
+                            }
+                        }
+                    }
+                }
+            }
+            assert!(
+                contacts > 2000,
+                "{lug}: the lattice touches the wheel ({contacts})"
+            );
+        }
     }
 
     #[test]

@@ -10,6 +10,7 @@ pub mod cost;
 pub mod geometry;
 pub mod hold;
 pub mod lug;
+pub mod lug_grid;
 pub mod measure;
 pub mod pass;
 pub mod placement;

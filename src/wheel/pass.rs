@@ -171,7 +171,8 @@ impl<'a> WheelPass<'a> {
             start.theta_rad,
             omega,
         )
-        .with_damping_ratio(scenario.wheel_damping_ratio());
+        .with_damping_ratio(scenario.wheel_damping_ratio())
+        .with_disc_radius_bound(world.discs().iter().map(|d| d.r).fold(0.0, f64::max));
         let initial = Snapshot {
             time_s: 0.0,
             discs: world.discs_by_id(),

@@ -741,11 +741,22 @@ impl World {
                 let mut moved_far = false;
                 let mut stops = 0u64;
                 let mut wall_acc = [0.0; 4];
-                let (start, rev_start) = (&nl.start[base..], &nl.rev_start[base..]);
-                let x_ref = &nl.x_ref[base..];
-                for (k, d) in discs.iter_mut().enumerate() {
+                // everything indexed by slot, walked in step with the discs (no bounds checks)
+                let n = discs.len();
+                let rows = nl.start[base..=base + n].windows(2);
+                let rev_rows = nl.rev_start[base..=base + n].windows(2);
+                let per_disc = discs
+                    .iter_mut()
+                    .zip(walls.iter_mut())
+                    .zip(bodies.iter_mut())
+                    .zip(&kn[base..base + n])
+                    .zip(&nl.x_ref[base..base + n])
+                    .zip(rows.zip(rev_rows));
+                for (k, (((((d, wall), body_h), &kn_i), &[x0, y0]), (row, rev))) in
+                    per_disc.enumerate()
+                {
                     let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
-                    for f in &pf[start[k] as usize..start[k + 1] as usize] {
+                    for f in &pf[row[0] as usize..row[1] as usize] {
                         fx += f.fx;
                         fy += f.fy;
                         tq += if ROLLING {
@@ -754,7 +765,7 @@ impl World {
                             d.r * f.ft
                         };
                     }
-                    for &kp in &nl.rev_pair[rev_start[k] as usize..rev_start[k + 1] as usize] {
+                    for &kp in &nl.rev_pair[rev[0] as usize..rev[1] as usize] {
                         let f = &pf[kp as usize];
                         fx -= f.fx;
                         fy -= f.fy;
@@ -764,20 +775,18 @@ impl World {
                             d.r * f.ft
                         };
                     }
-                    let kn_i = kn[base + k];
                     if d.x < d.r || d.x > width - d.r || d.y < d.r {
-                        let wf =
-                            wall_forces(&params.bin, &params.contact, d, kn_i, &mut walls[k], dt);
+                        let wf = wall_forces(&params.bin, &params.contact, d, kn_i, wall, dt);
                         for (acc, f) in wall_acc.iter_mut().zip(&wf[..4]) {
                             *acc += f;
                         }
                         fx += wf[0] + wf[2];
                         fy += wf[1] + wf[3];
                         tq += wf[4];
-                    } else if walls[k] != [0.0; 3] {
-                        walls[k] = [0.0; 3];
+                    } else if *wall != [0.0; 3] {
+                        *wall = [0.0; 3];
                     }
-                    if let Some((bf, rec)) = body.disc_force(d, kn_i, &mut bodies[k], dt) {
+                    if let Some((bf, rec)) = body.disc_force(d, kn_i, body_h, dt) {
                         records.push(((base + k) as u32, rec));
                         fx += bf[0];
                         fy += bf[1];
@@ -789,17 +798,21 @@ impl World {
                     d.w += dt * tq * d.inv_i;
                     d.x += dt * d.vx;
                     d.y += dt * d.vy;
-                    // no wall lets a disc through (`crate::walls`): a centre too far past a wall's
-                    // plane is put back, its approach velocity removed
-                    stops += u64::from(keep_inside(d, width));
+                    // a centre strictly inside the bin passes both checks below (which look only
+                    // past the walls' planes), so most discs take this one test; NaN fails it
+                    if !(d.x > 0.0 && d.x < width && d.y > 0.0 && d.y < height) {
+                        // no wall lets a disc through (`crate::walls`): a centre too far past a
+                        // wall's plane is put back, its approach velocity removed
+                        stops += u64::from(keep_inside(d, width));
 
-                    // NaN fails every comparison, so this also catches a non-finite position (and a
-                    // non-finite velocity, which makes the position non-finite in the same step)
-                    let inside = d.x > -d.r && d.x < width + d.r && d.y > -d.r && d.y < height;
-                    if !inside && bad.is_none() {
-                        bad = Some(base + k);
+                        // NaN fails every comparison, so this also catches a non-finite position
+                        // (and a non-finite velocity, which makes the position non-finite in the
+                        // same step)
+                        let inside = d.x > -d.r && d.x < width + d.r && d.y > -d.r && d.y < height;
+                        if !inside && bad.is_none() {
+                            bad = Some(base + k);
+                        }
                     }
-                    let [x0, y0] = x_ref[k];
                     moved_far |= (d.x - x0) * (d.x - x0) + (d.y - y0) * (d.y - y0) > rebuild_disp2;
                 }
                 *wall_sum = wall_acc;

@@ -98,6 +98,8 @@ impl Plan {
             counts,
             total: AtomicUsize::new(total),
             done: AtomicUsize::new(0),
+            run: AtomicUsize::new(0),
+            kept: Default::default(),
             reported: AtomicU64::new(0),
             progress,
             cancelled,

@@ -6,11 +6,19 @@
 //! by side. The progress is the fraction done of the simulations planned for the whole diagnosis
 //! (never reported lower than before, when more seeds raise the plan).
 //!
+//! **Each distinct simulation once.** A simulation is a function of its scenario (bed seed
+//! included), so a scenario met again — a candidate at its neutral value is the baseline, e.g.
+//! adhesion at tension ratio 0, rolling resistance at μr = 0, a depth profile of ratio 1 — is
+//! taken from the results kept so far instead of being run again (the service's simulation
+//! tables key their items by scenario in the same way). Its result is the same bits either way.
+//!
 //! **Common random numbers.** Point p runs on the seeds `seeds[..S_p]` whatever the model: the
 //! baseline and every candidate's parameter sets see the same beds, so that their differences are
 //! the effect's and not the beds'.
 
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 use nalgebra::DVector;
 use rayon::prelude::*;
@@ -70,8 +78,12 @@ pub struct Runner<'a> {
     pub counts: Vec<usize>,
     /// Simulations expected in all.
     pub total: AtomicUsize,
-    /// Simulations done.
+    /// Simulations done, those taken from `kept` included (the progress counts them).
     pub done: AtomicUsize,
+    /// Simulations actually run.
+    pub run: AtomicUsize,
+    /// The results of the simulations run so far, by scenario JSON.
+    pub kept: Mutex<HashMap<String, SimObservables>>,
     /// The highest fraction reported so far (f64 bits; non-negative, so they order as the values).
     pub reported: AtomicU64,
     /// Called with the fraction done.
@@ -103,12 +115,60 @@ impl Runner<'_> {
         // the scenarios first, so that the simulator can prepare their beds before the parallel
         // part (see [`Simulator::prepare`])
         let tasks = self.tasks(models, points, range);
-        let ready: Vec<&Scenario> = tasks.iter().filter_map(|t| t.2.as_ref().ok()).collect();
-        self.sim.prepare(&ready, self.cancelled);
-        let results: Vec<(usize, usize, Result<SimObservables, DiagnosisError>)> = tasks
-            .into_par_iter()
-            .map(|(m, p, sc)| (m, p, self.simulate(sc)))
+        let keys: Vec<Option<String>> = tasks
+            .iter()
+            .map(|t| t.2.as_ref().ok().map(scenario_key))
             .collect();
+        // the distinct scenarios not run before, each by the first task that has it
+        let fresh: Vec<usize> = {
+            let kept = self.kept.lock().expect("kept results");
+            let mut seen = std::collections::HashSet::new();
+            (0..tasks.len())
+                .filter(|&t| {
+                    keys[t]
+                        .as_deref()
+                        .is_some_and(|k| !kept.contains_key(k) && seen.insert(k))
+                })
+                .collect()
+        };
+        let ready: Vec<&Scenario> = fresh
+            .iter()
+            .filter_map(|&t| tasks[t].2.as_ref().ok())
+            .collect();
+        self.sim.prepare(&ready, self.cancelled);
+        let runs: std::collections::HashSet<usize> = fresh.iter().copied().collect();
+        let ran: HashMap<&str, Result<SimObservables, DiagnosisError>> = fresh
+            .into_par_iter()
+            .filter_map(|t| {
+                let sc = tasks[t].2.as_ref().ok()?;
+                Some((keys[t].as_deref()?, self.simulate(sc)))
+            })
+            .collect();
+        let mut kept = self.kept.lock().expect("kept results");
+        for (k, r) in &ran {
+            if let Ok(obs) = r {
+                kept.insert(k.to_string(), obs.clone());
+            }
+        }
+        // every task: its scenario's result (run now or before, an error included), or why it
+        // has no scenario
+        let mut results: Vec<(usize, usize, Result<SimObservables, DiagnosisError>)> =
+            Vec::with_capacity(tasks.len());
+        for (t, (m, p, sc)) in tasks.into_iter().enumerate() {
+            // the progress counts every task once: those that ran, as they ended
+            if !runs.contains(&t) {
+                self.count_done();
+            }
+            let r = sc.and_then(|_| {
+                let k = keys[t].as_deref().expect("a scenario has a key");
+                match ran.get(k) {
+                    Some(r) => r.clone(),
+                    None => Ok(kept.get(k).expect("run before, so kept").clone()),
+                }
+            });
+            results.push((m, p, r));
+        }
+        drop(kept);
         if results
             .iter()
             .any(|(_, _, r)| matches!(r, Err(DiagnosisError::Cancelled)))
@@ -147,25 +207,35 @@ impl Runner<'_> {
     }
 
     /// One simulation, unless cancelled; counts it done either way and reports the progress.
-    fn simulate(
-        &self,
-        sc: Result<Scenario, DiagnosisError>,
-    ) -> Result<SimObservables, DiagnosisError> {
+    fn simulate(&self, sc: &Scenario) -> Result<SimObservables, DiagnosisError> {
         let r = if (self.cancelled)() {
             Err(DiagnosisError::Cancelled)
         } else {
-            sc.and_then(|sc| self.sim.simulate(&sc, self.cancelled))
+            self.run.fetch_add(1, Ordering::Relaxed);
+            self.sim.simulate(sc, self.cancelled)
         };
+        self.count_done();
+        r
+    }
+
+    /// Counts one simulation of the plan done (run or taken from the kept results) and reports
+    /// the progress.
+    fn count_done(&self) {
         let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
         let total = self.total.load(Ordering::Relaxed).max(1);
         let f = (done as f64 / total as f64).min(1.0);
         let before = self.reported.fetch_max(f.to_bits(), Ordering::Relaxed);
         (self.progress)(f.max(f64::from_bits(before)));
-        r
     }
 
-    /// Simulations done so far.
+    /// Simulations run so far (each distinct scenario once).
     pub fn simulations(&self) -> usize {
-        self.done.load(Ordering::Relaxed)
+        self.run.load(Ordering::Relaxed)
     }
+}
+
+/// The key under which a simulation's result is kept: its scenario as JSON (the bed seed is part
+/// of the scenario).
+fn scenario_key(scenario: &Scenario) -> String {
+    serde_json::to_string(scenario).expect("a scenario serialises")
 }

@@ -70,6 +70,64 @@ fn blind_adhesion_is_named_and_the_withheld_gap_shrinks_by_half() {
     assert!(r.simulations <= 2 * (4 + 2 * (16 * 2 + 2)) + 2 * 2 * 2);
 }
 
+/// Counts how often each scenario is simulated, simulating with the analytic stand-in.
+struct Counting(std::sync::Mutex<std::collections::HashMap<String, usize>>);
+
+impl crate::diagnosis::observe::Simulator for Counting {
+    fn simulate(
+        &self,
+        sc: &crate::wheel::spec::Scenario,
+        cancelled: &(dyn Fn() -> bool + Sync),
+    ) -> Result<crate::diagnosis::SimObservables, DiagnosisError> {
+        let key = serde_json::to_string(sc).unwrap();
+        *self.0.lock().unwrap().entry(key).or_default() += 1;
+        ANALYTIC.simulate(sc, cancelled)
+    }
+}
+
+#[test]
+fn a_scenario_met_again_is_not_simulated_again_and_gives_the_same_result() {
+    // issue 14: a simulation is a function of its scenario, so a diagnosis runs each distinct one
+    // once: within a batch (the baseline twice) and across batches (a candidate at its neutral
+    // value is the baseline: a depth profile of ratio 1 is the uniform soil)
+    use super::plan::{point_scenarios, Plan};
+    use super::Model;
+    let data = synth(adhesion(0.6));
+    let counting = Counting(Default::default());
+    let plan = Plan::new(&data).unwrap();
+    let runner = plan.runner(
+        &settings(),
+        point_scenarios(&data).unwrap(),
+        &counting,
+        &|_| {},
+        &|| false,
+    );
+    let first = runner
+        .run(&[Model::BASELINE, Model::BASELINE], &plan.all)
+        .unwrap();
+    let distinct = counting.0.lock().unwrap().len();
+    assert_eq!(runner.simulations(), distinct);
+    let neutral = Model::with(
+        Effect::DepthProfile,
+        nalgebra::DVector::from_vec(vec![1.0]),
+        ProfileForm::Exponential,
+    );
+    let again = runner.run(&[neutral], &plan.all).unwrap();
+    let counts = counting.0.lock().unwrap();
+    assert!(counts.values().all(|&n| n == 1), "{counts:?}");
+    assert_eq!(runner.simulations(), distinct, "nothing new was run");
+    let bits = |r: &Result<super::runner::PointSims, DiagnosisError>| {
+        serde_json::to_string(r.as_ref().unwrap()).unwrap()
+    };
+    assert_eq!(bits(&first[0]), bits(&first[1]));
+    assert_eq!(bits(&again[0]), bits(&first[0]), "the same results");
+    // the progress still counts every simulation of the plan once
+    assert_eq!(
+        runner.done.load(std::sync::atomic::Ordering::Relaxed),
+        3 * distinct
+    );
+}
+
 #[test]
 fn control_without_an_effect_finds_none() {
     let data = synth(None);
