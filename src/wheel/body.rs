@@ -68,10 +68,10 @@ pub struct WheelBody<'a> {
     /// is computed once, in the lug's frame, and padded for the rounding of its turning
     /// (a lug tested against a slightly larger circle gives the same contacts, see `set_pose`).
     lug_radius_m: f64,
-    /// The largest disc radius [`WheelBody::lug_grid`] is built for (0: no grid).
-    disc_radius_bound_m: f64,
-    /// Which lugs a disc may touch, by grid cell ([`super::lug_grid`]).
+    /// Which lugs a disc may touch, by grid cell of the wheel's frame ([`super::lug_grid`]).
     lug_grid: LugGrid,
+    /// cos θ and sin θ: P′ = Rot(θ)·(P − C) turns a disc into the wheel's frame.
+    turn: (f64, f64),
 }
 
 impl<'a> WheelBody<'a> {
@@ -106,8 +106,8 @@ impl<'a> WheelBody<'a> {
                 .collect(),
             outer_m: shape.outer_radius_m(),
             lug_radius_m: lug_radius_bound_m(shape),
-            disc_radius_bound_m: 0.0,
             lug_grid: LugGrid::default(),
+            turn: (1.0, 0.0),
         };
         body.set_pose(centre_m, velocity_m_s, theta_rad, omega_rad_s);
         body
@@ -117,18 +117,19 @@ impl<'a> WheelBody<'a> {
     /// near a disc in a grid instead of testing all of them (a larger disc is still tested
     /// against every lug).
     pub fn with_disc_radius_bound(mut self, r_max_m: f64) -> Self {
-        self.disc_radius_bound_m = r_max_m;
-        self.rebuild_lug_grid();
+        let circles: Vec<(P2, f64)> = (0..self.shape.lug_count)
+            .map(|k| {
+                let v = self.shape.lug_vertices(k, [0.0, 0.0], 0.0);
+                let n = v.len() as f64;
+                let c = [
+                    v.iter().map(|p| p[0]).sum::<f64>() / n,
+                    v.iter().map(|p| p[1]).sum::<f64>() / n,
+                ];
+                (c, self.lug_radius_m)
+            })
+            .collect();
+        self.lug_grid = LugGrid::new(self.outer_m, r_max_m, &circles);
         self
-    }
-
-    fn rebuild_lug_grid(&mut self) {
-        self.lug_grid.rebuild(
-            self.centre_m,
-            self.outer_m,
-            self.disc_radius_bound_m,
-            self.lugs.iter().map(|l| (l.1, l.2)),
-        );
     }
 
     /// Moves the wheel to a new pose and motion, reusing the lug buffers: a pass builds its body
@@ -150,9 +151,8 @@ impl<'a> WheelBody<'a> {
             // forces are those of the tightest circle, bit for bit
             *rad = self.lug_radius_m;
         }
-        if self.disc_radius_bound_m > 0.0 {
-            self.rebuild_lug_grid();
-        }
+        let (sin, cos) = theta_rad.sin_cos();
+        self.turn = (cos, sin);
     }
 
     /// The same wheel with disc–wheel damping ratio `zeta` (`wheel.damping_ratio`).
@@ -319,7 +319,9 @@ impl WheelBody<'_> {
             add(self, h, 0, NO_LUG, r_rim + d.r - dist, [-u[0], -u[1]], q);
         }
         // lugs: those of the disc's grid cell (in increasing order), or all of them
-        let near = self.lug_grid.near(p, d.r);
+        let (cos, sin) = self.turn;
+        let turned = [cos * rc[0] - sin * rc[1], sin * rc[0] + cos * rc[1]];
+        let near = self.lug_grid.near(turned, d.r);
         let candidates = near.map_or(self.lugs.len(), <[u32]>::len);
         for i in 0..candidates {
             let k = near.map_or(i, |ks| ks[i] as usize);
@@ -467,8 +469,8 @@ mod tests {
             let mut grid =
                 WheelBody::new(&s, contact, 0.5, c, v, 0.0, 1.4).with_disc_radius_bound(0.0025);
             let mut contacts = 0;
-            for pose in 0..5 {
-                let theta = 0.0137 + 0.071 * pose as f64;
+            // a few poses, one after many turns (the grid lives in the wheel's turned frame)
+            for theta in [0.0137, 0.0847, 0.1557, 1.9, -0.7, 123.4567] {
                 all.set_pose(c, v, theta, 1.4);
                 grid.set_pose(c, v, theta, 1.4);
                 // a lattice of discs over the lower part of the wheel, rim and lugs included

@@ -1,16 +1,18 @@
-//! Which lugs a disc near the wheel can touch: a grid over the wheel, rebuilt at every pose.
+//! Which lugs a disc near the wheel can touch: a grid over the wheel, in the wheel's own frame.
 //!
 //! A disc of centre P and radius r can touch lug k only if it is within its bounding circle
 //! (centre c_k, radius ρ_k) grown by r: |P − c_k| < ρ_k + r. Testing that for all N lugs costs
 //! N distance tests for every disc within reach of the lug tips (20 lugs: callgrind put those tests
-//! at ~6 % of a quick pass's instructions). Instead each lug is listed in every cell of a square
-//! grid that its circle grown by the largest disc radius r_max (plus a margin for the rounding
-//! of the box's corners) overlaps,
+//! at ~6 % of a quick pass's instructions). The lugs do not move in the wheel's frame (the wheel
+//! turned back by θ, centred at the origin), so a grid is built there once: each lug is listed in
+//! every cell that its circle grown by the largest disc radius r_max, plus a margin ε, overlaps,
 //!
-//! cells ⌊(c_k,x − ρ_k − r_max − ε − x₀)/w⌋ ..= ⌊(c_k,x + ρ_k + r_max + ε − x₀)/w⌋ (and so in y),
+//! cells ⌊(c_k,x − g_k − x₀)/w⌋ ..= ⌊(c_k,x + g_k − x₀)/w⌋ (and so in y),   g_k = (ρ_k + r_max)(1 + 10⁻⁹) + 10⁻⁹ m,
 //!
-//! and a disc looks only at the lugs of its own cell. Since |P_x − c_k,x| < ρ_k + r ≤ ρ_k + r_max,
-//! and (x − x₀)·(1/w) is monotone in x in floating point too, every lug that passes the distance test
+//! and a disc looks only at the lugs of the cell of P turned into that frame,
+//! P′ = Rot(θ)·(P − C). Since |P′_x − c_k,x| < ρ_k + r ≤ ρ_k + r_max up to the rounding of the
+//! turn and of the world vertices (~10⁻¹⁶ of the coordinates, far inside ε), and (x − x₀)·(1/w)
+//! is monotone in x in floating point too, every lug that passes the world-frame distance test
 //! is in the disc's cell. Each cell lists its lugs in increasing k, so a disc meets its lugs in
 //! the order the full loop would, and the forces are summed in the same order: the states are
 //! bitwise those of testing every lug. A disc larger than r_max, or outside the grid, gets every
@@ -18,10 +20,11 @@
 
 use super::polygon::P2;
 
-/// Relative margin of a lug's box over its grown circle (covers the rounding of c ± (ρ + r)).
+/// Relative and absolute (m) margin of a lug's box over its grown circle (covers the rounding
+/// of the turn into the wheel's frame and of c ± (ρ + r)).
 const MARGIN: f64 = 1e-9;
 
-/// The lugs of each grid cell, for one pose of the wheel.
+/// The lugs of each grid cell, in the wheel's frame.
 #[derive(Debug, Clone, Default)]
 pub struct LugGrid {
     /// Lower-left corner of the grid (m).
@@ -36,70 +39,58 @@ pub struct LugGrid {
     cell_start: Vec<u32>,
     /// Lug indices, cell by cell, increasing within a cell.
     items: Vec<u32>,
-    /// Cell range (x0, x1, y0, y1) of each lug, kept between the counting and the filling pass.
-    ranges: Vec<[usize; 4]>,
-    /// Fill cursor of each cell while filling (kept to reuse its allocation).
-    fill: Vec<u32>,
 }
 
 impl LugGrid {
-    /// Rebuilds the grid for lugs with bounding circles `circles` (centre, radius), a wheel centred
-    /// at `centre_m` whose lugs reach `outer_m` from it, and discs of radius at most `r_max_m`.
-    pub fn rebuild(
-        &mut self,
-        centre_m: P2,
-        outer_m: f64,
-        r_max_m: f64,
-        circles: impl Iterator<Item = (P2, f64)> + Clone,
-    ) {
-        self.r_max_m = r_max_m;
-        self.items.clear();
-        self.ranges.clear();
-        let widest = circles.clone().map(|c| c.1).fold(0.0, f64::max);
+    /// The grid for lugs with bounding circles `circles` (centre, radius) in the wheel's frame
+    /// (centre at the origin), whose lugs reach `outer_m` from the centre, and discs of radius at
+    /// most `r_max_m`. No lugs, or no positive r_max, give an empty grid (every lug is tested).
+    pub fn new(outer_m: f64, r_max_m: f64, circles: &[(P2, f64)]) -> LugGrid {
+        let widest = circles.iter().map(|c| c.1).fold(0.0, f64::max);
         let half = outer_m + r_max_m;
-        // (a NaN radius builds no grid either: every lug is then tested)
+        // (a NaN radius builds no grid either)
         let usable = r_max_m > 0.0 && half > 0.0;
-        if circles.clone().next().is_none() || !usable {
-            self.side = 0;
-            self.cell_start.clear();
-            return;
+        if circles.is_empty() || !usable {
+            return LugGrid::default();
         }
         // a cell as wide as a grown circle: a lug lies in at most 2 × 2 cells
         let cell_m = 2.0 * (widest + r_max_m);
-        self.inv_cell_m = 1.0 / cell_m;
-        self.side = ((2.0 * half / cell_m) as usize + 1).max(1);
-        self.origin_m = [centre_m[0] - half, centre_m[1] - half];
-        let ncell = self.side * self.side;
-        self.cell_start.clear();
-        self.cell_start.resize(ncell + 1, 0);
-        for (c, rad) in circles {
-            let grow = (rad + r_max_m) * (1.0 + MARGIN);
-            let x0 = self.clamped(c[0] - grow, 0);
-            let x1 = self.clamped(c[0] + grow, 0);
-            let y0 = self.clamped(c[1] - grow, 1);
-            let y1 = self.clamped(c[1] + grow, 1);
-            for cy in y0..=y1 {
-                for cx in x0..=x1 {
-                    self.cell_start[cy * self.side + cx + 1] += 1;
-                }
-            }
-            self.ranges.push([x0, x1, y0, y1]);
-        }
-        for c in 0..ncell {
-            self.cell_start[c + 1] += self.cell_start[c];
-        }
-        self.items.resize(self.cell_start[ncell] as usize, 0);
-        self.fill.clear();
-        self.fill.extend_from_slice(&self.cell_start[..ncell]);
-        for (k, &[x0, x1, y0, y1]) in self.ranges.iter().enumerate() {
-            for cy in y0..=y1 {
-                for cx in x0..=x1 {
-                    let c = cy * self.side + cx;
-                    self.items[self.fill[c] as usize] = k as u32;
-                    self.fill[c] += 1;
-                }
+        let mut grid = LugGrid {
+            origin_m: [-half, -half],
+            inv_cell_m: 1.0 / cell_m,
+            side: ((2.0 * half / cell_m) as usize + 1).max(1),
+            r_max_m,
+            cell_start: Vec::new(),
+            items: Vec::new(),
+        };
+        let ranges: Vec<[usize; 4]> = circles
+            .iter()
+            .map(|&(c, rad)| {
+                let grow = (rad + r_max_m) * (1.0 + MARGIN) + MARGIN;
+                [
+                    grid.clamped(c[0] - grow, 0),
+                    grid.clamped(c[0] + grow, 0),
+                    grid.clamped(c[1] - grow, 1),
+                    grid.clamped(c[1] + grow, 1),
+                ]
+            })
+            .collect();
+        let cells = |[x0, x1, y0, y1]: [usize; 4], side: usize| {
+            (y0..=y1).flat_map(move |cy| (x0..=x1).map(move |cx| cy * side + cx))
+        };
+        let ncell = grid.side * grid.side;
+        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); ncell];
+        for (k, &r) in ranges.iter().enumerate() {
+            for c in cells(r, grid.side) {
+                lists[c].push(k as u32);
             }
         }
+        grid.cell_start.push(0);
+        for list in &lists {
+            grid.items.extend_from_slice(list);
+            grid.cell_start.push(grid.items.len() as u32);
+        }
+        grid
     }
 
     /// The cell index along axis `axis` of coordinate `v`, clamped to the grid: ⌊(v − x₀)/w⌋ as
@@ -113,7 +104,8 @@ impl LugGrid {
         }
     }
 
-    /// The lugs a disc at `p` of radius `r_m` may touch, in increasing order; `None` when the grid
+    /// The lugs a disc at `p` (in the wheel's frame) of radius `r_m` may touch, in increasing
+    /// order; `None` when the grid
     /// cannot tell (no grid, a disc larger than the grid was built for, or outside it): then
     /// every lug must be tested.
     #[inline]
@@ -145,7 +137,7 @@ mod tests {
         (0..20)
             .map(|k| {
                 let a = theta + k as f64 * std::f64::consts::TAU / 20.0;
-                ([0.3 + 0.22 * a.cos(), 0.25 + 0.22 * a.sin()], 0.012)
+                ([0.22 * a.cos(), 0.22 * a.sin()], 0.012)
             })
             .collect()
     }
@@ -155,18 +147,14 @@ mod tests {
         // the grid's promise, checked against the full distance test on a dense lattice of disc
         // centres around the wheel, at several poses and radii up to r_max
         let r_max = 0.0025;
-        let mut grid = LugGrid::default();
         for step in 0..7 {
             let cs = circles(0.1 * step as f64 + 0.013);
-            grid.rebuild([0.3, 0.25], 0.235, r_max, cs.iter().copied());
+            let grid = LugGrid::new(0.235, r_max, &cs);
             let mut checked = 0;
-            // the lattice spans the grid's square, C ± (0.235 + r_max)
+            // the lattice spans the grid's square, ±(0.235 + r_max) about the centre
             for ix in 0..236 {
                 for iy in 0..236 {
-                    let p = [
-                        0.3 - 0.235 + 0.002 * ix as f64,
-                        0.25 - 0.235 + 0.002 * iy as f64,
-                    ];
+                    let p = [-0.235 + 0.002 * ix as f64, -0.235 + 0.002 * iy as f64];
                     for r in [0.0015, r_max] {
                         let want: Vec<u32> = (0..cs.len() as u32)
                             .filter(|&k| {
@@ -190,22 +178,23 @@ mod tests {
 
     #[test]
     fn a_cell_holds_few_lugs_and_the_grid_declines_what_it_cannot_answer() {
-        let mut grid = LugGrid::default();
-        grid.rebuild([0.3, 0.25], 0.235, 0.0025, circles(0.0).into_iter());
-        // the lowest lug at (0.3, 0.03): its cell lists it and at most 3 others
-        let near = grid.near([0.3, 0.03], 0.002).unwrap();
+        let grid = LugGrid::new(0.235, 0.0025, &circles(0.0));
+        // the lowest lug at (0, −0.22): its cell lists it and at most 3 others
+        let near = grid.near([0.0, -0.22], 0.002).unwrap();
         assert!(near.contains(&15) && near.len() <= 4, "{near:?}");
         assert!(
-            grid.near([0.3, 0.03], 0.003).is_none(),
+            grid.near([0.0, -0.22], 0.003).is_none(),
             "a disc above r_max"
         );
-        assert!(grid.near([-1.0, 0.03], 0.002).is_none(), "outside the grid");
         assert!(
-            grid.near([f64::NAN, 0.03], 0.002).is_none(),
+            grid.near([-1.0, -0.22], 0.002).is_none(),
+            "outside the grid"
+        );
+        assert!(
+            grid.near([f64::NAN, -0.22], 0.002).is_none(),
             "not a position"
         );
-        let mut none = LugGrid::default();
-        none.rebuild([0.3, 0.25], 0.21, 0.0025, std::iter::empty());
-        assert!(none.near([0.3, 0.03], 0.002).is_none(), "a smooth wheel");
+        let none = LugGrid::new(0.21, 0.0025, &[]);
+        assert!(none.near([0.0, -0.22], 0.002).is_none(), "a smooth wheel");
     }
 }
