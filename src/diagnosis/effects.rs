@@ -198,6 +198,13 @@ impl Effect {
                 )));
             }
         }
+        // at its nesting value the candidate is the baseline (the table's last column says why
+        // the physics is the same), so the scenario is left as it is: its runs are then the
+        // baseline's own, bit for bit, and the diagnosis does not run them twice
+        // (`diagnose::runner` keeps results by scenario)
+        if self.nesting(sc.spec()).as_deref() == Some(p) {
+            return Ok(());
+        }
         *sc = sc
             .modified(|spec| self.apply_to(spec, p, form))
             .map_err(|e| DiagnosisError::Effect(format!("{}: {e}", self.name())))?;
@@ -341,9 +348,30 @@ mod tests {
             for form in [ProfileForm::Linear, ProfileForm::Exponential] {
                 let mut sc = base.clone();
                 e.apply(&mut sc, &x, form).unwrap();
-                let (a, b) = (sc.spec(), base.spec());
-                // the same physics: equal specs, or (adhesion, rolling resistance) a law whose
-                // extra term is zero
+                // the baseline itself, to the bit
+                assert_eq!(
+                    serde_json::to_string(sc.spec()).unwrap(),
+                    serde_json::to_string(base.spec()).unwrap(),
+                    "{e:?}"
+                );
+                // and the effect applied just off the nesting value changes it
+                let mut off = base.clone();
+                let nudged = x[0]
+                    + if x[0] < e.params()[0].upper {
+                        1e-3
+                    } else {
+                        -1e-3
+                    };
+                e.apply(&mut off, &[nudged], form).unwrap();
+                assert_ne!(
+                    serde_json::to_string(off.spec()).unwrap(),
+                    serde_json::to_string(base.spec()).unwrap(),
+                    "{e:?}"
+                );
+                let literal = base.modified(|spec| e.apply_to(spec, &x, form)).unwrap();
+                let (a, b) = (literal.spec(), base.spec());
+                // applied literally, the same physics: equal specs, or (adhesion, rolling
+                // resistance) a law whose extra term is zero
                 match e {
                     Effect::Adhesion => assert_eq!(a.soil.contact.tension_ratio, 0.0),
                     Effect::RollingResistance => assert!(matches!(

@@ -82,6 +82,41 @@ fn one_and_two_threads_give_bitwise_equal_states_after_1000_steps() {
 }
 
 #[test]
+fn a_zero_tension_ratio_is_the_conventional_law_and_zero_rolling_resistance_is_none_bit_for_bit() {
+    // the diagnosis's nesting values (crate::diagnosis::effects in lugdem): kt = 0 adds
+    // −0·(d − d_min) and leaves the damping at sqrt(1 + 0)·cn = cn; μr = 0 caps the rolling torque
+    // at ±0, which adds nothing to a disc's torque. So the diagnosis may take the baseline's runs
+    // for a candidate at those values; this checks it on 1,500 steps of a bed coming to rest
+    // (contacts forming, sliding and opening), on both pair kernels
+    use lugdem_dem::RollingResistance;
+    let spec = quick("quick-standard");
+    let fill = spec.loose_fill().unwrap();
+    let mut conventional = spec.world;
+    conventional.contact.law = ContactLaw::Conventional;
+    conventional.contact.rolling = RollingResistance::Off;
+    let mut zero_tension = conventional;
+    zero_tension.contact.law = ContactLaw::ModifiedContinuous;
+    zero_tension.contact.tension_ratio = 0.0;
+    let mut zero_rolling = conventional;
+    zero_rolling.contact.rolling = RollingResistance::ElasticPlastic {
+        mu_r: 0.0,
+        kr_nm_rad: None,
+    };
+    for scalar in [false, true] {
+        let step = |params| {
+            let mut w = World::new(params, &fill).unwrap();
+            w.set_scalar_kernel(scalar);
+            w.run(1500).unwrap();
+            w
+        };
+        let reference = step(conventional);
+        assert!(reference.rebuilds() > 1, "the fill moved");
+        assert_bitwise_equal(&step(zero_tension), &reference);
+        assert_bitwise_equal(&step(zero_rolling), &reference);
+    }
+}
+
+#[test]
 fn same_seed_same_bed_other_seed_other_bed() {
     let a = quick("quick-standard").loose_fill().unwrap();
     let b = quick("quick-standard").loose_fill().unwrap();
