@@ -318,9 +318,22 @@ impl NeighbourList {
         let mut next = 0; // cursor into new_pairs
         let mut row: Vec<(u32, PairHistory)> = Vec::with_capacity(32);
         for i in 0..n {
-            row.clear();
             let (k0, k1) = (self.start[i] as usize, self.start[i + 1] as usize);
             let old_row = &self.pj[k0..k1];
+            let gains = next < new_pairs.len() && new_pairs[next].0 as usize == i;
+            if !moved[i] && !gains {
+                // most rows: the old one less the pairs of moved discs, still sorted
+                for (k, &j) in old_row.iter().enumerate() {
+                    if !moved[j as usize] {
+                        pi.push(i as u32);
+                        pj.push(j);
+                        hist.push(self.hist[k0 + k]);
+                    }
+                }
+                start.push(pj.len() as u32);
+                continue;
+            }
+            row.clear();
             let old_hist = |j: u32| match old_row.binary_search(&j) {
                 Ok(p) => self.hist[k0 + p],
                 Err(_) => PairHistory::EMPTY,
