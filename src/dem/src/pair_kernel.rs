@@ -16,7 +16,10 @@
 //! rounded, there is no fused multiply–add, comparisons treat NaN as the scalar `if` does), so
 //! both kernels give bitwise the same forces and histories; a test asserts it, and the choice is
 //! made at run time (`is_x86_feature_detected!`), the scalar kernel serving machines without AVX2,
-//! rolling resistance, and the last pairs of a chunk that do not fill four lanes.
+//! the literal `modified` law, the constant-torque rolling resistance, and the last pairs of a
+//! chunk that do not fill four lanes. The spring models of rolling resistance (`elastic_plastic`,
+//! `epsd2`) run in the vector kernel too: kr (the scalar's product order), the increment
+//! −kr·Δω·dt and the cap μr·r*·|f_n| as two blends in `f64::clamp`'s order.
 
 use crate::contact::{disc_disc_for, LawFactors, PairContact, PairHistory};
 use crate::disc::Disc;
@@ -71,8 +74,8 @@ pub(crate) fn pair_chunk<const LAW: u8, const ROLLING: bool>(
         "a pair chunk's arrays have one entry per pair"
     );
     let mut chunk = chunk;
-    let done = if vector && !ROLLING {
-        avx2::run::<LAW>(discs, &mut chunk, law, dt)
+    let done = if vector {
+        avx2::run::<LAW, ROLLING>(discs, &mut chunk, law, dt)
     } else {
         0
     };
@@ -157,6 +160,45 @@ mod avx2 {
     use super::{PairChunk, PairConst, PairForce};
     use crate::contact::{law_code, LawFactors, PairHistory};
     use crate::disc::Disc;
+    use crate::params::RollingResistance;
+
+    /// The rolling spring of the vector kernel: kr = `factor`·(kn or ks)·r*² ... as the scalar
+    /// [`crate::contact::rolling_resistance::torque`] forms it, or a given kr.
+    #[derive(Clone, Copy)]
+    enum RollingSpring {
+        /// kr = 2.25·kn·μr·μr·r*·r*, in that order.
+        ElasticPlastic { mu_r: f64 },
+        /// kr given.
+        Given { mu_r: f64, kr: f64 },
+        /// kr = ks·r*·r*.
+        Epsd2 { mu_r: f64 },
+    }
+
+    impl RollingSpring {
+        /// The vector kernel's form of `model`; None for the models it leaves to the scalar one.
+        fn of(model: &RollingResistance) -> Option<RollingSpring> {
+            match *model {
+                RollingResistance::ElasticPlastic {
+                    mu_r,
+                    kr_nm_rad: None,
+                } => Some(RollingSpring::ElasticPlastic { mu_r }),
+                RollingResistance::ElasticPlastic {
+                    mu_r,
+                    kr_nm_rad: Some(kr),
+                } => Some(RollingSpring::Given { mu_r, kr }),
+                RollingResistance::Epsd2 { mu_r } => Some(RollingSpring::Epsd2 { mu_r }),
+                RollingResistance::Off | RollingResistance::ConstantTorque { .. } => None,
+            }
+        }
+
+        fn mu_r(self) -> f64 {
+            match self {
+                RollingSpring::ElasticPlastic { mu_r }
+                | RollingSpring::Given { mu_r, .. }
+                | RollingSpring::Epsd2 { mu_r } => mu_r,
+            }
+        }
+    }
 
     /// Offsets (in f64) of the fields in a [`Disc`] record.
     const X: usize = 0;
@@ -177,7 +219,7 @@ mod avx2 {
     /// Evaluates the longest multiple-of-four prefix of `chunk` (all indices checked against
     /// `discs` first) and returns its length; 0 without AVX2, for the literal law, or when an
     /// index is out of range (the scalar kernel then evaluates, and panics on, everything).
-    pub(super) fn run<const LAW: u8>(
+    pub(super) fn run<const LAW: u8, const ROLLING: bool>(
         discs: &[Disc],
         chunk: &mut PairChunk<'_>,
         law: &LawFactors,
@@ -186,6 +228,14 @@ mod avx2 {
         if LAW == law_code::MODIFIED || !available() {
             return 0;
         }
+        let rolling = if ROLLING {
+            match RollingSpring::of(&law.p.rolling) {
+                Some(spring) => Some(spring),
+                None => return 0,
+            }
+        } else {
+            None
+        };
         let n = discs.len();
         let quads = chunk.forces.len() / 4 * 4;
         // the gathers below read discs[pi[k]] and discs[pj[k]] unchecked
@@ -198,7 +248,7 @@ mod avx2 {
         }
         // SAFETY: AVX2 is present (checked above); every index is < discs.len() and every slice
         // holds at least `quads` entries (checked above and by `pair_chunk`).
-        unsafe { quads_avx2::<LAW>(discs, chunk, quads, law, dt) };
+        unsafe { quads_avx2::<LAW, ROLLING>(discs, chunk, quads, law, rolling, dt) };
         quads
     }
 
@@ -206,11 +256,12 @@ mod avx2 {
     /// AVX2 must be present, every `pi[k]`, `pj[k]` (k < `quads`) below `discs.len()`, and every
     /// slice of `chunk` at least `quads` long.
     #[target_feature(enable = "avx2")]
-    unsafe fn quads_avx2<const LAW: u8>(
+    unsafe fn quads_avx2<const LAW: u8, const ROLLING: bool>(
         discs: &[Disc],
         chunk: &mut PairChunk<'_>,
         quads: usize,
         law: &LawFactors,
+        rolling: Option<RollingSpring>,
         dt: f64,
     ) {
         let base = discs.as_ptr() as *const f64;
@@ -231,6 +282,8 @@ mod avx2 {
         let tangential = _mm256_set1_pd(p.tangential_ratio);
         let ct_over_cn = _mm256_set1_pd(law.ct_over_cn);
         let mu = _mm256_set1_pd(p.friction_disc);
+        let mu_r = _mm256_set1_pd(rolling.map_or(0.0, RollingSpring::mu_r));
+        let ep_factor = _mm256_set1_pd(2.25);
         // stride of a history record (3 f64) across the four lanes
         let hist_idx = _mm256_set_epi64x(9, 6, 3, 0);
 
@@ -326,25 +379,59 @@ mod avx2 {
             let slid = _mm256_or_pd(_mm256_and_pd(trial, sign), _mm256_andnot_pd(sign, limit));
             let ft = _mm256_blendv_pd(slid, trial, sticks);
             let xi = _mm256_blendv_pd(_mm256_div_pd(ft, ks), xi, sticks);
+            // rolling spring (crate::contact::rolling_resistance): M ← clamp(M − kr·Δω·dt,
+            // −μr·r*·|f_n|, μr·r*·|f_n|), each product in the scalar code's order
+            let (mr, roll) = match rolling {
+                Some(spring) if ROLLING => {
+                    let r_eff = _mm256_div_pd(_mm256_mul_pd(ar, br), r_sum);
+                    let kr = match spring {
+                        RollingSpring::ElasticPlastic { .. } => _mm256_mul_pd(
+                            _mm256_mul_pd(
+                                _mm256_mul_pd(
+                                    _mm256_mul_pd(_mm256_mul_pd(ep_factor, kn), mu_r),
+                                    mu_r,
+                                ),
+                                r_eff,
+                            ),
+                            r_eff,
+                        ),
+                        RollingSpring::Given { kr, .. } => _mm256_set1_pd(kr),
+                        RollingSpring::Epsd2 { .. } => {
+                            _mm256_mul_pd(_mm256_mul_pd(ks, r_eff), r_eff)
+                        }
+                    };
+                    let cap =
+                        _mm256_mul_pd(_mm256_mul_pd(mu_r, r_eff), _mm256_andnot_pd(sign, fn_n));
+                    let spin_rel = _mm256_sub_pd(aw, bw);
+                    let m = _mm256_sub_pd(roll0, _mm256_mul_pd(_mm256_mul_pd(kr, spin_rel), dt_v));
+                    // f64::clamp: below the lower bound, then above the upper
+                    let low = _mm256_xor_pd(cap, sign);
+                    let m = _mm256_blendv_pd(m, low, _mm256_cmp_pd::<_CMP_LT_OQ>(m, low));
+                    let m = _mm256_blendv_pd(m, cap, _mm256_cmp_pd::<_CMP_GT_OQ>(m, cap));
+                    (m, m)
+                }
+                _ => (zero, roll0),
+            };
             let neg_fn = _mm256_xor_pd(fn_n, sign);
             let fx = _mm256_add_pd(_mm256_mul_pd(neg_fn, nx), _mm256_mul_pd(ft, tx));
             let fy = _mm256_add_pd(_mm256_mul_pd(neg_fn, ny), _mm256_mul_pd(ft, ty));
             // pairs not in overlap: no force, empty history
-            let (fx, fy, ft) = (
+            let (fx, fy, ft, mr) = (
                 _mm256_and_pd(fx, touch),
                 _mm256_and_pd(fy, touch),
                 _mm256_and_pd(ft, touch),
+                _mm256_and_pd(mr, touch),
             );
             let (xi, dmin, roll) = (
                 _mm256_and_pd(xi, touch),
                 _mm256_and_pd(dmin, touch),
-                _mm256_and_pd(roll0, touch),
+                _mm256_and_pd(roll, touch),
             );
-            // 4×4 transpose of (fx, fy, ft, 0) into four PairForce records
+            // 4×4 transpose of (fx, fy, ft, mr) into four PairForce records
             let t0 = _mm256_unpacklo_pd(fx, fy);
             let t1 = _mm256_unpackhi_pd(fx, fy);
-            let t2 = _mm256_unpacklo_pd(ft, zero);
-            let t3 = _mm256_unpackhi_pd(ft, zero);
+            let t2 = _mm256_unpacklo_pd(ft, mr);
+            let t3 = _mm256_unpackhi_pd(ft, mr);
             _mm256_storeu_pd(f, _mm256_permute2f128_pd::<0x20>(t0, t2));
             _mm256_storeu_pd(f.add(4), _mm256_permute2f128_pd::<0x20>(t1, t3));
             _mm256_storeu_pd(f.add(8), _mm256_permute2f128_pd::<0x31>(t0, t2));
@@ -376,7 +463,7 @@ mod avx2 {
         false
     }
 
-    pub(super) fn run<const LAW: u8>(
+    pub(super) fn run<const LAW: u8, const ROLLING: bool>(
         _: &[Disc],
         _: &mut PairChunk<'_>,
         _: &LawFactors,
@@ -393,7 +480,7 @@ mod tests {
 
     use super::*;
     use crate::contact::law_code;
-    use crate::params::{ContactLaw, ContactParams};
+    use crate::params::{ContactLaw, ContactParams, RollingResistance};
 
     /// 4,097 pairs among 600 discs in a 6 cm square, radii 1–3 mm: about half the pairs in overlap,
     /// some coincident, with histories that stick, slide, and sit ahead of or behind the
@@ -454,7 +541,8 @@ mod tests {
             hists.push(PairHistory {
                 xi_m: rng.random_range(-2e-4..2e-4),
                 d_min_m: d_min,
-                roll_nm: rng.random_range(-1e-5..1e-5),
+                // half of them past a rolling spring's cap, half below
+                roll_nm: rng.random_range(-1e-5..1e-5) * if k % 2 == 0 { 1.0 } else { 300.0 },
             });
         }
         Case {
@@ -466,7 +554,11 @@ mod tests {
         }
     }
 
-    fn run<const LAW: u8>(law: ContactLaw, vector: bool) -> (Vec<PairForce>, Vec<PairHistory>) {
+    fn run<const LAW: u8, const ROLLING: bool>(
+        law: ContactLaw,
+        rolling: RollingResistance,
+        vector: bool,
+    ) -> (Vec<PairForce>, Vec<PairHistory>) {
         let Case {
             discs,
             pi,
@@ -477,9 +569,10 @@ mod tests {
         let mut forces = vec![PairForce::default(); pi.len()];
         let factors = LawFactors::new(&ContactParams {
             law,
+            rolling,
             ..ContactParams::default()
         });
-        pair_chunk::<LAW, false>(
+        pair_chunk::<LAW, ROLLING>(
             &discs,
             PairChunk {
                 pi: &pi,
@@ -495,9 +588,12 @@ mod tests {
         (forces, hists)
     }
 
-    fn assert_kernels_agree<const LAW: u8>(law: ContactLaw) {
-        let (f_s, h_s) = run::<LAW>(law, false);
-        let (f_v, h_v) = run::<LAW>(law, true);
+    fn assert_kernels_agree<const LAW: u8, const ROLLING: bool>(
+        law: ContactLaw,
+        rolling: RollingResistance,
+    ) {
+        let (f_s, h_s) = run::<LAW, ROLLING>(law, rolling, false);
+        let (f_v, h_v) = run::<LAW, ROLLING>(law, rolling, true);
         // both sides of the Coulomb cap are exercised: |f_t| = μ·|f_n| (sliding) and below it,
         // f_n² being |F|² − f_t²
         let touching = f_s.iter().filter(|f| f.fx != 0.0 || f.fy != 0.0).count();
@@ -530,7 +626,68 @@ mod tests {
             eprintln!("no AVX2 on this machine: only the scalar kernel runs here");
             return;
         }
-        assert_kernels_agree::<{ law_code::CONVENTIONAL }>(ContactLaw::Conventional);
-        assert_kernels_agree::<{ law_code::MODIFIED_CONTINUOUS }>(ContactLaw::ModifiedContinuous);
+        let off = RollingResistance::Off;
+        assert_kernels_agree::<{ law_code::CONVENTIONAL }, false>(ContactLaw::Conventional, off);
+        assert_kernels_agree::<{ law_code::MODIFIED_CONTINUOUS }, false>(
+            ContactLaw::ModifiedContinuous,
+            off,
+        );
+    }
+
+    #[test]
+    fn the_rolling_springs_give_bitwise_equal_torques_and_histories_in_both_kernels() {
+        // issue 14: elastic–plastic (kr from kn, or given) and epsd2 in the vector kernel, under
+        // both laws; the torques are both capped at μr·r*·|f_n| and below it
+        if !vector_available() {
+            eprintln!("no AVX2 on this machine: only the scalar kernel runs here");
+            return;
+        }
+        let models = [
+            RollingResistance::ElasticPlastic {
+                mu_r: 0.2,
+                kr_nm_rad: None,
+            },
+            RollingResistance::ElasticPlastic {
+                mu_r: 0.1,
+                kr_nm_rad: Some(2e-3),
+            },
+            RollingResistance::Epsd2 { mu_r: 0.3 },
+        ];
+        for model in models {
+            assert_kernels_agree::<{ law_code::CONVENTIONAL }, true>(
+                ContactLaw::Conventional,
+                model,
+            );
+            assert_kernels_agree::<{ law_code::MODIFIED_CONTINUOUS }, true>(
+                ContactLaw::ModifiedContinuous,
+                model,
+            );
+            let (f, _) =
+                run::<{ law_code::CONVENTIONAL }, true>(ContactLaw::Conventional, model, true);
+            let mu_r = match model {
+                RollingResistance::ElasticPlastic { mu_r, .. }
+                | RollingResistance::Epsd2 { mu_r } => mu_r,
+                _ => unreachable!(),
+            };
+            let case = case(14);
+            let (mut capped, mut below) = (0, 0);
+            for (k, f) in f.iter().enumerate().filter(|(_, f)| f.mr != 0.0) {
+                let (a, b) = (
+                    &case.discs[case.pi[k] as usize],
+                    &case.discs[case.pj[k] as usize],
+                );
+                let fn_abs = (f.fx * f.fx + f.fy * f.fy - f.ft * f.ft).max(0.0).sqrt();
+                let cap = mu_r * (a.r * b.r / (a.r + b.r)) * fn_abs;
+                if (f.mr.abs() / cap - 1.0).abs() < 1e-6 {
+                    capped += 1;
+                } else if f.mr.abs() < cap {
+                    below += 1;
+                }
+            }
+            assert!(
+                capped > 100 && below > 100,
+                "{model:?}: {capped} capped, {below} below"
+            );
+        }
     }
 }

@@ -117,6 +117,31 @@ fn a_zero_tension_ratio_is_the_conventional_law_and_zero_rolling_resistance_is_n
 }
 
 #[test]
+fn with_rolling_resistance_the_vector_and_scalar_pair_kernels_give_bitwise_equal_states() {
+    // issue 14: the rolling springs run in the AVX2 kernel too (a no-op check without AVX2)
+    use lugdem_dem::RollingResistance;
+    let spec = quick("quick-standard");
+    let fill = spec.loose_fill().unwrap();
+    for rolling in [
+        RollingResistance::ElasticPlastic {
+            mu_r: 0.2,
+            kr_nm_rad: None,
+        },
+        RollingResistance::Epsd2 { mu_r: 0.3 },
+    ] {
+        let mut params = spec.world;
+        params.contact.rolling = rolling;
+        let step = |scalar| {
+            let mut w = World::new(params, &fill).unwrap();
+            w.set_scalar_kernel(scalar);
+            w.run(1500).unwrap();
+            w
+        };
+        assert_bitwise_equal(&step(false), &step(true));
+    }
+}
+
+#[test]
 fn same_seed_same_bed_other_seed_other_bed() {
     let a = quick("quick-standard").loose_fill().unwrap();
     let b = quick("quick-standard").loose_fill().unwrap();
