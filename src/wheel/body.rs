@@ -32,7 +32,7 @@ use crate::dem::{BodyHistory, Boundary, ContactParams, Disc};
 use super::geometry::WheelShape;
 use super::lug::MAX_VERTICES;
 use super::lug_grid::LugGrid;
-use super::polygon::{closest_on_segment, contains, dot, sub, P2};
+use super::polygon::{closest_on_segment, contains, dot, sub, vertex_mean, P2};
 
 /// What one disc did to the wheel during a step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -120,12 +120,7 @@ impl<'a> WheelBody<'a> {
         let circles: Vec<(P2, f64)> = (0..self.shape.lug_count)
             .map(|k| {
                 let v = self.shape.lug_vertices(k, [0.0, 0.0], 0.0);
-                let n = v.len() as f64;
-                let c = [
-                    v.iter().map(|p| p[0]).sum::<f64>() / n,
-                    v.iter().map(|p| p[1]).sum::<f64>() / n,
-                ];
-                (c, self.lug_radius_m)
+                (vertex_mean(&v), self.lug_radius_m)
             })
             .collect();
         self.lug_grid = LugGrid::new(self.outer_m, r_max_m, &circles);
@@ -141,11 +136,7 @@ impl<'a> WheelBody<'a> {
         self.omega_z_rad_s = -omega_rad_s;
         for (k, (v, c, rad)) in self.lugs.iter_mut().enumerate() {
             self.shape.lug_vertices_into(k, centre_m, theta_rad, v);
-            let n = v.len() as f64;
-            *c = [
-                v.iter().map(|p| p[0]).sum::<f64>() / n,
-                v.iter().map(|p| p[1]).sum::<f64>() / n,
-            ];
+            *c = vertex_mean(v);
             // the circle only decides which lugs' edges are tested: one a little larger than the
             // tightest lets through lugs whose every edge test then finds no contact, so the
             // forces are those of the tightest circle, bit for bit
@@ -216,11 +207,7 @@ fn lug_radius_bound_m(shape: &WheelShape) -> f64 {
     if pts.is_empty() {
         return 0.0;
     }
-    let n = pts.len() as f64;
-    let c = [
-        pts.iter().map(|p| p[0]).sum::<f64>() / n,
-        pts.iter().map(|p| p[1]).sum::<f64>() / n,
-    ];
+    let c = vertex_mean(&pts);
     let tight = pts
         .iter()
         .map(|p| (p[0] - c[0]).hypot(p[1] - c[1]))

@@ -11,7 +11,8 @@
 //!
 //! and a disc looks only at the lugs of the cell of P turned into that frame,
 //! P′ = Rot(θ)·(P − C). Since |P′_x − c_k,x| < ρ_k + r ≤ ρ_k + r_max up to the rounding of the
-//! turn and of the world vertices (~10⁻¹⁶ of the coordinates, far inside ε), and (x − x₀)·(1/w)
+//! turn and of the world vertices (~10⁻¹⁶ of the coordinates, and ~10⁻¹⁶·θ of a lug's angle:
+//! 2·10⁻¹¹ m after a million radians, still inside ε), and (x − x₀)·(1/w)
 //! is monotone in x in floating point too, every lug that passes the world-frame distance test
 //! is in the disc's cell. Each cell lists its lugs in increasing k, so a disc meets its lugs in
 //! the order the full loop would, and the forces are summed in the same order: the states are
@@ -105,9 +106,8 @@ impl LugGrid {
     }
 
     /// The lugs a disc at `p` (in the wheel's frame) of radius `r_m` may touch, in increasing
-    /// order; `None` when the grid
-    /// cannot tell (no grid, a disc larger than the grid was built for, or outside it): then
-    /// every lug must be tested.
+    /// order; `None` when the grid cannot tell (no grid, a disc larger than the grid was built
+    /// for, or outside it): then every lug must be tested.
     #[inline]
     pub fn near(&self, p: P2, r_m: f64) -> Option<&[u32]> {
         if self.side == 0 || r_m > self.r_max_m {

@@ -27,6 +27,16 @@ pub fn signed_area(v: &[P2]) -> f64 {
     (0..n).map(|i| cross(v[i], v[(i + 1) % n])).sum::<f64>() * 0.5
 }
 
+/// The mean of the vertices (the lug's bounding circles are centred there; not the area centroid).
+#[inline]
+pub fn vertex_mean(v: &[P2]) -> P2 {
+    let n = v.len() as f64;
+    [
+        v.iter().map(|p| p[0]).sum::<f64>() / n,
+        v.iter().map(|p| p[1]).sum::<f64>() / n,
+    ]
+}
+
 /// The closest point to `p` on segment ab and its parameter t ∈ [0, 1] along it.
 #[inline(always)]
 pub fn closest_on_segment(p: P2, a: P2, b: P2) -> (f64, P2) {
