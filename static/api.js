@@ -83,6 +83,22 @@ export class TimeLeft {
   }
 }
 
+/** Calls a poll every `ms` milliseconds: `start(fn)` stops any earlier one, calls `fn` at once and
+ * then on the interval; `stop()` ends it; `running` says whether one is on. */
+export class Poller {
+  constructor(ms) { this.ms = ms; this.timer = null; }
+  get running() { return this.timer !== null; }
+  start(fn) {
+    this.stop();
+    this.timer = setInterval(fn, this.ms);
+    fn();
+  }
+  stop() {
+    if (this.timer !== null) clearInterval(this.timer);
+    this.timer = null;
+  }
+}
+
 /** Fills `ul` with the studies of the paged list `path` (diagnoses, optimisations), newest first:
  * a button each, `data-<attr>` its id, showing its id, when it was made and its status (its
  * progress while it runs); a click calls `open(id)`. A list that cannot be read leaves `ul` as

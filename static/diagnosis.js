@@ -9,14 +9,14 @@
 // (`measured.points[1].slip.sigma` at the data set, `settings.seeds` at the seeds).
 "use strict";
 
-import { api, ApiError, duration, el, fillStudyList, num, TimeLeft } from "./api.js";
+import { api, ApiError, duration, el, fillStudyList, num, Poller, TimeLeft } from "./api.js";
 
 const $ = (id) => document.getElementById(id);
 /** Shown while the OpenAPI document cannot be read: the effects of `lugdem.diagnosis/1`. */
 const FALLBACK_EFFECTS = ["adhesion", "depth_profile", "rolling_resistance", "size_spread", "wheel_friction"];
 const POLL_MS = 700;
 
-let polling = null;
+const poller = new Poller(POLL_MS);
 let current = null; // the id of the diagnosis shown
 const timeLeft = new TimeLeft(); // the time left at the rate seen
 
@@ -154,7 +154,7 @@ function summary(body) {
 /** Checks the inputs as they change; Diagnose is enabled only for a request worth sending. */
 function check() {
   const r = request();
-  const running = polling !== null;
+  const running = poller.running;
   if (r.error) {
     showError(r.quiet ? "" : r.error, r.field);
     $("measured-summary").textContent = "";
@@ -190,15 +190,8 @@ function open(id) {
   $("report").hidden = true;
   $("no-report").hidden = false;
   $("no-report").textContent = `Diagnosis #${id}: waiting for its report.`;
-  stopPolling();
-  polling = setInterval(() => poll(id), POLL_MS);
-  poll(id);
+  poller.start(() => poll(id));
   check();
-}
-
-function stopPolling() {
-  if (polling !== null) clearInterval(polling);
-  polling = null;
 }
 
 async function poll(id) {
@@ -206,7 +199,7 @@ async function poll(id) {
   try {
     d = (await api("GET", `/api/diagnoses/${id}`)).data;
   } catch (e) {
-    stopPolling();
+    poller.stop();
     showError(e instanceof ApiError && e.status === 404 ? `no diagnosis #${id}` : String(e.message || e));
     check();
     return;
@@ -221,7 +214,7 @@ async function poll(id) {
   $("status").textContent = text;
   $("cancel").hidden = !(d.status === "queued" || d.status === "running");
   if (["done", "failed", "cancelled"].includes(d.status)) {
-    stopPolling();
+    poller.stop();
     check();
     refreshHistory();
     if (d.status === "done") showReport(d);

@@ -10,7 +10,7 @@
 // the preset or the duration, anything else at the merged JSON).
 "use strict";
 
-import { api, ApiError, duration, el, fillStudyList, num, TimeLeft } from "./api.js";
+import { api, ApiError, duration, el, fillStudyList, num, Poller, TimeLeft } from "./api.js";
 
 const $ = (id) => document.getElementById(id);
 const POLL_MS = 700;
@@ -25,7 +25,7 @@ const COUNTS = {
   "confirm-beds": [["confirm_beds"], 0, 100],
 };
 
-let polling = null;
+const poller = new Poller(POLL_MS);
 let current = null; // the id of the study shown
 const timeLeft = new TimeLeft(); // the time left at the rate seen
 
@@ -132,14 +132,7 @@ function open(id) {
   $("no-report").hidden = false;
   $("no-report").textContent = `Study #${id}: waiting for its result.`;
   $("saved").textContent = "";
-  stopPolling();
-  polling = setInterval(() => poll(id), POLL_MS);
-  poll(id);
-}
-
-function stopPolling() {
-  if (polling !== null) clearInterval(polling);
-  polling = null;
+  poller.start(() => poll(id));
 }
 
 async function poll(id) {
@@ -147,7 +140,7 @@ async function poll(id) {
   try {
     d = (await api("GET", `/api/optimisations/${id}`)).data;
   } catch (e) {
-    stopPolling();
+    poller.stop();
     showError(e instanceof ApiError && e.status === 404 ? `no study #${id}` : String(e.message || e));
     return;
   }
@@ -164,7 +157,7 @@ async function poll(id) {
   $("cancel").hidden = !(d.status === "queued" || d.status === "running");
   check();
   if (["done", "failed", "cancelled"].includes(d.status)) {
-    stopPolling();
+    poller.stop();
     refreshHistory();
     if (d.status === "done") showResult(d);
     else $("no-report").textContent = `Study #${d.id} ${d.status}${d.error ? `: ${d.error}` : "."}`;

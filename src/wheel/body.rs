@@ -61,12 +61,15 @@ pub struct WheelBody<'a> {
     velocity_m_s: P2,
     /// ω_z (rad/s), counter-clockwise positive: a forward-driven wheel has ω_z < 0.
     omega_z_rad_s: f64,
-    /// Lug vertices in world coordinates, and each lug's bounding circle (centre, radius).
-    lugs: Vec<(Vec<P2>, P2, f64)>,
+    /// Lug vertices in world coordinates, and the centre of each lug's bounding circle (its
+    /// radius is `lug_radius_m`, the same for every lug).
+    lugs: Vec<(Vec<P2>, P2)>,
     outer_m: f64,
     /// A bound on the distance of a lug's vertices from their centroid: the lug is rigid, so this
-    /// is computed once, in the lug's frame, and padded for the rounding of its turning
-    /// (a lug tested against a slightly larger circle gives the same contacts, see `set_pose`).
+    /// is computed once, in the lug's frame, and padded for the rounding of its turning. The
+    /// circle only decides which lugs' edges are tested: one a little larger than the tightest
+    /// lets through lugs whose every edge test then finds no contact, so the forces are those of
+    /// the tightest circle, bit for bit.
     lug_radius_m: f64,
     /// Which lugs a disc may touch, by grid cell of the wheel's frame ([`super::lug_grid`]).
     lug_grid: LugGrid,
@@ -96,13 +99,7 @@ impl<'a> WheelBody<'a> {
             velocity_m_s,
             omega_z_rad_s: -omega_rad_s,
             lugs: (0..shape.lug_count)
-                .map(|_| {
-                    (
-                        Vec::with_capacity(shape.lug.vertices_m().len()),
-                        [0.0; 2],
-                        0.0,
-                    )
-                })
+                .map(|_| (Vec::with_capacity(shape.lug.vertices_m().len()), [0.0; 2]))
                 .collect(),
             outer_m: shape.outer_radius_m(),
             lug_radius_m: lug_radius_bound_m(shape),
@@ -134,13 +131,9 @@ impl<'a> WheelBody<'a> {
         self.centre_m = centre_m;
         self.velocity_m_s = velocity_m_s;
         self.omega_z_rad_s = -omega_rad_s;
-        for (k, (v, c, rad)) in self.lugs.iter_mut().enumerate() {
+        for (k, (v, c)) in self.lugs.iter_mut().enumerate() {
             self.shape.lug_vertices_into(k, centre_m, theta_rad, v);
             *c = vertex_mean(v);
-            // the circle only decides which lugs' edges are tested: one a little larger than the
-            // tightest lets through lugs whose every edge test then finds no contact, so the
-            // forces are those of the tightest circle, bit for bit
-            *rad = self.lug_radius_m;
         }
         let (sin, cos) = theta_rad.sin_cos();
         self.turn = (cos, sin);
@@ -312,9 +305,9 @@ impl WheelBody<'_> {
         let candidates = near.map_or(self.lugs.len(), <[u32]>::len);
         for i in 0..candidates {
             let k = near.map_or(i, |ks| ks[i] as usize);
-            let (v, c, rad) = &self.lugs[k];
+            let (v, c) = &self.lugs[k];
             let to_c = sub(p, *c);
-            let reach = rad + d.r;
+            let reach = self.lug_radius_m + d.r;
             if dot(to_c, to_c) >= reach * reach {
                 continue;
             }
