@@ -35,6 +35,7 @@
 //! (`spawn_blocking`); the store is read from indexed columns on one connection.
 
 mod html;
+pub mod range;
 mod render;
 
 use std::collections::BTreeMap;

@@ -112,6 +112,10 @@ pub fn app(state: AppState) -> Router {
         .route("/api/figures", get(figures::list))
         .route("/api/comparison", get(comparison::comparison))
         .route("/api/comparison/plot.svg", get(comparison::plot))
+        .route(
+            "/api/comparison/range",
+            axum::routing::post(comparison::range::compare),
+        )
         .route("/api/sweeps", get(sweeps::list).post(sweeps::create))
         .route(
             "/api/sweeps/{id}",

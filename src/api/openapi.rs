@@ -55,6 +55,7 @@ use super::AppState;
         super::sweep_cancel::cancel,
         super::comparison::comparison,
         super::comparison::plot,
+        super::comparison::range::compare,
         super::optimisations::save_best,
     ),
     components(schemas(
@@ -74,6 +75,10 @@ use super::AppState;
         super::sweep_cancel::CancelledSweep,
         crate::store::sweeps::StatusCounts,
         super::comparison::LugRow,
+        super::comparison::range::RangeRequest,
+        super::comparison::range::RangeAnswer,
+        crate::compare::over_range::RangeComparison,
+        crate::compare::over_range::LugCurve,
         crate::compare::ComparisonRow,
         crate::compare::Estimate,
         crate::figures::Entry,

@@ -1,5 +1,5 @@
 //! The designer's part of an optimisation report (issue 27), beside the search's own sections in
-//! [`super::optimise`]: the recommendation's lead line, then what backs it — adopt or keep,
+//! [`super::optimise`]: the study's verdict as its lead line, then what backs it — adopt or keep,
 //! against which built-in, by how much and how sure, what the best costs in slip, sinkage and
 //! power; each design's curve over the range with its 95 % band and its operating point marked;
 //! condition by condition, where each is better; the lug count against the height (fewer, taller
@@ -19,6 +19,7 @@ use crate::optimise::design::Space;
 use crate::optimise::operating::OperatingPoint;
 use crate::optimise::range::Conditions;
 use crate::optimise::recommend::shown;
+use crate::optimise::verdict::StudyVerdict;
 use crate::optimise::study::{Difference, Estimate, StudyResult};
 use crate::render::escape::markup;
 use crate::render::plot::notice_svg;
@@ -90,18 +91,18 @@ pub fn side_cells(sides: &[Side]) -> String {
         .collect()
 }
 
-/// The lead line: the recommendation in one sentence (its own data's words).
-pub fn lead_html(r: &StudyResult) -> String {
-    match &r.recommendation {
-        Some(rec) => format!(
-            "<p class=\"lead {}\" id=\"recommendation\">{}</p>",
-            if rec.adopt { "adopt" } else { "keep" },
-            markup(&rec.lead)
-        ),
-        None => {
-            "<p class=\"lead\" id=\"recommendation\">No candidate survived the search.</p>".into()
-        }
-    }
+/// The lead line: the study's verdict, its one sentence ([`crate::optimise::verdict`]), marked
+/// adopt or keep.
+pub fn lead_html(r: &StudyResult, v: &StudyVerdict) -> String {
+    let class = match &r.recommendation {
+        Some(rec) if rec.adopt => "lead adopt",
+        Some(_) => "lead keep",
+        None => "lead",
+    };
+    format!(
+        "<p class=\"{class}\" id=\"verdict\"><b>{}</b></p>",
+        markup(&v.sentence)
+    )
 }
 
 /// The designer's sections (module docs); `plots` are the report's charts by stem.
@@ -113,8 +114,7 @@ pub fn sections_html(r: &StudyResult, plots: &[(String, String)]) -> String {
     let o = r.config.objective;
     h.push_str("<h2>Recommendation</h2>");
     if rec.best.is_empty() {
-        // no candidate survived: the lead line says which built-in to keep and why
-        let _ = write!(h, "<p>{}.</p>", markup(&rec.lead));
+        // no candidate survived: the lead line has said which built-in to keep and why
         next_html(&mut h, &rec.next);
         return h;
     }
@@ -456,7 +456,7 @@ fn over_omega(c: &Curve, conditions: &Conditions) -> Vec<Curve> {
 }
 
 /// The groups of one design's curve: its means joined, and its band's outline.
-fn curve_groups(c: &Curve, size: u32) -> Vec<PointGroup> {
+pub(crate) fn curve_groups(c: &Curve, size: u32) -> Vec<PointGroup> {
     let pts: Vec<&crate::optimise::curve::CurvePoint> = c
         .points
         .iter()

@@ -16,6 +16,7 @@ pub mod design_report;
 pub mod diagnosis;
 pub mod next_tests;
 pub mod optimise;
+pub mod over_range;
 pub mod plots;
 pub mod snapshots;
 pub mod soiltest;

@@ -309,14 +309,13 @@ pub fn report_html(
         t = esc(title)
     );
     let verdict = crate::optimise::verdict::verdict(r);
+    h.push_str(&design_report::lead_html(r, &verdict));
     let _ = write!(
         h,
-        "<p class=\"lead\" id=\"verdict\"><b>{}</b></p><p>Objective: <b>{}</b> ({} is better).</p>",
-        esc(&verdict.sentence),
+        "<p>Objective: <b>{}</b> ({} is better).</p>",
         esc(&o.label()),
         if o.maximised() { "higher" } else { "lower" }
     );
-    h.push_str(&design_report::lead_html(r));
     // 1. the confirmation
     h.push_str("<h2>Confirmation on fresh beds</h2>");
     match (&r.confirmation, &r.best) {
@@ -645,10 +644,13 @@ mod tests {
                 .unwrap()
                 .is_none());
         }
-        // the lead line first, the recommendation's, and the side figures beside the objective
-        let lead = html.find("id=\"recommendation\"").unwrap();
+        // the verdict first, once: the recommendation's sentence is the verdict's; and the side
+        // figures beside the objective
+        let lead = html.find("id=\"verdict\"").unwrap();
         assert!(lead < confirm);
-        assert!(html.contains(&r.recommendation.as_ref().unwrap().lead));
+        let sentence = &r.recommendation.as_ref().unwrap().lead;
+        assert_eq!(sentence, &crate::optimise::verdict::verdict(&r).sentence);
+        assert_eq!(html.matches(sentence.as_str()).count(), 1, "{sentence}");
         assert!(html.contains("P·v/(T·ω) (%)"));
     }
 

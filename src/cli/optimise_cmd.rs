@@ -207,7 +207,9 @@ pub fn summary(r: &study::StudyResult) -> String {
         return s;
     };
     if let Some(rec) = &r.recommendation {
-        s += &format!("{}\n", rec.lead);
+        // the sentence is the verdict's, said above; here what to use
+        let act = if rec.adopt { "adopt" } else { "keep" };
+        s += &format!("recommended: {} ({act})\n", rec.recommended);
     }
     if let Some(c) = &r.confirmation {
         s += &format!(

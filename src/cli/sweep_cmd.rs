@@ -12,7 +12,9 @@
 //! `comparison.csv` (the exact columns of [`crate::compare::comparison_csv`]),
 //! `comparison.json`, `comparison.md`, `plots/` (pull–slip and sinkage–pull curves of the lugs'
 //! means, the lugs' bars per condition with their 95 % intervals), and with `--runs` every run's
-//! own files under `runs/`.
+//! own files under `runs/`. With more than one pull, the lugs compared over them too, by
+//! `--objective` weighted by `--weights` ([`crate::compare::over_range`]):
+//! `comparison_range.{json,md}` and `plots/comparison_range.svg` ([`crate::artefacts::over_range`]).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -27,6 +29,8 @@ use crate::cli::progress;
 use crate::compare::{self, Comparison};
 use crate::dem::World;
 use crate::figures::Figure;
+use crate::optimise::objective::Objective;
+use crate::optimise::range::{Conditions, Range};
 use crate::wheel::run::RunOutput;
 use crate::wheel::spec::{LugSpec, Scenario};
 use crate::wheel::sweep::{self, Point};
@@ -64,6 +68,15 @@ pub struct Args {
     /// measure), or another figure's key (`GET /api/figures` lists them: thrust_n, slip, …).
     #[arg(long, default_value = "tractive_efficiency", value_parser = parse_figure)]
     rank_by: Figure,
+    /// With more than one pull, the objective over them that ranks the lugs, as a study's
+    /// `objective` is written: a figure's key (its weighted mean over the pulls), or JSON such as
+    /// '{"figure": "power_efficiency", "statistic": "worst"}', '{"net_traction_at_slip": 0.2}';
+    /// default the mean of `--rank-by`. Written to comparison_range.*.
+    #[arg(long)]
+    objective: Option<String>,
+    /// Weights of the pulls in the objective (a duty cycle), one per pull; default equal.
+    #[arg(long, value_delimiter = ',')]
+    weights: Vec<f64>,
     /// Output directory.
     #[arg(long)]
     out: PathBuf,
@@ -223,6 +236,7 @@ pub fn run(args: Args) -> Result<()> {
     for text in &args.polygons {
         lugs.push(read_polygon(text)?);
     }
+    let range = range_of(&args, &base, &pulls)?;
     let points = study_points(&Study {
         base: &base,
         lugs: &lugs,
@@ -258,15 +272,16 @@ pub fn run(args: Args) -> Result<()> {
     }
     artefacts::sweep::write(&rows, &args.out)?;
     let comparison = comparison_of(&rows, args.rank_by);
-    for (name, text) in artefacts::comparison::comparison_files(&comparison)? {
-        let p = args.out.join(&name);
-        if let Some(parent) = p.parent() {
-            std::fs::create_dir_all(parent)
-                .with_context(|| format!("creating {}", parent.display()))?;
-        }
-        std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
-    }
+    write_files(&args.out, artefacts::comparison::comparison_files(&comparison)?)?;
     out!("{}", artefacts::comparison::comparison_table(&comparison))?;
+    if let Some((conditions, objective)) = &range {
+        let replicates: Vec<compare::Replicate> = rows.iter().map(Row::replicate).collect();
+        let over = compare::over_range::over_range(&replicates, conditions, *objective);
+        write_files(&args.out, artefacts::over_range::files(&over)?)?;
+        for v in &over.verdicts {
+            out!("{v}")?;
+        }
+    }
     eprintln!(
         "{} runs in {:.1} s (settling {:.1} s); files in {}",
         runs.points.len(),
@@ -275,4 +290,62 @@ pub fn run(args: Args) -> Result<()> {
         args.out.display()
     );
     Ok(())
+}
+
+/// Writes (name, text) files under `out`.
+fn write_files(out: &Path, files: Vec<(String, String)>) -> Result<()> {
+    for (name, text) in files {
+        let p = out.join(&name);
+        if let Some(parent) = p.parent() {
+            std::fs::create_dir_all(parent)
+                .with_context(|| format!("creating {}", parent.display()))?;
+        }
+        std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
+    }
+    Ok(())
+}
+
+/// The range of the comparison over the pulls and its objective, checked before anything runs:
+/// None for one pull without `--objective`.
+fn range_of(
+    args: &Args,
+    base: &Scenario,
+    pulls: &[f64],
+) -> Result<Option<(Conditions, Objective)>> {
+    // a sweep in slip mode sets no pull: its pulls are not a range
+    let slip_mode = base.wheel.mode == crate::wheel::spec::Mode::Slip;
+    if (pulls.len() < 2 || slip_mode) && args.objective.is_none() {
+        return Ok(None);
+    }
+    let objective = match &args.objective {
+        None => Objective::of(args.rank_by),
+        Some(text) => parse_objective(text).map_err(|e| anyhow!("--objective: {e}"))?,
+    };
+    let range = Range {
+        pulls_n: pulls.to_vec(),
+        weights: args.weights.clone(),
+        ..Range::default()
+    };
+    let conditions = Conditions::of(&range, base).map_err(|e| {
+        anyhow!(
+            "{}",
+            e.to_string()
+                .replace("range.pulls_n", "--pulls")
+                .replace("range.weights", "--weights")
+        )
+    })?;
+    objective
+        .check(&conditions)
+        .map_err(|e| anyhow!("--objective: {e}"))?;
+    Ok(Some((conditions, objective)))
+}
+
+/// An objective as `--objective` takes it: a figure's key, or the JSON of a study's objective.
+pub fn parse_objective(text: &str) -> Result<Objective, String> {
+    let v = if text.trim_start().starts_with('{') {
+        serde_json::from_str(text).map_err(|e| e.to_string())?
+    } else {
+        serde_json::Value::String(text.trim().to_string())
+    };
+    Objective::try_from(v)
 }

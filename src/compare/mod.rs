@@ -57,12 +57,15 @@
 //!   F/T exceeds 1 (which follows from R < 0).
 //!
 //! [`comparison_csv`] writes the table a design script reads; [`verdict`] says what each
-//! condition's rows mean in a sentence.
+//! condition's rows mean in a sentence; [`over_range`] ranks the lugs over a working range (a
+//! figure's weighted mean or worst case over a list of pulls, on the same paired beds) by these
+//! rules.
 
 pub mod csv;
 pub mod holm;
 pub mod interval;
 pub mod letters;
+pub mod over_range;
 pub mod paired;
 pub mod power;
 mod table;

@@ -1,7 +1,7 @@
 //! What a designer is told to do, as data: adopt the best section found, or keep the best
 //! built-in — against what, by how much, how sure, at what cost in slip, sinkage and power, where
-//! over the range each is better — and what to try next. A page writes its sentence from it; the
-//! report's own lead line ([`Recommendation::lead`]) is written here from the same fields.
+//! over the range each is better — and what to try next. Its sentence ([`Recommendation::lead`])
+//! is the study's verdict, written by [`super::verdict`] alone from these fields.
 //!
 //! **Adopt** only when the confirmation on fresh beds ([`super::confirm`]) shows the best better
 //! than the built-in in the objective's direction with p ≤ α, and the best meets every limit
@@ -55,7 +55,8 @@ pub struct Recommendation {
     /// Limits the best breaks on the confirmation's beds.
     #[serde(default)]
     pub broken: Vec<String>,
-    /// The report's lead line.
+    /// The study's sentence ([`super::verdict`], its one writer): set by the study once the
+    /// recommendation is made.
     pub lead: String,
     /// What to try next, one line each.
     pub next: Vec<String>,
@@ -141,7 +142,6 @@ pub fn recommend(setup: &Setup, goal: &Goal, r: &StudyResult, best: &Candidate) 
         lead: String::new(),
         next: Vec::new(),
     };
-    rec.lead = lead(&rec, objective, r);
     rec.next = next(setup, goal, r, best, &rec);
     rec
 }
@@ -166,28 +166,8 @@ pub fn without_survivor(
             _ => None,
         })
         .collect();
-    let why = format!(
-        "no candidate survived the search ({} of {}: {failed} failed in a condition, {} did not \
-         hold one)",
-        failed + not_held.len(),
-        candidates.len(),
-        not_held.len()
-    );
     let objective = r.config.objective.key();
-    let lead = match builtin {
-        Some((name, s)) => {
-            let ci = s.ci95.map_or(String::new(), |h| format!(" ± {h:.4}"));
-            format!(
-                "Keep {name}: {why}; {name}'s {} is {:.4}{ci} over the range (n = {} beds)",
-                objective.replace('_', " "),
-                s.mean,
-                s.n
-            )
-        }
-        None => format!(
-            "Nothing to recommend: {why}, and no built-in measured in every condition either"
-        ),
-    };
+    let lead = super::verdict::no_survivor(candidates, &objective, builtin);
     let mut next = Vec::new();
     if let Some(c) = not_held.iter().flatten().next() {
         next.push(format!(
@@ -232,8 +212,8 @@ pub fn shown(objective: Objective, d: &Difference) -> String {
     format!("{:+.digits$}{ci}{unit}", d.mean * scale)
 }
 
-/// A side figure's difference in its display unit.
-fn shown_figure(f: Figure, d: &Difference) -> String {
+/// A side figure's difference in its display unit: `+0.232 ± 0.011`, `+6.2 ± 0.8 mm`.
+pub fn shown_figure(f: Figure, d: &Difference) -> String {
     let (scale, unit, digits) = units(f);
     let ci = d
         .ci95
@@ -251,88 +231,6 @@ fn units(f: Figure) -> (f64, String, usize) {
         u => format!(" {u}"),
     };
     (e.display_scale, unit, e.digits)
-}
-
-fn p_text(d: &Difference) -> String {
-    d.p.map_or("no test".into(), |p| format!("p = {p:.3}"))
-}
-
-/// The lead line, from the recommendation's own fields.
-fn lead(rec: &Recommendation, objective: Objective, r: &StudyResult) -> String {
-    let o = objective.key().replace('_', " ");
-    let Some(builtin) = &rec.against else {
-        return format!(
-            "Best found: {}; no built-in section held its pull to compare it with",
-            rec.best
-        );
-    };
-    let Some(d) = &rec.advantage else {
-        return format!("Keep {builtin}: {} has no figure to compare", rec.best);
-    };
-    let n = d.n;
-    let costs: Vec<String> = rec
-        .costs
-        .iter()
-        .filter(|c| c.difference.mean.is_finite())
-        .map(|c| {
-            format!(
-                "{} {}",
-                c.figure.label(),
-                shown_figure(c.figure, &c.difference)
-            )
-        })
-        .collect();
-    let cost = if costs.is_empty() {
-        String::new()
-    } else {
-        format!("; against {builtin}: {}", costs.join(", "))
-    };
-    let worst = rec.worst.as_ref().map_or(String::new(), |w| {
-        format!(
-            "; at its worst condition, {}, {} {}",
-            w.condition,
-            w.figure.key().replace('_', " "),
-            shown_figure(w.figure, &w.difference)
-        )
-    });
-    let change = format!(
-        "{o} {} ({}, {})",
-        shown(objective, d),
-        on_beds(rec, n),
-        p_text(d)
-    );
-    if rec.adopt {
-        return format!("Adopt {} over {builtin}: {change}{worst}{cost}", rec.best);
-    }
-    if r.confirmation.is_none() {
-        return format!(
-            "Keep {builtin}: {} is not confirmed on fresh beds (on the search's beds {change})",
-            rec.best
-        );
-    }
-    let better = objective.sign() * d.mean > 0.0;
-    let sure = d.p.is_some_and(|p| p <= r.config.search.alpha);
-    if sure && better {
-        return format!(
-            "Keep {builtin}: {} is better by {change} but breaks {}{cost}",
-            rec.best,
-            rec.broken.join(", ")
-        );
-    }
-    if sure {
-        return format!("Keep {builtin}: {} is worse on {change}{cost}", rec.best);
-    }
-    format!(
-        "Keep {builtin}: {} cannot be told from it ({change}){worst}{cost}",
-        rec.best
-    )
-}
-
-fn on_beds(rec: &Recommendation, n: usize) -> String {
-    match rec.on.as_str() {
-        "fresh beds" => format!("{n} fresh beds"),
-        _ => format!("{n} beds"),
-    }
 }
 
 /// What to try next (module docs of [`super::study`]): each line names what the data show and

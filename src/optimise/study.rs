@@ -388,6 +388,11 @@ pub fn run(evaluator: &dyn Evaluator, setup: &Setup) -> StudyResult {
     }
     sims.total = sims.search + sims.builtins + sims.confirmation;
     result.simulations = sims;
+    // the recommendation's sentence is the study's verdict: one writer for every page
+    let sentence = super::verdict::verdict(&result).sentence;
+    if let Some(rec) = result.recommendation.as_mut() {
+        rec.lead = sentence;
+    }
     result
 }
 

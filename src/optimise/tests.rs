@@ -250,16 +250,22 @@ fn the_study_reports_runners_up_builtins_and_a_confirmation_on_fresh_beds() {
             .iter()
             .any(|q| q.x >= p.x && q.y >= p.y && (q.x > p.x || q.y > p.y)));
     }
-    // the best is far above every built-in here: adopt it, and the lead line says so with the
-    // built-in it beats
+    // the best is far above every built-in here: adopt it, and the lead line (the verdict's
+    // sentence) says so with the built-in it beats and what it costs against it
     let rec = r.recommendation.as_ref().unwrap();
     assert!(rec.adopt, "{}", rec.lead);
+    assert_eq!(rec.lead, super::verdict::verdict(&r).sentence);
     assert!(
         rec.lead.starts_with(&format!(
-            "Adopt {} over {}",
+            "{} beats {}: ",
             r.best.as_ref().unwrap(),
             c.builtin
         )),
+        "{}",
+        rec.lead
+    );
+    assert!(
+        rec.lead.contains(&format!("; against {}: slip ", c.builtin)),
         "{}",
         rec.lead
     );
@@ -283,7 +289,7 @@ fn when_nothing_beats_the_best_built_in_the_recommendation_is_to_keep_it() {
     let rec = r.recommendation.unwrap();
     assert!(!rec.adopt, "{}", rec.lead);
     assert_eq!(rec.recommended, "type-3");
-    assert!(rec.lead.starts_with("Keep type-3: "), "{}", rec.lead);
+    assert!(rec.lead.starts_with("keep type-3: "), "{}", rec.lead);
 }
 
 /// The stand-in, except that no section but a built-in's holds a pull above 20 N: the wheel of
@@ -330,7 +336,7 @@ fn when_no_candidate_survives_the_recommendation_is_to_keep_the_best_built_in() 
     assert_eq!(rec.best, "");
     assert!(
         rec.lead
-            .starts_with("Keep type-3: no candidate survived the search"),
+            .starts_with("keep type-3: no candidate survived the search"),
         "{}",
         rec.lead
     );

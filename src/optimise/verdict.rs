@@ -1,29 +1,34 @@
-//! A study in words: what a designer does with it, from the numbers the study gave ([`super::study`];
-//! nothing is tested here).
+//! A study in words: the one sentence a designer acts on, written from the study's numbers and its
+//! recommendation ([`super::recommend`], which decides; nothing is decided or tested here). The
+//! page, the API (`verdict`), the command line and the report (the recommendation's `lead`) all
+//! show this sentence.
 //!
-//! The confirmation on fresh beds decides (the search's own figures favour its winner): with d the
-//! paired difference best − best built-in there, signed so that positive is better, and h the
-//! half-width of its 95 % interval,
+//! The confirmation on fresh beds decides (the search's own figures favour its winner), through
+//! the recommendation's `adopt`: with d the paired difference best − best built-in there, signed
+//! so that positive is better, and h the half-width of its 95 % interval,
 //!
-//! * d significant and > 0: `cand-7 beats type-3: F/T 85.1 ± 0.8 % against 83.5 ± 0.9 % on 5 fresh
-//!   beds, 1.6 ± 0.7 points better (p = 0.002), at slip … and sinkage …` — and the section is the
-//!   one to save (`found_better`);
+//! * adopt: `cand-7 beats type-3: F/T 85.1 ± 0.8 % against 83.5 ± 0.9 % on 5 fresh beds, 1.6 ±
+//!   0.7 points better (p = 0.002); at its worst condition, 19.8 N, …; against type-3: slip …,
+//!   sinkage …` — and the section is the one to save (`found_better`);
+//! * better but breaking a limit of the spec: `keep type-3: cand-7 is better (…) but breaks …`;
 //! * otherwise: `keep type-3: no section found beats it here by more than 1.6 points` (d + h, the
 //!   most the interval leaves it; `is worse` when even that is ≤ 0), with the figures behind it.
 //!   The best found is then never called the best section, and saving it is an option, not the
 //!   recommendation.
 //!
-//! Without a confirmation (`confirm_beds` 0) the search's own comparison with the built-ins is
-//! said, marked as unconfirmed, and nothing is recommended. Figures are in the objective's display
-//! unit ([`crate::figures`]), each with its ± and n; a winner's cost is its slip, sinkage and power
-//! efficiency over its search beds, those it has.
+//! The worst condition (more than one) and the costs are the recommendation's: the condition
+//! where the best gains least, and its slip, sinkage and power efficiency against the built-in,
+//! paired on the fresh beds. Without a confirmation (`confirm_beds` 0) the search's own comparison
+//! with the built-ins is said, marked as unconfirmed, and nothing is recommended; with no
+//! survivor, which built-in to keep and why ([`no_survivor`]). Figures are in the objective's
+//! display unit ([`crate::figures`]), each with its ± and n.
 
 use serde::Serialize;
 
-use super::search::Candidate;
+use super::recommend::{shown_figure, Recommendation};
+use super::search::{Candidate, Status};
 use super::study::{Difference, Estimate, StudyResult};
-use crate::compare::interval::Sample;
-use crate::compare::verdict::{amount, beds, list, name, value, with_n};
+use crate::compare::verdict::{amount, list, name, value, with_n};
 use crate::compare::Estimate as Shown;
 use crate::figures::Figure;
 
@@ -32,37 +37,25 @@ use crate::figures::Figure;
 pub struct StudyVerdict {
     /// In words (module docs).
     pub sentence: String,
-    /// Whether the best section found beats the best built-in on fresh beds: only then is it
-    /// the section to save.
+    /// Whether the best section found beats the best built-in on fresh beds and meets the
+    /// spec's limits: only then is it the section to save.
     pub found_better: bool,
 }
 
-/// The figures a winner's sentence names beside its objective.
-const COSTS: [Figure; 3] = [Figure::Slip, Figure::SinkageM, Figure::PowerEfficiency];
-
-/// The verdict of study `r`.
+/// The verdict of study `r` (module docs).
 pub fn verdict(r: &StudyResult) -> StudyVerdict {
-    let mut v = from_confirmation(r);
-    if let Some(rec) = &r.recommendation {
-        if r.best.is_none() {
-            // no survivor: the recommendation names the built-in to keep and why
-            v.sentence = rec.lead.clone();
-        }
-        // a section that breaks a limit of the spec is not the one to save, however it scores
-        v.found_better &= rec.adopt;
-    }
-    v
-}
-
-/// The verdict from the confirmation's numbers alone (module docs).
-fn from_confirmation(r: &StudyResult) -> StudyVerdict {
+    let rec = r.recommendation.as_ref();
     let f = r.config.objective.value_figure();
     let sign = r.config.objective.sign();
     let Some(best) = &r.best else {
-        return StudyVerdict {
-            sentence: "no section survived the search (every candidate failed or did not hold \
-                       the pull): keep the built-in sections"
+        let sentence = match rec {
+            Some(rec) if !rec.lead.is_empty() => rec.lead.clone(),
+            _ => "no section survived the search (every candidate failed or did not hold the \
+                  pull): keep the built-in sections"
                 .to_string(),
+        };
+        return StudyVerdict {
+            sentence,
             found_better: false,
         };
     };
@@ -74,6 +67,11 @@ fn from_confirmation(r: &StudyResult) -> StudyVerdict {
     };
     let d = &c.difference;
     let gain = sign * d.mean;
+    let better = d.significant && gain > 0.0;
+    // the recommendation decides (it keeps a better section that breaks a limit); a study from
+    // before it, the confirmation alone
+    let adopt = better && rec.is_none_or(|rec| rec.adopt);
+    let broken = rec.map_or(String::new(), |rec| list(&rec.broken));
     let figures = format!(
         "{} {} against {} on {} fresh beds",
         name(f),
@@ -81,45 +79,84 @@ fn from_confirmation(r: &StudyResult) -> StudyVerdict {
         value(f, &shown(&c.builtin_objective)),
         d.n
     );
-    if d.significant && gain > 0.0 {
-        return StudyVerdict {
-            sentence: format!(
-                "{best} beats {}: {figures}, {} better ({}){}",
-                c.builtin,
-                amount(f, d.mean, d.ci95),
-                p(d),
-                cost(r, best, f)
-            ),
-            found_better: true,
-        };
-    }
-    let bound = d.ci95.map(|h| gain + h);
-    let sentence = match bound {
-        Some(b) if b > 0.0 => format!(
-            "keep {}: no section found beats it here by more than {} (the best found, {best}: \
-             {figures}, {})",
+    let worst = rec.map_or(String::new(), |rec| worst(rec, &c.builtin));
+    let cost = rec.map_or(String::new(), |rec| cost(rec, f, &c.builtin));
+    let by = amount(f, d.mean, d.ci95);
+    let sentence = if adopt {
+        format!(
+            "{best} beats {}: {figures}, {by} better ({}){worst}{cost}",
             c.builtin,
-            amount(f, b, None),
             p(d)
-        ),
-        _ => {
-            let (is, by) = if d.significant {
-                ("is worse", "worse")
-            } else {
-                ("is no better", "behind")
-            };
-            format!(
-                "keep {}: the best section found, {best}, {is} ({figures}, {} {by}, {})",
+        )
+    } else if better && !broken.is_empty() {
+        format!(
+            "keep {}: the best section found, {best}, is better ({figures}, {by} better, {}) \
+             but breaks {broken}{cost}",
+            c.builtin,
+            p(d)
+        )
+    } else {
+        match d.ci95.map(|h| gain + h) {
+            Some(b) if b > 0.0 => format!(
+                "keep {}: no section found beats it here by more than {} (the best found, \
+                 {best}: {figures}, {}){worst}{cost}",
                 c.builtin,
-                amount(f, d.mean, d.ci95),
+                amount(f, b, None),
                 p(d)
-            )
+            ),
+            _ => {
+                let (is, word) = if d.significant {
+                    ("is worse", "worse")
+                } else {
+                    ("is no better", "behind")
+                };
+                format!(
+                    "keep {}: the best section found, {best}, {is} ({figures}, {by} {word}, \
+                     {}){worst}{cost}",
+                    c.builtin,
+                    p(d)
+                )
+            }
         }
     };
     StudyVerdict {
         sentence,
-        found_better: false,
+        found_better: adopt,
     }
+}
+
+/// Where over the range the best gains least: `; at its worst condition, 19.8 N, F/T −1.2 ± 0.8
+/// points against type-3`.
+fn worst(rec: &Recommendation, builtin: &str) -> String {
+    rec.worst.as_ref().map_or(String::new(), |w| {
+        format!(
+            "; at its worst condition, {}, {} {} against {builtin}",
+            w.condition,
+            name(w.figure),
+            shown_figure(w.figure, &w.difference)
+        )
+    })
+}
+
+/// What the best costs against the built-in, paired on the fresh beds (the recommendation's
+/// costs, less the objective's own figure): `; against type-3: slip +0.232 ± 0.011, …`.
+fn cost(rec: &Recommendation, f: Figure, builtin: &str) -> String {
+    let parts: Vec<String> = rec
+        .costs
+        .iter()
+        .filter(|c| c.figure != f && c.difference.mean.is_finite())
+        .map(|c| {
+            format!(
+                "{} {}",
+                name(c.figure),
+                shown_figure(c.figure, &c.difference)
+            )
+        })
+        .collect();
+    if parts.is_empty() {
+        return String::new();
+    }
+    format!("; against {builtin}: {}", list(&parts))
 }
 
 /// The search's own comparison with the built-ins, when no confirmation was run.
@@ -155,43 +192,41 @@ fn unconfirmed(r: &StudyResult, best: &str, f: Figure) -> String {
     s
 }
 
-/// What the winner costs, over its search beds.
-fn cost(r: &StudyResult, best: &str, f: Figure) -> String {
-    let Some(c) = r.search.candidates.iter().find(|c| c.name == best) else {
-        return String::new();
-    };
-    let parts: Vec<String> = COSTS
-        .into_iter()
-        .filter(|&g| g != f)
-        .filter_map(|g| {
-            let e = sample_of(c, g);
-            (e.n > 0).then(|| format!("{} {}", name(g), value(g, &e)))
-        })
-        .collect();
-    if parts.is_empty() {
-        return String::new();
-    }
-    format!(
-        ", at {} over its {} search beds",
-        list(&parts),
-        beds(c.figures.len())
-    )
-}
-
-/// Figure `g` of a candidate over its beds that have it.
-fn sample_of(c: &Candidate, g: Figure) -> Shown {
-    let v: Vec<f64> = c
-        .figures
+/// The sentence of a study where no candidate survived the search: keep `builtin` (the best
+/// built-in on the search's beds, with its objective there), or nothing to recommend; it counts
+/// why the candidates left (failed, did not hold a condition).
+pub fn no_survivor(
+    candidates: &[Candidate],
+    objective: &str,
+    builtin: Option<(&str, Estimate)>,
+) -> String {
+    let failed = candidates
         .iter()
-        .flat_map(|(_, runs)| runs.0.iter().map(move |m| m.value(g)))
-        .filter(|v| v.is_finite())
-        .collect();
-    let s = Sample::of(&v);
-    Shown {
-        mean: s.mean,
-        ci95: s.ci95(),
-        n: s.n,
-        group: String::new(),
+        .filter(|c| matches!(c.status, Status::Failed { .. }))
+        .count();
+    let not_held = candidates
+        .iter()
+        .filter(|c| matches!(c.status, Status::NotHeld { .. }))
+        .count();
+    let why = format!(
+        "no candidate survived the search ({} of {}: {failed} failed in a condition, \
+         {not_held} did not hold one)",
+        failed + not_held,
+        candidates.len(),
+    );
+    match builtin {
+        Some((name, s)) => {
+            let ci = s.ci95.map_or(String::new(), |h| format!(" ± {h:.4}"));
+            format!(
+                "keep {name}: {why}; {name}'s {} is {:.4}{ci} over the range (n = {} beds)",
+                objective.replace('_', " "),
+                s.mean,
+                s.n
+            )
+        }
+        None => format!(
+            "nothing to recommend: {why}, and no built-in measured in every condition either"
+        ),
     }
 }
 
@@ -218,7 +253,7 @@ fn p(d: &Difference) -> String {
 mod tests {
     use super::*;
     use crate::optimise::analytic::Analytic;
-    use crate::optimise::confirm::Confirmation;
+    use crate::optimise::confirm::{ConditionDifference, Confirmation, FigureDifference};
     use crate::optimise::design::{Space, Wheel};
     use crate::optimise::family::Family;
     use crate::optimise::range::pulls;
@@ -240,7 +275,23 @@ mod tests {
             config,
             conditions: pulls(&[7.4], &[1.0]),
         };
-        study::run(&a, &setup)
+        let mut r = study::run(&a, &setup);
+        // the sentences below are the confirmation's alone, set by hand; the costs too
+        if let Some(rec) = r.recommendation.as_mut() {
+            rec.costs.clear();
+        }
+        r
+    }
+
+    fn difference(mean: f64, ci: f64, p: f64) -> Difference {
+        Difference {
+            n: 5,
+            mean,
+            ci95: Some(ci),
+            p: Some(p),
+            p_holm: Some(p),
+            significant: p <= 0.05,
+        }
     }
 
     fn confirmation(best: (f64, f64), builtin: (f64, f64), d: (f64, f64, f64)) -> Confirmation {
@@ -347,5 +398,99 @@ mod tests {
         assert!(verdict(&r)
             .sentence
             .starts_with("no section survived the search"));
+    }
+
+    /// Review finding: the page's verdict and the report's lead both said adopt or keep, and the
+    /// verdict recomputed slip and sinkage from the search's beds where the recommendation held
+    /// the confirmed, paired costs. One sentence: the worst condition and the costs are the
+    /// recommendation's, against the built-in.
+    #[test]
+    fn the_sentence_of_an_adopted_section_names_its_worst_condition_and_its_paired_costs() {
+        let mut r = result();
+        let best = r.best.clone().unwrap();
+        r.confirmation = Some(confirmation(
+            (0.851, 0.008),
+            (0.835, 0.009),
+            (0.016, 0.007, 0.002),
+        ));
+        let rec = r.recommendation.as_mut().unwrap();
+        rec.adopt = true;
+        let side = |figure, mean, ci| FigureDifference {
+            figure,
+            best: Estimate {
+                n: 5,
+                mean: 0.0,
+                ci95: None,
+            },
+            builtin: Estimate {
+                n: 5,
+                mean: 0.0,
+                ci95: None,
+            },
+            difference: difference(mean, ci, 0.001),
+        };
+        rec.costs = vec![
+            side(Figure::Slip, 0.232, 0.011),
+            side(Figure::SinkageM, 0.0062, 0.0008),
+            side(Figure::TractiveEfficiency, 0.016, 0.007),
+        ];
+        rec.worst = Some(ConditionDifference {
+            condition: "19.8 N".into(),
+            x: 19.8,
+            angular_velocity_deg_s: 80.0,
+            figure: Figure::TractiveEfficiency,
+            best: rec.costs[0].best,
+            builtin: rec.costs[0].builtin,
+            difference: difference(-0.012, 0.008, 0.03),
+        });
+        let v = verdict(&r);
+        assert!(v.found_better);
+        assert_eq!(
+            v.sentence,
+            format!(
+                "{best} beats type-3: F/T 85.1 ± 0.8 % against 83.5 ± 0.9 % on 5 fresh beds, \
+                 1.6 ± 0.7 points better (p = 0.002); at its worst condition, 19.8 N, F/T \
+                 −1.2 ± 0.8 points against type-3; against type-3: slip +0.232 ± 0.011 and \
+                 sinkage +6.20 ± 0.80 mm"
+            )
+        );
+        // a section better on fresh beds that breaks a limit of the spec is kept out
+        let rec = r.recommendation.as_mut().unwrap();
+        rec.adopt = false;
+        rec.broken = vec!["slip ≤ type-3's".into()];
+        let v = verdict(&r);
+        assert!(!v.found_better);
+        assert!(
+            v.sentence.starts_with(&format!(
+                "keep type-3: the best section found, {best}, is better (F/T 85.1 ± 0.8 % \
+                 against 83.5 ± 0.9 % on 5 fresh beds, 1.6 ± 0.7 points better, p = 0.002) but \
+                 breaks slip ≤ type-3's; against type-3: slip +0.232"
+            )),
+            "{}",
+            v.sentence
+        );
+    }
+
+    #[test]
+    fn the_recommendation_s_sentence_is_the_verdict_s() {
+        let a = Analytic::centred(Family::default());
+        let config = StudyConfig::default();
+        let setup = Setup {
+            space: Space {
+                family: config.family,
+                wheel: Wheel {
+                    rim_radius_m: 0.21,
+                    thickness_m: 0.01,
+                    lug_count: 20,
+                },
+            },
+            config,
+            conditions: pulls(&[7.4, 13.6], &[1.0, 1.0]),
+        };
+        let r = study::run(&a, &setup);
+        let rec = r.recommendation.as_ref().unwrap();
+        let v = verdict(&r);
+        assert_eq!(rec.lead, v.sentence);
+        assert_eq!(rec.adopt, v.found_better);
     }
 }

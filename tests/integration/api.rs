@@ -359,6 +359,7 @@ each_backend!(
             .map(|p| p["pull_n"].as_f64().unwrap())
             .collect();
         assert_eq!(pulls, [2.0, 6.0]);
+        comparison_over_the_sweep_s_pulls(&t, id, &v).await;
         // bad sweeps leave nothing behind
         for (body, field) in [
             (r#"{"lug_ids": [1, 99], "pulls_n": [2]}"#, "lug_ids[1]"),
@@ -539,6 +540,79 @@ each_backend!(
 );
 
 /// A measured data set on the quick bed: three pulls, slip and sinkage, the middle one calibrating.
+/// Issue 27: a comparison ranked lugs at one pull only. `POST /api/comparison/range` ranks the
+/// sweep's lugs by the optimiser's objective over its pulls: the weighted mean of each lug's F/T
+/// over 2 and 6 N (weights 1 and 3) is the hand computation from the single-condition tables to
+/// within 1e-12, its curve has both pulls, and a bad objective, pull or weight is refused by its
+/// field.
+async fn comparison_over_the_sweep_s_pulls(t: &crate::helpers::TestApp, id: i64, sweep: &Value) {
+    let eta = |table: &Value, lug: &str| {
+        table["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["lug"] == lug)
+            .map(|r| r["figures"]["tractive_efficiency"]["mean"].as_f64().unwrap())
+            .unwrap()
+    };
+    let mut at = Vec::new();
+    for key in sweep["condition_keys"].as_array().unwrap() {
+        let (_, table, _) = t
+            .call("GET", &format!("/api/comparison?condition={}", key.as_str().unwrap()), None)
+            .await;
+        at.push(table);
+    }
+    let body = format!(
+        r#"{{"sweep_id": {id}, "objective": {{"figure": "tractive_efficiency", "statistic": "mean"}},
+            "range": {{"pulls_n": [2, 6], "weights": [1, 3]}}}}"#
+    );
+    let (s, v, text) = t.call("POST", "/api/comparison/range", Some(&body)).await;
+    assert_eq!(s, StatusCode::OK, "{text}");
+    assert_eq!(v["sweep_id"], id);
+    let rows = v["comparison"]["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2, "{text}");
+    for r in rows {
+        let lug = r["lug"].as_str().unwrap();
+        let want = (eta(&at[0], lug) + 3.0 * eta(&at[1], lug)) / 4.0;
+        let got = r["figures"]["tractive_efficiency"]["mean"].as_f64().unwrap();
+        assert!((got - want).abs() < 1e-12, "{lug}: {got} against {want}");
+        // one bed each: no interval
+        assert!(r["figures"]["tractive_efficiency"]["ci95"].is_null());
+    }
+    assert!(
+        v["verdicts"][0]
+            .as_str()
+            .unwrap()
+            .starts_with("Over 2 pulls, 2 N–6 N (weighted), by tractive efficiency: "),
+        "{text}"
+    );
+    let curve = &v["curves"][0]["curve"]["points"];
+    assert_eq!(curve.as_array().unwrap().len(), 2, "{text}");
+    for (body, field) in [
+        (format!(r#"{{"sweep_id": {id}, "objective": "speed"}}"#), "objective"),
+        (
+            format!(r#"{{"sweep_id": {id}, "range": {{"pulls_n": [2, 7]}}}}"#),
+            "range.pulls_n[1]",
+        ),
+        (
+            format!(r#"{{"sweep_id": {id}, "range": {{"weights": [1]}}}}"#),
+            "range.weights",
+        ),
+        (
+            format!(r#"{{"sweep_id": {id}, "objective": "net_traction_n"}}"#),
+            "objective",
+        ),
+    ] {
+        let (s, v, text) = t.call("POST", "/api/comparison/range", Some(&body)).await;
+        assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY, "{body}: {text}");
+        assert_eq!(v["error"]["field"], field, "{body}: {text}");
+    }
+    let (s, _, _) = t
+        .call("POST", "/api/comparison/range", Some(r#"{"sweep_id": 999}"#))
+        .await;
+    assert_eq!(s, StatusCode::NOT_FOUND);
+}
+
 fn measured(sinkage_m: f64) -> Value {
     let points: Vec<Value> = [4.0, 10.0, 16.0]
         .iter()

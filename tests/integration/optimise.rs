@@ -35,16 +35,17 @@ fn a_tiny_study_on_quick_linear_writes_the_csv_the_json_the_report_and_the_plots
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{stderr}");
     let stdout = String::from_utf8(o.stdout).unwrap();
-    // the answer first, in words, then the recommendation's lead and the confirmation
+    // the answer first, in words (said once: the recommendation's sentence is the verdict's),
+    // then what to use and the confirmation
     let mut said = stdout.lines();
     let verdict = said.next().unwrap_or_default();
     assert!(
         verdict.starts_with("verdict: keep ") || verdict.contains(" beats "),
         "{stdout}"
     );
-    let lead = said.next().unwrap_or_default();
+    let act = said.next().unwrap_or_default();
     assert!(
-        lead.starts_with("Adopt ") || lead.starts_with("Keep "),
+        act.starts_with("recommended: ") && (act.ends_with(" (adopt)") || act.ends_with(" (keep)")),
         "{stdout}"
     );
     assert!(

@@ -122,9 +122,6 @@ pub fn new_optimisation() -> Object {
             .schema_type(Type::Object)
             .description(Some(d))
     };
-    let objectives: Vec<String> = crate::optimise::evaluate::Objective::all()
-        .map(|o| o.key())
-        .collect();
     ObjectBuilder::new()
         .schema_type(Type::Object)
         .description(Some(
@@ -135,23 +132,11 @@ pub fn new_optimisation() -> Object {
             "scenario",
             object("The condition: a scenario spec (preset, soil, wheel, run), default `{\"preset\": \"quick-linear\"}`"),
         )
+        .property("objective", objective())
+        .property("range", range())
         .property(
-            "objective",
-            utoipa::openapi::schema::OneOfBuilder::new()
-                .item(
-                    ObjectBuilder::new()
-                        .schema_type(Type::String)
-                        .enum_values(Some(objectives))
-                        .description(Some(
-                            "A figure to optimise (its mean over the range), by its key \
-                             (`GET /api/figures`), default `tractive_efficiency`",
-                        )),
-                )
-                .item(object(
-                    "An objective over the range: `{\"figure\": KEY, \"statistic\": \"mean\" | \
-                     \"worst\"}`, `{\"net_traction_at_slip\": S}` or `{\"slip_at_pull_n\": P}` \
-                     (see the guide's optimisation page)",
-                )),
+            "limits",
+            object("Bounds on figures over the range, e.g. `{\"slip\": {\"at_most\": \"best_builtin\"}}`"),
         )
         .property(
             "pareto",
@@ -168,6 +153,67 @@ pub fn new_optimisation() -> Object {
                 .schema_type(or_null(Type::Integer))
                 .minimum(Some(0))
                 .description(Some("Fresh beds of the confirmation; 0 leaves it out")),
+        )
+        .additional_properties(Some(AdditionalProperties::FreeForm(false)))
+        .build()
+}
+
+/// An objective over the range, as a study's `objective` and the comparison over a range take
+/// it ([`crate::optimise::objective`]).
+pub fn objective() -> utoipa::openapi::schema::OneOf {
+    let objectives: Vec<String> = crate::optimise::objective::Objective::all()
+        .map(|o| o.key())
+        .collect();
+    utoipa::openapi::schema::OneOfBuilder::new()
+        .item(
+            ObjectBuilder::new()
+                .schema_type(Type::String)
+                .enum_values(Some(objectives))
+                .description(Some(
+                    "A figure by its key (`GET /api/figures`): its weighted mean over the range, \
+                     default `tractive_efficiency`",
+                )),
+        )
+        .item(
+            ObjectBuilder::new()
+                .schema_type(Type::Object)
+                .description(Some(
+                    "An objective over the range: `{\"figure\": KEY, \"statistic\": \"mean\" | \
+                     \"worst\"}`, `{\"net_traction_at_slip\": S}` or `{\"slip_at_pull_n\": P}` \
+                     (see the guide's optimisation page)",
+                )),
+        )
+        .build()
+}
+
+/// The working range, as a study's `range` and the comparison over a range take it
+/// ([`crate::optimise::range`]).
+pub fn range() -> Object {
+    let numbers = |d: &str| {
+        ArrayBuilder::new()
+            .items(
+                ObjectBuilder::new()
+                    .schema_type(Type::Number)
+                    .format(Some(SchemaFormat::KnownFormat(KnownFormat::Double))),
+            )
+            .description(Some(d))
+    };
+    ObjectBuilder::new()
+        .schema_type(Type::Object)
+        .description(Some(
+            "The conditions every design runs in on the same beds: pulls (pull mode) or slips \
+             (slip mode), optionally angular velocities, and a weight per condition (x varying \
+             slowest); default the scenario's own condition",
+        ))
+        .property("pulls_n", numbers("Pulls (N), pull mode"))
+        .property("slips", numbers("Prescribed slips, slip mode"))
+        .property(
+            "angular_velocities_deg_s",
+            numbers("Angular velocities (°/s), default the scenario's"),
+        )
+        .property(
+            "weights",
+            numbers("A weight ≥ 0 per condition (a duty cycle), default equal"),
         )
         .additional_properties(Some(AdditionalProperties::FreeForm(false)))
         .build()
