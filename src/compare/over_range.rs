@@ -94,7 +94,9 @@ pub fn over_range(
             continue;
         };
         // keyed by the load's bits: loads are given, not computed, so equal loads are equal
-        let beds = by.entry(((r.vertical_load_n + 0.0).to_bits(), &r.lug)).or_default();
+        let beds = by
+            .entry(((r.vertical_load_n + 0.0).to_bits(), r.lug.as_str()))
+            .or_default();
         beds.entry(r.bed_seed)
             .or_insert_with(|| vec![None; conditions.len()])[c] = Some(r);
     }
@@ -268,8 +270,9 @@ mod tests {
 
     #[test]
     fn the_worst_case_is_each_bed_s_least_value_and_pairs_by_bed() {
-        // worst F/T per bed: type-1 min(0.6, 0.8) …: 0.6, 0.7, 0.5; type-2 (always 0.02 above at
-        // 2 N, 0.3 below at 6 N): 0.5, 0.6, 0.6 → type-2 − type-1 on beds: −0.1, −0.1, +0.1
+        // worst F/T per bed: type-1 min(0.6, 0.8), min(0.7, 0.9), min(0.5, 0.9) = 0.6, 0.7, 0.5;
+        // type-2 min(0.62, 0.5), min(0.72, 0.6), min(0.52, 0.6) = 0.5, 0.6, 0.52 (mean 0.54);
+        // type-1 − type-2 on the beds: 0.1, 0.1, −0.02 (d̄ = 0.06, s_d² = 0.0096/2)
         let mut reps = lug("type-1", [0.6, 0.7, 0.5], [0.8, 0.9, 0.9]);
         reps.extend(lug("type-2", [0.62, 0.72, 0.52], [0.5, 0.6, 0.6]));
         let worst = Objective::Figure {
@@ -279,26 +282,29 @@ mod tests {
         let c = over_range(&reps, &pulls(&[2.0, 6.0], &[1.0, 1.0]), worst);
         let a = row(&c, "type-1").estimate(Figure::TractiveEfficiency);
         let b = row(&c, "type-2").estimate(Figure::TractiveEfficiency);
-        assert!((a.mean - 0.6).abs() < 1e-12 && (b.mean - 1.7 / 3.0).abs() < 1e-12);
+        assert!((a.mean - 0.6).abs() < 1e-12, "{}", a.mean);
+        assert!((b.mean - 0.54).abs() < 1e-12, "{}", b.mean);
         let pair = c
             .comparison
             .pairs
             .iter()
             .find(|p| p.figure == Figure::TractiveEfficiency)
             .unwrap();
+        assert_eq!((pair.a.as_str(), pair.b.as_str()), ("type-1", "type-2"));
         assert!(pair.difference.paired && pair.difference.pairs == 3);
-        // d̄ = −0.1/3, s_d = 0.11547: the paired differences, not the two lugs' scatter
-        assert!((pair.difference.mean + 0.1 / 3.0).abs() < 1e-12);
-        let h = t_quantile(0.975, 2.0) * (0.04f64 / 3.0).sqrt() / 3f64.sqrt();
+        // the paired differences' interval, not the two lugs' scatter
+        assert!((pair.difference.mean - 0.06).abs() < 1e-12);
+        let h = t_quantile(0.975, 2.0) * (0.0096f64 / 2.0).sqrt() / 3f64.sqrt();
         assert!((pair.difference.ci95.unwrap() - h).abs() < 1e-9);
+        assert!(c.verdicts[0].contains("by worst tractive efficiency: "), "{}", c.verdicts[0]);
     }
 
     #[test]
     fn lugs_whose_ranges_overlap_share_a_group_and_a_clearly_worse_one_does_not() {
-        // type-1 and type-2 differ by ±0.01 bed to bed (no consistent sign); type-3 is 0.2 below
-        // type-1 on every bed, to within 0.002
+        // over the range type-2 is 0.005, 0.005 and 0 above type-1 on the three beds (p ≈ 0.2);
+        // type-3 is 0.2 below type-1 on every bed, to within 0.001
         let mut reps = lug("type-1", [0.60, 0.70, 0.50], [0.80, 0.90, 0.90]);
-        reps.extend(lug("type-2", [0.61, 0.69, 0.51], [0.79, 0.91, 0.89]));
+        reps.extend(lug("type-2", [0.61, 0.69, 0.51], [0.80, 0.92, 0.89]));
         reps.extend(lug("type-3", [0.40, 0.50, 0.30], [0.60, 0.70, 0.70]));
         reps[reps.len() - 1].figures.set(Figure::TractiveEfficiency, Some(0.702));
         let c = over_range(

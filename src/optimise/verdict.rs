@@ -450,7 +450,7 @@ mod tests {
             format!(
                 "{best} beats type-3: F/T 85.1 ± 0.8 % against 83.5 ± 0.9 % on 5 fresh beds, \
                  1.6 ± 0.7 points better (p = 0.002); at its worst condition, 19.8 N, F/T \
-                 −1.2 ± 0.8 points against type-3; against type-3: slip +0.232 ± 0.011 and \
+                 -1.2 ± 0.8 points against type-3; against type-3: slip +0.232 ± 0.011 and \
                  sinkage +6.20 ± 0.80 mm"
             )
         );

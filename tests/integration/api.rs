@@ -552,8 +552,7 @@ async fn comparison_over_the_sweep_s_pulls(t: &crate::helpers::TestApp, id: i64,
             .unwrap()
             .iter()
             .find(|r| r["lug"] == lug)
-            .map(|r| r["figures"]["tractive_efficiency"]["mean"].as_f64().unwrap())
-            .unwrap()
+            .and_then(|r| r["figures"]["tractive_efficiency"]["mean"].as_f64())
     };
     let mut at = Vec::new();
     for key in sweep["condition_keys"].as_array().unwrap() {
@@ -566,16 +565,20 @@ async fn comparison_over_the_sweep_s_pulls(t: &crate::helpers::TestApp, id: i64,
         r#"{{"sweep_id": {id}, "objective": {{"figure": "tractive_efficiency", "statistic": "mean"}},
             "range": {{"pulls_n": [2, 6], "weights": [1, 3]}}}}"#
     );
-    let (s, v, text) = t.call("POST", "/api/comparison/range", Some(&body)).await;
+    let (s, v, text) = t.call("POST", "/api/comparison/range", Some(body.as_str())).await;
     assert_eq!(s, StatusCode::OK, "{text}");
     assert_eq!(v["sweep_id"], id);
     let rows = v["comparison"]["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 2, "{text}");
     for r in rows {
         let lug = r["lug"].as_str().unwrap();
-        let want = (eta(&at[0], lug) + 3.0 * eta(&at[1], lug)) / 4.0;
-        let got = r["figures"]["tractive_efficiency"]["mean"].as_f64().unwrap();
-        assert!((got - want).abs() < 1e-12, "{lug}: {got} against {want}");
+        // a lug not held at a pull has no value over the range either
+        let want = eta(&at[0], lug).zip(eta(&at[1], lug)).map(|(a, b)| (a + 3.0 * b) / 4.0);
+        let got = r["figures"]["tractive_efficiency"]["mean"].as_f64();
+        assert_eq!(got.is_some(), want.is_some(), "{lug}: {text}");
+        if let (Some(got), Some(want)) = (got, want) {
+            assert!((got - want).abs() < 1e-12, "{lug}: {got} against {want}");
+        }
         // one bed each: no interval
         assert!(r["figures"]["tractive_efficiency"]["ci95"].is_null());
     }
@@ -603,7 +606,7 @@ async fn comparison_over_the_sweep_s_pulls(t: &crate::helpers::TestApp, id: i64,
             "objective",
         ),
     ] {
-        let (s, v, text) = t.call("POST", "/api/comparison/range", Some(&body)).await;
+        let (s, v, text) = t.call("POST", "/api/comparison/range", Some(body.as_str())).await;
         assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY, "{body}: {text}");
         assert_eq!(v["error"]["field"], field, "{body}: {text}");
     }
