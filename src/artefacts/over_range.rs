@@ -90,7 +90,10 @@ pub fn chart(c: &RangeComparison) -> String {
         return crate::render::plot::notice_svg("over the range", "no lug ran in every condition");
     };
     let figure = first.curve.figure;
-    let loads = c.curves.iter().any(|k| k.vertical_load_n != first.vertical_load_n);
+    let loads = c
+        .curves
+        .iter()
+        .any(|k| k.vertical_load_n != first.vertical_load_n);
     let groups: Vec<_> = c
         .curves
         .iter()

@@ -272,7 +272,10 @@ pub fn run(args: Args) -> Result<()> {
     }
     artefacts::sweep::write(&rows, &args.out)?;
     let comparison = comparison_of(&rows, args.rank_by);
-    write_files(&args.out, artefacts::comparison::comparison_files(&comparison)?)?;
+    write_files(
+        &args.out,
+        artefacts::comparison::comparison_files(&comparison)?,
+    )?;
     out!("{}", artefacts::comparison::comparison_table(&comparison))?;
     if let Some((conditions, objective)) = &range {
         let replicates: Vec<compare::Replicate> = rows.iter().map(Row::replicate).collect();

@@ -100,12 +100,8 @@ pub fn over_range(
         beds.entry(r.bed_seed)
             .or_insert_with(|| vec![None; conditions.len()])[c] = Some(r);
     }
-    let mean_x = conditions
-        .list
-        .iter()
-        .map(|c| c.weight * c.x)
-        .sum::<f64>()
-        / conditions.weight_sum();
+    let mean_x =
+        conditions.list.iter().map(|c| c.weight * c.x).sum::<f64>() / conditions.weight_sum();
     let (mut over, mut curves, mut incomplete) = (Vec::new(), Vec::new(), BTreeMap::new());
     for ((load, lug), beds) in &by {
         let load = f64::from_bits(*load);
@@ -171,7 +167,11 @@ fn held(at: &[Option<&Replicate>]) -> Vec<Measured> {
 
 /// One bed's figures over the range: the objective in its figure's place, every other figure's
 /// weighted mean; a figure with no value in some condition has none.
-fn over_the_range(runs: &[Measured], conditions: &Conditions, objective: Objective) -> FigureValues {
+fn over_the_range(
+    runs: &[Measured],
+    conditions: &Conditions,
+    objective: Objective,
+) -> FigureValues {
     let mut v = FigureValues::default();
     for f in Figure::all() {
         let y = Statistic::Mean.over(f, conditions, runs);
@@ -254,7 +254,11 @@ mod tests {
         assert_eq!(e.n, 3);
         assert!((e.mean - 0.80).abs() < 1e-12, "{}", e.mean);
         let h = t_quantile(0.975, 2.0) * 0.05 / 3f64.sqrt();
-        assert!((e.ci95.unwrap() - h).abs() < 1e-9, "{:?} against {h}", e.ci95);
+        assert!(
+            (e.ci95.unwrap() - h).abs() < 1e-9,
+            "{:?} against {h}",
+            e.ci95
+        );
         assert!((h - 0.1242).abs() < 1e-4);
         // the slip's column is its weighted mean: (0.05 + 3·0.2)/4 = 0.1625 on every bed
         let s = row(&c, "type-1").estimate(Figure::Slip);
@@ -296,7 +300,11 @@ mod tests {
         assert!((pair.difference.mean - 0.06).abs() < 1e-12);
         let h = t_quantile(0.975, 2.0) * (0.0096f64 / 2.0).sqrt() / 3f64.sqrt();
         assert!((pair.difference.ci95.unwrap() - h).abs() < 1e-9);
-        assert!(c.verdicts[0].contains("by worst tractive efficiency: "), "{}", c.verdicts[0]);
+        assert!(
+            c.verdicts[0].contains("by worst tractive efficiency: "),
+            "{}",
+            c.verdicts[0]
+        );
     }
 
     #[test]
@@ -306,7 +314,9 @@ mod tests {
         let mut reps = lug("type-1", [0.60, 0.70, 0.50], [0.80, 0.90, 0.90]);
         reps.extend(lug("type-2", [0.61, 0.69, 0.51], [0.80, 0.92, 0.89]));
         reps.extend(lug("type-3", [0.40, 0.50, 0.30], [0.60, 0.70, 0.70]));
-        reps[reps.len() - 1].figures.set(Figure::TractiveEfficiency, Some(0.702));
+        reps[reps.len() - 1]
+            .figures
+            .set(Figure::TractiveEfficiency, Some(0.702));
         let c = over_range(
             &reps,
             &pulls(&[2.0, 6.0], &[1.0, 1.0]),

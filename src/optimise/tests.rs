@@ -265,7 +265,8 @@ fn the_study_reports_runners_up_builtins_and_a_confirmation_on_fresh_beds() {
         rec.lead
     );
     assert!(
-        rec.lead.contains(&format!("; against {}: slip ", c.builtin)),
+        rec.lead
+            .contains(&format!("; against {}: slip ", c.builtin)),
         "{}",
         rec.lead
     );

@@ -122,7 +122,10 @@ fn conditions(
         ));
     }
     if !range.slips.is_empty() {
-        return Err(invalid("a sweep's conditions are its pulls".into(), "range.slips"));
+        return Err(invalid(
+            "a sweep's conditions are its pulls".into(),
+            "range.slips",
+        ));
     }
     if !range.angular_velocities_deg_s.is_empty() {
         return Err(invalid(

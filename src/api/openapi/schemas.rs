@@ -160,7 +160,7 @@ pub fn new_optimisation() -> Object {
 
 /// An objective over the range, as a study's `objective` and the comparison over a range take
 /// it ([`crate::optimise::objective`]).
-pub fn objective() -> utoipa::openapi::schema::OneOf {
+pub fn objective() -> utoipa::openapi::schema::OneOfBuilder {
     let objectives: Vec<String> = crate::optimise::objective::Objective::all()
         .map(|o| o.key())
         .collect();
@@ -183,7 +183,6 @@ pub fn objective() -> utoipa::openapi::schema::OneOf {
                      (see the guide's optimisation page)",
                 )),
         )
-        .build()
 }
 
 /// The working range, as a study's `range` and the comparison over a range take it
