@@ -314,9 +314,9 @@ mod tests {
         let mut reps = lug("type-1", [0.60, 0.70, 0.50], [0.80, 0.90, 0.90]);
         reps.extend(lug("type-2", [0.61, 0.69, 0.51], [0.80, 0.92, 0.89]));
         reps.extend(lug("type-3", [0.40, 0.50, 0.30], [0.60, 0.70, 0.70]));
-        reps[reps.len() - 1]
-            .figures
-            .set(Figure::TractiveEfficiency, Some(0.702));
+        if let Some(last) = reps.last_mut() {
+            last.figures.set(Figure::TractiveEfficiency, Some(0.702));
+        }
         let c = over_range(
             &reps,
             &pulls(&[2.0, 6.0], &[1.0, 1.0]),
