@@ -57,7 +57,12 @@ pub fn result_files(r: &RunResult, lug: &str) -> Result<Vec<(String, String)>> {
 
 /// Writes every file of `out` into `dir` (created if needed).
 pub fn write_run(out: &RunOutput, dir: &Path) -> Result<()> {
-    for (name, text) in run_files(out)? {
+    write_files(dir, run_files(out)?)
+}
+
+/// Writes (name, text) files under `dir`, creating the folders they name.
+pub fn write_files(dir: &Path, files: Vec<(String, String)>) -> Result<()> {
+    for (name, text) in files {
         let p = dir.join(&name);
         if let Some(parent) = p.parent() {
             std::fs::create_dir_all(parent)

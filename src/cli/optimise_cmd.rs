@@ -167,14 +167,7 @@ pub fn execute(
         artefacts::optimise::title_over(&s.scenario, cfg.objective, result.conditions.as_ref());
     let files =
         artefacts::optimise::study_files(&result, &json, s.scenario.wheel.rim_radius_m, &title)?;
-    for (name, text) in files {
-        let p = out.join(&name);
-        if let Some(parent) = p.parent() {
-            std::fs::create_dir_all(parent)
-                .with_context(|| format!("creating {}", parent.display()))?;
-        }
-        std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
-    }
+    artefacts::write_files(out, files)?;
     Ok(Executed {
         result,
         settle_wall_s,

@@ -280,7 +280,7 @@ pub fn run(args: Args) -> Result<()> {
     if let Some((conditions, objective)) = &range {
         let replicates: Vec<compare::Replicate> = rows.iter().map(Row::replicate).collect();
         let over = compare::over_range::over_range(&replicates, conditions, *objective);
-        write_files(&args.out, artefacts::over_range::files(&over)?)?;
+        artefacts::write_files(&args.out, artefacts::over_range::files(&over)?)?;
         for v in &over.verdicts {
             out!("{v}")?;
         }
@@ -292,19 +292,6 @@ pub fn run(args: Args) -> Result<()> {
         runs.settle_wall_s,
         args.out.display()
     );
-    Ok(())
-}
-
-/// Writes (name, text) files under `out`.
-fn write_files(out: &Path, files: Vec<(String, String)>) -> Result<()> {
-    for (name, text) in files {
-        let p = out.join(&name);
-        if let Some(parent) = p.parent() {
-            std::fs::create_dir_all(parent)
-                .with_context(|| format!("creating {}", parent.display()))?;
-        }
-        std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
-    }
     Ok(())
 }
 

@@ -259,8 +259,8 @@ mod tests {
     use crate::optimise::range::pulls;
     use crate::optimise::study::{self, Setup, StudyConfig};
 
-    /// A study's result whose numbers the tests then set by hand.
-    fn result() -> StudyResult {
+    /// The stand-in's study over `pulls` (N), equally weighted.
+    fn run(xs: &[f64]) -> StudyResult {
         let a = Analytic::centred(Family::default());
         let config = StudyConfig::default();
         let setup = Setup {
@@ -273,9 +273,14 @@ mod tests {
                 },
             },
             config,
-            conditions: pulls(&[7.4], &[1.0]),
+            conditions: pulls(xs, &vec![1.0; xs.len()]),
         };
-        let mut r = study::run(&a, &setup);
+        study::run(&a, &setup)
+    }
+
+    /// A study's result whose numbers the tests then set by hand.
+    fn result() -> StudyResult {
+        let mut r = run(&[7.4]);
         // the sentences below are the confirmation's alone, set by hand; the costs too
         if let Some(rec) = r.recommendation.as_mut() {
             rec.costs.clear();
@@ -473,21 +478,7 @@ mod tests {
 
     #[test]
     fn the_recommendation_s_sentence_is_the_verdict_s() {
-        let a = Analytic::centred(Family::default());
-        let config = StudyConfig::default();
-        let setup = Setup {
-            space: Space {
-                family: config.family,
-                wheel: Wheel {
-                    rim_radius_m: 0.21,
-                    thickness_m: 0.01,
-                    lug_count: 20,
-                },
-            },
-            config,
-            conditions: pulls(&[7.4, 13.6], &[1.0, 1.0]),
-        };
-        let r = study::run(&a, &setup);
+        let r = run(&[7.4, 13.6]);
         let rec = r.recommendation.as_ref().unwrap();
         let v = verdict(&r);
         assert_eq!(rec.lead, v.sentence);
