@@ -557,7 +557,11 @@ async fn comparison_over_the_sweep_s_pulls(t: &crate::helpers::TestApp, id: i64,
     let mut at = Vec::new();
     for key in sweep["condition_keys"].as_array().unwrap() {
         let (_, table, _) = t
-            .call("GET", &format!("/api/comparison?condition={}", key.as_str().unwrap()), None)
+            .call(
+                "GET",
+                &format!("/api/comparison?condition={}", key.as_str().unwrap()),
+                None,
+            )
             .await;
         at.push(table);
     }
@@ -565,7 +569,9 @@ async fn comparison_over_the_sweep_s_pulls(t: &crate::helpers::TestApp, id: i64,
         r#"{{"sweep_id": {id}, "objective": {{"figure": "tractive_efficiency", "statistic": "mean"}},
             "range": {{"pulls_n": [2, 6], "weights": [1, 3]}}}}"#
     );
-    let (s, v, text) = t.call("POST", "/api/comparison/range", Some(body.as_str())).await;
+    let (s, v, text) = t
+        .call("POST", "/api/comparison/range", Some(body.as_str()))
+        .await;
     assert_eq!(s, StatusCode::OK, "{text}");
     assert_eq!(v["sweep_id"], id);
     let rows = v["comparison"]["rows"].as_array().unwrap();
@@ -573,7 +579,9 @@ async fn comparison_over_the_sweep_s_pulls(t: &crate::helpers::TestApp, id: i64,
     for r in rows {
         let lug = r["lug"].as_str().unwrap();
         // a lug not held at a pull has no value over the range either
-        let want = eta(&at[0], lug).zip(eta(&at[1], lug)).map(|(a, b)| (a + 3.0 * b) / 4.0);
+        let want = eta(&at[0], lug)
+            .zip(eta(&at[1], lug))
+            .map(|(a, b)| (a + 3.0 * b) / 4.0);
         let got = r["figures"]["tractive_efficiency"]["mean"].as_f64();
         assert_eq!(got.is_some(), want.is_some(), "{lug}: {text}");
         if let (Some(got), Some(want)) = (got, want) {
@@ -592,7 +600,10 @@ async fn comparison_over_the_sweep_s_pulls(t: &crate::helpers::TestApp, id: i64,
     let curve = &v["curves"][0]["curve"]["points"];
     assert_eq!(curve.as_array().unwrap().len(), 2, "{text}");
     for (body, field) in [
-        (format!(r#"{{"sweep_id": {id}, "objective": "speed"}}"#), "objective"),
+        (
+            format!(r#"{{"sweep_id": {id}, "objective": "speed"}}"#),
+            "objective",
+        ),
         (
             format!(r#"{{"sweep_id": {id}, "range": {{"pulls_n": [2, 7]}}}}"#),
             "range.pulls_n[1]",
@@ -606,12 +617,18 @@ async fn comparison_over_the_sweep_s_pulls(t: &crate::helpers::TestApp, id: i64,
             "objective",
         ),
     ] {
-        let (s, v, text) = t.call("POST", "/api/comparison/range", Some(body.as_str())).await;
+        let (s, v, text) = t
+            .call("POST", "/api/comparison/range", Some(body.as_str()))
+            .await;
         assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY, "{body}: {text}");
         assert_eq!(v["error"]["field"], field, "{body}: {text}");
     }
     let (s, _, _) = t
-        .call("POST", "/api/comparison/range", Some(r#"{"sweep_id": 999}"#))
+        .call(
+            "POST",
+            "/api/comparison/range",
+            Some(r#"{"sweep_id": 999}"#),
+        )
         .await;
     assert_eq!(s, StatusCode::NOT_FOUND);
 }
