@@ -650,7 +650,8 @@ mod tests {
         assert!(lead < confirm);
         let sentence = &r.recommendation.as_ref().unwrap().lead;
         assert_eq!(sentence, &crate::optimise::verdict::verdict(&r).sentence);
-        assert_eq!(html.matches(sentence.as_str()).count(), 1, "{sentence}");
+        let shown = crate::render::escape::markup(sentence);
+        assert_eq!(html.matches(shown.as_str()).count(), 1, "{sentence}");
         assert!(html.contains("P·v/(T·ω) (%)"));
     }
 

@@ -272,7 +272,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     artefacts::sweep::write(&rows, &args.out)?;
     let comparison = comparison_of(&rows, args.rank_by);
-    write_files(
+    artefacts::write_files(
         &args.out,
         artefacts::comparison::comparison_files(&comparison)?,
     )?;
