@@ -16,22 +16,12 @@
 //! * [`store`] (SQLite or PostgreSQL via sqlx), [`queue`] (workers, leases), [`api`] (axum) and
 //!   [`cli`] (clap): the edges, and [`strict_json`], the reader that refuses unknown keys by path.
 
-pub use lugdem_dem as dem;
+pub use lugdem_model::{
+    artefacts, bedfile, calibrate, compare, dem, diagnosis, digest, figures, optimise, render, rig,
+    soiltest, strict_json, wheel,
+};
 
 pub mod api;
-pub mod artefacts;
-pub mod bedfile;
-pub mod calibrate;
 pub mod cli;
-pub mod compare;
-pub mod diagnosis;
-pub mod digest;
-pub mod figures;
-pub mod optimise;
 pub mod queue;
-pub mod render;
-pub mod rig;
-pub mod soiltest;
 pub mod store;
-pub mod strict_json;
-pub mod wheel;

@@ -651,6 +651,44 @@ fn strip_xml_decl(svg: &str) -> &str {
     }
 }
 
+/// The next tests: the sentence, then one line a row (point, observable, both predictions with
+/// their 95 % intervals, z and the tests needed); the note when there are none.
+pub fn next_test_lines(n: &crate::diagnosis::report_schema::NextTests) -> Vec<String> {
+    use crate::diagnosis::diagnose::verdict::sig;
+    if n.rows.is_empty() {
+        return vec![format!("next tests: none ({})", n.note)];
+    }
+    let mut out = vec![format!("next tests: {}", n.summary)];
+    let p = |x: &crate::diagnosis::report_schema::Prediction| {
+        format!("{} [{}, {}]", sig(x.mean), sig(x.lower), sig(x.upper))
+    };
+    for r in &n.rows {
+        let control = match (r.pull_n, r.slip) {
+            (Some(pull), _) => format!("pull {pull} N"),
+            (_, Some(slip)) => format!("slip {slip}"),
+            _ => String::new(),
+        };
+        let at = r.at.map_or(String::new(), |a| format!(" @{a}"));
+        out.push(format!(
+            "  {control}, {} N, lug {}: {}{at}  {} {} vs {} {}  σ_meas {}  z {:.1}  tests {}",
+            r.vertical_load_n,
+            r.lug,
+            r.observable,
+            n.candidates.first().map_or("A", String::as_str),
+            p(&r.a),
+            n.candidates.get(1).map_or("B", String::as_str),
+            p(&r.b),
+            sig(r.sigma_meas),
+            r.z,
+            r.repeats.map_or("–".to_string(), |k| k.to_string())
+        ));
+    }
+    if !n.note.is_empty() {
+        out.push(format!("  ({})", n.note));
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -368,7 +368,7 @@ fn next_tests_zero_runs_no_extra_simulations_and_one_candidate_is_set_against_th
             && html.contains("To tell adhesion from wheel_friction, measure "),
         "{html}"
     );
-    let lines = crate::cli::diagnose_cmd::next_test_lines(&r_on.next_tests);
+    let lines = crate::artefacts::diagnosis::next_test_lines(&r_on.next_tests);
     assert!(lines[0].starts_with("next tests: To tell adhesion from wheel_friction"));
     assert_eq!(lines.len(), 1 + r_on.next_tests.rows.len());
     let off_html = crate::artefacts::diagnosis::html(&r_off, &[]);
