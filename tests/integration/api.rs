@@ -1808,7 +1808,11 @@ mod replicates {
                     operations += 1;
                 }
             }
-            assert_eq!(operations, 38, "every route of the API");
+            assert_eq!(operations, 39, "every route of the API");
+            assert!(
+                doc["paths"]["/api/comparison/range"]["post"].is_object(),
+                "the comparison over a range"
+            );
             assert!(
                 doc["paths"]["/api/sweeps"]["get"].is_object(),
                 "the sweeps' list"
