@@ -441,7 +441,7 @@ mod tests {
     fn recorded(preset: &str) -> RunResult {
         let json = std::fs::read_to_string(format!(
             "{}/tests/fixtures/golden/{preset}.result.json",
-            env!("CARGO_MANIFEST_DIR")
+            concat!(env!("CARGO_MANIFEST_DIR"), "/../..")
         ))
         .unwrap();
         serde_json::from_str(&json).unwrap()

@@ -78,7 +78,7 @@ pub fn write_files(dir: &Path, files: Vec<(String, String)>) -> Result<()> {
 pub(crate) fn recorded_result() -> RunResult {
     let json = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/tests/fixtures/golden/quick-linear.result.json"
+        "/../../tests/fixtures/golden/quick-linear.result.json"
     ))
     .expect("the golden fixture is in the repository");
     serde_json::from_str(&json).expect("the golden fixture is a result.json")

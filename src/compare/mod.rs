@@ -59,7 +59,8 @@
 //! [`comparison_csv`] writes the table a design script reads; [`verdict`] says what each
 //! condition's rows mean in a sentence; [`over_range`] ranks the lugs over a working range (a
 //! figure's weighted mean or worst case over a list of pulls, on the same paired beds) by these
-//! rules.
+//! rules; [`sequential`] runs a comparison one bed at a time and stops each lug when its pairs
+//! are decided, at the same family-wise level.
 
 pub mod csv;
 pub mod holm;
@@ -68,6 +69,7 @@ pub mod letters;
 pub mod over_range;
 pub mod paired;
 pub mod power;
+pub mod sequential;
 mod table;
 pub mod verdict;
 

@@ -325,7 +325,7 @@ mod tests {
     fn recorded(preset: &str) -> String {
         std::fs::read_to_string(format!(
             "{}/tests/fixtures/golden/{preset}.result.json",
-            env!("CARGO_MANIFEST_DIR")
+            concat!(env!("CARGO_MANIFEST_DIR"), "/../..")
         ))
         .unwrap()
     }
