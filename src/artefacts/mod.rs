@@ -18,6 +18,7 @@ pub mod next_tests;
 pub mod optimise;
 pub mod over_range;
 pub mod plots;
+pub mod sequential;
 pub mod snapshots;
 pub mod soiltest;
 pub mod soiltest_page;

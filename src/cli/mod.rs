@@ -37,6 +37,7 @@ mod run_cmd;
 mod serve_cmd;
 mod soiltest_cmd;
 pub mod sweep_cmd;
+pub mod sweep_sequential;
 mod synth_cmd;
 mod worker_cmd;
 

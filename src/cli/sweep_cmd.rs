@@ -15,6 +15,9 @@
 //! own files under `runs/`. With more than one pull, the lugs compared over them too, by
 //! `--objective` weighted by `--weights` ([`crate::compare::over_range`]):
 //! `comparison_range.{json,md}` and `plots/comparison_range.svg` ([`crate::artefacts::over_range`]).
+//! With `--until-decided MAX_BEDS` the comparison runs one look at a time
+//! ([`super::sweep_sequential`]) and writes `sequential.{json,csv,md}` in place of `comparison.*`
+//! and `comparison_range.*`.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -77,6 +80,13 @@ pub struct Args {
     /// Weights of the pulls in the objective (a duty cycle), one per pull; default equal.
     #[arg(long, value_delimiter = ',')]
     weights: Vec<f64>,
+    /// Run the comparison sequentially: `--replicates` beds (at least 3) for every lug first,
+    /// then one more bed at a time, up to this many, only for the lugs of a condition that still
+    /// have a pair neither told apart nor too alike to resolve, at the same family-wise α
+    /// (spent over the looks, [`crate::compare::sequential`]). Writes sequential.{json,csv,md}
+    /// in place of comparison.*.
+    #[arg(long, value_name = "MAX_BEDS")]
+    until_decided: Option<usize>,
     /// Output directory.
     #[arg(long)]
     out: PathBuf,
@@ -237,14 +247,33 @@ pub fn run(args: Args) -> Result<()> {
         lugs.push(read_polygon(text)?);
     }
     let range = range_of(&args, &base, &pulls)?;
-    let points = study_points(&Study {
+    let study = Study {
         base: &base,
         lugs: &lugs,
         loads_n: &args.loads,
         pulls_n: &pulls,
         replicates: args.replicates,
-    })?;
-    let runs = run_study(points, &args.cache)?;
+    };
+    let (runs, sequential) = match args.until_decided {
+        Some(max_beds) => {
+            let plan = compare::sequential::Plan::new(
+                args.replicates,
+                max_beds,
+                compare::ALPHA,
+                compare::power::POWER,
+                args.rank_by,
+            )
+            .map_err(|e| {
+                anyhow!(
+                    "--replicates {} --until-decided {max_beds}: {e}",
+                    args.replicates
+                )
+            })?;
+            let s = super::sweep_sequential::run_sequential(&study, plan, &args.cache)?;
+            (s.runs, Some((s.conditions, s.plan, s.planned)))
+        }
+        None => (run_study(study_points(&study)?, &args.cache)?, None),
+    };
     let mut rows = Vec::new();
     for (p, r) in runs.points.iter().zip(&runs.outcomes) {
         match r {
@@ -271,6 +300,20 @@ pub fn run(args: Args) -> Result<()> {
         return Err(anyhow!("every run of the sweep failed"));
     }
     artefacts::sweep::write(&rows, &args.out)?;
+    if let Some((conditions, plan, planned)) = sequential {
+        artefacts::write_files(&args.out, artefacts::sequential::files(&conditions, plan)?)?;
+        for c in &conditions {
+            out!("{}", compare::sequential::verdict(c, plan))?;
+        }
+        eprintln!(
+            "{} of {planned} planned runs in {:.1} s (settling {:.1} s); files in {}",
+            runs.points.len(),
+            runs.run_wall_s,
+            runs.settle_wall_s,
+            args.out.display()
+        );
+        return Ok(());
+    }
     let comparison = comparison_of(&rows, args.rank_by);
     artefacts::write_files(
         &args.out,

@@ -40,6 +40,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use super::interval::Sample;
 use super::letters;
 use super::paired::test_pair;
 use super::power::replicates_to_resolve;
@@ -188,6 +189,8 @@ pub struct LugRow {
     pub beds: usize,
     /// Its `rank_by` mean over them.
     pub mean: f64,
+    /// Half-width of its 95 % t interval; None below 2 beds.
+    pub ci95: Option<f64>,
     /// Letters: lugs sharing one were not told apart.
     pub group: String,
 }
@@ -343,10 +346,11 @@ impl Sequential {
             .iter()
             .map(|c| {
                 let by_bed = values_by_bed(replicates, &self.lugs, c.condition, self.plan);
-                let means: Vec<f64> = by_bed
+                let samples: Vec<Sample> = by_bed
                     .iter()
-                    .map(|v| v.iter().map(|p| p.1).sum::<f64>() / v.len().max(1) as f64)
+                    .map(|v| Sample::of(&v.iter().map(|p| p.1).collect::<Vec<_>>()))
                     .collect();
+                let means: Vec<f64> = samples.iter().map(|s| s.mean).collect();
                 let mut order: Vec<usize> = (0..self.lugs.len()).collect();
                 let sign = if self.plan.rank_by.higher_is_better() {
                     -1.0
@@ -366,6 +370,7 @@ impl Sequential {
                         lug: self.lugs[i].clone(),
                         beds: by_bed[i].len(),
                         mean: means[i],
+                        ci95: samples[i].ci95(),
                         group,
                     })
                     .collect();
@@ -403,7 +408,8 @@ impl ConditionState {
             let (a, b) = if better_i { (i, j) } else { (j, i) };
             p.a = lugs[a].clone();
             p.b = lugs[b].clone();
-            p.mean = if better_i { t.mean } else { -t.mean };
+            // + 0.0: a zero difference reads 0, not −0
+            p.mean = if better_i { t.mean } else { -t.mean } + 0.0;
             p.beds = t.common_beds;
             p.p_value = t.p_value;
         }
@@ -473,6 +479,49 @@ impl ConditionState {
         }
         self.running.iter_mut().for_each(|r| *r = false);
     }
+}
+
+/// What one condition's sequential comparison says, in a sentence: the groups best first, the
+/// beds run against the plan's, and the pairs left alike with why.
+pub fn verdict(c: &SequentialCondition, plan: Plan) -> String {
+    let f = plan.rank_by;
+    let groups: Vec<String> = c
+        .lugs
+        .iter()
+        .map(|l| format!("{} {} ({})", l.lug, l.group, f.display(l.mean)))
+        .collect();
+    let beds: usize = c.lugs.iter().map(|l| l.beds).sum();
+    let planned = c.lugs.len() * plan.max_beds;
+    let mut s = format!(
+        "At {} N on {} N, by {} best first: {}; {beds} of {planned} planned beds run ({:.0} %)",
+        c.pull_n,
+        c.vertical_load_n,
+        f.label(),
+        groups.join(", "),
+        100.0 * beds as f64 / planned.max(1) as f64
+    );
+    let alike: Vec<String> = c
+        .pairs
+        .iter()
+        .filter(|p| p.decision != Decision::Apart)
+        .map(|p| match (p.decision, p.beds_needed) {
+            (Decision::Futile, Some(n)) => {
+                format!("{} and {} (about {n} beds would be needed)", p.a, p.b)
+            }
+            (Decision::Futile, None) => format!("{} and {} (no difference to resolve)", p.a, p.b),
+            _ => format!("{} and {} (still open after {} beds)", p.a, p.b, p.beds),
+        })
+        .collect();
+    if alike.is_empty() {
+        s.push_str("; every pair told apart.");
+    } else {
+        s.push_str(&format!(
+            "; not told apart at family-wise α = {}: {}.",
+            plan.alpha,
+            alike.join(", ")
+        ));
+    }
+    s
 }
 
 /// Per lug (in `lugs`' order) its `rank_by` values under `condition` by bed seed, sorted by seed:

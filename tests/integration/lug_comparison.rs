@@ -127,6 +127,107 @@ fn twins_share_a_group_and_a_5_mm_stub_is_ranked_below_type_1_with_a_significant
     assert!(svg.contains("stub-5mm"), "the bars name the lugs");
 }
 
+/// The same three lugs run sequentially (issue 28): `--replicates 3 --until-decided 6` runs every
+/// lug on 3 beds, then one bed at a time only for the lugs with an undecided pair. The twins'
+/// difference is exactly 0 on every bed, so more beds cannot resolve it: futile at the first look.
+/// The stub is told apart from both, but only on all 6 beds (p 8.3e-4 against a level of 2.8e-3:
+/// the level spent over four looks is below a fixed 4-bed study's, the price of looking), so every
+/// lug runs 6: 18 of 18 planned runs. The files are the sequential ones, not comparison.*, and a
+/// plan of 2 first beds is refused before anything runs.
+#[test]
+fn a_sequential_comparison_finds_the_twins_futile_at_once_and_the_stub_apart_on_six_beds() {
+    let out = tempfile::tempdir().unwrap();
+    let args = |first: &'static str, dir: &'static str| -> Vec<String> {
+        [
+            "sweep",
+            "--spec",
+            r#"{"preset": "quick-linear"}"#,
+            "--lugs",
+            "type-1",
+            "--lug",
+            TWIN,
+            "--lug",
+            STUB,
+            "--pulls",
+            "4",
+            "--replicates",
+            first,
+            "--until-decided",
+            "6",
+            "--rank-by",
+            "tractive_force_n",
+            "--out",
+            dir,
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+    };
+    let dir: &'static str = Box::leak(out.path().to_str().unwrap().to_string().into_boxed_str());
+    let refused = lugdem(
+        &args("2", dir)
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+        &cache(),
+    );
+    assert!(!refused.status.success());
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        err.contains("--replicates 2 --until-decided 6") && err.contains("3 ≤ first beds"),
+        "{err}"
+    );
+    assert!(!out.path().join("sweep.csv").exists(), "nothing ran");
+
+    let o = lugdem(
+        &args("3", dir)
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+        &cache(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("18 of 18 planned beds run (100 %)"),
+        "{stdout}"
+    );
+    assert!(!out.path().join("comparison.csv").exists());
+    let json: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("sequential.json")).unwrap())
+            .unwrap();
+    let c = &json["conditions"][0];
+    let pairs = c["pairs"].as_array().unwrap();
+    let pair = |x: &str, y: &str| {
+        pairs
+            .iter()
+            .find(|p| (p["a"] == x && p["b"] == y) || (p["a"] == y && p["b"] == x))
+            .unwrap()
+            .clone()
+    };
+    let twins = pair("type-1", "type-1-twin");
+    assert_eq!(twins["decision"], "futile", "{twins}");
+    assert_eq!(twins["mean"], 0.0, "{twins}");
+    assert_eq!(twins["beds"], 3, "{twins}");
+    for other in ["type-1", "type-1-twin"] {
+        let p = pair(other, "stub-5mm");
+        assert_eq!(p["decision"], "apart", "{p}");
+        assert_eq!(p["a"], other, "the stub is the weaker: {p}");
+        assert_eq!(p["beds"], 6, "{p}");
+        assert!(p["p_value"].as_f64().unwrap() <= p["level"].as_f64().unwrap());
+    }
+    let looks = c["looks"].as_array().unwrap();
+    assert_eq!(looks.len(), 4, "looks at 3, 4, 5 and 6 beds");
+    assert_eq!(looks[0]["futile"], 1);
+    let lugs = c["lugs"].as_array().unwrap();
+    let group = |l: &str| lugs.iter().find(|r| r["lug"] == l).unwrap()["group"].clone();
+    assert_eq!(group("type-1"), group("type-1-twin"));
+    assert_ne!(group("type-1"), group("stub-5mm"));
+    assert!(lugs.iter().all(|l| l["beds"] == 6), "{c}");
+    let csv = std::fs::read_to_string(out.path().join("sequential.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 3, "{csv}");
+}
+
 /// The sample standard deviation.
 fn sd(x: &[f64]) -> f64 {
     let n = x.len() as f64;

@@ -102,6 +102,10 @@ pub struct Args {
     /// For `--scenario comparison`: beds per lug.
     #[arg(long, default_value_t = 5)]
     replicates: usize,
+    /// For `--scenario comparison`: also the sequential comparison of the same lugs, from 3 beds
+    /// up to this many, beside the fixed one.
+    #[arg(long, value_name = "MAX_BEDS")]
+    sequential: Option<usize>,
     /// For `--scenario comparison`: the presets; for `optimisation-workers`: the first is the
     /// study's preset.
     #[arg(long, value_delimiter = ',', default_values_t = ["quick-linear".to_string(), "seed-linear".to_string()])]
@@ -245,7 +249,8 @@ pub fn run(args: Args) -> Result<()> {
     }
     if let Scenario::Comparison = args.scenario {
         let presets: Vec<&str> = args.presets.iter().map(String::as_str).collect();
-        for line in comparison::comparison(&presets, args.replicates, &args.cache)? {
+        for line in comparison::comparison(&presets, args.replicates, args.sequential, &args.cache)?
+        {
             outln!("{}", serde_json::to_string(&line)?)?;
         }
         return Ok(());
