@@ -26,10 +26,12 @@
 //! a fixed design of N beds would (Bonferroni over the looks, not the exact group-sequential
 //! boundaries, which assume normal increments with known variance).
 //!
-//! **Futility**: an open pair whose observed difference d̄ and spread s_d would need more than N
-//! beds to be told apart at the last look's level α_K/(m − r) with power 1 − β
+//! **Futility**: an open pair for which even the largest difference its data allow, |d̄| + h (h
+//! the 95 % half-width of d̄), with its spread s_d would need more than N beds to be told apart
+//! at the last look's level α_K/(m − r) with power 1 − β
 //! ([`super::power::replicates_to_resolve`]) is decided *alike*: more beds within the plan cannot
-//! change the ranking at the stated power. Stopping for futility only ever removes rejections, so
+//! change the ranking at the stated power. (Judged on d̄ alone, three beds' noisy estimate
+//! stopped pairs that a fixed study of five beds resolves.) Stopping for futility only ever removes rejections, so
 //! it cannot raise the error rate; it costs power on differences whose early estimate is small.
 //! A pair still open after look K is *alike* too (the plan's beds ran out).
 //!
@@ -159,7 +161,8 @@ pub struct SequentialPair {
     /// The level it was held to at that look (Holm's α_j/(m − r − i + 1) for the pair told apart,
     /// α_j/(m − r) for the others).
     pub level: f64,
-    /// For a futile pair, the beds it would need (None: more than 1000, or no difference).
+    /// For a futile pair, the beds it would need at the largest difference its data allowed
+    /// (None: more than 1000, or no difference at all).
     pub beds_needed: Option<usize>,
 }
 
@@ -442,7 +445,10 @@ impl ConditionState {
             }
             pair.level = alpha_j / remaining as f64;
             let Some(sd) = t.sd_planning else { continue };
-            let needed = replicates_to_resolve(t.mean, sd, alpha_last, plan.power);
+            // the largest difference the data so far allow (|d̄| + its 95 % half-width): a pair is
+            // futile only when even that could not be resolved within the plan
+            let optimistic = t.mean.abs() + t.ci95.unwrap_or(0.0);
+            let needed = replicates_to_resolve(optimistic, sd, alpha_last, plan.power);
             if needed.is_none_or(|n| n > plan.max_beds) {
                 pair.decision = Decision::Futile;
                 pair.beds_needed = needed;
@@ -506,7 +512,7 @@ pub fn verdict(c: &SequentialCondition, plan: Plan) -> String {
         .filter(|p| p.decision != Decision::Apart)
         .map(|p| match (p.decision, p.beds_needed) {
             (Decision::Futile, Some(n)) => {
-                format!("{} and {} (about {n} beds would be needed)", p.a, p.b)
+                format!("{} and {} (at least {n} beds would be needed)", p.a, p.b)
             }
             (Decision::Futile, None) => format!("{} and {} (no difference to resolve)", p.a, p.b),
             _ => format!("{} and {} (still open after {} beds)", p.a, p.b, p.beds),
