@@ -487,14 +487,25 @@ impl ConditionState {
     }
 }
 
-/// What one condition's sequential comparison says, in a sentence: the groups best first, the
-/// beds run against the plan's, and the pairs left alike with why.
+/// What one condition's sequential comparison says, in a sentence: the groups best first (each
+/// lug's mean ± 95 % half-width over its n beds), the beds run against the plan's, and the pairs left alike with why.
 pub fn verdict(c: &SequentialCondition, plan: Plan) -> String {
     let f = plan.rank_by;
     let groups: Vec<String> = c
         .lugs
         .iter()
-        .map(|l| format!("{} {} ({})", l.lug, l.group, f.display(l.mean)))
+        .map(|l| {
+            let ci = l
+                .ci95
+                .map_or(String::new(), |h| format!(" ± {}", f.display(h)));
+            format!(
+                "{} {} ({}{ci}, n = {})",
+                l.lug,
+                l.group,
+                f.display(l.mean),
+                l.beds
+            )
+        })
         .collect();
     let beds: usize = c.lugs.iter().map(|l| l.beds).sum();
     let planned = c.lugs.len() * plan.max_beds;

@@ -29,31 +29,34 @@ rolling_resistance_n_mean,rolling_resistance_n_ci95,tractive_force_n_mean,tracti
 tractive_efficiency_mean,tractive_efficiency_ci95,slip_mean,slip_ci95,sinkage_m_mean,\
 sinkage_m_ci95,";
 
+/// `lugdem sweep` of type-1, its twin and the 5 mm stub at 4 N on quick-linear, ranked by
+/// tractive force, with `extra` arguments (the beds, the plan), its files in `out`.
+fn sweep_three_lugs(extra: &[&str], out: &Path) -> std::process::Output {
+    let mut args = vec![
+        "sweep",
+        "--spec",
+        r#"{"preset": "quick-linear"}"#,
+        "--lugs",
+        "type-1",
+        "--lug",
+        TWIN,
+        "--lug",
+        STUB,
+        "--pulls",
+        "4",
+        "--rank-by",
+        "tractive_force_n",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    lugdem(&args, &cache())
+}
+
 #[test]
 fn twins_share_a_group_and_a_5_mm_stub_is_ranked_below_type_1_with_a_significant_difference() {
     let out = tempfile::tempdir().unwrap();
-    let o = lugdem(
-        &[
-            "sweep",
-            "--spec",
-            r#"{"preset": "quick-linear"}"#,
-            "--lugs",
-            "type-1",
-            "--lug",
-            TWIN,
-            "--lug",
-            STUB,
-            "--pulls",
-            "4",
-            "--replicates",
-            "4",
-            "--rank-by",
-            "tractive_force_n",
-            "--out",
-            out.path().to_str().unwrap(),
-        ],
-        &cache(),
-    );
+    let o = sweep_three_lugs(&["--replicates", "4"], out.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(out.path().join("comparison.csv")).unwrap();
     let mut lines = csv.lines();
@@ -137,40 +140,7 @@ fn twins_share_a_group_and_a_5_mm_stub_is_ranked_below_type_1_with_a_significant
 #[test]
 fn a_sequential_comparison_finds_the_twins_futile_at_once_and_the_stub_apart_on_six_beds() {
     let out = tempfile::tempdir().unwrap();
-    let args = |first: &'static str, dir: &'static str| -> Vec<String> {
-        [
-            "sweep",
-            "--spec",
-            r#"{"preset": "quick-linear"}"#,
-            "--lugs",
-            "type-1",
-            "--lug",
-            TWIN,
-            "--lug",
-            STUB,
-            "--pulls",
-            "4",
-            "--replicates",
-            first,
-            "--until-decided",
-            "6",
-            "--rank-by",
-            "tractive_force_n",
-            "--out",
-            dir,
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
-    };
-    let dir: &'static str = Box::leak(out.path().to_str().unwrap().to_string().into_boxed_str());
-    let refused = lugdem(
-        &args("2", dir)
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
-        &cache(),
-    );
+    let refused = sweep_three_lugs(&["--replicates", "2", "--until-decided", "6"], out.path());
     assert!(!refused.status.success());
     let err = String::from_utf8_lossy(&refused.stderr);
     assert!(
@@ -179,13 +149,7 @@ fn a_sequential_comparison_finds_the_twins_futile_at_once_and_the_stub_apart_on_
     );
     assert!(!out.path().join("sweep.csv").exists(), "nothing ran");
 
-    let o = lugdem(
-        &args("3", dir)
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
-        &cache(),
-    );
+    let o = sweep_three_lugs(&["--replicates", "3", "--until-decided", "6"], out.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
