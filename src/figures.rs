@@ -28,6 +28,16 @@
 //! objective is read from it. A value that is not finite (a NaN written as `null`) is another
 //! thing: the run is no sound result, and it is left out of every figure ([`crate::compare`]).
 //!
+//! # A pull not held
+//! A wheel that cannot hold its pull is dragged back, and its run stops short: its figures are
+//! those of a short pass, none a steady figure ([`crate::wheel::hold`]). What a designer reads
+//! at that pull is a loss: in the field the tractor stalls, the slip goes to 1 and the wheel
+//! stops travelling (v = 0), so the drawbar delivers no power, P·v/(T·ω) = 0. Those two figures
+//! have a value at stall ([`Figure::at_stall`], [`Measured::stalled`]); the others (thrust, F/T,
+//! sinkage of a wheel that digs in on the spot) have none. An objective over a range that reads
+//! only figures with a value at stall counts a pull not held as that loss
+//! ([`crate::optimise::objective::Goal::counted`]); any other leaves the candidate out.
+//!
 //! # Adding a figure
 //! An entry here and a migration: the column (`ALTER TABLE jobs ADD COLUMN <column> REAL`, or
 //! `DOUBLE PRECISION` on PostgreSQL) and `UPDATE jobs SET figures_stale = TRUE WHERE status =
@@ -170,6 +180,17 @@ figures! {
 pub const COUNT: usize = FIGURES.len();
 
 impl Figure {
+    /// Its value for a wheel that cannot hold its pull, where physics gives one (module docs, "A
+    /// pull not held"): slip 1 and power efficiency 0 for the stalled wheel; `None` for every
+    /// other figure.
+    pub fn at_stall(self) -> Option<f64> {
+        match self {
+            Figure::Slip => Some(1.0),
+            Figure::PowerEfficiency => Some(0.0),
+            _ => None,
+        }
+    }
+
     /// Every figure, in the table's order.
     pub fn all() -> impl Iterator<Item = Figure> {
         FIGURES.iter().map(|e| e.figure)
@@ -367,6 +388,16 @@ impl Measured {
             .filter(|_| self.sound)
             .unwrap_or(f64::NAN)
     }
+
+    /// The run as a wheel that stalls at its pull (module docs, "A pull not held"): the figures
+    /// with a value at stall ([`Figure::at_stall`]) and no other; `pull_held` and `sound` kept.
+    pub fn stalled(&self) -> Measured {
+        let mut values = FigureValues::default();
+        for f in Figure::all() {
+            values.set(f, f.at_stall());
+        }
+        Measured { values, ..*self }
+    }
 }
 
 impl Serialize for Measured {
@@ -499,6 +530,22 @@ mod tests {
         assert_eq!(m.values.get(Figure::DriveTorqueNm), Some(-0.02));
         assert_eq!(m.values.get(Figure::ThrustN), Some(r.lug.thrust_n));
         assert!(m.values.finite());
+    }
+
+    /// A stalled wheel (slip 1, no travel) delivers no drawbar power: power efficiency 0, slip 1,
+    /// and no other figure (F/T, thrust, sinkage of a short pass are no steady figures).
+    #[test]
+    fn a_wheel_that_stalls_has_slip_one_power_efficiency_zero_and_no_other_figure() {
+        let mut r = recorded("quick-standard");
+        r.pull_held = false;
+        let m = Measured::of(&r).stalled();
+        assert_eq!(m.values.get(Figure::Slip), Some(1.0));
+        assert_eq!(m.values.get(Figure::PowerEfficiency), Some(0.0));
+        assert_eq!(m.value(Figure::PowerEfficiency), 0.0);
+        for f in Figure::all().filter(|f| !matches!(f, Figure::Slip | Figure::PowerEfficiency)) {
+            assert_eq!(m.values.get(f), None, "{}", f.key());
+        }
+        assert!(!m.pull_held && m.sound);
     }
 
     #[test]

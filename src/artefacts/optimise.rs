@@ -24,8 +24,8 @@ use crate::figures::Figure;
 use crate::optimise::design::{Design, Space};
 use crate::optimise::evaluate::Objective;
 use crate::optimise::family::{Section, PARAMETERS};
-use crate::optimise::objective::Statistic;
-use crate::optimise::search::{Origin, Status};
+use crate::optimise::objective::{Goal, Statistic};
+use crate::optimise::search::{Candidate, Origin, Status};
 use crate::optimise::study::{Difference, Estimate, StudyResult};
 use crate::render::escape::markup as esc;
 use crate::render::lug_preview::lug_preview_svg;
@@ -65,6 +65,31 @@ struct CandidateRow {
     power_efficiency_mean: Option<f64>,
 }
 
+/// Where a candidate still in the study stalled (its wheel did not hold the pull, counted as a
+/// loss: [`crate::figures`], "A pull not held"), e.g. `stalled at 19.8 N on bed 2 (counted as
+/// power efficiency 0, slip 1)`; empty when it held every pull.
+fn stalls(c: &Candidate, goal: &Goal) -> String {
+    let at: Vec<String> = c
+        .figures
+        .iter()
+        .flat_map(|(seed, runs)| {
+            runs.0
+                .iter()
+                .zip(&goal.conditions.list)
+                .filter(|(m, _)| !m.pull_held)
+                .map(move |(_, k)| format!("{} on bed {seed}", goal.conditions.label(k)))
+        })
+        .collect();
+    if at.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "stalled at {} (counted as power efficiency 0, slip 1)",
+            at.join(", ")
+        )
+    }
+}
+
 /// `candidates.csv`.
 pub fn candidates_csv(r: &StudyResult) -> String {
     let goal = goal_of(r);
@@ -89,7 +114,7 @@ pub fn candidates_csv(r: &StudyResult) -> String {
             };
             let design: Design = c.design();
             let (left_at_beds, detail) = match &c.status {
-                Status::Alive => (None, String::new()),
+                Status::Alive => (None, stalls(c, &goal)),
                 Status::Worse {
                     beds,
                     leader,

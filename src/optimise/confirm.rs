@@ -150,7 +150,7 @@ pub fn confirm(
     let bed = |chunk: &[Result<Measured, String>]| -> Option<Runs> {
         let runs: Option<Vec<Measured>> = chunk
             .iter()
-            .map(|r| r.as_ref().ok().filter(|f| f.pull_held).copied())
+            .map(|r| r.as_ref().ok().and_then(|f| goal.counted(f)))
             .collect();
         runs.map(Runs).filter(|r| goal.value(r).is_ok())
     };

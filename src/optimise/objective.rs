@@ -51,6 +51,31 @@ impl Goal {
         self.objective.value(&self.conditions, &runs.0)
     }
 
+    /// Whether it counts a pull not held as a loss ([`crate::figures`], "A pull not held"): its
+    /// objective is a figure's statistic, and that figure and every limit's have a value at stall
+    /// (power efficiency, slip). The curves read off the pull–slip curve do not: a pull not held
+    /// only bounds the curve.
+    pub fn counts_stall(&self) -> bool {
+        let figure = match self.objective {
+            Objective::Figure { figure, .. } => figure,
+            _ => return false,
+        };
+        std::iter::once(figure)
+            .chain(self.limits.iter().map(|l| l.figure))
+            .all(|f| f.at_stall().is_some())
+    }
+
+    /// One run as the objective reads it: a run whose wheel held its pull as it is; one whose
+    /// wheel did not as the stalled wheel ([`Measured::stalled`]) when the goal counts it as a
+    /// loss ([`Goal::counts_stall`]), else None (the bed has no value).
+    pub fn counted(&self, m: &Measured) -> Option<Measured> {
+        if m.pull_held {
+            Some(*m)
+        } else {
+            self.counts_stall().then(|| m.stalled())
+        }
+    }
+
     /// The objective by bed, where it has a value.
     pub fn by_bed(&self, beds: &[(u64, Runs)]) -> Vec<(u64, f64)> {
         beds.iter()

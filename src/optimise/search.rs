@@ -590,7 +590,8 @@ impl Search<'_> {
     }
 
     /// One bed's runs, or what ends the candidate: the first condition whose wheel did not hold
-    /// its pull, or whose run failed (in the conditions' order).
+    /// its pull (unless the goal counts that as a loss, [`Goal::counted`]), or whose run failed
+    /// (in the conditions' order).
     fn bed_runs(
         &self,
         results: &[Result<crate::figures::Measured, String>],
@@ -600,14 +601,16 @@ impl Search<'_> {
         let mut runs = Vec::with_capacity(results.len());
         for (k, r) in results.iter().enumerate() {
             match r {
-                Ok(f) if !f.pull_held => {
-                    return Err(Status::NotHeld {
-                        seed,
-                        condition: (conditions.len() > 1)
-                            .then(|| conditions.label(&conditions.list[k])),
-                    })
-                }
-                Ok(f) => runs.push(*f),
+                Ok(f) => match self.goal.counted(f) {
+                    Some(f) => runs.push(f),
+                    None => {
+                        return Err(Status::NotHeld {
+                            seed,
+                            condition: (conditions.len() > 1)
+                                .then(|| conditions.label(&conditions.list[k])),
+                        })
+                    }
+                },
                 Err(e) => {
                     return Err(Status::Failed { reason: e.clone() });
                 }

@@ -498,7 +498,7 @@ impl Builtins {
         {
             let held: Option<Vec<_>> = results
                 .iter()
-                .map(|r| r.as_ref().ok().filter(|f| f.pull_held).copied())
+                .map(|r| r.as_ref().ok().and_then(|f| goal.counted(f)))
                 .collect();
             if let Some(r) = held.map(Runs) {
                 if goal.value(&r).is_ok() {

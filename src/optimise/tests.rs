@@ -293,9 +293,10 @@ fn when_nothing_beats_the_best_built_in_the_recommendation_is_to_keep_it() {
     assert!(rec.lead.starts_with("keep type-3: "), "{}", rec.lead);
 }
 
-/// The stand-in, except that no section but a built-in's holds a pull above 20 N: the wheel of
-/// every candidate is dragged back there, as on a bed too small for the heaviest pull.
-struct OnlyBuiltinsHoldHeavyPulls(Analytic);
+/// The stand-in, except that no section but a built-in's holds a pull above the second field
+/// (N): the wheel of every candidate is dragged back there, as on a bed too small for the
+/// heaviest pull.
+struct OnlyBuiltinsHoldHeavyPulls(Analytic, f64);
 
 impl Evaluator for OnlyBuiltinsHoldHeavyPulls {
     fn evaluate(&self, jobs: &[super::evaluate::Job]) -> Vec<Result<Measured, String>> {
@@ -307,7 +308,7 @@ impl Evaluator for OnlyBuiltinsHoldHeavyPulls {
             .map(|(m, j)| {
                 m.map(|mut m| {
                     let builtin = builtins.iter().any(|(_, shape)| *shape == j.shape);
-                    m.pull_held &= builtin || j.condition.x <= 20.0;
+                    m.pull_held &= builtin || j.condition.x <= self.1;
                     m
                 })
             })
@@ -321,10 +322,13 @@ impl Evaluator for OnlyBuiltinsHoldHeavyPulls {
 #[test]
 fn when_no_candidate_survives_the_recommendation_is_to_keep_the_best_built_in() {
     let family = Family::default();
-    let a = OnlyBuiltinsHoldHeavyPulls(Analytic {
-        optimum_u: family.to_unit(&Section::builtin("type-3").unwrap()),
-        ..stand_in()
-    });
+    let a = OnlyBuiltinsHoldHeavyPulls(
+        Analytic {
+            optimum_u: family.to_unit(&Section::builtin("type-3").unwrap()),
+            ..stand_in()
+        },
+        20.0,
+    );
     let r = study::run(
         &a,
         &setup(StudyConfig::default(), pulls(&[7.4, 23.3], &[1.0, 1.0])),
@@ -354,6 +358,64 @@ fn when_no_candidate_survives_the_recommendation_is_to_keep_the_best_built_in() 
     let s = StudyConfig::default().search;
     assert_eq!(r.simulations.builtins, 4 * s.beds_max * 2);
     assert_eq!(r.simulations.confirmation, 0);
+}
+
+/// A tractor that cannot hold its drawbar load stalls: slip 1, no travel, no drawbar power. By
+/// the mean power efficiency over 2, 11 and 20 N, a candidate that does not hold 20 N stays in
+/// the study with power efficiency 0 and slip 1 there (its mean over the range one third lower),
+/// where by F/T (no value at stall) it would leave it; the built-ins, which hold 20 N, are kept.
+#[test]
+fn by_power_efficiency_a_pull_not_held_counts_as_a_stall_and_the_candidate_stays() {
+    let (a, conditions) = ranged();
+    let conditions = pulls(
+        &conditions.list.iter().map(|c| c.x).collect::<Vec<_>>(),
+        &[1.0; 3],
+    );
+    let a = OnlyBuiltinsHoldHeavyPulls(a, 15.0);
+    let config = StudyConfig {
+        objective: Objective::of(Figure::PowerEfficiency),
+        family: count_family(),
+        search: SearchConfig {
+            initial: 4,
+            beds_first: 2,
+            beds_max: 2,
+            budget: 4 * 2 * 3,
+            ..SearchConfig::default()
+        },
+        confirm_beds: Some(2),
+        ..StudyConfig::default()
+    };
+    let r = study::run(&a, &setup(config, conditions.clone()));
+    let by_power = goal(Objective::of(Figure::PowerEfficiency), conditions.clone());
+    assert!(by_power.counts_stall());
+    let alive: Vec<_> = r.search.candidates.iter().filter(|c| c.usable()).collect();
+    assert!(!alive.is_empty(), "every candidate left the study");
+    for c in &alive {
+        assert_eq!(c.figures.len(), 2, "{}: both beds counted", c.name);
+        for (seed, runs) in &c.figures {
+            let [light, mid, heavy] = runs.0.as_slice() else {
+                panic!("three conditions")
+            };
+            assert!(light.pull_held && mid.pull_held && !heavy.pull_held);
+            assert_eq!(heavy.value(Figure::PowerEfficiency), 0.0);
+            assert_eq!(heavy.value(Figure::Slip), 1.0);
+            let mean =
+                (light.value(Figure::PowerEfficiency) + mid.value(Figure::PowerEfficiency)) / 3.0;
+            let got = by_power.value(runs).unwrap();
+            assert!(
+                (got - mean).abs() < 1e-12,
+                "{} bed {seed}: {got} against {mean}",
+                c.name
+            );
+        }
+    }
+    let rec = r.recommendation.unwrap();
+    assert!(!rec.adopt, "{}", rec.lead);
+    assert!(rec.recommended.starts_with("type-"), "{}", rec.lead);
+    // by F/T, which a stalled wheel has no value of, the same pulls leave the candidate out
+    let plain = goal(efficiency(), conditions);
+    assert!(!plain.counts_stall());
+    assert_eq!(plain.counted(&alive[0].figures[0].1 .0[2]), None);
 }
 
 #[test]

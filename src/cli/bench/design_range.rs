@@ -2,7 +2,8 @@
 //! 27) — a section and lug count for the seed's whole working range, judged by drawbar power
 //! efficiency P·v/(T·ω) (which counts slip) and confirmed on fresh beds — and what it costs.
 //!
-//! The study ([`request`]): the first of `--presets` (default seed-linear, its 40 N wheel) over
+//! The study ([`request`]): the first of `--presets` (default seed-linear, its 40 N wheel, set
+//! down [`START_X_M`] from the left wall) over
 //! the seed's six pulls, 1.69, 7.4, 11.1, 13.6, 19.8 and 23.3 N, equally weighted; the objective
 //! the mean power efficiency over them; the lug count a design variable, 14–26 lugs (the seed
 //! wheel has 20), with at least 15 mm clear between lugs at the rim; the family's default bounds
@@ -10,6 +11,9 @@
 //! candidates as many as the budget runs on 2 beds in the 6 pulls (96: 8 candidates; the race's
 //! one rung is its end), confirmed on `--confirm-beds` fresh beds (default 3). Every built-in
 //! runs on the search's 2 beds in every pull: at most budget + 6·(4·2 + 2·confirm) simulations.
+//! A pull a wheel does not hold counts as the stall it is (power efficiency 0 there,
+//! [`crate::figures`], "A pull not held"), so a section that stalls at 23.3 N stays in the study
+//! with that loss in its mean instead of leaving it.
 //!
 //! One JSON line: the recommendation (adopt or keep, against which built-in), its advantage over
 //! the best built-in averaged over the range and at its worst pull, on the fresh beds, with their
@@ -28,6 +32,16 @@ use crate::optimise::spec;
 /// The seed's six calibration pulls (N).
 pub const PULLS_N: [f64; 6] = [1.69, 7.4, 11.1, 13.6, 19.8, 23.3];
 
+/// Where the wheel is set down (m from the left wall): 0.16 m, not the seed's 0.12 m. At 0.12 m
+/// the rim's rear reaches the left wall 34 mm above the lugs' lowest point, and at the heaviest
+/// pulls the wheel sinks deeper (43–47 mm at 23.3 N on seed-linear): its rear lugs press discs
+/// into the wall, the pass counts wall stops and is no measurement
+/// ([`crate::wheel::soundness`]; type-3, 23.3 N, bed 1: 38 stops at 0.12 m, none at 0.16 m).
+/// At 0.16 m the rear clears the wall down to 65 mm of sinkage; the lightest pull's window
+/// loses a little of its travel to the end of the bin (type-1, 1.69 N: 5.6 lug passages
+/// against 6.2).
+pub const START_X_M: f64 = 0.16;
+
 /// Beds of the benchmark's search.
 pub const BEDS: usize = 2;
 
@@ -35,7 +49,7 @@ pub const BEDS: usize = 2;
 pub fn request(preset: &str, budget: usize, confirm_beds: usize) -> Value {
     let initial = (budget / (BEDS * PULLS_N.len())).max(2);
     json!({
-        "scenario": {"preset": preset},
+        "scenario": {"preset": preset, "wheel": {"start_x_m": START_X_M}},
         "objective": "power_efficiency",
         "range": {"pulls_n": PULLS_N},
         "family": {
