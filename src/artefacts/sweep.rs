@@ -40,6 +40,9 @@ pub struct Row {
     pub sinkage_std_m: f64,
     /// How far the wheel was dragged back (m); only when it did not hold.
     pub dragged_back_m: Option<f64>,
+    /// Why the pass is no measurement, in a few words ([`crate::wheel::soundness`]); None when
+    /// it is one.
+    pub unsound: Option<String>,
 }
 
 impl Row {
@@ -55,6 +58,10 @@ impl Row {
             slip_std: r.slip_std,
             sinkage_std_m: r.sinkage_std_m,
             dragged_back_m: r.dragged_back_m,
+            unsound: r
+                .unsound
+                .as_ref()
+                .map(|u| u.iter().map(|x| x.short()).collect::<Vec<_>>().join(", ")),
         }
     }
 
@@ -123,7 +130,16 @@ pub fn csv_header() -> Vec<String> {
         .map(String::from)
         .into();
     h.extend(Figure::all().map(|f| f.key().to_string()));
-    h.extend(["slip_std", "sinkage_std_m", "pull_held", "dragged_back_m"].map(String::from));
+    h.extend(
+        [
+            "slip_std",
+            "sinkage_std_m",
+            "pull_held",
+            "dragged_back_m",
+            "unsound",
+        ]
+        .map(String::from),
+    );
     h
 }
 
@@ -146,6 +162,7 @@ pub fn rows_csv(rows: &[Row]) -> String {
             r.sinkage_std_m.to_string(),
             r.pull_held().to_string(),
             cell(r.dragged_back_m),
+            r.unsound.clone().unwrap_or_default(),
         ]);
         w.write_record(rec).expect("CSV into memory");
     }
@@ -178,6 +195,9 @@ pub fn rows_table(rows: &[Row]) -> String {
                 r.dragged_back_m.unwrap_or(f64::NAN),
                 r.value(Figure::Slip)
             );
+            s.push_str(&" |".repeat(shown.len().saturating_sub(1)));
+        } else if let Some(why) = &r.unsound {
+            let _ = write!(s, " not a measurement: {why} |");
             s.push_str(&" |".repeat(shown.len().saturating_sub(1)));
         } else {
             for &f in &shown {
@@ -372,6 +392,7 @@ mod tests {
             slip_std: 0.05,
             sinkage_std_m: 0.001,
             dragged_back_m: (!pull_held).then_some(0.0389),
+            unsound: None,
         }
     }
 
@@ -412,6 +433,25 @@ mod tests {
             .map(|l| l.split(',').nth(col).unwrap())
             .collect();
         assert_eq!(held, ["true", "false", "true"]);
+    }
+
+    /// A pass that is no measurement (its rear lugs pressed discs into the wall, issue 26's
+    /// soundness) says why in its table row and its CSV row, not a row of dashes.
+    #[test]
+    fn a_point_that_is_no_measurement_says_why_in_the_table_and_csv() {
+        let mut bad = row("type-2", 23.3, true);
+        bad.figures.sound = false;
+        bad.unsound = Some("38 wall stops".into());
+        let rows = [row("type-1", 23.3, true), bad];
+        let t = rows_table(&rows);
+        assert!(
+            t.contains("| type-2 | 40 | 23.3 | 1 | not a measurement: 38 wall stops |"),
+            "{t}"
+        );
+        let csv = rows_csv(&rows);
+        let last = csv.lines().nth(2).unwrap();
+        assert!(last.ends_with(",true,,38 wall stops"), "{last}");
+        assert!(csv.lines().nth(1).unwrap().ends_with(",true,,"), "{csv}");
     }
 
     #[test]

@@ -409,10 +409,25 @@ impl Objective {
             }
         };
         if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(format!("no {} in one of its conditions", self.run_figure()))
+            return Ok(v);
         }
+        let f = self.run_figure();
+        let at = runs
+            .iter()
+            .zip(&conditions.list)
+            .find(|(m, _)| !m.value(f).is_finite());
+        Err(match at {
+            Some((m, c)) if !m.sound => format!(
+                "no {f} in one of its conditions: its pass at {} is no measurement (the wheel \
+                 near the floor, or discs stopped at a wall)",
+                conditions.label(c)
+            ),
+            Some((_, c)) => format!(
+                "no {f} in one of its conditions: its run at {} has none",
+                conditions.label(c)
+            ),
+            None => format!("no {f} in one of its conditions"),
+        })
     }
 }
 
@@ -512,6 +527,26 @@ mod tests {
             pull_held: true,
             sound: true,
         }
+    }
+
+    /// A bed without a value says at which pull, and whether that pass was no measurement (the
+    /// user story: c05 of the design-range benchmark left the study "with no power efficiency in
+    /// one of its conditions", and nobody could tell which or why).
+    #[test]
+    fn a_bed_without_a_value_names_the_pull_and_whether_its_pass_was_no_measurement() {
+        let c = pulls(&[2.0, 6.0, 10.0], &[1.0; 3]);
+        let mut runs = [run(0.7, 0.05), run(0.8, 0.1), run(0.9, 0.3)];
+        runs[2].sound = false;
+        let e = Objective::of(Figure::TractiveEfficiency)
+            .value(&c, &runs)
+            .unwrap_err();
+        assert!(e.contains("its pass at 10 N is no measurement"), "{e}");
+        runs[2].sound = true;
+        runs[1].values.set(Figure::TractiveEfficiency, None);
+        let e = Objective::of(Figure::TractiveEfficiency)
+            .value(&c, &runs)
+            .unwrap_err();
+        assert!(e.ends_with("its run at 6 N has none"), "{e}");
     }
 
     #[test]

@@ -40,6 +40,17 @@ pub enum Unsound {
 }
 
 impl Unsound {
+    /// What is wrong in a few words, for a table's cell: `38 wall stops`, `wheel 3.1 mm above
+    /// the floor`.
+    pub fn short(&self) -> String {
+        match self {
+            Unsound::NearFloor { lowest_m, .. } => {
+                format!("wheel {:.1} mm above the floor", lowest_m * 1e3)
+            }
+            Unsound::WallStops { count } => format!("{count} wall stops"),
+        }
+    }
+
     /// What is wrong, for people.
     pub fn message(&self) -> String {
         match self {
