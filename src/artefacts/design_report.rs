@@ -626,7 +626,7 @@ fn interaction_plot(r: &StudyResult) -> Option<(String, String)> {
     };
     let title = format!(
         "{} against the lug count (means of the first {n0} beds)",
-        r.config.objective.key()
+        r.config.objective.label()
     );
     let svg = scatter_svg(
         &title,

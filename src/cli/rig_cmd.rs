@@ -5,7 +5,9 @@
 //! `lugdem predict RIG.json [--data DATA.csv] --out DIR`: the rig's drawbar pull, torque and
 //! sinkage against slip for the lugged and the smooth wheel with 95 % prediction intervals over
 //! `--beds` beds, against the measured points when given; with `--fit path=v1,v2,…` the two-step
-//! protocol (calibrate on the smooth wheel, predict the lugged one).
+//! protocol (calibrate on the smooth wheel, predict the lugged one); with `--calibration
+//! calibration.json` the intervals carry the calibrated parameters' uncertainty too
+//! ([`crate::rig::propagate`]).
 //!
 //! A rig's soil `{"file": "soil.json"}` (what `lugdem calibrate` writes) is read relative to the
 //! rig file.
@@ -22,6 +24,7 @@ use crate::cli::progress;
 use crate::dem::World;
 use crate::rig::data::MeasuredSet;
 use crate::rig::predict::{predict, Band, Outcome, PassFigures, Predicted, Simulator};
+use crate::rig::propagate::{from_calibration, propagate, Contribution, Uncertain};
 use crate::rig::report::{compare, plots, predicted_csv, Report};
 use crate::rig::sizing::Domain;
 use crate::rig::two_step::{two_step, Search};
@@ -70,6 +73,12 @@ pub struct PredictArgs {
     /// `contact.friction_disc=0.3,0.5,0.7` (needs --data with smooth-wheel points).
     #[arg(long)]
     fit: Option<String>,
+    /// A calibration (calibration.json of `lugdem calibrate`) whose parameters' 95 % intervals
+    /// the prediction intervals carry beside the bed scatter: each parameter runs every point at
+    /// both ends of its interval on the same beds (three times the passes for one parameter).
+    /// Not with `--fit`, whose refit of a soil parameter it would not carry through.
+    #[arg(long, conflicts_with = "fit")]
+    calibration: Option<PathBuf>,
     /// Directory caching settled beds.
     #[arg(long, env = "LUGDEM_CACHE_DIR", default_value = "target/lugdem-cache")]
     cache: PathBuf,
@@ -214,10 +223,27 @@ pub fn run_predict(args: PredictArgs) -> Result<()> {
         ),
         None => None,
     };
+    let uncertain = match &args.calibration {
+        Some(p) => {
+            let text =
+                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            let json: Value = serde_json::from_str(&text)
+                .with_context(|| format!("{} is not JSON", p.display()))?;
+            from_calibration(&json).map_err(|e| anyhow!("in {}: {e}", p.display()))?
+        }
+        None => Vec::new(),
+    };
     let sim = DemRig::new(&args.cache);
     std::fs::create_dir_all(&args.out)?;
     let title = rig.name.clone().unwrap_or_else(|| "rig".into());
-    let outcome = predict_rig(&rig, data.as_ref(), args.fit.as_deref(), args.beds, &sim)?;
+    let outcome = predict_rig(
+        &rig,
+        data.as_ref(),
+        args.fit.as_deref(),
+        args.beds,
+        &uncertain,
+        &sim,
+    )?;
     for line in outcome.lines(&rig)? {
         outln!("{line}")?;
     }
@@ -234,18 +260,29 @@ pub struct PredictOutcome {
     pub report: Option<Report>,
     /// The two-step protocol, with a fit.
     pub two_step: Option<crate::rig::two_step::TwoStep>,
+    /// Per point, what each calibrated parameter's interval adds ([`crate::rig::propagate`]);
+    /// empty when no calibration was carried in.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub calibration_parts: Vec<Vec<Contribution>>,
 }
 
 /// Predicts `rig` (at the data's slips when there is data), with the two-step protocol when
-/// `fit` is given.
+/// `fit` is given, and the calibration's parameter intervals `uncertain` carried into the
+/// bands when there are any.
 pub fn predict_rig(
     rig: &Rig,
     data: Option<&MeasuredSet>,
     fit: Option<&str>,
     beds: usize,
+    uncertain: &[Uncertain],
     sim: &dyn Simulator,
 ) -> Result<PredictOutcome> {
     match (fit, data) {
+        (Some(_), _) if !uncertain.is_empty() => Err(anyhow!(
+            "--calibration with --fit: the two-step protocol refits a soil parameter on the \
+             smooth wheel, and carrying the first calibration's intervals through that refit is \
+             not built; give one of them"
+        )),
         (Some(fit), Some(data)) => {
             let search = Search::parse(fit).map_err(|e| anyhow!("{e}"))?;
             let t = two_step(rig, data, &search, beds, sim).map_err(|e| anyhow!("{e}"))?;
@@ -253,6 +290,7 @@ pub fn predict_rig(
                 predicted: t.predicted_after.clone(),
                 report: Some(t.after.clone()),
                 two_step: Some(t),
+                calibration_parts: Vec::new(),
             })
         }
         (Some(_), None) => Err(anyhow!(
@@ -264,12 +302,20 @@ pub fn predict_rig(
                 None => rig.clone(),
             };
             let slice = RigSlice::new(&rig).map_err(|e| anyhow!("{e}"))?;
-            let predicted = predict(&slice, beds, sim).map_err(|e| anyhow!("{e}"))?;
+            let (predicted, calibration_parts) = if uncertain.is_empty() {
+                let p = predict(&slice, beds, sim).map_err(|e| anyhow!("{e}"))?;
+                (p, Vec::new())
+            } else {
+                let p = propagate(&slice, beds, sim, uncertain)
+                    .map_err(|e| anyhow!("the calibration's {e}"))?;
+                (p.predicted, p.contributions)
+            };
             let report = data.map(|d| compare(&predicted, d));
             Ok(PredictOutcome {
                 predicted,
                 report,
                 two_step: None,
+                calibration_parts,
             })
         }
     }
@@ -294,8 +340,12 @@ impl PredictOutcome {
         }
         for p in &self.predicted {
             let h = |b: Band, k: f64| {
+                let cal = b
+                    .calibration_half_width
+                    .map(|c| format!(" (calibration {:.3})", c * k))
+                    .unwrap_or_default();
                 b.half_width
-                    .map(|h| format!(" ± {:.3}", h * k))
+                    .map(|h| format!(" ± {:.3}{cal}", h * k))
                     .unwrap_or_default()
             };
             out.push(format!(

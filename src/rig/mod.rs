@@ -2,7 +2,8 @@
 //! rim speed, soil and bin) becomes slice scenarios of the wheel pass, with the scaling of its
 //! forces stated ([`slice`]), its discs, bin and run sized from the wheel ([`sizing`]), and what
 //! a slice cannot represent refused by the rig's field ([`scenario`]); then the rig's measured
-//! points predicted with intervals over beds ([`predict`]), the two-step protocol of a lab
+//! points predicted with intervals over beds ([`predict`]) and the calibration's parameter
+//! intervals ([`propagate`]), the two-step protocol of a lab
 //! (calibrate on the smooth wheel, predict the lugged one, [`two_step`]) and its report
 //! ([`report`]).
 //!
@@ -14,6 +15,7 @@
 pub mod data;
 pub mod error;
 pub mod predict;
+pub mod propagate;
 pub mod report;
 pub mod scenario;
 pub mod sizing;

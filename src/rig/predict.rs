@@ -9,9 +9,9 @@
 //! x̄ ± t_{0.975, n−1} · s · sqrt(1 + 1/n)
 //! ```
 //!
-//! (no interval for n < 2). It covers the bed-to-bed scatter only: a soil read from a calibration
-//! without its parameters' intervals adds no uncertainty of its own (the propagation of a
-//! calibration's intervals is a follow-up). Forces and torques are reported at rig scale, the
+//! (no interval for n < 2). It covers the bed-to-bed scatter; a soil read from a calibration
+//! adds the uncertainty of its parameters when their intervals are given ([`super::propagate`]:
+//! `lugdem predict --calibration calibration.json`). Forces and torques are reported at rig scale, the
 //! slice's ×b/t ([`super::slice`]); a pass flagged unsound ([`crate::wheel::soundness`]: the wheel
 //! near the floor, discs stopped at a wall) is left out and named.
 
@@ -64,6 +64,11 @@ pub struct Band {
     pub sd: Option<f64>,
     /// Sound beds.
     pub n: usize,
+    /// The part of `half_width` that the calibration's parameter intervals add, h_cal
+    /// ([`super::propagate`]): then `half_width` is sqrt(h_bed² + h_cal²). None when no
+    /// uncertainty was propagated.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration_half_width: Option<f64>,
 }
 
 impl Band {
@@ -79,6 +84,7 @@ impl Band {
             half_width,
             sd: s.sd,
             n: s.n,
+            calibration_half_width: None,
         }
     }
 
@@ -94,6 +100,18 @@ impl Band {
             half_width: self.half_width.map(|h| h * k.abs()),
             sd: self.sd.map(|s| s * k.abs()),
             n: self.n,
+            calibration_half_width: self.calibration_half_width.map(|h| h * k.abs()),
+        }
+    }
+
+    /// The band of the bed-to-bed scatter alone, with the calibration's part `h_cal` added in
+    /// quadrature: half-width sqrt(h_bed² + h_cal²) ([`super::propagate`]). Without a bed
+    /// interval (n < 2) there is none, and `h_cal` is only recorded.
+    pub fn with_calibration(&self, h_cal: f64) -> Band {
+        Band {
+            half_width: self.half_width.map(|h| h.hypot(h_cal)),
+            calibration_half_width: Some(h_cal),
+            ..*self
         }
     }
 }
@@ -129,12 +147,23 @@ impl Predicted {
     }
 }
 
-/// Predicts every point of `slice` on `beds` beds, in parallel (module docs).
-pub fn predict(
+/// One point's passes: by bed (in seed order), the figures of a sound pass or None, and why
+/// beds were left out.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointRuns {
+    /// By bed, the figures of a sound pass (None: unsound, see `left_out`).
+    pub by_bed: Vec<Option<PassFigures>>,
+    /// Why beds were left out (unsound passes).
+    pub left_out: Vec<String>,
+}
+
+/// Runs every point of `slice` on `beds` beds (seeds `rig.seed`, …), in parallel: per point its
+/// passes by bed. A pass that fails is an error naming the point and the bed.
+pub fn run_points(
     slice: &RigSlice,
     beds: usize,
     sim: &dyn Simulator,
-) -> Result<Vec<Predicted>, RigError> {
+) -> Result<Vec<PointRuns>, RigError> {
     if beds == 0 {
         return Err(RigError::new("beds", "at least one bed"));
     }
@@ -150,43 +179,65 @@ pub fn predict(
             .map(|(i, s)| (*i, sim.simulate(s)))
             .collect()
     });
-    let s = &slice.slice;
     slice
         .points
         .iter()
         .enumerate()
         .map(|(i, p)| {
-            let mut sound = Vec::new();
-            let mut left_out = Vec::new();
+            let mut runs = PointRuns {
+                by_bed: Vec::with_capacity(beds),
+                left_out: Vec::new(),
+            };
             for (j, o) in outcomes.iter().filter(|(j, _)| *j == i).enumerate() {
+                let bed = seed + j as u64;
                 match &o.1 {
-                    Ok(Outcome::Sound(f)) => sound.push(*f),
+                    Ok(Outcome::Sound(f)) => runs.by_bed.push(Some(*f)),
                     Ok(Outcome::Unsound(why)) => {
-                        left_out.push(format!("bed {}: {why}", seed + j as u64))
+                        runs.by_bed.push(None);
+                        runs.left_out.push(format!("bed {bed}: {why}"));
                     }
                     Err(e) => {
-                        return Err(RigError::new(
-                            "",
-                            format!("{} on bed {}: {e}", p.label, seed + j as u64),
-                        ))
+                        return Err(RigError::new("", format!("{} on bed {bed}: {e}", p.label)))
                     }
                 }
             }
-            let band =
-                |f: fn(&PassFigures) -> f64| Band::of(&sound.iter().map(f).collect::<Vec<_>>());
-            let dp = band(|f| f.drawbar_pull_n);
-            Ok(Predicted {
-                wheel: p.wheel,
-                operating: p.operating,
-                drawbar_pull_n: dp.scaled(s.rig_per_slice()),
-                drawbar_pull_n_per_m: dp.scaled(1.0 / s.thickness_m),
-                torque_nm: band(|f| f.torque_nm).scaled(s.rig_per_slice()),
-                sinkage_m: band(|f| f.sinkage_m),
-                slip: band(|f| f.slip),
-                left_out,
-            })
+            Ok(runs)
         })
         .collect()
+}
+
+/// The prediction of point `i` of `slice` from its runs: each figure's band over the sound beds,
+/// forces and torques at rig scale.
+pub fn bands(slice: &RigSlice, i: usize, runs: &PointRuns) -> Predicted {
+    let p = &slice.points[i];
+    let s = &slice.slice;
+    let sound: Vec<PassFigures> = runs.by_bed.iter().flatten().copied().collect();
+    let band = |f: fn(&PassFigures) -> f64| Band::of(&sound.iter().map(f).collect::<Vec<_>>());
+    let dp = band(|f| f.drawbar_pull_n);
+    Predicted {
+        wheel: p.wheel,
+        operating: p.operating,
+        drawbar_pull_n: dp.scaled(s.rig_per_slice()),
+        drawbar_pull_n_per_m: dp.scaled(1.0 / s.thickness_m),
+        torque_nm: band(|f| f.torque_nm).scaled(s.rig_per_slice()),
+        sinkage_m: band(|f| f.sinkage_m),
+        slip: band(|f| f.slip),
+        left_out: runs.left_out.clone(),
+    }
+}
+
+/// Predicts every point of `slice` on `beds` beds, in parallel (module docs).
+pub fn predict(
+    slice: &RigSlice,
+    beds: usize,
+    sim: &dyn Simulator,
+) -> Result<Vec<Predicted>, RigError> {
+    let runs = run_points(slice, beds, sim)?;
+    Ok(runs
+        .iter()
+        .enumerate()
+        .map(|(i, r)| bands(slice, i, r))
+        .collect())
 }
 
 #[cfg(test)]

@@ -233,16 +233,18 @@ impl Report {
 }
 
 /// `predicted.csv`: the predictions' means in the data format ([`super::data`]), with their
-/// intervals after it.
+/// intervals after it; the `*_cal95_*` columns are the calibration's part of each interval
+/// ([`super::propagate`]), empty when none was carried in.
 pub fn predicted_csv(predicted: &[Predicted]) -> String {
     let mut s = String::from(
         "wheel,slip,drawbar_pull_n,torque_nm,sinkage_m,drawbar_pull_pi95_n,torque_pi95_nm,\
-         sinkage_pi95_m,drawbar_pull_n_per_m,beds\n",
+         sinkage_pi95_m,drawbar_pull_n_per_m,beds,drawbar_pull_cal95_n,torque_cal95_nm,\
+         sinkage_cal95_m\n",
     );
     let opt = |v: Option<f64>| v.map(|x| format!("{x}")).unwrap_or_default();
     for p in predicted {
         s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             p.wheel.name(),
             p.prescribed_slip().unwrap_or(p.slip.mean),
             p.drawbar_pull_n.mean,
@@ -252,7 +254,10 @@ pub fn predicted_csv(predicted: &[Predicted]) -> String {
             opt(p.torque_nm.half_width),
             opt(p.sinkage_m.half_width),
             p.drawbar_pull_n_per_m.mean,
-            p.drawbar_pull_n.n
+            p.drawbar_pull_n.n,
+            opt(p.drawbar_pull_n.calibration_half_width),
+            opt(p.torque_nm.calibration_half_width),
+            opt(p.sinkage_m.calibration_half_width),
         ));
     }
     s
@@ -350,6 +355,7 @@ mod tests {
             half_width: Some(h),
             sd: Some(h / 2.0),
             n: 3,
+            calibration_half_width: None,
         }
     }
 

@@ -1,7 +1,9 @@
 //! User story: a testbed's description becomes slice scenarios — `lugdem rig RIG.json --out DIR`
 //! prints the slice's scaling and sizes and writes one spec per wheel and slip (each one a spec
 //! `lugdem run` takes), reads its soil from a file beside the rig, and refuses a rig the slice
-//! cannot represent by its field with nothing written.
+//! cannot represent by its field with nothing written. `lugdem predict --calibration` refuses a
+//! calibration whose intervals cannot be carried, by the file and the field, before anything
+//! runs.
 
 use serde_json::{json, Value};
 
@@ -80,4 +82,63 @@ fn a_grouser_too_thin_for_the_slice_is_refused_by_its_field_with_nothing_written
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(stderr.contains("`grousers.thickness_m`"), "{stderr}");
     assert!(!out.exists());
+}
+
+/// A calibration file whose interval is reversed, or one given with `--fit`, is refused before a
+/// pass runs or a file is written, naming the file and the field.
+#[test]
+fn a_calibration_that_cannot_be_carried_into_a_prediction_is_refused_by_its_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("rig.json");
+    std::fs::write(&path, rig(json!("quick-standard")).to_string()).unwrap();
+    let cal = tmp.path().join("calibration.json");
+    std::fs::write(
+        &cal,
+        json!({"parameters": [{"parameter": "friction_disc", "value": 0.5,
+                               "interval": [0.6, 0.4]}]})
+        .to_string(),
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let args = |extra: &[&str]| {
+        let mut a = vec![
+            "predict",
+            path.to_str().unwrap(),
+            "--calibration",
+            cal.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        lugdem(&a, tmp.path())
+    };
+    let run = args(&[]);
+    assert!(!run.status.success());
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        stderr.contains("calibration.json") && stderr.contains("`parameters[0].interval`"),
+        "{stderr}"
+    );
+    assert!(!out.exists(), "nothing written");
+    std::fs::write(
+        &cal,
+        json!({"parameters": [{"parameter": "friction_disc", "interval": [0.4, 0.6]}]}).to_string(),
+    )
+    .unwrap();
+    let data = tmp.path().join("data.csv");
+    std::fs::write(
+        &data,
+        "wheel,slip,drawbar_pull_n,torque_nm,sinkage_m\nsmooth,0.1,1.0,0.1,0.01\n",
+    )
+    .unwrap();
+    let run = args(&[
+        "--data",
+        data.to_str().unwrap(),
+        "--fit",
+        "contact.friction_disc=0.3,0.5",
+    ]);
+    assert!(!run.status.success());
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("cannot be used with"), "{stderr}");
+    assert!(!out.exists(), "nothing written");
 }

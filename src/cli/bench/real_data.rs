@@ -97,7 +97,7 @@ fn one(name: &str, cache: &Path) -> Result<Value> {
     }
     let sim = DemRig::new(cache);
     let started = Instant::now();
-    let outcome = predict_rig(&rig, Some(&data), set.fit.as_deref(), set.beds, &sim)?;
+    let outcome = predict_rig(&rig, Some(&data), set.fit.as_deref(), set.beds, &[], &sim)?;
     let wall_s = started.elapsed().as_secs_f64();
     let after = outcome
         .report
