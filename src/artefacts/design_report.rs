@@ -23,7 +23,7 @@ use crate::optimise::study::{Difference, Estimate, StudyResult};
 use crate::optimise::verdict::StudyVerdict;
 use crate::render::escape::markup;
 use crate::render::plot::notice_svg;
-use crate::render::scatter::{scatter_svg, PointGroup};
+use crate::render::scatter::{scatter_svg, scatter_svg_ticks, PointGroup, XTicks};
 
 /// Most candidates drawn on the chart of every candidate's curve (the best first, then by the
 /// objective).
@@ -628,7 +628,7 @@ fn interaction_plot(r: &StudyResult) -> Option<(String, String)> {
         "{} against the lug count (means of the first {n0} beds)",
         r.config.objective.label()
     );
-    let svg = scatter_svg(
+    let svg = scatter_svg_ticks(
         &title,
         "lug count",
         &r.config.objective.label(),
@@ -636,6 +636,7 @@ fn interaction_plot(r: &StudyResult) -> Option<(String, String)> {
             group(false, format!("height < {:.1} mm", mh * 1e3)),
             group(true, format!("height ≥ {:.1} mm", mh * 1e3)),
         ],
+        XTicks::Whole,
     );
     Some(("interaction".into(), chart(&title, svg)))
 }

@@ -613,10 +613,38 @@ pub(super) type SvgChart<'a, 'b> =
 /// area 96 px wide (room for long tick labels). `area` is where [`frame`] leaves the plot.
 pub(super) fn framed<'a, 'b>(
     area: &'a DrawingArea<SVGBackend<'b>, Shift>,
-    (x_label, y_label): (&str, &str),
+    labels: (&str, &str),
     x_range: Range<f64>,
     y_range: Range<f64>,
 ) -> Result<SvgChart<'a, 'b>, ReportError> {
+    framed_ticks(area, labels, x_range, y_range, XTicks::Real)
+}
+
+/// What the x axis counts: a real quantity, or whole things (lugs), whose axis labels only the
+/// whole ticks, without decimals.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum XTicks {
+    /// Ticks as plotters places and prints them.
+    Real,
+    /// Only whole ticks are labelled, as integers (`18`, not `18.0` and `18.5`).
+    Whole,
+}
+
+/// [`framed`] with a choice of x ticks.
+pub(super) fn framed_ticks<'a, 'b>(
+    area: &'a DrawingArea<SVGBackend<'b>, Shift>,
+    (x_label, y_label): (&str, &str),
+    x_range: Range<f64>,
+    y_range: Range<f64>,
+    x_ticks: XTicks,
+) -> Result<SvgChart<'a, 'b>, ReportError> {
+    let whole = |x: &f64| {
+        if (x - x.round()).abs() < 1e-9 {
+            format!("{}", x.round() as i64)
+        } else {
+            String::new()
+        }
+    };
     let mut cc = ChartBuilder::on(area)
         .margin_left(10)
         .margin_right(24)
@@ -625,13 +653,15 @@ pub(super) fn framed<'a, 'b>(
         .y_label_area_size(96)
         .build_cartesian_2d(x_range, y_range)
         .map_err(plot_err)?;
-    cc.configure_mesh()
-        .label_style(font(TICK_PX))
+    let mut mesh = cc.configure_mesh();
+    mesh.label_style(font(TICK_PX))
         .axis_desc_style(font(AXIS_DESC_PX))
         .x_desc(x_label)
-        .y_desc(y_label)
-        .draw()
-        .map_err(plot_err)?;
+        .y_desc(y_label);
+    if x_ticks == XTicks::Whole {
+        mesh.x_label_formatter(&whole);
+    }
+    mesh.draw().map_err(plot_err)?;
     Ok(cc)
 }
 

@@ -4,8 +4,9 @@
 
 use plotters::prelude::*;
 
+pub use super::plot::XTicks;
 use super::plot::{
-    frame, framed, min_max, padded_range, plot_err, LegendItem, Swatch, PALETTE, SIZE_PX,
+    frame, framed_ticks, min_max, padded_range, plot_err, LegendItem, Swatch, PALETTE, SIZE_PX,
 };
 use super::ReportError;
 
@@ -33,6 +34,20 @@ pub fn scatter_svg(
     y_label: &str,
     groups: &[PointGroup],
 ) -> Result<String, ReportError> {
+    scatter_svg_ticks(title, x_label, y_label, groups, XTicks::Real)
+}
+
+/// [`scatter_svg`] with a choice of x ticks: [`XTicks::Whole`] for an axis that counts (lugs).
+///
+/// # Errors
+/// As [`scatter_svg`].
+pub fn scatter_svg_ticks(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    groups: &[PointGroup],
+    x_ticks: XTicks,
+) -> Result<String, ReportError> {
     let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
     let all = groups.iter().flat_map(|g| g.points.iter().filter(finite));
     let (Some(xs), Some(ys)) = (min_max(all.clone().map(|p| p.0)), min_max(all.map(|p| p.1)))
@@ -56,7 +71,7 @@ pub fn scatter_svg(
     {
         let root = SVGBackend::with_string(&mut svg, SIZE_PX).into_drawing_area();
         let area = frame(&root, title, &legend)?;
-        let mut cc = framed(&area, (x_label, y_label), x_range, y_range)?;
+        let mut cc = framed_ticks(&area, (x_label, y_label), x_range, y_range, x_ticks)?;
         for (i, g) in groups.iter().enumerate() {
             let colour = PALETTE[i % PALETTE.len()];
             let pts: Vec<(f64, f64)> = g.points.iter().filter(finite).copied().collect();
@@ -97,5 +112,36 @@ mod tests {
             scatter_svg("t", "x", "y", &[empty]),
             Err(ReportError::NoData(_))
         ));
+    }
+
+    /// A lug count is a whole number: its axis labels 16, 17, 18 and never 16.5.
+    #[test]
+    fn a_count_axis_labels_whole_ticks_only() {
+        let g = PointGroup {
+            name: "candidates".into(),
+            points: vec![(16.0, 0.4), (17.0, 0.5), (18.0, 0.45)],
+            size: 4,
+            joined: false,
+        };
+        let real = scatter_svg("t", "lug count", "y", std::slice::from_ref(&g)).unwrap();
+        // the x ticks: the y values are all below 1
+        let ticks = |svg: &str| -> Vec<String> {
+            svg.split("</text>")
+                .filter_map(|t| t.rsplit('>').next())
+                .filter(|t| t.trim().parse::<f64>().is_ok_and(|v| v >= 10.0))
+                .map(|t| t.trim().to_string())
+                .collect()
+        };
+        assert!(
+            ticks(&real).iter().any(|t| t.contains('.')),
+            "plotters' own ticks carry decimals: {:?}",
+            ticks(&real)
+        );
+        let whole = scatter_svg_ticks("t", "lug count", "y", &[g], XTicks::Whole).unwrap();
+        let got = ticks(&whole);
+        for t in ["16", "17", "18"] {
+            assert!(got.iter().any(|g| g == t), "tick {t} missing: {got:?}");
+        }
+        assert!(got.iter().all(|t| !t.contains('.')), "{got:?}");
     }
 }

@@ -531,6 +531,7 @@ fn is_optional(path: &str) -> bool {
             | "run.transient_m"
             | "run.static_s"
             | "soil.contact.damping_ratio_wall"
+            | "soil.settle.deposit_friction"
             | "wheel.damping_ratio"
     )
 }

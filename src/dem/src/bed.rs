@@ -10,6 +10,10 @@
 //! 3. Settle under gravity until the mean kinetic energy per disc falls below
 //!    `settle_ke_ratio`·m̄·g·r̄ (the energy of lifting a mean disc by its radius), checked every
 //!    `check_interval_s` after `min_time_s`, failing past `max_time_s`.
+//!    With a `deposit_friction` μ₀, the fill is first deposited with friction μ₀, no rolling
+//!    resistance and no tension spring until its energy is below [`DEPOSIT_KE_FACTOR`] times that
+//!    criterion, then settled again with its own contact, both within `max_time_s`: μ₀ = 0 packs
+//!    it to the densest random packing (a bin compacted before a test), μ₀ = μ pours it.
 //! 4. Graded soils only: assign the material again from the settled depth, and settle again.
 //!
 //! A bed whose law is the seed's literal `modified` law is settled under the conventional law and
@@ -23,10 +27,14 @@ use serde::{Deserialize, Serialize};
 
 use crate::disc::DiscInit;
 use crate::error::{non_negative, positive, DemError};
-use crate::params::ContactLaw;
+use crate::params::{ContactLaw, RollingResistance};
 use crate::profile::DepthProfile;
 use crate::world::World;
 use crate::world_params::WorldParams;
+
+/// A deposit ([`SettleParams::deposit_friction`]) ends at this many times the kinetic-energy
+/// criterion: it only has to reach its packing, the second settling brings it to rest.
+pub const DEPOSIT_KE_FACTOR: f64 = 10.0;
 
 /// How to settle a fill.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -40,6 +48,14 @@ pub struct SettleParams {
     pub max_time_s: f64,
     /// Check the energy every this much simulated time (s). Default 0.02 s.
     pub check_interval_s: f64,
+    /// Interparticle friction while the fill is deposited (rolling resistance off, no tension
+    /// spring), the discs' own contact restored for a second settling once it is at rest. A
+    /// low value packs the bed denser, as a soil bin is compacted to a stated relative density:
+    /// 0 gives the densest random packing, the state of a `dense` biaxial specimen, so that a
+    /// wheel meets the packing its soil was calibrated on. Both settlings together stay within
+    /// `max_time_s`. Default: none, the fill poured with its own contact.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deposit_friction: Option<f64>,
 }
 
 impl Default for SettleParams {
@@ -49,6 +65,7 @@ impl Default for SettleParams {
             min_time_s: 0.2,
             max_time_s: 10.0,
             check_interval_s: 0.02,
+            deposit_friction: None,
         }
     }
 }
@@ -101,6 +118,9 @@ impl BedSpec {
         positive("settle.settle_ke_ratio", self.settle.settle_ke_ratio)?;
         non_negative("settle.min_time_s", self.settle.min_time_s)?;
         positive("settle.max_time_s", self.settle.max_time_s)?;
+        if let Some(mu) = self.settle.deposit_friction {
+            non_negative("settle.deposit_friction", mu)?;
+        }
         positive("settle.check_interval_s", self.settle.check_interval_s)
     }
 
@@ -202,8 +222,50 @@ impl BedSpec {
             ContactLaw::Modified => ContactLaw::Conventional,
             own => own,
         });
+        let own_settle_law = settle_params.contact.law;
+        if let Some(mu) = self.settle.deposit_friction {
+            settle_params.contact.friction_disc = mu;
+            settle_params.contact.rolling = RollingResistance::Off;
+            settle_params.contact.law = ContactLaw::Conventional;
+        }
         let mut world = World::new(settle_params, &self.loose_fill()?)?;
-        let mut settle_time = settle(&mut world, &self.settle, progress)?;
+        let first = match self.settle.deposit_friction {
+            // The deposit only has to reach its packing: frictionless discs rattle long after
+            // they have packed, and the second settling brings the bed to rest.
+            Some(_) => SettleParams {
+                settle_ke_ratio: self.settle.settle_ke_ratio * DEPOSIT_KE_FACTOR,
+                ..self.settle
+            },
+            None => self.settle,
+        };
+        let mut settle_time = settle(&mut world, &first, progress)?;
+        if self.settle.deposit_friction.is_some() {
+            // At rest on the deposit's contact: the discs' own friction, rolling resistance and
+            // tension on, settled again within what is left of the time allowed.
+            let mut own = self.world.contact;
+            own.law = own_settle_law;
+            world.set_contact(own)?;
+            let again = SettleParams {
+                min_time_s: self.settle.min_time_s.min(0.1),
+                max_time_s: self.settle.max_time_s - settle_time,
+                ..self.settle
+            };
+            let deposited = settle_time;
+            settle_time +=
+                settle(&mut world, &again, &mut |t| progress(deposited + t)).map_err(|_| {
+                    DemError::param(
+                        "settle.max_time_s",
+                        format!(
+                            "the fill deposited with friction {} in {deposited:.2} s did not \
+                             come to rest with its own contact within the {} s allowed in all \
+                             (kinetic energy {:.3e} J)",
+                            self.settle.deposit_friction.unwrap_or(0.0),
+                            self.settle.max_time_s,
+                            world.kinetic_energy_j()
+                        ),
+                    )
+                })?;
+        }
         let graded = !matches!(self.density_kg_m3, DepthProfile::Uniform { .. })
             || !matches!(self.kn_n_m, DepthProfile::Uniform { .. });
         if graded {

@@ -209,3 +209,44 @@ fn a_version_2_bed_file_still_loads_with_the_new_contact_fields_at_their_default
     loaded.run(100).unwrap();
     assert_bitwise_equal(&w, &loaded);
 }
+
+/// A soil bin is compacted to its lab state before a wheel runs on it: a fill deposited without
+/// friction packs denser than one poured with a sand's friction and rolling resistance (2D
+/// random packings: ~0.82 frictionless against ~0.75 at μ ≈ 0.9), and it is handed over at rest
+/// with its own contact, still carrying its weight.
+#[test]
+fn a_fill_deposited_without_friction_packs_denser_and_is_handed_over_with_its_own_contact() {
+    let mut poured = quick("quick-standard");
+    poured.world.contact.friction_disc = 0.9;
+    poured.world.contact.rolling = lugdem_dem::RollingResistance::Epsd2 { mu_r: 0.3 };
+    let mut dense = poured.clone();
+    dense.settle.deposit_friction = Some(0.0);
+    let (_, loose) = poured.prepare().unwrap();
+    let (world, packed) = dense.prepare().unwrap();
+    assert!(
+        packed.packing_fraction > loose.packing_fraction + 0.02,
+        "deposited frictionless {:.3} against poured {:.3}: not denser by 0.02",
+        packed.packing_fraction,
+        loose.packing_fraction
+    );
+    assert_eq!(world.params().contact, dense.world.contact);
+    let r = world.wall_reactions();
+    let vertical = -(r.floor_n[1] + r.sides_n[1]);
+    assert!((vertical - world.weight_n()).abs() / world.weight_n() < 0.01);
+    assert!(packed.settle_time_s <= dense.settle.max_time_s);
+}
+
+/// A bed spec without a deposit friction writes no such key, so the settled beds cached under
+/// the digests of earlier specs stay theirs.
+#[test]
+fn a_settle_without_a_deposit_friction_serialises_as_before() {
+    let json = serde_json::to_string(&lugdem_dem::SettleParams::default()).unwrap();
+    assert!(!json.contains("deposit_friction"), "{json}");
+    let mut spec = quick("quick-standard");
+    spec.settle.deposit_friction = Some(-0.1);
+    assert!(spec
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("settle.deposit_friction"));
+}
