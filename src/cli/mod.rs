@@ -103,6 +103,25 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
+/// The error and its causes, outermost first, joined by ": ", leaving out a cause whose text the
+/// message already holds: several of the library's errors name their source in their own text
+/// (so that they read whole on their own, e.g. in the API's answers), and the chain would
+/// otherwise say the innermost failure once per layer.
+fn error_message(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
+}
+
 /// Runs the command line and maps errors to an exit code.
 pub fn main() -> ExitCode {
     tracing_subscriber::fmt()
@@ -133,8 +152,36 @@ pub fn main() -> ExitCode {
         // the reader took what it wanted and closed the pipe: not a failure of the command
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", error_message(&e));
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::error_message;
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("the density series failed: {0}")]
+    struct Wrapping(#[source] std::io::Error);
+
+    /// User story: a calibration whose density series fails says the innermost failure once, not
+    /// once per layer that names its source in its own text.
+    #[test]
+    fn an_error_chain_says_each_cause_once() {
+        let inner = std::io::Error::other("bed 3 did not settle");
+        let e = anyhow::Error::new(Wrapping(inner)).context("calibrating tests/c.json");
+        assert_eq!(
+            error_message(&e),
+            "calibrating tests/c.json: the density series failed: bed 3 did not settle"
+        );
+    }
+
+    /// User story: causes that do not repeat each other are all given, outermost first.
+    #[test]
+    fn an_error_chain_of_distinct_causes_gives_them_all() {
+        let e = anyhow::anyhow!("no such file").context("reading rig.json");
+        assert_eq!(error_message(&e), "reading rig.json: no such file");
     }
 }

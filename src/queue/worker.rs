@@ -297,8 +297,15 @@ pub async fn run_next(q: &Queue) -> Result<Outcome, StoreError> {
 
 /// Runs jobs and studies until shut down, sleeping on `wake` (or [`super::wake::IDLE_POLL`])
 /// when the queue is empty.
+///
+/// The wake-up is registered before the queue is looked at: `notify_waiters` wakes only the
+/// waiters registered when it fires, so a job queued between an empty look and the wait would
+/// otherwise sleep until the next idle poll (a lost wake-up, up to [`super::wake::IDLE_POLL`]).
 pub async fn worker_loop(q: Queue) {
     while !q.shutdown.load(Ordering::Relaxed) {
+        let notified = q.wake.notified();
+        tokio::pin!(notified);
+        notified.as_mut().enable();
         match run_next(&q).await {
             Ok(Outcome::Ran(id)) => tracing::info!(job = id, "job ended"),
             Ok(Outcome::Diagnosed(id)) => tracing::info!(diagnosis = id, "diagnosis ended"),
@@ -310,7 +317,7 @@ pub async fn worker_loop(q: Queue) {
                 tracing::debug!(item = id, "study simulation ended")
             }
             Ok(Outcome::EmptyQueue) => {
-                let _ = tokio::time::timeout(super::wake::IDLE_POLL, q.wake.notified()).await;
+                let _ = tokio::time::timeout(super::wake::IDLE_POLL, notified).await;
             }
             Err(e) => {
                 tracing::error!("worker {}: {e}", q.lease.holder);

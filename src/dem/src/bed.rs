@@ -222,50 +222,14 @@ impl BedSpec {
             ContactLaw::Modified => ContactLaw::Conventional,
             own => own,
         });
-        let own_settle_law = settle_params.contact.law;
-        if let Some(mu) = self.settle.deposit_friction {
-            settle_params.contact.friction_disc = mu;
-            settle_params.contact.rolling = RollingResistance::Off;
-            settle_params.contact.law = ContactLaw::Conventional;
-        }
-        let mut world = World::new(settle_params, &self.loose_fill()?)?;
-        let first = match self.settle.deposit_friction {
-            // The deposit only has to reach its packing: frictionless discs rattle long after
-            // they have packed, and the second settling brings the bed to rest.
-            Some(_) => SettleParams {
-                settle_ke_ratio: self.settle.settle_ke_ratio * DEPOSIT_KE_FACTOR,
-                ..self.settle
-            },
-            None => self.settle,
+        let (mut world, mut settle_time) = match self.settle.deposit_friction {
+            None => {
+                let mut world = World::new(settle_params, &self.loose_fill()?)?;
+                let settle_time = settle(&mut world, &self.settle, progress)?;
+                (world, settle_time)
+            }
+            Some(mu) => self.deposit_then_settle(settle_params, mu, progress)?,
         };
-        let mut settle_time = settle(&mut world, &first, progress)?;
-        if self.settle.deposit_friction.is_some() {
-            // At rest on the deposit's contact: the discs' own friction, rolling resistance and
-            // tension on, settled again within what is left of the time allowed.
-            let mut own = self.world.contact;
-            own.law = own_settle_law;
-            world.set_contact(own)?;
-            let again = SettleParams {
-                min_time_s: self.settle.min_time_s.min(0.1),
-                max_time_s: self.settle.max_time_s - settle_time,
-                ..self.settle
-            };
-            let deposited = settle_time;
-            settle_time +=
-                settle(&mut world, &again, &mut |t| progress(deposited + t)).map_err(|_| {
-                    DemError::param(
-                        "settle.max_time_s",
-                        format!(
-                            "the fill deposited with friction {} in {deposited:.2} s did not \
-                             come to rest with its own contact within the {} s allowed in all \
-                             (kinetic energy {:.3e} J)",
-                            self.settle.deposit_friction.unwrap_or(0.0),
-                            self.settle.max_time_s,
-                            world.kinetic_energy_j()
-                        ),
-                    )
-                })?;
-        }
         let graded = !matches!(self.density_kg_m3, DepthProfile::Uniform { .. })
             || !matches!(self.kn_n_m, DepthProfile::Uniform { .. });
         if graded {
@@ -290,6 +254,54 @@ impl BedSpec {
         let report = SettleReport::measure(&world, settle_time);
         world.set_contact(self.world.contact)?;
         Ok((world, report))
+    }
+
+    /// Deposits the fill with friction `mu` (conventional law, rolling resistance off) until it
+    /// has packed, then settles it again on its own contact under `settle_params`' law, within
+    /// what is left of `settle.max_time_s`; returns the world and the simulated time spent.
+    fn deposit_then_settle(
+        &self,
+        settle_params: WorldParams,
+        mu: f64,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<(World, f64), DemError> {
+        let own_settle_law = settle_params.contact.law;
+        let mut deposit_params = settle_params;
+        deposit_params.contact.friction_disc = mu;
+        deposit_params.contact.rolling = RollingResistance::Off;
+        deposit_params.contact.law = ContactLaw::Conventional;
+        let mut world = World::new(deposit_params, &self.loose_fill()?)?;
+        // The deposit only has to reach its packing: frictionless discs rattle long after they
+        // have packed, and the second settling brings the bed to rest.
+        let deposit = SettleParams {
+            settle_ke_ratio: self.settle.settle_ke_ratio * DEPOSIT_KE_FACTOR,
+            ..self.settle
+        };
+        let deposited = settle(&mut world, &deposit, progress)?;
+        // At rest on the deposit's contact: the discs' own friction, rolling resistance and
+        // tension on, settled again within what is left of the time allowed.
+        let mut own = self.world.contact;
+        own.law = own_settle_law;
+        world.set_contact(own)?;
+        let again = SettleParams {
+            min_time_s: self.settle.min_time_s.min(0.1),
+            max_time_s: self.settle.max_time_s - deposited,
+            ..self.settle
+        };
+        let settled =
+            settle(&mut world, &again, &mut |t| progress(deposited + t)).map_err(|_| {
+                DemError::param(
+                    "settle.max_time_s",
+                    format!(
+                    "the fill deposited with friction {mu} in {deposited:.2} s did not come to \
+                     rest with its own contact within the {} s allowed in all (kinetic energy \
+                     {:.3e} J)",
+                    self.settle.max_time_s,
+                    world.kinetic_energy_j()
+                ),
+                )
+            })?;
+        Ok((world, deposited + settled))
     }
 }
 
