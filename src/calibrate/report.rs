@@ -22,7 +22,10 @@ use crate::render::ReportError;
 use super::fit::Reached;
 use super::params::Parameter;
 use super::run::Calibration;
+use super::spec::CalibrationSpec;
 use super::targets::Figure;
+use crate::dem::ContactLaw;
+use crate::soiltest::soil::Soil;
 
 /// Whether every target is within its interval, and the verdict in words: "calibrated: every
 /// target within its interval", or one clause per target that is not (out of reach, naming the
@@ -44,6 +47,40 @@ pub fn verdict(targets: &[Reached]) -> (bool, String) {
     } else {
         (false, misses.join("; "))
     }
+}
+
+/// What a user must know besides the targets: when a cohesion target is met through the tension
+/// spring (a `modified_*` law with a tension ratio above 0), that the c reached holds at the shear
+/// tests' confinement only, since the spring's pull grows with how hard each contact was pressed
+/// (static/docs/calibration.md, "At the stresses the soil will carry"); a bed's first centimetre
+/// carries ρ·g·z of about 0.2 kPa.
+pub fn cautions(spec: &CalibrationSpec, soil: &Soil) -> Vec<String> {
+    let cohesion_targeted = spec.targets.iter().any(|t| t.figure == Figure::CohesionPa);
+    let adhesive =
+        !matches!(soil.contact.law, ContactLaw::Conventional) && soil.contact.tension_ratio > 0.0;
+    let sigma = &spec.tests.shear.confining_pa;
+    let (lo, hi) = sigma.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &s| {
+        (lo.min(s), hi.max(s))
+    });
+    if !(cohesion_targeted && adhesive && lo.is_finite()) {
+        return Vec::new();
+    }
+    vec![format!(
+        "c comes from the tension spring, whose pull grows with how hard the contacts were \
+         pressed: it holds at the shear tests' σ₃ of {} to {} kPa, and less remains at lower \
+         stresses (a bed's first centimetre carries about 0.2 kPa); test the soil at the \
+         stresses it will carry (`lugdem soiltest` with \"soil\": {{\"file\": \"soil.json\"}} and \
+         those shear.confining_pa) or calibrate there",
+        kpa(lo),
+        kpa(hi)
+    )]
+}
+
+/// A stress in kPa, as few digits as it needs: "0.5", "20".
+fn kpa(pa: f64) -> String {
+    let k = pa / 1000.0;
+    let s = format!("{k:.2}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 /// "25.1° ± 0.8°".
@@ -279,4 +316,55 @@ fn convergence_svg(c: &Calibration) -> String {
         title,
         error_bars_svg(title, "virtual tests run", "χ²", &[points], &[line]),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use serde_json::json;
+
+    use super::*;
+
+    fn spec(law: &str, targets: Value) -> CalibrationSpec {
+        CalibrationSpec::from_value(json!({
+            "soil": {"preset": "quick-standard", "contact": {"law": law, "tension_ratio": 0.3}},
+            "targets": targets,
+            "free": ["friction_disc"],
+            "tests": {"shear": {"confining_pa": [1000, 2000, 5000]}}
+        }))
+        .unwrap()
+    }
+
+    /// The tension spring's pull is kt·(R − d_min), in proportion to the contact's preload: a c
+    /// reached through it is stated with the confinement it was reached at.
+    #[test]
+    fn a_cohesion_reached_through_the_tension_spring_is_stated_with_its_tests_confinement() {
+        let s = spec(
+            "modified_continuous",
+            json!({"cohesion_pa": {"value": 1700, "pm": 500}}),
+        );
+        let c = cautions(&s, &s.soil);
+        assert_eq!(c.len(), 1, "{c:?}");
+        assert!(c[0].contains("σ₃ of 1 to 5 kPa"), "{}", c[0]);
+    }
+
+    /// Without a cohesion target, or without a tension spring, there is nothing to state.
+    #[test]
+    fn without_a_cohesion_target_or_a_tension_spring_there_is_no_caution() {
+        let phi = json!({"peak_phi_deg": {"value": 30, "pm": 2}});
+        let s = spec("modified_continuous", phi);
+        assert!(cautions(&s, &s.soil).is_empty());
+        let s = spec(
+            "conventional",
+            json!({"cohesion_pa": {"value": 1700, "pm": 500}}),
+        );
+        assert!(cautions(&s, &s.soil).is_empty());
+    }
+
+    #[test]
+    fn a_stress_in_kpa_takes_the_digits_it_needs() {
+        assert_eq!(
+            (kpa(500.0), kpa(1000.0), kpa(20_000.0), kpa(1250.0)),
+            ("0.5".into(), "1".into(), "20".into(), "1.25".into())
+        );
+    }
 }

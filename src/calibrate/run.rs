@@ -55,6 +55,10 @@ pub struct Calibration {
     pub schema: String,
     /// The verdict in words, first.
     pub verdict: String,
+    /// What holds the calibrated soil to the conditions of its tests, in words
+    /// ([`super::report::cautions`]); empty when nothing does.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cautions: Vec<String>,
     /// Whether every target is within its interval.
     pub calibrated: bool,
     /// The soil it started from.
@@ -187,6 +191,7 @@ pub fn calibrate(
     Ok(Calibration {
         schema: SCHEMA.into(),
         verdict,
+        cautions: report::cautions(spec, &soil),
         calibrated,
         start: spec.soil.clone(),
         soil,

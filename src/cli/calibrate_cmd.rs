@@ -60,6 +60,9 @@ pub fn run(args: Args) -> Result<()> {
         std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
     }
     outln!("{}", c.verdict)?;
+    for caution in &c.cautions {
+        outln!("  note: {caution}")?;
+    }
     for r in &c.targets {
         let f = r.target.figure;
         let reached = match r.ci95 {

@@ -3,9 +3,10 @@
 //! failed one of its own checks is a result: its files are written, one line per problem says
 //! what, and the exit code is 0. A refused spec writes nothing and exits 1, naming the field.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
+use serde_json::Value;
 
 use crate::artefacts::soiltest::soiltest_files;
 use crate::bedfile;
@@ -52,13 +53,48 @@ pub struct Args {
     cache: PathBuf,
 }
 
-/// A spec from a file, or inline JSON (an argument starting with `{`).
+/// A spec from a file, or inline JSON (an argument starting with `{`). A soil
+/// `{"file": "soil.json"}` (what `lugdem calibrate` writes) is read relative to the spec file, or
+/// to the working directory for an inline spec, as `lugdem rig` reads a rig's soil.
 pub fn read_spec(arg: &str) -> Result<SoilTestSpec> {
-    if arg.trim_start().starts_with('{') {
-        return SoilTestSpec::parse(arg).context("in the spec given on the command line");
-    }
-    let text = std::fs::read_to_string(arg).with_context(|| format!("reading {arg}"))?;
-    SoilTestSpec::parse(&text).with_context(|| format!("in {arg}"))
+    let (text, base, within) = if arg.trim_start().starts_with('{') {
+        (
+            arg.to_string(),
+            Path::new("."),
+            "the spec given on the command line".to_string(),
+        )
+    } else {
+        let text = std::fs::read_to_string(arg).with_context(|| format!("reading {arg}"))?;
+        let base = Path::new(arg).parent().unwrap_or(Path::new("."));
+        (text, base, arg.to_string())
+    };
+    let text = with_soil_file(&text, base).with_context(|| format!("in {within}"))?;
+    SoilTestSpec::parse(&text).with_context(|| format!("in {within}"))
+}
+
+/// `text` with a soil `{"file": …}` replaced by that file's JSON, read relative to `base`; any
+/// other text as it is (the spec's parser says what is wrong with it).
+fn with_soil_file(text: &str, base: &Path) -> Result<String> {
+    let Ok(Value::Object(mut spec)) = serde_json::from_str::<Value>(text) else {
+        return Ok(text.to_string());
+    };
+    let file = match spec.get("soil") {
+        Some(Value::Object(soil)) if soil.contains_key("file") => match soil.get("file") {
+            Some(Value::String(f)) if soil.len() == 1 => f.clone(),
+            Some(Value::String(_)) => {
+                bail!("`soil.file`: a soil file stands alone: `{{\"file\": \"soil.json\"}}`")
+            }
+            _ => bail!("`soil.file`: must be a path (a string)"),
+        },
+        _ => return Ok(text.to_string()),
+    };
+    let path = base.join(&file);
+    let soil = std::fs::read_to_string(&path)
+        .with_context(|| format!("`soil.file`: reading {}", path.display()))?;
+    let soil: Value = serde_json::from_str(&soil)
+        .with_context(|| format!("`soil.file`: {} is not JSON", path.display()))?;
+    spec.insert("soil".into(), soil);
+    Ok(Value::Object(spec).to_string())
 }
 
 pub fn run(args: Args) -> Result<()> {

@@ -138,3 +138,72 @@ fn a_soil_test_spec_out_of_bounds_is_refused_by_its_field_and_writes_nothing() {
     assert!(err.contains("`shear.confining_pa`"), "{err}");
     assert!(!out.exists());
 }
+
+/// User story: an engineer tests the soil `lugdem calibrate` wrote by naming its file, as a rig
+/// does (`"soil": {"file": "soil.json"}`, relative to the spec): the test runs on that file's
+/// discs; a file that is not there is refused naming `soil.file`, with nothing written.
+#[test]
+fn a_soil_test_reads_a_calibrated_soil_from_the_file_its_spec_names() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("kls");
+    std::fs::create_dir(&dir).unwrap();
+    std::fs::write(
+        dir.join("calibrated.json"),
+        r#"{"radii_m": [0.0012, 0.0015], "density_kg_m3": 2000, "kn_n_m": 1e4,
+            "contact": {"law": "conventional", "damping_ratio": 0.5}}"#,
+    )
+    .unwrap();
+    let spec = dir.join("density.json");
+    std::fs::write(
+        &spec,
+        r#"{"soil": {"file": "calibrated.json"}, "beds": 1,
+            "density": {"bin_width_m": 0.1, "bed_depth_m": 0.04}}"#,
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let args = |spec: &str| {
+        lugdem(
+            &[
+                "soiltest",
+                spec,
+                "--test",
+                "density",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            tmp.path(),
+        )
+    };
+    let run = args(spec.to_str().unwrap());
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let r: Value = serde_json::from_str(&read(&out, "result.json")).unwrap();
+    assert_eq!(r["soil"]["radii_m"], serde_json::json!([0.0012, 0.0015]));
+    // the slice's bulk density is the packing fraction times the file's disc density
+    let phi = r["density"]["packing_fraction"]["mean"].as_f64().unwrap();
+    let rho = r["density"]["bulk_density_kg_m3"]["mean"].as_f64().unwrap();
+    assert!((rho / (2000.0 * phi) - 1.0).abs() < 1e-9, "{rho} {phi}");
+
+    let missing_out = tmp.path().join("missing");
+    let run = lugdem(
+        &[
+            "soiltest",
+            r#"{"soil": {"file": "nowhere.json"}, "beds": 1}"#,
+            "--test",
+            "density",
+            "--out",
+            missing_out.to_str().unwrap(),
+        ],
+        tmp.path(),
+    );
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success());
+    assert!(
+        stderr.contains("soil.file") && stderr.contains("nowhere.json"),
+        "{stderr}"
+    );
+    assert!(!missing_out.exists(), "a refused spec writes nothing");
+}
