@@ -233,7 +233,14 @@ pub fn run_predict(args: PredictArgs) -> Result<()> {
         }
         None => Vec::new(),
     };
-    let sim = DemRig::new(&args.cache);
+    let planned = planned_passes(
+        &rig,
+        data.as_ref(),
+        args.fit.as_deref(),
+        args.beds,
+        &uncertain,
+    );
+    let sim = DemRig::new(&args.cache).with_passes(planned);
     std::fs::create_dir_all(&args.out)?;
     let title = rig.name.clone().unwrap_or_else(|| "rig".into());
     let outcome = predict_rig(
@@ -243,12 +250,44 @@ pub fn run_predict(args: PredictArgs) -> Result<()> {
         args.beds,
         &uncertain,
         &sim,
-    )?;
+    );
+    sim.finish();
+    let outcome = outcome?;
     for line in outcome.lines(&rig)? {
         outln!("{line}")?;
     }
     outcome.write(&args.out, data.as_ref(), &title)?;
     Ok(())
+}
+
+/// The passes [`predict_rig`] runs: every point on every bed; with a calibration, again at both
+/// ends of each parameter's interval; with a fit, the points before it, the smooth wheel's at
+/// every candidate and the lugged wheel's after it. Where the request is refused, 0 (the refusal
+/// comes from [`predict_rig`] itself).
+fn planned_passes(
+    rig: &Rig,
+    data: Option<&MeasuredSet>,
+    fit: Option<&str>,
+    beds: usize,
+    uncertain: &[Uncertain],
+) -> u64 {
+    let rig = match data {
+        Some(d) => crate::rig::two_step::at_measured_slips(rig, d),
+        None => rig.clone(),
+    };
+    let Ok(slice) = RigSlice::new(&rig) else {
+        return 0;
+    };
+    let count = |w: WheelKind| slice.points.iter().filter(|p| p.wheel == w).count();
+    let points = slice.points.len();
+    let per_bed = match fit.map(Search::parse) {
+        Some(Ok(search)) => {
+            points + search.values.len() * count(WheelKind::Smooth) + count(WheelKind::Lugged)
+        }
+        Some(Err(_)) => 0,
+        None => points * (1 + 2 * uncertain.len()),
+    };
+    (per_bed * beds) as u64
 }
 
 /// What `lugdem predict` found.
@@ -390,6 +429,8 @@ impl PredictOutcome {
 pub struct DemRig<'a> {
     cache: &'a Path,
     beds: Mutex<HashMap<String, Arc<World>>>,
+    /// A bar over the passes planned, when there is one ([`DemRig::with_passes`]).
+    passes: Option<indicatif::ProgressBar>,
 }
 
 impl<'a> DemRig<'a> {
@@ -398,6 +439,21 @@ impl<'a> DemRig<'a> {
         DemRig {
             cache,
             beds: Mutex::new(HashMap::new()),
+            passes: None,
+        }
+    }
+
+    /// With a progress bar over `planned` passes (time left from the passes done); a bed's
+    /// settling then shows as the bar's message rather than a bar of its own.
+    pub fn with_passes(mut self, planned: u64) -> DemRig<'a> {
+        self.passes = Some(progress::bar(planned, "passes"));
+        self
+    }
+
+    /// Clears the bar of passes, if any.
+    pub fn finish(&self) {
+        if let Some(pb) = &self.passes {
+            pb.finish_and_clear();
         }
     }
 
@@ -413,8 +469,16 @@ impl<'a> DemRig<'a> {
         if let Some(w) = beds.get(&key) {
             return Ok(w.clone());
         }
-        let world = progress::settling(|p| bedfile::cached_with(&spec, self.cache, p))
-            .map_err(|e| format!("{e:#}"))?;
+        let world = match &self.passes {
+            None => progress::settling(|p| bedfile::cached_with(&spec, self.cache, p)),
+            Some(pb) => {
+                pb.set_message("settling a bed");
+                let world = bedfile::cached_with(&spec, self.cache, &mut |_| {});
+                pb.set_message("passes");
+                world
+            }
+        }
+        .map_err(|e| format!("{e:#}"))?;
         let world = Arc::new(world);
         beds.insert(key, world.clone());
         Ok(world)
@@ -424,7 +488,11 @@ impl<'a> DemRig<'a> {
 impl Simulator for DemRig<'_> {
     fn simulate(&self, sc: &Scenario) -> Result<Outcome, String> {
         let bed = self.bed(sc)?;
-        let out = run::run(sc, &bed, &mut |_| true).map_err(|e| e.to_string())?;
+        let out = run::run(sc, &bed, &mut |_| true).map_err(|e| e.to_string());
+        if let Some(pb) = &self.passes {
+            pb.inc(1);
+        }
+        let out = out?;
         let r = &out.result;
         if !r.pull_held {
             return Ok(Outcome::Unsound(format!(
