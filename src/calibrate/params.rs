@@ -6,6 +6,7 @@
 //! | `friction_disc` | `contact.friction_disc` | 0.1–1.0 | linear |
 //! | `rolling_resistance` | `contact.rolling` μr (EPSD2 when the soil has none) | 0–0.5 | linear |
 //! | `adhesion_ratio` | `contact.tension_ratio` | 0–1 | linear |
+//! | `bond_pa` | `contact.bond_pa` (the bond stress σ_b) | 0–20,000 Pa | linear |
 //! | `kn` | `kn_n_m` (a profile scaled) | start/10 – start·10 | logarithmic |
 //! | `disc_density` | `density_kg_m3` (a profile scaled) | 500–5000 kg/m³ | solved from the bulk density |
 //!
@@ -31,6 +32,9 @@ pub enum Parameter {
     RollingResistance,
     /// Adhesion: the tension spring's kn_tension/kn.
     AdhesionRatio,
+    /// The bond stress σ_b (Pa): a pull-off force per contact that does not grow with its
+    /// preload ([`crate::dem::ContactParams::bond_pa`]).
+    BondPa,
     /// Disc compression stiffness kn (N/m).
     Kn,
     /// Disc density (kg/m³).
@@ -39,10 +43,11 @@ pub enum Parameter {
 
 impl Parameter {
     /// Every parameter, in the order results list them.
-    pub const ALL: [Parameter; 5] = [
+    pub const ALL: [Parameter; 6] = [
         Parameter::FrictionDisc,
         Parameter::RollingResistance,
         Parameter::AdhesionRatio,
+        Parameter::BondPa,
         Parameter::Kn,
         Parameter::DiscDensity,
     ];
@@ -53,6 +58,7 @@ impl Parameter {
             Parameter::FrictionDisc => "friction_disc",
             Parameter::RollingResistance => "rolling_resistance",
             Parameter::AdhesionRatio => "adhesion_ratio",
+            Parameter::BondPa => "bond_pa",
             Parameter::Kn => "kn",
             Parameter::DiscDensity => "disc_density",
         }
@@ -64,6 +70,7 @@ impl Parameter {
             Parameter::FrictionDisc => "μ",
             Parameter::RollingResistance => "μr",
             Parameter::AdhesionRatio => "adhesion ratio",
+            Parameter::BondPa => "σ_b",
             Parameter::Kn => "kn",
             Parameter::DiscDensity => "disc density",
         }
@@ -74,6 +81,7 @@ impl Parameter {
         match self {
             Parameter::Kn => format!("{v:.3e} N/m"),
             Parameter::DiscDensity => format!("{v:.0} kg/m³"),
+            Parameter::BondPa => format!("{v:.0} Pa"),
             _ => format!("{v:.3}"),
         }
     }
@@ -84,6 +92,7 @@ impl Parameter {
             Parameter::FrictionDisc => [0.1, 1.0],
             Parameter::RollingResistance => [0.0, 0.5],
             Parameter::AdhesionRatio => [0.0, 1.0],
+            Parameter::BondPa => [0.0, 20_000.0],
             Parameter::Kn => {
                 let k = self.read(start);
                 [k / 10.0, k * 10.0]
@@ -98,6 +107,7 @@ impl Parameter {
             Parameter::FrictionDisc => [0.0, 5.0],
             Parameter::RollingResistance => [0.0, 2.0],
             Parameter::AdhesionRatio => [0.0, 10.0],
+            Parameter::BondPa => [0.0, 1e7],
             Parameter::Kn => [1.0, 1e10],
             Parameter::DiscDensity => [10.0, 50_000.0],
         }
@@ -117,6 +127,7 @@ impl Parameter {
                 r => r.mu_r(),
             },
             Parameter::AdhesionRatio => soil.contact.tension_ratio,
+            Parameter::BondPa => soil.contact.bond_pa,
             Parameter::Kn => soil.kn_n_m.at(0.5),
             Parameter::DiscDensity => soil.density_kg_m3.at(0.5),
         }
@@ -139,6 +150,7 @@ impl Parameter {
                 }
             }
             Parameter::AdhesionRatio => soil.contact.tension_ratio = v,
+            Parameter::BondPa => soil.contact.bond_pa = v,
             Parameter::Kn => soil.kn_n_m = scaled(soil.kn_n_m, v),
             Parameter::DiscDensity => soil.density_kg_m3 = scaled(soil.density_kg_m3, v),
         }
@@ -156,10 +168,17 @@ impl Parameter {
             Parameter::FrictionDisc | Parameter::RollingResistance => {
                 matches!(f, PeakPhiDeg | CriticalPhiDeg | ReposeDeg)
             }
-            Parameter::AdhesionRatio => matches!(f, CohesionPa),
+            Parameter::AdhesionRatio | Parameter::BondPa => matches!(f, CohesionPa),
             Parameter::Kn => matches!(f, BekkerKPaPerMN),
             Parameter::DiscDensity => matches!(f, BulkDensityKgM3),
         }
+    }
+
+    /// Whether a spec that names no free parameters frees it when a target depends on it: not the
+    /// bond, so that a cohesion target frees the tension spring alone, as it did before the bond
+    /// existed; the bond is free when named.
+    pub fn freed_by_default(self) -> bool {
+        self != Parameter::BondPa
     }
 
     /// Why the parameter has no effect in `soil`, if it has none (adhesion under a law without

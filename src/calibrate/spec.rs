@@ -212,7 +212,7 @@ fn free(soil: &Soil, targets: &[Target], given: Option<&Value>) -> Result<Vec<Fr
     let entries: Vec<(String, Value)> = match given {
         None => Parameter::ALL
             .into_iter()
-            .filter(|p| targets.iter().any(|t| p.raises(t.figure)))
+            .filter(|p| p.freed_by_default() && targets.iter().any(|t| p.raises(t.figure)))
             .filter(|p| p.inert_in(soil).is_none())
             .map(|p| (p.key().to_string(), json!({})))
             .collect(),

@@ -531,6 +531,7 @@ fn is_optional(path: &str) -> bool {
             | "run.transient_m"
             | "run.static_s"
             | "soil.contact.damping_ratio_wall"
+            | "soil.contact.bond_pa"
             | "soil.settle.deposit_friction"
             | "wheel.damping_ratio"
     )
@@ -948,6 +949,19 @@ mod contact_param_tests {
         );
         let e = parse(r#"{"soil":{"settle":{"max_time":3}}}"#).unwrap_err();
         assert_eq!(e.field().as_deref(), Some("soil.settle.max_time"), "{e}");
+    }
+
+    /// User story: a soil with a bond (a pull-off force that does not grow with the preload) is
+    /// one key of a spec; without it the scenario's JSON, and so its digest, is as before; a
+    /// negative bond is refused by its path.
+    #[test]
+    fn a_bond_is_read_from_a_spec_and_left_out_of_the_json_without_one() {
+        let s = parse(r#"{"soil":{"contact":{"bond_pa":1500}}}"#).unwrap();
+        assert_eq!(s.soil.contact.bond_pa, 1500.0);
+        let json = serde_json::to_string(&parse("{}").unwrap()).unwrap();
+        assert!(!json.contains("bond_pa"), "{json}");
+        let e = parse(r#"{"soil":{"contact":{"bond_pa":-1}}}"#).unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("soil.contact.bond_pa"), "{e}");
     }
 
     #[test]

@@ -9,6 +9,12 @@
 //! * tension stiffness (modified law only): kn_tension = `tension_ratio` · kn (seed: 0.5 in the
 //!   preliminary run, 0.2 in the calibration runs);
 //! * tangential stiffness: ks = `tangential_ratio` · kn (seed preliminary: 450/1800 = 0.25);
+//! * bond (any law): a pull-off force F_b = `bond_pa` · t · (r_i + r_j)/2 while two discs overlap,
+//!   t the slice's thickness, so that f_n = (the law's force) − F_b. Unlike the tension spring's
+//!   pull kt·(R − d_min), which grows with how hard the contact was pressed, the bond's strength
+//!   is the same at every stress: a bed bonded so has one Mohr–Coulomb c at every depth. Its
+//!   potential ½·kn·δ² − F_b·δ is continuous at first touch; parting takes the pull F_b. Default
+//!   0 (no bond, the seed's laws as they were);
 //! * viscous damping, normal and tangential: c = 2·ζ·sqrt(m_eff·k), m_eff = m_i·m_j/(m_i + m_j)
 //!   (m_i against a wall), k the spring constant acting at that moment, ζ = `damping_ratio` between
 //!   discs and ζ_wall = `damping_ratio_wall` (default: `damping_ratio`) against the bin's walls.
@@ -136,6 +142,14 @@ pub struct ContactParams {
     pub friction_wall: f64,
     /// Rolling resistance between discs. Default off.
     pub rolling: RollingResistance,
+    /// Bond stress σ_b (Pa): the pull-off force σ_b·t·(r_i + r_j)/2 of two overlapping discs (module
+    /// docs). Default 0; left out of the JSON then, so a spec without it keeps its digest.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub bond_pa: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl Default for ContactParams {
@@ -149,6 +163,7 @@ impl Default for ContactParams {
             friction_disc: 0.52,
             friction_wall: 0.52,
             rolling: RollingResistance::Off,
+            bond_pa: 0.0,
         }
     }
 }
@@ -164,6 +179,7 @@ impl ContactParams {
         }
         non_negative("contact.friction_disc", self.friction_disc)?;
         non_negative("contact.friction_wall", self.friction_wall)?;
+        non_negative("contact.bond_pa", self.bond_pa)?;
         self.rolling.validate()
     }
 

@@ -6,6 +6,8 @@
 //! explicit layout, in which every optional field is written as an option, and read by the layout
 //! of the version being decoded ([`decoding`]).
 //!
+//! * Version 4: version 3's parameters and the bond stress `bond_pa`. Written only for a world
+//!   with a bond, so that every bed without one keeps its version-3 bytes.
 //! * Version 3: the parameters include `damping_ratio_wall`, the elastic–plastic `kr_nm_rad` and
 //!   the `epsd2` rolling model.
 //! * Version 2: the same without them; they load as their defaults, which is what a version-2 bed
@@ -26,6 +28,19 @@ thread_local! {
     /// The version being decoded on this thread: the parameter layout depends on it, and serde
     /// gives a field's deserializer no other context. Postcard decodes on the calling thread.
     static DECODING: Cell<u32> = const { Cell::new(NEWEST) };
+}
+
+thread_local! {
+    /// The version being encoded on this thread ([`encoding`]); outside it, the newest layout.
+    static ENCODING: Cell<u32> = const { Cell::new(NEWEST) };
+}
+
+/// Runs `encode` with the parameters written in the layout of format `version`.
+pub(crate) fn encoding<T>(version: u32, encode: impl FnOnce() -> T) -> T {
+    let previous = ENCODING.replace(version);
+    let out = encode();
+    ENCODING.set(previous);
+    out
 }
 
 /// Runs `decode` with the parameters read in the layout of format `version`.
@@ -57,6 +72,12 @@ struct ContactV3 {
     friction_wall: f64,
     rolling: RollingV3,
     damping_ratio_wall: Option<f64>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct ContactV4 {
+    v3: ContactV3,
+    bond_pa: f64,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -131,7 +152,26 @@ impl From<ContactV3> for ContactParams {
                 }
                 RollingV3::Epsd2 { mu_r } => RollingResistance::Epsd2 { mu_r },
             },
+            bond_pa: 0.0,
         }
+    }
+}
+
+impl From<ContactV4> for ContactParams {
+    fn from(c: ContactV4) -> ContactParams {
+        ContactParams {
+            bond_pa: c.bond_pa,
+            ..ContactParams::from(c.v3)
+        }
+    }
+}
+
+/// The format version `p` is saved in: 4 with a bond, else 3 (module docs).
+pub(crate) fn version_of(p: &WorldParams) -> u32 {
+    if p.contact.bond_pa != 0.0 {
+        4
+    } else {
+        3
     }
 }
 
@@ -177,7 +217,7 @@ pub fn serialize<S: Serializer>(p: &WorldParams, s: S) -> Result<S::Ok, S::Error
         },
         damping_ratio_wall: c.damping_ratio_wall,
     };
-    Params {
+    let params = Params {
         bin: p.bin,
         thickness_m: p.thickness_m,
         gravity_m_s2: p.gravity_m_s2,
@@ -185,15 +225,24 @@ pub fn serialize<S: Serializer>(p: &WorldParams, s: S) -> Result<S::Ok, S::Error
         contact,
         skin_fraction: p.skin_fraction,
         sort_every: p.sort_every,
+    };
+    if ENCODING.get() != 3 {
+        params
+            .map(|v3| ContactV4 {
+                v3,
+                bond_pa: c.bond_pa,
+            })
+            .serialize(s)
+    } else {
+        params.serialize(s)
     }
-    .serialize(s)
 }
 
 pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<WorldParams, D::Error> {
-    Ok(if DECODING.get() == 2 {
-        Params::<ContactV2>::deserialize(d)?.map(|c| ContactParams::from(ContactV3::from(c)))
-    } else {
-        Params::<ContactV3>::deserialize(d)?.map(ContactParams::from)
+    Ok(match DECODING.get() {
+        2 => Params::<ContactV2>::deserialize(d)?.map(|c| ContactParams::from(ContactV3::from(c))),
+        3 => Params::<ContactV3>::deserialize(d)?.map(ContactParams::from),
+        _ => Params::<ContactV4>::deserialize(d)?.map(ContactParams::from),
     }
     .into())
 }

@@ -18,8 +18,9 @@ use crate::world::World;
 
 /// First bytes of every saved world.
 pub const MAGIC: &[u8; 8] = b"LUGDEMBD";
-/// Current format version; bump on any change to the saved fields.
-pub const VERSION: u32 = 3;
+/// Newest format version; bump on any change to the saved fields. A world without a bond is
+/// still written as version 3 ([`crate::saved_params`]).
+pub const VERSION: u32 = 4;
 /// Oldest version still read.
 pub const OLDEST_READ: u32 = 2;
 
@@ -27,9 +28,11 @@ pub const OLDEST_READ: u32 = 2;
 pub fn save(world: &World) -> Vec<u8> {
     let mut out = Vec::with_capacity(64 * world.discs().len() + 64 * world.neighbour_pairs() + 64);
     out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&VERSION.to_le_bytes());
+    let version = crate::saved_params::version_of(world.params());
+    out.extend_from_slice(&version.to_le_bytes());
     // serialising plain data into a Vec cannot fail
-    out.extend_from_slice(&postcard::to_stdvec(world).expect("world serialises"));
+    let body = crate::saved_params::encoding(version, || postcard::to_stdvec(world));
+    out.extend_from_slice(&body.expect("world serialises"));
     out
 }
 

@@ -628,9 +628,10 @@ impl World {
         let discs = &self.discs;
         let (pi, pj) = (&self.nl.pi, &self.nl.pj);
         let consts = &self.pair_const;
-        let law = LawFactors::new(&self.params.contact);
+        let law = LawFactors::in_slice(&self.params.contact, self.params.thickness_m);
         let dt = self.params.time_step_s;
-        let vector = !self.scalar_kernel && vector_available();
+        // the vector kernel has no bond: a bonded bed runs the scalar one
+        let vector = !self.scalar_kernel && vector_available() && law.bond_n_per_m == 0.0;
         self.pair_force
             .par_chunks_mut(PAIR_CHUNK)
             .zip(self.nl.hist.par_chunks_mut(PAIR_CHUNK))

@@ -250,3 +250,57 @@ fn a_settle_without_a_deposit_friction_serialises_as_before() {
         .to_string()
         .contains("settle.deposit_friction"));
 }
+
+/// A bonded bed is saved in format version 4 with its bond and steps on bit for bit after
+/// loading; the same bed without a bond keeps the version-3 bytes every older bed has.
+#[test]
+fn a_bonded_bed_is_saved_as_version_4_and_a_bed_without_a_bond_as_version_3() {
+    let spec = quick("quick-preliminary");
+    let mut w = World::new(spec.world, &spec.loose_fill().unwrap()).unwrap();
+    w.run(200).unwrap();
+    let plain = lugdem_dem::snapshot::save(&w);
+    assert_eq!(u32::from_le_bytes(plain[8..12].try_into().unwrap()), 3);
+    let mut bonded = spec.world.contact;
+    bonded.bond_pa = 2000.0;
+    w.set_contact(bonded).unwrap();
+    let bytes = lugdem_dem::snapshot::save(&w);
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 4);
+    let mut loaded = lugdem_dem::snapshot::load(&bytes).unwrap();
+    assert_eq!(loaded.params().contact.bond_pa, 2000.0);
+    w.run(300).unwrap();
+    loaded.run(300).unwrap();
+    assert_bitwise_equal(&w, &loaded);
+}
+
+/// The bond's pull holds two touching discs together: a disc pair in overlap δ under a bond
+/// σ_b is pulled by F_b = σ_b·t·(r_i + r_j)/2 beside the conventional law's kn·δ, so the pair
+/// comes to rest at δ = F_b/kn (the potential ½·kn·δ² − F_b·δ has its minimum there).
+#[test]
+fn two_bonded_discs_come_to_rest_at_the_overlap_where_the_spring_balances_the_bond() {
+    use lugdem_dem::{Bin, DiscInit, WorldParams};
+    let (r, kn, t, bond) = (0.002, 1e5, 0.01, 5000.0);
+    let mut p = WorldParams {
+        bin: Bin {
+            width_m: 0.1,
+            height_m: 0.1,
+        },
+        gravity_m_s2: 0.0,
+        thickness_m: t,
+        ..WorldParams::default()
+    };
+    p.contact.law = ContactLaw::Conventional;
+    p.contact.damping_ratio = 0.5;
+    p.contact.bond_pa = bond;
+    p.time_step_s = 1e-6;
+    let disc = |x_m: f64| DiscInit::at_rest(x_m, 0.05, r, 2650.0, kn);
+    // touching at one micrometre of overlap, at rest
+    let mut w = World::new(p, &[disc(0.05), disc(0.05 + 2.0 * r - 1e-6)]).unwrap();
+    w.run(100_000).unwrap();
+    let d = (w.discs()[1].x - w.discs()[0].x).abs();
+    let expected = bond * t * r / kn; // F_b = σ_b·t·(2r)/2, δ = F_b/kn
+    assert!(
+        ((2.0 * r - d) / expected - 1.0).abs() < 1e-3,
+        "overlap {} against F_b/kn {expected}",
+        2.0 * r - d
+    );
+}

@@ -67,16 +67,29 @@ pub struct LawFactors {
     pub c_tension_over_cn: f64,
     /// sqrt((kn + kt)/kn): damping of the continuous law behind the closest approach.
     pub c_behind_over_cn: f64,
+    /// The bond's pull per metre of radii sum, σ_b·t/2 (N/m): F_b = this·(r_i + r_j)
+    /// ([`crate::params`]); 0 without a bond or without a thickness ([`LawFactors::new`]).
+    pub bond_n_per_m: f64,
 }
 
 impl LawFactors {
-    /// The factors of `p`.
+    /// The factors of `p`, without its bond (which needs the slice's thickness:
+    /// [`LawFactors::in_slice`]).
     pub fn new(p: &ContactParams) -> LawFactors {
         LawFactors {
             p: *p,
             ct_over_cn: p.tangential_ratio.sqrt(),
             c_tension_over_cn: p.tension_ratio.sqrt(),
             c_behind_over_cn: (1.0 + p.tension_ratio).sqrt(),
+            bond_n_per_m: 0.0,
+        }
+    }
+
+    /// The factors of `p` in a slice `thickness_m` thick, its bond included.
+    pub fn in_slice(p: &ContactParams, thickness_m: f64) -> LawFactors {
+        LawFactors {
+            bond_n_per_m: 0.5 * p.bond_pa * thickness_m,
+            ..LawFactors::new(p)
         }
     }
 }
@@ -164,6 +177,12 @@ pub fn disc_disc_for<const LAW: u8, const ROLLING: bool>(
         }
         law_code::MODIFIED => oida_ohkubo_adhesive::normal(f, c, h),
         _ => oida_ohkubo_adhesive::normal_continuous(f, c, h),
+    };
+    // the bond's pull while the discs overlap (crate::params); without one the law's force as is
+    let fn_n = if f.bond_n_per_m > 0.0 {
+        fn_n - f.bond_n_per_m * c.r_sum_m
+    } else {
+        fn_n
     };
     let ks = p.tangential_ratio * c.kn_n_m;
     let ft_n = coulomb_tangential::force(
