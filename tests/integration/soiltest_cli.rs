@@ -160,8 +160,7 @@ fn a_soil_test_reads_a_calibrated_soil_from_the_file_its_spec_names() {
             "density": {"bin_width_m": 0.1, "bed_depth_m": 0.04}}"#,
     )
     .unwrap();
-    let out = tmp.path().join("out");
-    let args = |spec: &str| {
+    let density = |spec: &str, out: &std::path::Path| {
         lugdem(
             &[
                 "soiltest",
@@ -174,7 +173,8 @@ fn a_soil_test_reads_a_calibrated_soil_from_the_file_its_spec_names() {
             tmp.path(),
         )
     };
-    let run = args(spec.to_str().unwrap());
+    let out = tmp.path().join("out");
+    let run = density(spec.to_str().unwrap(), &out);
     assert!(
         run.status.success(),
         "{}",
@@ -188,16 +188,9 @@ fn a_soil_test_reads_a_calibrated_soil_from_the_file_its_spec_names() {
     assert!((rho / (2000.0 * phi) - 1.0).abs() < 1e-9, "{rho} {phi}");
 
     let missing_out = tmp.path().join("missing");
-    let run = lugdem(
-        &[
-            "soiltest",
-            r#"{"soil": {"file": "nowhere.json"}, "beds": 1}"#,
-            "--test",
-            "density",
-            "--out",
-            missing_out.to_str().unwrap(),
-        ],
-        tmp.path(),
+    let run = density(
+        r#"{"soil": {"file": "nowhere.json"}, "beds": 1}"#,
+        &missing_out,
     );
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(!run.status.success());
