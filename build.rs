@@ -9,6 +9,10 @@
 //!
 //! It also lists the schema's migrations (`migrations/sqlite/`, `migrations/postgres/`) into
 //! `$OUT_DIR/migrations.rs`, each file's text included, for `src/store/migrations.rs`.
+//!
+//! And it digests the sources a wheel pass's figures depend on (the DEM core, the wheel, the
+//! lock file's dependency versions) into `LUGDEM_PASS_PHYSICS`, the physics part of the CLI's
+//! pass-cache key (`src/cli/pass_cache.rs`): any edit there makes every cached pass stale.
 
 use std::path::Path;
 
@@ -22,6 +26,7 @@ fn main() {
     // alone would leave a binary with the old set (a rerun build script rebuilds the crate)
     println!("cargo::rerun-if-changed=migrations");
     list_migrations();
+    physics_digest();
     for var in [
         "LUGDEM_TEST_POSTGRES_URL",
         "LUGDEM_TEST_POSTGRES_RESTART",
@@ -92,4 +97,52 @@ fn list_migrations() {
     }
     let dest = Path::new(&std::env::var("OUT_DIR").unwrap()).join("migrations.rs");
     std::fs::write(&dest, out).unwrap_or_else(|e| panic!("writing {}: {e}", dest.display()));
+}
+
+/// Emits `LUGDEM_PASS_PHYSICS`: 16 hex digits of FNV-1a (64-bit) over the path and bytes of every
+/// file under `src/dem/src` and `src/wheel`, and `Cargo.lock`, in path order. Not a cryptographic
+/// digest: it only has to change when one of those files does.
+fn physics_digest() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = vec![root.join("Cargo.lock")];
+    for dir in ["src/dem/src", "src/wheel"] {
+        let dir = root.join(dir);
+        println!("cargo::rerun-if-changed={}", dir.display());
+        collect(&dir, &mut files);
+    }
+    println!(
+        "cargo::rerun-if-changed={}",
+        root.join("Cargo.lock").display()
+    );
+    files.sort();
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bytes: &[u8]| {
+        for b in bytes {
+            hash ^= u64::from(*b);
+            hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    for file in files {
+        let rel = file.strip_prefix(root).unwrap_or(&file);
+        eat(rel.to_string_lossy().as_bytes());
+        let bytes =
+            std::fs::read(&file).unwrap_or_else(|e| panic!("reading {}: {e}", file.display()));
+        eat(&(bytes.len() as u64).to_le_bytes());
+        eat(&bytes);
+    }
+    println!("cargo::rustc-env=LUGDEM_PASS_PHYSICS={hash:016x}");
+}
+
+/// Every file under `dir`, recursively.
+fn collect(dir: &Path, files: &mut Vec<std::path::PathBuf>) {
+    let entries =
+        std::fs::read_dir(dir).unwrap_or_else(|e| panic!("reading {}: {e}", dir.display()));
+    for entry in entries {
+        let path = entry.expect("a directory entry").path();
+        if path.is_dir() {
+            collect(&path, files);
+        } else {
+            files.push(path);
+        }
+    }
 }

@@ -105,8 +105,12 @@ pub struct TestRun {
     /// Each target's figure as measured (None when the test could not give it), in the targets'
     /// order.
     pub figures: Vec<Option<f64>>,
-    /// Checks the test failed.
+    /// Checks the test failed that bear on a targeted figure.
     pub problems: Vec<String>,
+    /// Checks it failed that concern only figures no target uses (the critical state when the
+    /// critical φ is not a target): listed, not counted.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub untargeted: Vec<String>,
     /// The expected improvement that chose it (design tests).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub expected_improvement: Option<f64>,
@@ -286,7 +290,13 @@ impl Calibrator {
     }
 
     /// Records the figures (in the targets' order) and failed checks of test `planned`.
-    pub fn record(&mut self, planned: Planned, figures: Vec<Option<f64>>, problems: Vec<String>) {
+    pub fn record(
+        &mut self,
+        planned: Planned,
+        figures: Vec<Option<f64>>,
+        problems: Vec<String>,
+        untargeted: Vec<String>,
+    ) {
         let run = TestRun {
             index: self.runs.len(),
             seed: planned.seed,
@@ -297,6 +307,7 @@ impl Calibrator {
                 .map(|f| f.filter(|v| v.is_finite()))
                 .collect(),
             problems,
+            untargeted,
             expected_improvement: planned.expected_improvement,
         };
         self.runs.push((planned.unit, run));
@@ -515,7 +526,7 @@ mod tests {
                 .into_iter()
                 .map(Some)
                 .collect();
-            c.record(p, y, vec![]);
+            c.record(p, y, vec![], vec![]);
         }
         c.finish().unwrap()
     }

@@ -23,8 +23,11 @@ pub fn test_of(f: Figure) -> TestKind {
 pub struct Measured {
     /// Each target's figure (None when its fit had no answer).
     pub figures: Vec<Option<f64>>,
-    /// Failed checks, each naming its test.
+    /// Failed checks that bear on a targeted figure, each naming its test.
     pub problems: Vec<String>,
+    /// Failed checks that concern only figures no target uses (the critical state when the
+    /// critical φ is not a target): listed, not counted against the test.
+    pub untargeted: Vec<String>,
 }
 
 /// Runs the tests `targets` need on `spec` (its soil and seed set by the caller), reporting the
@@ -40,18 +43,31 @@ pub fn measure(
         .filter(|k| targets.iter().any(|t| test_of(t.figure) == *k))
         .collect();
     let mut figures = vec![None; targets.len()];
-    let mut problems = Vec::new();
+    let critical_targeted = targets.iter().any(|t| t.figure == Figure::CriticalPhiDeg);
+    let (mut problems, mut untargeted) = (Vec::new(), Vec::new());
     for (i, &kind) in kinds.iter().enumerate() {
         let share = |f: f64| report((i as f64 + f) / kinds.len() as f64);
         let r = soiltest::run(kind, spec, beds, &share)?;
-        problems.extend(r.problems.iter().map(|p| format!("{}: {p}", kind.name())));
+        let named = |p: &String| format!("{}: {p}", kind.name());
+        match &r.outcome {
+            Outcome::Shear(s) if !critical_targeted => {
+                let (general, critical) = soiltest::shear_problems(s);
+                problems.extend(general.iter().map(named));
+                untargeted.extend(critical.iter().map(named));
+            }
+            _ => problems.extend(r.problems.iter().map(named)),
+        }
         for (j, t) in targets.iter().enumerate() {
             if test_of(t.figure) == kind {
                 figures[j] = figure(&r.outcome, t.figure);
             }
         }
     }
-    Ok(Measured { figures, problems })
+    Ok(Measured {
+        figures,
+        problems,
+        untargeted,
+    })
 }
 
 /// Figure `f` of an outcome (the mean over its beds), if it has it.

@@ -164,7 +164,7 @@ mod tests {
         let mut c = Calibrator::new(problem, budget);
         while let Some(p) = c.plan().unwrap() {
             let phi = 14.0 + 8.0 * p.values[0] + 4.0 * p.values[1];
-            c.record(p, vec![Some(phi)], vec![]);
+            c.record(p, vec![Some(phi)], vec![], vec![]);
         }
         let fit = c.finish().unwrap();
         let t = &fit.targets[0];

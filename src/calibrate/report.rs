@@ -218,6 +218,7 @@ fn tests_csv(c: &Calibration) -> String {
     header.extend(params.iter().map(|p| p.key().to_string()));
     header.extend(figures.iter().map(|f| f.key().to_string()));
     header.push("problems".into());
+    header.push("untargeted_problems".into());
     let mut rows = vec![header];
     for t in &c.tests {
         let mut row = vec![
@@ -235,6 +236,7 @@ fn tests_csv(c: &Calibration) -> String {
         );
         row.extend(t.figures.iter().map(|f| num(*f)));
         row.push(t.problems.len().to_string());
+        row.push(t.untargeted.len().to_string());
         rows.push(row);
     }
     csv_text(rows)

@@ -134,7 +134,7 @@ pub fn calibrate(
             let share = |f: f64| report((k as f64 + f) / units as f64);
             let m = crate::dem::on_pool(|| lab::measure(&test, &surrogate_targets, beds, &share))
                 .map_err(fail)?;
-            cal.record(planned, m.figures, m.problems);
+            cal.record(planned, m.figures, m.problems, m.untargeted);
         }
         let fit = cal.finish()?;
         for p in &fit.parameters {

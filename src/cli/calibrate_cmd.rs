@@ -92,11 +92,21 @@ pub fn run(args: Args) -> Result<()> {
         )?;
     }
     let flagged = c.tests.iter().filter(|t| !t.problems.is_empty()).count();
+    let aside = c
+        .tests
+        .iter()
+        .filter(|t| t.problems.is_empty() && !t.untargeted.is_empty())
+        .count();
+    let set_aside = match aside {
+        0 => String::new(),
+        n => format!(
+            "; {n} more failed only checks of figures no target uses, such as the critical state"
+        ),
+    };
     outln!(
-        "  {} virtual tests ({} failed a check of their own, listed in calibration.json), {:.1} s; \
-         the calibrated soil: {}",
+        "  {} virtual tests ({flagged} failed a check that bears on a target{set_aside}; all \
+         listed in calibration.json), {:.1} s; the calibrated soil: {}",
         c.virtual_tests,
-        flagged,
         c.wall_s,
         args.out.join("soil.json").display()
     )?;

@@ -20,7 +20,7 @@ use anyhow::{anyhow, Context, Result};
 use serde_json::{json, Value};
 
 use crate::bedfile;
-use crate::cli::progress;
+use crate::cli::{pass_cache, progress};
 use crate::dem::World;
 use crate::rig::data::MeasuredSet;
 use crate::rig::predict::{predict, Band, Outcome, PassFigures, Predicted, Simulator};
@@ -92,16 +92,8 @@ pub fn read_rig(path: &Path) -> Result<Rig> {
         serde_json::from_str(&text).with_context(|| format!("{} is not JSON", path.display()))?;
     let mut rig: Rig = crate::strict_json::from_value(value)
         .map_err(|e| anyhow!("in {}: `{}`: {}", path.display(), e.path(), e.message()))?;
-    if let Some(file) = rig
-        .soil_file()
-        .map_err(|e| anyhow!("in {}: {e}", path.display()))?
-    {
-        let soil_path = path.parent().unwrap_or(Path::new(".")).join(file);
-        let soil = std::fs::read_to_string(&soil_path)
-            .with_context(|| format!("reading the rig's soil {}", soil_path.display()))?;
-        rig.soil = serde_json::from_str(&soil)
-            .with_context(|| format!("{} is not JSON", soil_path.display()))?;
-    }
+    crate::cli::soil_file::resolve(&mut rig.soil, path.parent().unwrap_or(Path::new(".")))
+        .with_context(|| format!("in {}", path.display()))?;
     rig.validate()
         .map_err(|e| anyhow!("in {}: {e}", path.display()))?;
     Ok(rig)
@@ -486,13 +478,29 @@ impl<'a> DemRig<'a> {
 }
 
 impl Simulator for DemRig<'_> {
+    /// A pass kept in the cache's `passes/` ([`pass_cache`]) is served from there; any other is
+    /// run and kept.
     fn simulate(&self, sc: &Scenario) -> Result<Outcome, String> {
-        let bed = self.bed(sc)?;
-        let out = run::run(sc, &bed, &mut |_| true).map_err(|e| e.to_string());
+        let outcome = match pass_cache::load(self.cache, sc) {
+            Some(kept) => Ok(kept),
+            None => self.run_pass(sc).inspect(|o| {
+                if let Err(e) = pass_cache::save(self.cache, sc, o) {
+                    tracing::warn!("the pass was not kept in the cache: {e:#}");
+                }
+            }),
+        };
         if let Some(pb) = &self.passes {
             pb.inc(1);
         }
-        let out = out?;
+        outcome
+    }
+}
+
+impl DemRig<'_> {
+    /// One DEM pass of `sc` on its settled bed.
+    fn run_pass(&self, sc: &Scenario) -> Result<Outcome, String> {
+        let bed = self.bed(sc)?;
+        let out = run::run(sc, &bed, &mut |_| true).map_err(|e| e.to_string())?;
         let r = &out.result;
         if !r.pull_held {
             return Ok(Outcome::Unsound(format!(

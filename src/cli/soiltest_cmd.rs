@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use serde_json::Value;
 
 use crate::artefacts::soiltest::soiltest_files;
@@ -78,22 +78,9 @@ fn with_soil_file(text: &str, base: &Path) -> Result<String> {
     let Ok(Value::Object(mut spec)) = serde_json::from_str::<Value>(text) else {
         return Ok(text.to_string());
     };
-    let file = match spec.get("soil") {
-        Some(Value::Object(soil)) if soil.contains_key("file") => match soil.get("file") {
-            Some(Value::String(f)) if soil.len() == 1 => f.clone(),
-            Some(Value::String(_)) => {
-                bail!("`soil.file`: a soil file stands alone: `{{\"file\": \"soil.json\"}}`")
-            }
-            _ => bail!("`soil.file`: must be a path (a string)"),
-        },
-        _ => return Ok(text.to_string()),
-    };
-    let path = base.join(&file);
-    let soil = std::fs::read_to_string(&path)
-        .with_context(|| format!("`soil.file`: reading {}", path.display()))?;
-    let soil: Value = serde_json::from_str(&soil)
-        .with_context(|| format!("`soil.file`: {} is not JSON", path.display()))?;
-    spec.insert("soil".into(), soil);
+    if let Some(soil) = spec.get_mut("soil") {
+        crate::cli::soil_file::resolve(soil, base)?;
+    }
     Ok(Value::Object(spec).to_string())
 }
 

@@ -39,7 +39,8 @@ pub struct PassFigures {
 }
 
 /// The outcome of one pass.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Outcome {
     /// A measurement.
     Sound(PassFigures),

@@ -12,7 +12,7 @@
 //! The soil is a soil spec as [`crate::soiltest::soil`] reads it (a preset, a preset with
 //! overrides, or the discs in full, as `lugdem calibrate` writes `soil.json`), inline or as
 //! `{"file": "soil.json"}`, a path relative to the rig file that only the command line resolves
-//! ([`Rig::soil_file`]): a service never reads a file a request names.
+//! ([`soil_file`]): a service never reads a file a request names.
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -137,12 +137,6 @@ impl Rig {
             .map_err(|e| RigError::new(e.path(), e.message()))?;
         rig.validate()?;
         Ok(rig)
-    }
-
-    /// The file its soil names, `{"file": "soil.json"}`, if it names one: the command line reads
-    /// it relative to the rig file and puts its JSON in [`Rig::soil`].
-    pub fn soil_file(&self) -> Result<Option<&str>, RigError> {
-        soil_file(&self.soil)
     }
 
     /// The soil, checked (a soil file must have been resolved).
@@ -319,7 +313,9 @@ impl Control {
 }
 
 /// The file a soil `{"file": …}` names, if it is one.
-fn soil_file(soil: &Value) -> Result<Option<&str>, RigError> {
+/// The file a soil names, `{"file": "soil.json"}`, if it names one; a soil whose `file` is not a
+/// path or stands beside other keys is refused by `soil.file`.
+pub fn soil_file(soil: &Value) -> Result<Option<&str>, RigError> {
     let Value::Object(o) = soil else {
         return Ok(None);
     };

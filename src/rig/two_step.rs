@@ -2,7 +2,7 @@
 //! points, then predict the lugged wheel with it, and report the error before and after.
 //!
 //! One soil parameter (a dotted path into the rig's soil spec, e.g. `contact.friction_disc` or
-//! `contact.rolling.epsd2.mu_r`) takes each of a few candidate values; the smooth wheel runs at its
+//! `contact.rolling.epsd2.mu_r`, or `wheel.friction`, the rim's friction on the soil) takes each of a few candidate values; the smooth wheel runs at its
 //! measured slips on the same beds for every candidate (paired), and the candidate with the least
 //! score
 //!
@@ -24,6 +24,9 @@ use super::predict::{predict, Predicted, Simulator};
 use super::report::{compare, Report};
 use super::scenario::{RigSlice, WheelKind};
 use super::spec::{Control, Rig};
+
+/// The fit's path of the wheel–soil friction (the rig's `wheel.friction`).
+pub const WHEEL_FRICTION: &str = "wheel.friction";
 
 /// The parameter searched and its candidate values.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -77,7 +80,16 @@ pub struct TwoStep {
 }
 
 /// The rig with its soil's `path` set to `value`.
+///
+/// `wheel.friction` is the one path outside the soil: the wheel–soil friction coefficient, which
+/// the smooth wheel's rim, shearing the soil by friction alone, measures above all else.
 pub fn with_soil_value(rig: &Rig, path: &str, value: f64) -> Result<Rig, RigError> {
+    if path == WHEEL_FRICTION {
+        let mut out = rig.clone();
+        out.wheel.friction = Some(value);
+        out.validate()?;
+        return Ok(out);
+    }
     let mut soil = match &rig.soil {
         Value::String(name) => {
             let mut m = Map::new();
@@ -204,4 +216,101 @@ pub fn two_step(
         predicted_before,
         predicted_after,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rig::predict::{Outcome, PassFigures};
+    use crate::wheel::spec::Scenario;
+    use serde_json::json;
+
+    /// A stand-in for the DEM: the slice's drawbar pull 10·μ·s (smooth) or 10·(μ + 0.5)·s
+    /// (lugged), μ the wheel's friction; sinkage 1 mm; torque 0.1 N·m.
+    struct Linear;
+
+    impl Simulator for Linear {
+        fn simulate(&self, sc: &Scenario) -> Result<Outcome, String> {
+            let grip = sc.wheel.friction + if sc.wheel.lug_count > 0 { 0.5 } else { 0.0 };
+            Ok(Outcome::Sound(PassFigures {
+                drawbar_pull_n: 10.0 * grip * sc.wheel.slip,
+                torque_nm: 0.1,
+                sinkage_m: 0.001,
+                slip: sc.wheel.slip,
+            }))
+        }
+    }
+
+    /// A rig whose slice is a tenth of its width (b/t = 0.1/0.01).
+    fn rig() -> Rig {
+        Rig::from_value(json!({
+            "wheel": {"radius_m": 0.05, "width_m": 0.1},
+            "grousers": {"count": 6, "height_m": 0.014, "thickness_m": 0.01},
+            "vertical_load_n": 100, "control": {"slips": [0.1, 0.3]},
+            "rim_speed_m_s": 0.0785, "soil": "quick-standard", "expected_sinkage_m": 0.01
+        }))
+        .unwrap()
+    }
+
+    /// Measurements made by the stand-in at wheel friction μ, at the rig's scale (×10).
+    fn measured_at(mu: f64) -> MeasuredSet {
+        let mut csv = String::from("wheel,slip,drawbar_pull_n,torque_nm,sinkage_m\n");
+        for (wheel, extra) in [("smooth", 0.0), ("lugged", 0.5)] {
+            for s in [0.1, 0.3] {
+                let pull = 10.0 * 10.0 * (mu + extra) * s;
+                csv.push_str(&format!("{wheel},{s},{pull},1.0,0.001\n"));
+            }
+        }
+        MeasuredSet::from_csv(&csv).unwrap()
+    }
+
+    /// User story: a lab calibrates the rim's friction on the smooth wheel and predicts the
+    /// lugged wheel with it. The candidate that made the smooth wheel's points is kept (score 0),
+    /// and the lugged wheel's error falls from its value at the rig's own friction (0.52) to 0.
+    #[test]
+    fn the_wheel_friction_that_made_the_smooth_wheels_points_is_kept_and_carried_to_the_lugs() {
+        let data = measured_at(0.3);
+        let search = Search::parse("wheel.friction=0.52,0.3,0.1").unwrap();
+        let t = two_step(&rig(), &data, &search, 2, &Linear).unwrap();
+        assert_eq!(t.best, 0.3);
+        assert!(t.scores[1].abs() < 1e-20, "{:?}", t.scores);
+        assert!(t.scores[0] > 0.0 && t.scores[2] > 0.0);
+        let lugged = |r: &Report| r.drawbar_pull[1].unwrap().median_abs;
+        // before: 10·10·(0.52 − 0.3)·s at s 0.1 and 0.3, median 4.4 N
+        assert!(
+            (lugged(&t.before) - 4.4).abs() < 1e-9,
+            "{}",
+            lugged(&t.before)
+        );
+        assert!(lugged(&t.after) < 1e-9, "{}", lugged(&t.after));
+        assert_eq!(
+            t.predicted_after.len(),
+            4,
+            "two smooth and two lugged points"
+        );
+    }
+
+    /// A soil path is set inside the soil spec; a bad wheel friction is refused by its field.
+    #[test]
+    fn a_fit_value_goes_to_its_path_and_an_impossible_one_is_refused_by_its_field() {
+        let r = with_soil_value(&rig(), "contact.friction_disc", 0.4).unwrap();
+        assert_eq!(r.soil["contact"]["friction_disc"], json!(0.4));
+        assert_eq!(r.soil["preset"], json!("quick-standard"));
+        let r = with_soil_value(&rig(), WHEEL_FRICTION, 0.25).unwrap();
+        assert_eq!(r.wheel_friction(), 0.25);
+        let e = with_soil_value(&rig(), WHEEL_FRICTION, -1.0).unwrap_err();
+        assert_eq!(e.path, "wheel.friction");
+    }
+
+    /// Without smooth-wheel points there is nothing to calibrate on.
+    #[test]
+    fn the_protocol_refuses_data_without_a_smooth_wheel() {
+        let data = MeasuredSet::from_csv(
+            "wheel,slip,drawbar_pull_n,torque_nm,sinkage_m\nlugged,0.1,5,,\n",
+        )
+        .unwrap();
+        let search = Search::parse("wheel.friction=0.3").unwrap();
+        let e = two_step(&rig(), &data, &search, 2, &Linear).unwrap_err();
+        assert_eq!(e.path, "data");
+    }
 }

@@ -78,6 +78,9 @@ pub const MAX_INERTIAL_NUMBER: f64 = 1e-2;
 pub const MAX_CRITICAL_DRIFT_DEG: f64 = 2.0;
 /// Largest |dε_v/dε₁| in the critical-state window.
 pub const MAX_CRITICAL_DILATANCY: f64 = 0.1;
+/// The checks that concern only the critical state (its window's drift and dilatancy): a peak
+/// envelope stands without them.
+pub const CRITICAL_STATE_CHECKS: [&str; 2] = ["critical_drift_deg", "critical_dilatancy"];
 /// Largest contact overlap, as a fraction of the smaller radius.
 pub const MAX_OVERLAP: f64 = 0.2;
 /// Largest dashpot stress over the confinement, √π·ζ·I·√κ (module docs).
@@ -432,7 +435,7 @@ impl<'a> BiaxialTest<'a> {
                 format!("the contacts' dashpots carry about {:.1} % of the confinement at this rate (√π·ζ·I·√κ): shear slower or with lighter damping", 100.0 * viscous),
             ),
             Check::at_most(
-                "critical_drift_deg",
+                CRITICAL_STATE_CHECKS[0],
                 drift.map_or(f64::NAN, |d| d.beyond_noise()),
                 MAX_CRITICAL_DRIFT_DEG,
                 format!(
@@ -443,7 +446,7 @@ impl<'a> BiaxialTest<'a> {
                 ),
             ),
             Check::at_most(
-                "critical_dilatancy",
+                CRITICAL_STATE_CHECKS[1],
                 dilatancy,
                 MAX_CRITICAL_DILATANCY,
                 format!(

@@ -118,17 +118,8 @@ pub fn run(
     let (outcome, problems) = match test {
         TestKind::Shear => {
             let r = shear::run(spec, report)?;
-            let fits = [&r.peak.pooled_error, &r.critical.pooled_error];
-            let problems = fits
-                .into_iter()
-                .flatten()
-                .cloned()
-                .chain(r.tests.iter().flat_map(|t| {
-                    t.validity
-                        .problems()
-                        .map(move |p| format!("seed {}, σ₃ = {} Pa: {p}", t.seed, t.confining_pa))
-                }))
-                .collect();
+            let (mut problems, critical) = shear_problems(&r);
+            problems.extend(critical);
             (Outcome::Shear(Box::new(r)), problems)
         }
         TestKind::Bevameter => {
@@ -160,8 +151,90 @@ pub fn run(
     })
 }
 
+/// The failed checks of a shear series, split: those that bear on every figure of the series
+/// (the peak envelope's fit, each specimen's width, confinement, rate and overlap), and those
+/// that concern only the critical state (its envelope's fit and
+/// [`biaxial::CRITICAL_STATE_CHECKS`]), which a user after the peak φ and c can set aside.
+pub fn shear_problems(r: &shear::ShearResult) -> (Vec<String>, Vec<String>) {
+    let specimens: Vec<(u64, f64, &validity::Validity)> = r
+        .tests
+        .iter()
+        .map(|t| (t.seed, t.confining_pa, &t.validity))
+        .collect();
+    split_shear_checks(
+        r.peak.pooled_error.as_ref(),
+        r.critical.pooled_error.as_ref(),
+        &specimens,
+    )
+}
+
+/// [`shear_problems`] of the envelopes' fit errors and each specimen's (seed, σ₃, checks).
+fn split_shear_checks(
+    peak_error: Option<&String>,
+    critical_error: Option<&String>,
+    specimens: &[(u64, f64, &validity::Validity)],
+) -> (Vec<String>, Vec<String>) {
+    let mut general: Vec<String> = peak_error.into_iter().cloned().collect();
+    let mut critical: Vec<String> = critical_error.into_iter().cloned().collect();
+    for (seed, confining_pa, validity) in specimens {
+        for c in validity.checks.iter().filter(|c| !c.passed) {
+            let line = format!("seed {seed}, σ₃ = {confining_pa} Pa: {}", c.message);
+            if biaxial::CRITICAL_STATE_CHECKS.contains(&c.name.as_str()) {
+                critical.push(line);
+            } else {
+                general.push(line);
+            }
+        }
+    }
+    (general, critical)
+}
+
 fn seeded<'a>(tests: impl Iterator<Item = (u64, &'a validity::Validity)>) -> Vec<String> {
     tests
         .flat_map(|(seed, v)| v.problems().map(move |p| format!("seed {seed}: {p}")))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::validity::{Check, Validity};
+    use super::*;
+
+    /// User story: an engineer calibrating the peak φ and c is told of a specimen too narrow
+    /// for a shear band (it bears on every figure), while a critical state not reached is set
+    /// apart as a check of a figure not asked for.
+    #[test]
+    fn a_critical_state_not_reached_is_set_apart_from_checks_that_bear_on_the_peak() {
+        let narrow = Check::at_least("discs_across_specimen", 8.0, 10.0, "too narrow".into());
+        let drift = Check::at_most(
+            biaxial::CRITICAL_STATE_CHECKS[0],
+            3.0,
+            2.0,
+            "drifting".into(),
+        );
+        let dilating = Check::at_most(
+            biaxial::CRITICAL_STATE_CHECKS[1],
+            0.2,
+            0.1,
+            "dilating".into(),
+        );
+        let fine = Check::at_most("max_overlap_fraction", 0.01, 0.2, "fine".into());
+        let a = Validity::of(vec![narrow, drift, fine.clone()]);
+        let b = Validity::of(vec![dilating, fine]);
+        let critical_fit = "the critical envelope has one point".to_string();
+        let (general, critical) = split_shear_checks(
+            None,
+            Some(&critical_fit),
+            &[(1, 1000.0, &a), (2, 5000.0, &b)],
+        );
+        assert_eq!(general, ["seed 1, σ₃ = 1000 Pa: too narrow"]);
+        assert_eq!(
+            critical,
+            [
+                "the critical envelope has one point",
+                "seed 1, σ₃ = 1000 Pa: drifting",
+                "seed 2, σ₃ = 5000 Pa: dilating",
+            ]
+        );
+    }
 }
