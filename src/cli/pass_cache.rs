@@ -130,6 +130,7 @@ mod tests {
         save(dir.path(), &sc, &figures(3.5)).unwrap();
         let sim = crate::cli::rig_cmd::DemRig::new(dir.path());
         assert_eq!(sim.simulate(&sc).unwrap(), figures(3.5));
+        assert_eq!(sim.counts(), (0, 1), "none run, one from the cache");
         let beds = std::fs::read_dir(dir.path())
             .unwrap()
             .filter(|e| {

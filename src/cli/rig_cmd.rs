@@ -14,6 +14,7 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 use anyhow::{anyhow, Context, Result};
@@ -248,6 +249,11 @@ pub fn run_predict(args: PredictArgs) -> Result<()> {
     for line in outcome.lines(&rig)? {
         outln!("{line}")?;
     }
+    let (run, kept) = sim.counts();
+    outln!(
+        "{run} passes run, {kept} from the pass cache ({})",
+        args.cache.join("passes").display()
+    )?;
     outcome.write(&args.out, data.as_ref(), &title)?;
     Ok(())
 }
@@ -423,6 +429,8 @@ pub struct DemRig<'a> {
     beds: Mutex<HashMap<String, Arc<World>>>,
     /// A bar over the passes planned, when there is one ([`DemRig::with_passes`]).
     passes: Option<indicatif::ProgressBar>,
+    /// Passes run, and passes served from the pass cache.
+    counts: [AtomicUsize; 2],
 }
 
 impl<'a> DemRig<'a> {
@@ -432,6 +440,7 @@ impl<'a> DemRig<'a> {
             cache,
             beds: Mutex::new(HashMap::new()),
             passes: None,
+            counts: [AtomicUsize::new(0), AtomicUsize::new(0)],
         }
     }
 
@@ -440,6 +449,15 @@ impl<'a> DemRig<'a> {
     pub fn with_passes(mut self, planned: u64) -> DemRig<'a> {
         self.passes = Some(progress::bar(planned, "passes"));
         self
+    }
+
+    /// Passes run so far, and passes served from the pass cache ([`pass_cache`]): a wall time
+    /// means little without them.
+    pub fn counts(&self) -> (usize, usize) {
+        (
+            self.counts[0].load(Ordering::Relaxed),
+            self.counts[1].load(Ordering::Relaxed),
+        )
     }
 
     /// Clears the bar of passes, if any.
@@ -482,8 +500,12 @@ impl Simulator for DemRig<'_> {
     /// run and kept.
     fn simulate(&self, sc: &Scenario) -> Result<Outcome, String> {
         let outcome = match pass_cache::load(self.cache, sc) {
-            Some(kept) => Ok(kept),
+            Some(kept) => {
+                self.counts[1].fetch_add(1, Ordering::Relaxed);
+                Ok(kept)
+            }
             None => self.run_pass(sc).inspect(|o| {
+                self.counts[0].fetch_add(1, Ordering::Relaxed);
                 if let Err(e) = pass_cache::save(self.cache, sc, o) {
                     tracing::warn!("the pass was not kept in the cache: {e:#}");
                 }

@@ -8,7 +8,8 @@
 //! * the grouser-to-smooth drawbar-pull ratio predicted against measured at every slip, and
 //!   whether the grousers' gain in drawbar pull and sinkage has the right sign and is within a
 //!   factor of 1.5 at every slip;
-//! * the wall time; and the targets of issue 24: a lugged-wheel median drawbar-pull error after
+//! * the wall time, with the passes run and those served from the pass cache
+//!   ([`crate::cli::pass_cache`]: a set predicted before costs nothing the second time); and the targets of issue 24: a lugged-wheel median drawbar-pull error after
 //!   the calibration below Bekker–Wong's ~24 %, the lugged intervals covering ≥ 80 % of its
 //!   points, the gains right.
 //!
@@ -127,6 +128,8 @@ fn one(name: &str, cache: &Path) -> Result<Value> {
             "gains_right_sign_within_1_5": gains.1,
         },
         "wall_s": wall_s,
+        "passes_run": sim.counts().0,
+        "passes_from_cache": sim.counts().1,
     }))
 }
 
