@@ -8,18 +8,18 @@ use std::path::Path;
 use anyhow::{anyhow, Context, Result};
 use serde_json::Value;
 
-/// Replaces `soil`, when it names a file, by that file's JSON, read relative to `base`; any other
-/// soil is left as it is (its own reader says what is wrong with it).
-pub fn resolve(soil: &mut Value, base: &Path) -> Result<()> {
+/// Replaces `soil`, when it names a file, by that file's JSON, read relative to `base`, and says
+/// whether it did; any other soil is left as it is (its own reader says what is wrong with it).
+pub fn resolve(soil: &mut Value, base: &Path) -> Result<bool> {
     let Some(file) = crate::rig::spec::soil_file(soil).map_err(|e| anyhow!("{e}"))? else {
-        return Ok(());
+        return Ok(false);
     };
     let path = base.join(file);
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("`soil.file`: reading {}", path.display()))?;
     *soil = serde_json::from_str(&text)
         .with_context(|| format!("`soil.file`: {} is not JSON", path.display()))?;
-    Ok(())
+    Ok(true)
 }
 
 #[cfg(test)]
@@ -34,10 +34,10 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join("soil.json"), r#"{"preset": "quick-loose"}"#).unwrap();
         let mut soil = json!({"file": "soil.json"});
-        resolve(&mut soil, dir.path()).unwrap();
+        assert!(resolve(&mut soil, dir.path()).unwrap());
         assert_eq!(soil, json!({"preset": "quick-loose"}));
         let mut inline = json!({"preset": "quick-standard"});
-        resolve(&mut inline, dir.path()).unwrap();
+        assert!(!resolve(&mut inline, dir.path()).unwrap());
         assert_eq!(inline, json!({"preset": "quick-standard"}));
         for bad in [
             json!({"file": "soil.json", "preset": "quick-standard"}),

@@ -78,10 +78,17 @@ fn with_soil_file(text: &str, base: &Path) -> Result<String> {
     let Ok(Value::Object(mut spec)) = serde_json::from_str::<Value>(text) else {
         return Ok(text.to_string());
     };
-    if let Some(soil) = spec.get_mut("soil") {
-        crate::cli::soil_file::resolve(soil, base)?;
-    }
-    Ok(Value::Object(spec).to_string())
+    let resolved = match spec.get_mut("soil") {
+        Some(soil) => crate::cli::soil_file::resolve(soil, base)?,
+        None => false,
+    };
+    // a spec without a soil file is handed on as written, so its reader's messages point into
+    // the text the user wrote
+    Ok(if resolved {
+        Value::Object(spec).to_string()
+    } else {
+        text.to_string()
+    })
 }
 
 pub fn run(args: Args) -> Result<()> {
