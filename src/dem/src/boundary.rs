@@ -65,6 +65,14 @@ pub trait Boundary: Sync {
         history: &mut BodyHistory,
         dt_s: f64,
     ) -> Option<([f64; 3], Self::Output)>;
+
+    /// Whether the body may touch `disc` now or within `margin_m` of it: a sleeping disc
+    /// ([`crate::sleep`]) wakes, and an awake one does not fall asleep, while this holds. The
+    /// default, true, keeps every disc awake next to a body that does not say.
+    #[inline(always)]
+    fn may_touch(&self, _disc: &Disc, _margin_m: f64) -> bool {
+        true
+    }
 }
 
 /// No boundary: the plain soil bin.
@@ -83,6 +91,11 @@ impl Boundary for NoBoundary {
         _dt_s: f64,
     ) -> Option<([f64; 3], ())> {
         None
+    }
+
+    #[inline(always)]
+    fn may_touch(&self, _disc: &Disc, _margin_m: f64) -> bool {
+        false
     }
 }
 

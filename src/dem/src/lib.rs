@@ -11,6 +11,7 @@
 //! * [`bed`]: filling and settling a bed, and measuring it;
 //! * [`presets`]: the seed's soils;
 //! * [`boundary`]: how a rigid body (the wheel) joins the step;
+//! * [`sleep`]: discs at rest far from the wheel left out of the step (off by default);
 //! * [`rig`]: the moving boxes and rough base of virtual laboratory tests.
 //!
 //! SI units throughout.
@@ -28,6 +29,7 @@ pub mod presets;
 pub mod profile;
 pub mod rig;
 mod saved_params;
+pub mod sleep;
 pub mod snapshot;
 pub mod walls;
 pub mod world;
@@ -39,6 +41,7 @@ pub use disc::{Disc, DiscInit};
 pub use error::DemError;
 pub use params::{ContactLaw, ContactParams, RollingResistance};
 pub use profile::DepthProfile;
+pub use sleep::{DiscSteps, SleepRule};
 pub use walls::Bin;
 pub use world::{on_pool, ContactStats, WallReactions, World};
 pub use world_params::WorldParams;

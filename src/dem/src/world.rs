@@ -17,6 +17,10 @@
 //!
 //! Nothing is ever accumulated across threads, so 1 and 2 threads give bitwise identical states.
 //!
+//! With a sleep rule ([`World::set_sleep`], [`crate::sleep`]) the discs at rest far from the
+//! boundary are left out of 2 and 3 ([`sleeping`]); without one (the default) the step is the
+//! one above, bit for bit.
+//!
 //! # Stability
 //! The step must not exceed 0.2 of the critical step 2·sqrt(m/k), taken as the smallest
 //! 2·sqrt(m_i/kn_i) over the discs, nor 0.1/ζ of it for a damping ratio ζ > 0.5,
@@ -42,8 +46,11 @@ use crate::neighbour::NeighbourList;
 use crate::pair_kernel::{pair_chunk, vector_available, PairChunk, PairConst, PairForce};
 use crate::parallel::det_sum;
 use crate::params::ContactParams;
+use crate::sleep::{DiscSteps, SleepRule};
 use crate::walls::{keep_inside, wall_forces};
 use crate::world_params::WorldParams;
+
+mod sleeping;
 
 /// Pairs per parallel task in the pair pass.
 const PAIR_CHUNK: usize = 2048;
@@ -151,6 +158,27 @@ pub struct World {
     #[serde(skip)]
     scalar_kernel: bool,
     needs_rebuild: bool,
+    /// The sleep rule ([`World::set_sleep`]); not saved: a world read from bytes is awake.
+    #[serde(skip)]
+    sleep: Option<SleepRule>,
+    /// The rule's margin around the boundary (m): `body_margin_radii` × the largest radius.
+    #[serde(skip)]
+    sleep_margin_m: f64,
+    /// Whether the disc in each slot sleeps (empty: all awake).
+    #[serde(skip)]
+    asleep: Vec<bool>,
+    /// Quiet steps in a row of the disc in each slot.
+    #[serde(skip)]
+    quiet: Vec<u32>,
+    /// The runs of pairs the next sleeping step evaluates ([`crate::sleep::active_runs`]).
+    #[serde(skip)]
+    pair_runs: Vec<(usize, usize)>,
+    /// Whether `pair_runs` must be found again (a disc slept or woke).
+    #[serde(skip)]
+    runs_stale: bool,
+    /// Disc-steps integrated and run.
+    #[serde(skip)]
+    disc_steps: DiscSteps,
 }
 
 impl World {
@@ -225,6 +253,13 @@ impl World {
             wall_stops: 0,
             scalar_kernel: false,
             needs_rebuild: true,
+            sleep: None,
+            sleep_margin_m: 0.0,
+            asleep: Vec::new(),
+            quiet: Vec::new(),
+            pair_runs: Vec::new(),
+            runs_stale: true,
+            disc_steps: DiscSteps::default(),
         };
         world.check_time_step(params.time_step_s, 0.0)?;
         Ok(world)
@@ -338,9 +373,12 @@ impl World {
         self.scalar_kernel = scalar;
     }
 
-    /// Forces a neighbour-list rebuild before the next step.
+    /// Forces a neighbour-list rebuild before the next step (and wakes every sleeping disc: the
+    /// caller may have moved them).
     pub fn invalidate_neighbours(&mut self) {
         self.needs_rebuild = true;
+        self.asleep.iter_mut().for_each(|a| *a = false);
+        self.runs_stale = true;
     }
 
     /// Stable id of the disc in each storage slot.
@@ -458,11 +496,17 @@ impl World {
         body: &B,
         out: &mut Vec<(u32, B::Output)>,
     ) -> Result<(), DemError> {
+        if let Some(rule) = self.sleep {
+            return self.step_sleeping(&rule, body, out);
+        }
         if self.needs_rebuild {
             self.rebuild();
         }
         out.clear();
-        self.pair_pass();
+        self.pair_pass(false);
+        let n = self.discs.len() as u64;
+        self.disc_steps.integrated += n;
+        self.disc_steps.total += n;
         let rolling = !matches!(
             self.params.contact.rolling,
             crate::params::RollingResistance::Off
@@ -602,29 +646,37 @@ impl World {
         self.kn = permute(&self.kn, &old_of_new);
         self.wall_hist = permute(&self.wall_hist, &old_of_new);
         self.body_hist = permute(&self.body_hist, &old_of_new);
+        if self.asleep.len() == old_of_new.len() {
+            self.asleep = permute(&self.asleep, &old_of_new);
+            self.quiet = permute(&self.quiet, &old_of_new);
+        }
         if !self.nl.is_empty() {
             self.nl = self.nl.remapped(&new_of_old);
         }
     }
 
-    fn pair_pass(&mut self) {
+    /// The pair pass over every listed pair, or (`runs`) over the runs of `pair_runs` only.
+    fn pair_pass(&mut self, runs: bool) {
         use crate::contact::law_code::*;
         let rolling = !matches!(
             self.params.contact.rolling,
             crate::params::RollingResistance::Off
         );
         match (law_code::of(self.params.contact.law), rolling) {
-            (CONVENTIONAL, false) => self.pair_pass_for::<CONVENTIONAL, false>(),
-            (CONVENTIONAL, true) => self.pair_pass_for::<CONVENTIONAL, true>(),
-            (MODIFIED, false) => self.pair_pass_for::<MODIFIED, false>(),
-            (MODIFIED, true) => self.pair_pass_for::<MODIFIED, true>(),
-            (_, false) => self.pair_pass_for::<MODIFIED_CONTINUOUS, false>(),
-            (_, true) => self.pair_pass_for::<MODIFIED_CONTINUOUS, true>(),
+            (CONVENTIONAL, false) => self.pair_pass_for::<CONVENTIONAL, false>(runs),
+            (CONVENTIONAL, true) => self.pair_pass_for::<CONVENTIONAL, true>(runs),
+            (MODIFIED, false) => self.pair_pass_for::<MODIFIED, false>(runs),
+            (MODIFIED, true) => self.pair_pass_for::<MODIFIED, true>(runs),
+            (_, false) => self.pair_pass_for::<MODIFIED_CONTINUOUS, false>(runs),
+            (_, true) => self.pair_pass_for::<MODIFIED_CONTINUOUS, true>(runs),
         }
     }
 
     /// The pair pass, compiled once per law and rolling model (see [`crate::contact::law_code`]).
-    fn pair_pass_for<const LAW: u8, const ROLLING: bool>(&mut self) {
+    fn pair_pass_for<const LAW: u8, const ROLLING: bool>(&mut self, runs: bool) {
+        if runs {
+            return self.pair_runs_for::<LAW, ROLLING>();
+        }
         let discs = &self.discs;
         let (pi, pj) = (&self.nl.pi, &self.nl.pj);
         let consts = &self.pair_const;
@@ -670,12 +722,8 @@ impl World {
     ) -> (Option<usize>, bool, u64) {
         let rebuild_disp2 = 0.25 * self.skin_m * self.skin_m;
         let nl = &self.nl;
-        let pf = &self.pair_force;
         let kn = &self.kn;
-        let params = &self.params;
-        let dt = params.time_step_s;
-        let g = params.gravity_m_s2;
-        let (width, height) = (params.bin.width_m, params.bin.height_m);
+        let cx = DiscStepCtx::new(&self.params, &self.pair_force, &nl.rev_pair, body);
         let n_chunks = self.discs.len().div_ceil(DISC_CHUNK);
         self.wall_force.resize(n_chunks, [0.0; 4]);
         self.discs
@@ -685,12 +733,9 @@ impl World {
             .zip(self.body_hist.par_chunks_mut(DISC_CHUNK))
             .enumerate()
             .map(|(c, (((discs, walls), wall_sum), bodies))| {
-                let mut records: Vec<(u32, B::Output)> = Vec::new();
+                let mut acc = ChunkAcc::default();
                 let base = c * DISC_CHUNK;
-                let mut bad: Option<usize> = None;
                 let mut moved_far = false;
-                let mut stops = 0u64;
-                let mut wall_acc = [0.0; 4];
                 // everything indexed by slot, walked in step with the discs (no bounds checks)
                 let n = discs.len();
                 let rows = nl.start[base..=base + n].windows(2);
@@ -705,68 +750,21 @@ impl World {
                 for (k, (((((d, wall), body_h), &kn_i), &[x0, y0]), (row, rev))) in
                     per_disc.enumerate()
                 {
-                    let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
-                    for f in &pf[row[0] as usize..row[1] as usize] {
-                        fx += f.fx;
-                        fy += f.fy;
-                        tq += if ROLLING {
-                            d.r * f.ft + f.mr
-                        } else {
-                            d.r * f.ft
-                        };
-                    }
-                    for &kp in &nl.rev_pair[rev[0] as usize..rev[1] as usize] {
-                        let f = &pf[kp as usize];
-                        fx -= f.fx;
-                        fy -= f.fy;
-                        tq += if ROLLING {
-                            d.r * f.ft - f.mr
-                        } else {
-                            d.r * f.ft
-                        };
-                    }
-                    if d.x < d.r || d.x > width - d.r || d.y < d.r {
-                        let wf = wall_forces(&params.bin, &params.contact, d, kn_i, wall, dt);
-                        for (acc, f) in wall_acc.iter_mut().zip(&wf[..4]) {
-                            *acc += f;
-                        }
-                        fx += wf[0] + wf[2];
-                        fy += wf[1] + wf[3];
-                        tq += wf[4];
-                    } else if *wall != [0.0; 3] {
-                        *wall = [0.0; 3];
-                    }
-                    if let Some((bf, rec)) = body.disc_force(d, kn_i, body_h, dt) {
-                        records.push(((base + k) as u32, rec));
-                        fx += bf[0];
-                        fy += bf[1];
-                        tq += bf[2];
-                    }
-
-                    d.vx += dt * fx * d.inv_m;
-                    d.vy += dt * (fy * d.inv_m - g);
-                    d.w += dt * tq * d.inv_i;
-                    d.x += dt * d.vx;
-                    d.y += dt * d.vy;
-                    // a centre strictly inside the bin passes both checks below (which look only
-                    // past the walls' planes), so most discs take this one test; NaN fails it
-                    if !(d.x > 0.0 && d.x < width && d.y > 0.0 && d.y < height) {
-                        // no wall lets a disc through (`crate::walls`): a centre too far past a
-                        // wall's plane is put back, its approach velocity removed
-                        stops += u64::from(keep_inside(d, width));
-
-                        // NaN fails every comparison, so this also catches a non-finite position
-                        // (and a non-finite velocity, which makes the position non-finite in the
-                        // same step)
-                        let inside = d.x > -d.r && d.x < width + d.r && d.y > -d.r && d.y < height;
-                        if !inside && bad.is_none() {
-                            bad = Some(base + k);
-                        }
-                    }
+                    step_disc::<B, ROLLING>(
+                        &cx,
+                        base + k,
+                        d,
+                        wall,
+                        body_h,
+                        kn_i,
+                        row,
+                        rev,
+                        &mut acc,
+                    );
                     moved_far |= (d.x - x0) * (d.x - x0) + (d.y - y0) * (d.y - y0) > rebuild_disp2;
                 }
-                *wall_sum = wall_acc;
-                (bad, moved_far, stops, records)
+                *wall_sum = acc.wall;
+                (acc.bad, moved_far, acc.stops, acc.records)
             })
             .collect::<Vec<_>>()
             .into_iter()
@@ -796,6 +794,155 @@ impl World {
         w.compute_pair_const();
         Ok(w)
     }
+}
+
+/// What a disc's step reads besides its own slots.
+struct DiscStepCtx<'a, B> {
+    pf: &'a [PairForce],
+    rev_pair: &'a [u32],
+    params: &'a WorldParams,
+    body: &'a B,
+    dt: f64,
+    g: f64,
+    width: f64,
+    height: f64,
+}
+
+impl<'a, B> DiscStepCtx<'a, B> {
+    fn new(
+        params: &'a WorldParams,
+        pf: &'a [PairForce],
+        rev_pair: &'a [u32],
+        body: &'a B,
+    ) -> DiscStepCtx<'a, B> {
+        DiscStepCtx {
+            pf,
+            rev_pair,
+            params,
+            body,
+            dt: params.time_step_s,
+            g: params.gravity_m_s2,
+            width: params.bin.width_m,
+            height: params.bin.height_m,
+        }
+    }
+}
+
+/// What a chunk of the disc pass gathers: the body's records, the first slot that blew up, the
+/// discs stopped at a wall, and the wall forces (floor x, y, sides x, y).
+struct ChunkAcc<O> {
+    records: Vec<(u32, O)>,
+    bad: Option<usize>,
+    stops: u64,
+    wall: [f64; 4],
+}
+
+impl<O> Default for ChunkAcc<O> {
+    fn default() -> Self {
+        ChunkAcc {
+            records: Vec::new(),
+            bad: None,
+            stops: 0,
+            wall: [0.0; 4],
+        }
+    }
+}
+
+/// The force (x, y) and torque of a disc's pairs: its own row `row` (a window of the row
+/// starts), then the reverse row `rev`, in that fixed order.
+#[inline(always)]
+fn gather<const ROLLING: bool>(
+    d: &Disc,
+    pf: &[PairForce],
+    rev_pair: &[u32],
+    row: &[u32],
+    rev: &[u32],
+) -> (f64, f64, f64) {
+    let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
+    for f in &pf[row[0] as usize..row[1] as usize] {
+        fx += f.fx;
+        fy += f.fy;
+        tq += if ROLLING {
+            d.r * f.ft + f.mr
+        } else {
+            d.r * f.ft
+        };
+    }
+    for &kp in &rev_pair[rev[0] as usize..rev[1] as usize] {
+        let f = &pf[kp as usize];
+        fx -= f.fx;
+        fy -= f.fy;
+        tq += if ROLLING {
+            d.r * f.ft - f.mr
+        } else {
+            d.r * f.ft
+        };
+    }
+    (fx, fy, tq)
+}
+
+/// Whether a disc's centre is within a radius of a side wall or the floor (its wall contacts
+/// are evaluated).
+#[inline(always)]
+fn near_wall(d: &Disc, width: f64) -> bool {
+    d.x < d.r || d.x > width - d.r || d.y < d.r
+}
+
+/// One disc's step (module docs, 3): the gather, the walls and the boundary, the integration
+/// and the wall stop, the blow-up test. Returns the force on the disc (x, y) before gravity.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn step_disc<B: Boundary, const ROLLING: bool>(
+    cx: &DiscStepCtx<'_, B>,
+    slot: usize,
+    d: &mut Disc,
+    wall: &mut [f64; 3],
+    body_h: &mut BodyHistory,
+    kn_i: f64,
+    row: &[u32],
+    rev: &[u32],
+    acc: &mut ChunkAcc<B::Output>,
+) -> [f64; 2] {
+    let (dt, g, width, height) = (cx.dt, cx.g, cx.width, cx.height);
+    let (mut fx, mut fy, mut tq) = gather::<ROLLING>(d, cx.pf, cx.rev_pair, row, rev);
+    if near_wall(d, width) {
+        let wf = wall_forces(&cx.params.bin, &cx.params.contact, d, kn_i, wall, dt);
+        for (a, f) in acc.wall.iter_mut().zip(&wf[..4]) {
+            *a += f;
+        }
+        fx += wf[0] + wf[2];
+        fy += wf[1] + wf[3];
+        tq += wf[4];
+    } else if *wall != [0.0; 3] {
+        *wall = [0.0; 3];
+    }
+    if let Some((bf, rec)) = cx.body.disc_force(d, kn_i, body_h, dt) {
+        acc.records.push((slot as u32, rec));
+        fx += bf[0];
+        fy += bf[1];
+        tq += bf[2];
+    }
+
+    d.vx += dt * fx * d.inv_m;
+    d.vy += dt * (fy * d.inv_m - g);
+    d.w += dt * tq * d.inv_i;
+    d.x += dt * d.vx;
+    d.y += dt * d.vy;
+    // a centre strictly inside the bin passes both checks below (which look only past the
+    // walls' planes), so most discs take this one test; NaN fails it
+    if !(d.x > 0.0 && d.x < width && d.y > 0.0 && d.y < height) {
+        // no wall lets a disc through (`crate::walls`): a centre too far past a wall's plane is
+        // put back, its approach velocity removed
+        acc.stops += u64::from(keep_inside(d, width));
+
+        // NaN fails every comparison, so this also catches a non-finite position (and a
+        // non-finite velocity, which makes the position non-finite in the same step)
+        let inside = d.x > -d.r && d.x < width + d.r && d.y > -d.r && d.y < height;
+        if !inside && acc.bad.is_none() {
+            acc.bad = Some(slot);
+        }
+    }
+    [fx, fy]
 }
 
 /// The neighbour list is saved as its rows, history and reference positions; the reverse index is

@@ -1,0 +1,335 @@
+//! The step with sleeping discs ([`crate::sleep`] gives the rule, its equations and why waking is
+//! seamless). Per step:
+//!
+//! 1. the neighbour update of the plain step, if one is due (it searches again only discs that
+//!    moved, never a sleeper);
+//! 2. the pair pass over the runs of pairs with an awake disc (every pair after an update, whose
+//!    new pair order leaves the stored forces of sleeping pairs in the wrong places);
+//! 3. the wake pass: each sleeper reads its neighbours, the step's pair forces and the boundary,
+//!    read-only and in parallel, and the woken slots are applied in slot order;
+//! 4. the disc pass of the plain step for the awake discs (the same arithmetic, in the same
+//!    order), each then tested for quiet; a sleeper only adds its wall force to the reactions.
+//!
+//! Every decision reads only the state before it and is applied in slot order, so 1 and 2
+//! threads still give bitwise identical states.
+
+use rayon::prelude::*;
+
+use super::{gather, near_wall, step_disc, ChunkAcc, DiscStepCtx, World, DISC_CHUNK, PAIR_CHUNK};
+use crate::boundary::Boundary;
+use crate::contact::LawFactors;
+use crate::error::DemError;
+use crate::pair_kernel::{pair_chunk, vector_available, PairChunk};
+use crate::sleep::{active_runs, split_runs, DiscSteps, SleepRule};
+use crate::walls::wall_forces;
+
+/// What a sleeping step's disc pass found: the first slot that blew up, whether a disc moved
+/// more than skin/2, the discs stopped at a wall, those that fell asleep and those integrated.
+struct Passed {
+    bad: Option<usize>,
+    moved_far: bool,
+    stops: u64,
+    slept: usize,
+    integrated: u64,
+}
+
+impl World {
+    /// Lets discs at rest far from the boundary sleep under `rule`, or (`None`, the default)
+    /// integrates every disc at every step. Every disc is awake when this is called.
+    pub fn set_sleep(&mut self, rule: Option<SleepRule>) -> Result<(), DemError> {
+        if let Some(r) = &rule {
+            r.validate()?;
+            let r_max = self.discs.iter().map(|d| d.r).fold(0.0, f64::max);
+            self.sleep_margin_m = r.body_margin_radii * r_max;
+        }
+        self.sleep = rule;
+        self.asleep.clear();
+        self.quiet.clear();
+        self.runs_stale = true;
+        Ok(())
+    }
+
+    /// The sleep rule, if discs may sleep.
+    pub fn sleep_rule(&self) -> Option<&SleepRule> {
+        self.sleep.as_ref()
+    }
+
+    /// Whether the disc in each storage slot sleeps (empty before the first step with a rule).
+    pub fn asleep(&self) -> &[bool] {
+        &self.asleep
+    }
+
+    /// Discs asleep now.
+    pub fn asleep_count(&self) -> usize {
+        self.asleep.iter().filter(|&&a| a).count()
+    }
+
+    /// Disc-steps integrated and run since the world was built or read.
+    pub fn disc_steps(&self) -> DiscSteps {
+        self.disc_steps
+    }
+
+    /// One step with sleeping discs (module docs).
+    pub(super) fn step_sleeping<B: Boundary>(
+        &mut self,
+        rule: &SleepRule,
+        body: &B,
+        out: &mut Vec<(u32, B::Output)>,
+    ) -> Result<(), DemError> {
+        let n = self.discs.len();
+        if self.asleep.len() != n {
+            self.asleep = vec![false; n];
+            self.quiet = vec![0; n];
+            self.runs_stale = true;
+        }
+        let rebuilt = self.needs_rebuild;
+        if rebuilt {
+            self.rebuild();
+            self.pair_runs = vec![(0, self.nl.len())];
+            self.runs_stale = true;
+        } else if self.runs_stale {
+            self.pair_runs = active_runs(&self.asleep, &self.nl.pi, &self.nl.pj);
+            self.runs_stale = false;
+        }
+        out.clear();
+        self.pair_pass(true);
+        let rolling = !matches!(
+            self.params.contact.rolling,
+            crate::params::RollingResistance::Off
+        );
+        let woken = if rolling {
+            self.wake_pass::<B, true>(rule, body)
+        } else {
+            self.wake_pass::<B, false>(rule, body)
+        };
+        for &slot in &woken {
+            self.asleep[slot as usize] = false;
+            self.quiet[slot as usize] = 0;
+        }
+        let passed = if rolling {
+            self.disc_pass_sleeping::<B, true>(rule, body, out)
+        } else {
+            self.disc_pass_sleeping::<B, false>(rule, body, out)
+        };
+        if !woken.is_empty() || passed.slept > 0 {
+            self.runs_stale = true;
+        }
+        self.disc_steps.integrated += passed.integrated;
+        self.disc_steps.total += n as u64;
+        self.wall_stops += passed.stops;
+        self.time_s += self.params.time_step_s;
+        self.steps += 1;
+        if let Some(slot) = passed.bad {
+            return Err(self.blow_up_error(slot));
+        }
+        if passed.moved_far {
+            self.needs_rebuild = true;
+        }
+        Ok(())
+    }
+
+    /// The pair pass over `pair_runs`, cut into tasks of at most `PAIR_CHUNK` pairs.
+    pub(super) fn pair_runs_for<const LAW: u8, const ROLLING: bool>(&mut self) {
+        let tasks = split_runs(&self.pair_runs, PAIR_CHUNK);
+        let discs = &self.discs;
+        let nl = &mut self.nl;
+        let (pi, pj) = (&nl.pi, &nl.pj);
+        let consts = &self.pair_const;
+        let law = LawFactors::new(&self.params.contact);
+        let dt = self.params.time_step_s;
+        let vector = !self.scalar_kernel && vector_available();
+        // disjoint slices of the forces and histories, one per task
+        let mut pieces = Vec::with_capacity(tasks.len());
+        let (mut forces, mut hists) = (&mut self.pair_force[..], &mut nl.hist[..]);
+        let mut at = 0;
+        for &(a, b) in &tasks {
+            let (_, f) = std::mem::take(&mut forces).split_at_mut(a - at);
+            let (f, f_rest) = f.split_at_mut(b - a);
+            let (_, h) = std::mem::take(&mut hists).split_at_mut(a - at);
+            let (h, h_rest) = h.split_at_mut(b - a);
+            pieces.push((a, f, h));
+            (forces, hists, at) = (f_rest, h_rest, b);
+        }
+        pieces.into_par_iter().for_each(|(base, forces, hists)| {
+            let n = forces.len();
+            pair_chunk::<LAW, ROLLING>(
+                discs,
+                PairChunk {
+                    pi: &pi[base..base + n],
+                    pj: &pj[base..base + n],
+                    consts: &consts[base..base + n],
+                    forces,
+                    hists,
+                },
+                &law,
+                dt,
+                vector,
+            );
+        });
+    }
+
+    /// The slots of the sleepers that wake this step, in slot order ([`crate::sleep`]: the
+    /// boundary within the margin, a moving awake neighbour, or, with an awake neighbour, a net
+    /// acceleration above f_w·g).
+    fn wake_pass<B: Boundary, const ROLLING: bool>(&self, rule: &SleepRule, body: &B) -> Vec<u32> {
+        let (discs, asleep, nl) = (&self.discs, &self.asleep, &self.nl);
+        let params = &self.params;
+        let (dt, g, width) = (params.time_step_s, params.gravity_m_s2, params.bin.width_m);
+        let margin = self.sleep_margin_m;
+        let v_w2 = rule.wake_speed_m_s * rule.wake_speed_m_s;
+        let a_w = rule.wake_force_ratio * g;
+        let motion2 = |j: usize| {
+            let e = &discs[j];
+            let rim = e.w * e.r;
+            (e.vx * e.vx + e.vy * e.vy).max(rim * rim)
+        };
+        let wakes = |i: usize| {
+            let d = &discs[i];
+            if body.may_touch(d, margin) {
+                return true;
+            }
+            let row = &nl.start[i..=i + 1];
+            let rev = &nl.rev_start[i..=i + 1];
+            let mut awake_neighbour = false;
+            let partners = nl.pj[row[0] as usize..row[1] as usize].iter().chain(
+                nl.rev_pair[rev[0] as usize..rev[1] as usize]
+                    .iter()
+                    .map(|&k| &nl.pi[k as usize]),
+            );
+            for &j in partners {
+                if !asleep[j as usize] {
+                    if motion2(j as usize) > v_w2 {
+                        return true;
+                    }
+                    awake_neighbour = true;
+                }
+            }
+            if !awake_neighbour {
+                return false;
+            }
+            let (mut fx, mut fy, _) =
+                gather::<ROLLING>(d, &self.pair_force, &nl.rev_pair, row, rev);
+            if near_wall(d, width) {
+                let mut h = self.wall_hist[i];
+                let wf = wall_forces(&params.bin, &params.contact, d, self.kn[i], &mut h, dt);
+                fx += wf[0] + wf[2];
+                fy += wf[1] + wf[3];
+            }
+            let (ax, ay) = (fx * d.inv_m, fy * d.inv_m - g);
+            ax * ax + ay * ay > a_w * a_w
+        };
+        (0..discs.len())
+            .into_par_iter()
+            .with_min_len(DISC_CHUNK)
+            .filter(|&i| asleep[i] && wakes(i))
+            .map(|i| i as u32)
+            .collect()
+    }
+
+    /// The disc pass of the plain step for the awake discs, each then tested for quiet
+    /// ([`crate::sleep`]); a sleeper adds only its wall force to the reactions.
+    fn disc_pass_sleeping<B: Boundary, const ROLLING: bool>(
+        &mut self,
+        rule: &SleepRule,
+        body: &B,
+        out: &mut Vec<(u32, B::Output)>,
+    ) -> Passed {
+        let rebuild_disp2 = 0.25 * self.skin_m * self.skin_m;
+        let nl = &self.nl;
+        let kn = &self.kn;
+        let cx = DiscStepCtx::new(&self.params, &self.pair_force, &nl.rev_pair, body);
+        let margin = self.sleep_margin_m;
+        let v_s2 = rule.sleep_speed_m_s * rule.sleep_speed_m_s;
+        let a_s = rule.sleep_force_ratio * cx.g;
+        let n_chunks = self.discs.len().div_ceil(DISC_CHUNK);
+        self.wall_force.resize(n_chunks, [0.0; 4]);
+        let chunks: Vec<_> = self
+            .discs
+            .par_chunks_mut(DISC_CHUNK)
+            .zip(self.wall_hist.par_chunks_mut(DISC_CHUNK))
+            .zip(self.wall_force.par_iter_mut())
+            .zip(self.body_hist.par_chunks_mut(DISC_CHUNK))
+            .zip(self.asleep.par_chunks_mut(DISC_CHUNK))
+            .zip(self.quiet.par_chunks_mut(DISC_CHUNK))
+            .enumerate()
+            .map(
+                |(c, (((((discs, walls), wall_sum), bodies), asleep), quiet))| {
+                    let mut acc = ChunkAcc::default();
+                    let base = c * DISC_CHUNK;
+                    let (mut moved_far, mut slept, mut integrated) = (false, 0usize, 0u64);
+                    let n = discs.len();
+                    let rows = nl.start[base..=base + n].windows(2);
+                    let rev_rows = nl.rev_start[base..=base + n].windows(2);
+                    let per_disc = discs
+                        .iter_mut()
+                        .zip(walls.iter_mut())
+                        .zip(bodies.iter_mut())
+                        .zip(&kn[base..base + n])
+                        .zip(&nl.x_ref[base..base + n])
+                        .zip(rows.zip(rev_rows))
+                        .zip(asleep.iter_mut().zip(quiet.iter_mut()));
+                    for (
+                        k,
+                        ((((((d, wall), body_h), &kn_i), &[x0, y0]), (row, rev)), (sleeps, q)),
+                    ) in per_disc.enumerate()
+                    {
+                        if *sleeps {
+                            if near_wall(d, cx.width) {
+                                let p = cx.params;
+                                let wf = wall_forces(&p.bin, &p.contact, d, kn_i, wall, cx.dt);
+                                for (a, f) in acc.wall.iter_mut().zip(&wf[..4]) {
+                                    *a += f;
+                                }
+                            }
+                            continue;
+                        }
+                        integrated += 1;
+                        let [fx, fy] = step_disc::<B, ROLLING>(
+                            &cx,
+                            base + k,
+                            d,
+                            wall,
+                            body_h,
+                            kn_i,
+                            row,
+                            rev,
+                            &mut acc,
+                        );
+                        moved_far |=
+                            (d.x - x0) * (d.x - x0) + (d.y - y0) * (d.y - y0) > rebuild_disp2;
+                        let rim = d.w * d.r;
+                        let (ax, ay) = (fx * d.inv_m, fy * d.inv_m - cx.g);
+                        let still = d.vx * d.vx + d.vy * d.vy < v_s2
+                            && rim * rim < v_s2
+                            && ax * ax + ay * ay < a_s * a_s;
+                        *q = if still { q.saturating_add(1) } else { 0 };
+                        if *q >= rule.quiet_steps && !body.may_touch(d, margin) {
+                            *sleeps = true;
+                            *q = 0;
+                            (d.vx, d.vy, d.w) = (0.0, 0.0, 0.0);
+                            slept += 1;
+                        }
+                    }
+                    *wall_sum = acc.wall;
+                    (acc, moved_far, slept, integrated)
+                },
+            )
+            .collect();
+        let mut passed = Passed {
+            bad: None,
+            moved_far: false,
+            stops: 0,
+            slept: 0,
+            integrated: 0,
+        };
+        for (acc, moved_far, slept, integrated) in chunks {
+            out.extend(acc.records);
+            passed.bad = passed.bad.or(acc.bad);
+            passed.moved_far |= moved_far;
+            passed.stops += acc.stops;
+            passed.slept += slept;
+            passed.integrated += integrated;
+        }
+        passed
+    }
+}
