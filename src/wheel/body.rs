@@ -234,6 +234,14 @@ impl Boundary for WheelBody<'_> {
         }
         self.near_disc_force(d, kn, h, dt, rc, dist2)
     }
+
+    /// Within the lug tips' circle grown by the disc's radius and `margin_m`.
+    #[inline(always)]
+    fn may_touch(&self, d: &Disc, margin_m: f64) -> bool {
+        let rc = sub([d.x, d.y], self.centre_m);
+        let reach = self.outer_m + d.r + margin_m;
+        dot(rc, rc) < reach * reach
+    }
 }
 
 impl WheelBody<'_> {

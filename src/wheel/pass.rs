@@ -41,7 +41,7 @@
 
 use std::time::Instant;
 
-use crate::dem::{Disc, World};
+use crate::dem::{Disc, DiscSteps, World};
 
 use super::body::{WheelBody, WheelRecord, NO_LUG};
 use super::hold::{DragBack, HoldLimits};
@@ -139,6 +139,8 @@ pub struct WheelPass<'a> {
     t0: Instant,
     rebuilds0: u64,
     wall_stops0: u64,
+    /// The bed's disc-steps when the pass began.
+    disc_steps0: DiscSteps,
     /// Least height of the wheel's lowest point (its outer radius) above the floor while driven (m).
     lowest_m: f64,
 }
@@ -163,6 +165,19 @@ struct Pose {
     theta: f64,
     /// Angular velocity this step (rad/s; 0 in the static phase).
     omega: f64,
+}
+
+/// Runs `scenario` on `settled` to its end, as [`super::run::run`] does without progress or
+/// snapshots, and says how many of its disc-steps were integrated: the runner of the benchmarks
+/// that set a bed's sleep rule ([`crate::dem::World::set_sleep`]; the bed's rule is the pass's).
+pub fn run_counted(
+    scenario: &Scenario,
+    settled: &World,
+) -> Result<(RunOutput, DiscSteps), RunError> {
+    let mut pass = WheelPass::new(scenario, settled)?;
+    while let Stepped::Running = pass.step()? {}
+    let steps = pass.disc_steps();
+    Ok((pass.finish()?, steps))
 }
 
 impl<'a> WheelPass<'a> {
@@ -248,6 +263,7 @@ impl<'a> WheelPass<'a> {
             t0: Instant::now(),
             rebuilds0,
             wall_stops0: world.wall_stops(),
+            disc_steps0: world.disc_steps(),
             lowest_m: f64::INFINITY,
             world,
         })
@@ -465,6 +481,16 @@ impl<'a> WheelPass<'a> {
             return Ok(Stepped::Over(EndedBy::Duration));
         }
         Ok(Stepped::Running)
+    }
+
+    /// Disc-steps integrated against those run in this pass ([`crate::dem::sleep`]: all of them
+    /// on an awake bed).
+    pub fn disc_steps(&self) -> DiscSteps {
+        let (now, at) = (self.world.disc_steps(), self.disc_steps0);
+        DiscSteps {
+            integrated: now.integrated - at.integrated,
+            total: now.total - at.total,
+        }
     }
 
     /// The wheel now.

@@ -8,8 +8,9 @@
 
 use rayon::prelude::*;
 
-use crate::dem::World;
+use crate::dem::{DiscSteps, World};
 
+use super::pass;
 use super::run::{run, RunError, RunOutput};
 use super::spec::{LugSpec, Mode, Scenario, SpecError};
 
@@ -116,11 +117,34 @@ pub fn run_on_beds<'b>(
     bed_of: &(dyn Fn(&Point) -> &'b World + Sync),
     done: &(dyn Fn() + Sync),
 ) -> Vec<Result<RunOutput, RunError>> {
+    on_beds(points, bed_of, done, &|p, bed| {
+        run(&p.scenario, bed, &mut |_| true)
+    })
+}
+
+/// [`run_on_beds`] with each pass's disc-steps integrated and run ([`pass::run_counted`]): the
+/// benchmark's runner of beds with a sleep rule.
+pub fn run_on_beds_counted<'b>(
+    points: &[Point],
+    bed_of: &(dyn Fn(&Point) -> &'b World + Sync),
+    done: &(dyn Fn() + Sync),
+) -> Vec<Result<(RunOutput, DiscSteps), RunError>> {
+    on_beds(points, bed_of, done, &|p, bed| {
+        pass::run_counted(&p.scenario, bed)
+    })
+}
+
+fn on_beds<'b, T: Send>(
+    points: &[Point],
+    bed_of: &(dyn Fn(&Point) -> &'b World + Sync),
+    done: &(dyn Fn() + Sync),
+    run_one: &(dyn Fn(&Point, &World) -> T + Sync),
+) -> Vec<T> {
     crate::dem::on_pool(|| {
         points
             .par_iter()
             .map(|p| {
-                let r = run(&p.scenario, bed_of(p), &mut |_| true);
+                let r = run_one(p, bed_of(p));
                 done();
                 r
             })

@@ -6,20 +6,35 @@
 //! as a sequential comparison from 3 beds up to MAX_BEDS ([`crate::compare::sequential`]), beside
 //! the fixed one in the same run: its runs, wall time and groups, and whether they are the fixed
 //! comparison's.
+//!
+//! `--sleep on` runs the beds with the default sleep rule ([`crate::dem::sleep`]), `--sleep both`
+//! the awake and the sleeping comparison one after the other on the same beds, and then checks
+//! the sleeping one against the awake one figure by figure ([`super::sleep_proof`]).
 
+use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::Mutex;
+use std::time::Instant;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use serde::Serialize;
 
+use super::cores::{CoreUse, Used};
+use super::sleep_proof::{check, Checks};
+use super::SleepMode;
 use crate::artefacts::sweep::Row;
-use crate::cli::sweep_cmd::{comparison_of, run_study, study_points, Study};
+use crate::bedfile;
+use crate::cli::progress;
+use crate::cli::sweep_cmd::{comparison_of, study_points, Study};
 use crate::cli::sweep_sequential::run_sequential;
 use crate::compare::power::POWER;
 use crate::compare::sequential::{verdict, Plan};
 use crate::compare::ALPHA;
+use crate::dem::{DiscSteps, SleepRule, World};
 use crate::figures::Figure;
+use crate::wheel::run::RunOutput;
 use crate::wheel::spec::{preset, LugSpec};
+use crate::wheel::sweep::{run_on_beds_counted, Point};
 
 /// One line of the benchmark.
 #[derive(Debug, Serialize)]
@@ -28,6 +43,8 @@ pub struct Line {
     pub scenario: &'static str,
     /// The preset.
     pub preset: String,
+    /// Whether the beds' discs could sleep.
+    pub sleep: bool,
     /// Discs of its bed.
     pub particles: usize,
     /// Lugs, pulls and beds per lug.
@@ -46,11 +63,15 @@ pub struct Line {
     pub run_wall_s: f64,
     /// Simulated particle-steps per second of wall time over the runs.
     pub particle_steps_per_s: f64,
+    /// The share of the runs' disc-steps that were integrated (1 awake).
+    pub integrated_share: f64,
+    /// The cores' use during the runs.
+    pub cores: Used,
     /// The comparison's groups by tractive efficiency, lug by lug.
     pub groups: Vec<(String, String)>,
     /// The median ratio of paired to unpaired scatter of lug-to-lug differences.
     pub pairing_median_sd_ratio: Option<f64>,
-    /// The sequential comparison beside it, with `--sequential`.
+    /// The sequential comparison beside it, with `--sequential` (on the first mode's line).
     pub sequential: Option<SequentialLine>,
 }
 
@@ -77,13 +98,15 @@ pub struct SequentialLine {
     pub verdict: String,
 }
 
-/// Runs the comparison on each preset and returns one line per preset.
+/// Runs the comparison on each preset and returns its lines: one per preset and mode, and with
+/// `--sleep both` the checks of the sleeping comparison against the awake one.
 pub fn comparison(
     presets: &[&str],
     replicates: usize,
     sequential: Option<usize>,
+    sleep: SleepMode,
     cache: &Path,
-) -> Result<Vec<Line>> {
+) -> Result<Vec<serde_json::Value>> {
     let lugs: Vec<LugSpec> = ["type-1", "type-2", "type-3", "type-4"]
         .iter()
         .map(|l| LugSpec::Builtin(l.to_string()))
@@ -100,70 +123,139 @@ pub fn comparison(
             replicates,
         };
         let points = study_points(&study)?;
-        let runs = run_study(points, cache)?;
-        let rows: Vec<Row> = runs.outcomes.iter().flatten().map(Row::of).collect();
-        let particle_steps: f64 = runs
-            .outcomes
-            .iter()
-            .flatten()
-            .map(|o| o.result.performance.particles as f64 * o.result.performance.steps as f64)
-            .sum();
-        let c = comparison_of(&rows, Figure::TractiveEfficiency);
-        let groups: Vec<(String, String)> = c
+        let started = Instant::now();
+        let beds = beds_of(&points, cache)?;
+        let settle_wall_s = started.elapsed().as_secs_f64();
+        let modes = sleep.asleep();
+        let mut outputs: Vec<Vec<RunOutput>> = Vec::new();
+        for (m, &asleep) in modes.iter().enumerate() {
+            let (mut line, outs) = one_mode(name, &points, &beds, asleep, settle_wall_s, &lugs)?;
+            if let (0, Some(max_beds)) = (m, sequential) {
+                line.sequential = Some(sequential_beside(&study, max_beds, &line, cache)?);
+            }
+            lines.push(serde_json::to_value(&line)?);
+            outputs.push(outs);
+        }
+        if let [awake, asleep] = outputs.as_slice() {
+            let checks: Checks = check(name, awake, asleep);
+            lines.push(serde_json::to_value(&checks)?);
+        }
+    }
+    Ok(lines)
+}
+
+/// The sequential comparison of `study` from 3 beds up to `max_beds`, against the fixed `line`.
+fn sequential_beside(
+    study: &Study,
+    max_beds: usize,
+    line: &Line,
+    cache: &Path,
+) -> Result<SequentialLine> {
+    let plan = Plan::new(3, max_beds, ALPHA, POWER, Figure::TractiveEfficiency)?;
+    let s = run_sequential(study, plan, cache)?;
+    let cond = &s.conditions[0];
+    let groups: Vec<(String, String)> = cond
+        .lugs
+        .iter()
+        .map(|l| (l.lug.clone(), l.group.clone()))
+        .collect();
+    let mut a = line.groups.clone();
+    let mut b = groups.clone();
+    a.sort();
+    b.sort();
+    Ok(SequentialLine {
+        first_beds: plan.first_beds,
+        max_beds,
+        runs: s.runs.points.len(),
+        planned: s.planned,
+        run_wall_s: s.runs.run_wall_s,
+        wall_ratio: s.runs.run_wall_s / line.run_wall_s.max(1e-9),
+        groups,
+        same_groups: a == b,
+        verdict: verdict(cond, plan),
+    })
+}
+
+/// The settled bed of every seed the points use, from the cache or settled now.
+fn beds_of(points: &[Point], cache: &Path) -> Result<BTreeMap<u64, World>> {
+    let mut beds = BTreeMap::new();
+    for p in points {
+        let seed = p.scenario.run.seed;
+        if let std::collections::btree_map::Entry::Vacant(e) = beds.entry(seed) {
+            let bed =
+                progress::settling(|pr| bedfile::cached_with(&p.scenario.bed_spec(), cache, pr))
+                    .with_context(|| format!("settling the bed of seed {seed}"))?;
+            e.insert(bed);
+        }
+    }
+    Ok(beds)
+}
+
+/// The comparison on `beds` awake or with the default sleep rule: its line and its outputs.
+fn one_mode(
+    name: &str,
+    points: &[Point],
+    beds: &BTreeMap<u64, World>,
+    asleep: bool,
+    settle_wall_s: f64,
+    lugs: &[LugSpec],
+) -> Result<(Line, Vec<RunOutput>)> {
+    let mut beds = beds.clone();
+    for bed in beds.values_mut() {
+        bed.set_sleep(asleep.then(SleepRule::default))?;
+    }
+    let pb = Mutex::new(progress::bar(points.len() as u64, "runs"));
+    let cores = CoreUse::start();
+    let started = Instant::now();
+    let outcomes = run_on_beds_counted(points, &|p: &Point| &beds[&p.scenario.run.seed], &|| {
+        if let Ok(pb) = pb.lock() {
+            pb.inc(1);
+        }
+    });
+    let run_wall_s = started.elapsed().as_secs_f64();
+    let cores = cores.stop();
+    if let Ok(pb) = pb.lock() {
+        pb.finish_and_clear();
+    }
+    let failed = outcomes.iter().filter(|o| o.is_err()).count();
+    let mut steps = DiscSteps::default();
+    let mut outs = Vec::new();
+    for (out, s) in outcomes.into_iter().flatten() {
+        steps.integrated += s.integrated;
+        steps.total += s.total;
+        outs.push(out);
+    }
+    let rows: Vec<Row> = outs.iter().map(Row::of).collect();
+    let particle_steps: f64 = outs
+        .iter()
+        .map(|o| o.result.performance.particles as f64 * o.result.performance.steps as f64)
+        .sum();
+    let c = comparison_of(&rows, Figure::TractiveEfficiency);
+    let line = Line {
+        scenario: "comparison",
+        preset: name.to_string(),
+        sleep: asleep,
+        particles: outs
+            .first()
+            .map(|o| o.result.performance.particles)
+            .unwrap_or(0),
+        lugs: lugs.len(),
+        pulls: 1,
+        replicates: points.len() / lugs.len().max(1),
+        runs: points.len(),
+        failed,
+        settle_wall_s,
+        run_wall_s,
+        particle_steps_per_s: particle_steps / run_wall_s.max(1e-9),
+        integrated_share: steps.share(),
+        cores,
+        groups: c
             .rows
             .iter()
             .map(|r| (r.lug.clone(), r.group.clone()))
-            .collect();
-        let sequential = match sequential {
-            Some(max_beds) => {
-                let plan = Plan::new(3, max_beds, ALPHA, POWER, Figure::TractiveEfficiency)?;
-                let s = run_sequential(&study, plan, cache)?;
-                let cond = &s.conditions[0];
-                let seq_groups: Vec<(String, String)> = cond
-                    .lugs
-                    .iter()
-                    .map(|l| (l.lug.clone(), l.group.clone()))
-                    .collect();
-                let mut a = groups.clone();
-                let mut b = seq_groups.clone();
-                a.sort();
-                b.sort();
-                Some(SequentialLine {
-                    first_beds: plan.first_beds,
-                    max_beds,
-                    runs: s.runs.points.len(),
-                    planned: s.planned,
-                    run_wall_s: s.runs.run_wall_s,
-                    wall_ratio: s.runs.run_wall_s / runs.run_wall_s.max(1e-9),
-                    groups: seq_groups,
-                    same_groups: a == b,
-                    verdict: verdict(cond, plan),
-                })
-            }
-            None => None,
-        };
-        lines.push(Line {
-            scenario: "comparison",
-            preset: name.to_string(),
-            particles: runs
-                .outcomes
-                .iter()
-                .flatten()
-                .map(|o| o.result.performance.particles)
-                .next()
-                .unwrap_or(0),
-            lugs: lugs.len(),
-            pulls: pulls.len(),
-            replicates,
-            runs: runs.points.len(),
-            failed: runs.outcomes.iter().filter(|o| o.is_err()).count(),
-            settle_wall_s: runs.settle_wall_s,
-            run_wall_s: runs.run_wall_s,
-            particle_steps_per_s: particle_steps / runs.run_wall_s.max(1e-9),
-            groups,
-            pairing_median_sd_ratio: c.pairing.as_ref().map(|p| p.median_sd_ratio),
-            sequential,
-        });
-    }
-    Ok(lines)
+            .collect(),
+        pairing_median_sd_ratio: c.pairing.as_ref().map(|p| p.median_sd_ratio),
+        sequential: None,
+    };
+    Ok((line, outs))
 }

@@ -103,6 +103,10 @@ pub struct ScenarioLine {
     pub rebuilds: u64,
     /// particles·steps / wall_s.
     pub particle_steps_per_s: f64,
+    /// Whether the bed's discs could sleep ([`crate::dem::sleep`]).
+    pub sleep: bool,
+    /// The share of the pass's disc-steps that were integrated (1 awake).
+    pub integrated_share: f64,
 }
 
 /// The seed-scale run: the seed's preliminary simulation (8,379 discs, 4 s at 1e-4 s, lug type-1,
@@ -124,7 +128,7 @@ pub fn scenario(
 ) -> Result<ScenarioLine> {
     // on a rayon thread: each step's two parallel loops then start on the pool they run on
     // instead of waking a pool thread from outside (as `lugdem run` and the workers do)
-    let out = crate::dem::on_pool(|| crate::wheel::run::run(scenario, settled, &mut |_| true))?;
+    let (out, steps) = crate::dem::on_pool(|| crate::wheel::pass::run_counted(scenario, settled))?;
     let p = out.result.performance;
     Ok(ScenarioLine {
         scenario: name.into(),
@@ -133,6 +137,8 @@ pub fn scenario(
         wall_s: p.wall_s,
         rebuilds: p.rebuilds,
         particle_steps_per_s: p.particles as f64 * p.steps as f64 / p.wall_s,
+        sleep: settled.sleep_rule().is_some(),
+        integrated_share: steps.share(),
     })
 }
 

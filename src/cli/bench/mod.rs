@@ -4,10 +4,12 @@
 pub mod api;
 pub mod calibration;
 pub mod comparison;
+pub mod cores;
 pub mod design_range;
 pub mod diagnosis;
 pub mod kernel;
 pub mod real_data;
+pub mod sleep_proof;
 pub mod soiltest;
 pub mod study_workers;
 pub mod workers;
@@ -60,6 +62,28 @@ pub enum Scenario {
     /// intervals, the two-step protocol where a set names a fit: errors, coverage, the
     /// grouser-to-smooth ratio and the wall time, against Bekker–Wong's yardstick.
     RealData,
+}
+
+/// Whether the soil may sleep ([`crate::dem::sleep`]) in `--scenario seed` and `comparison`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SleepMode {
+    /// Every disc integrated at every step (what `lugdem run` does).
+    Off,
+    /// The default sleep rule.
+    On,
+    /// Off, then on, on the same beds, and the sleeping answer checked against the awake one.
+    Both,
+}
+
+impl SleepMode {
+    /// The runs it asks for: asleep or not, in order.
+    pub fn asleep(self) -> &'static [bool] {
+        match self {
+            SleepMode::Off => &[false],
+            SleepMode::On => &[true],
+            SleepMode::Both => &[false, true],
+        }
+    }
 }
 
 /// Arguments of `lugdem bench`.
@@ -115,6 +139,9 @@ pub struct Args {
     /// transient).
     #[arg(long)]
     duration_s: Option<f64>,
+    /// For `--scenario seed` and `comparison`: whether discs at rest far from the wheel sleep.
+    #[arg(long, value_enum, default_value = "off")]
+    sleep: SleepMode,
     /// For `--scenario design-range`: the search's budget in simulations (default 96).
     #[arg(long)]
     budget: Option<usize>,
@@ -249,8 +276,13 @@ pub fn run(args: Args) -> Result<()> {
     }
     if let Scenario::Comparison = args.scenario {
         let presets: Vec<&str> = args.presets.iter().map(String::as_str).collect();
-        for line in comparison::comparison(&presets, args.replicates, args.sequential, &args.cache)?
-        {
+        for line in comparison::comparison(
+            &presets,
+            args.replicates,
+            args.sequential,
+            args.sleep,
+            &args.cache,
+        )? {
             outln!("{}", serde_json::to_string(&line)?)?;
         }
         return Ok(());
@@ -259,8 +291,13 @@ pub fn run(args: Args) -> Result<()> {
         let scenario = kernel::seed_scenario(args.duration_s)?;
         let settled =
             progress::settling(|p| bedfile::cached_with(&scenario.bed_spec(), &args.cache, p))?;
-        let line = kernel::scenario("seed-preliminary", &scenario, &settled)?;
-        outln!("{}", serde_json::to_string(&line)?)?;
+        let modes = args.sleep.asleep();
+        for &asleep in modes {
+            let mut bed = settled.clone();
+            bed.set_sleep(asleep.then(crate::dem::SleepRule::default))?;
+            let line = kernel::scenario("seed-preliminary", &scenario, &bed)?;
+            outln!("{}", serde_json::to_string(&line)?)?;
+        }
         return Ok(());
     }
     let settled =
