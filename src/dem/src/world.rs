@@ -39,11 +39,11 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::boundary::{BodyHistory, Boundary, NoBoundary};
-use crate::contact::{damping_coefficient, law_code, LawFactors};
+use crate::contact::{damping_coefficient, law_code};
 use crate::disc::{Disc, DiscInit};
 use crate::error::{positive, DemError};
 use crate::neighbour::NeighbourList;
-use crate::pair_kernel::{pair_chunk, vector_available, PairChunk, PairConst, PairForce};
+use crate::pair_kernel::{PairConst, PairForce};
 use crate::parallel::det_sum;
 use crate::params::ContactParams;
 use crate::sleep::{DiscSteps, SleepRule};
@@ -675,36 +675,13 @@ impl World {
     /// The pair pass, compiled once per law and rolling model (see [`crate::contact::law_code`]).
     fn pair_pass_for<const LAW: u8, const ROLLING: bool>(&mut self, runs: bool) {
         if runs {
-            return self.pair_runs_for::<LAW, ROLLING>();
+            let runs = std::mem::take(&mut self.pair_runs);
+            self.pair_runs_for::<LAW, ROLLING>(&runs);
+            self.pair_runs = runs;
+        } else {
+            // every pair, in chunks of PAIR_CHUNK from the first
+            self.pair_runs_for::<LAW, ROLLING>(&[(0, self.nl.len())]);
         }
-        let discs = &self.discs;
-        let (pi, pj) = (&self.nl.pi, &self.nl.pj);
-        let consts = &self.pair_const;
-        let law = LawFactors::in_slice(&self.params.contact, self.params.thickness_m);
-        let dt = self.params.time_step_s;
-        // the vector kernel has no bond: a bonded bed runs the scalar one
-        let vector = !self.scalar_kernel && vector_available() && law.bond_n_per_m == 0.0;
-        self.pair_force
-            .par_chunks_mut(PAIR_CHUNK)
-            .zip(self.nl.hist.par_chunks_mut(PAIR_CHUNK))
-            .enumerate()
-            .for_each(|(c, (forces, hists))| {
-                let base = c * PAIR_CHUNK;
-                let n = forces.len();
-                pair_chunk::<LAW, ROLLING>(
-                    discs,
-                    PairChunk {
-                        pi: &pi[base..base + n],
-                        pj: &pj[base..base + n],
-                        consts: &consts[base..base + n],
-                        forces,
-                        hists,
-                    },
-                    &law,
-                    dt,
-                    vector,
-                );
-            });
     }
 
     /// Gathers, integrates, and returns (first slot that blew up, whether any disc moved more than

@@ -128,16 +128,21 @@ impl World {
         Ok(())
     }
 
-    /// The pair pass over `pair_runs`, cut into tasks of at most `PAIR_CHUNK` pairs.
-    pub(super) fn pair_runs_for<const LAW: u8, const ROLLING: bool>(&mut self) {
-        let tasks = split_runs(&self.pair_runs, PAIR_CHUNK);
+    /// The pair pass over the pairs of `runs`, cut into tasks of at most `PAIR_CHUNK` pairs (one
+    /// run of every pair: the tasks of the plain step).
+    pub(super) fn pair_runs_for<const LAW: u8, const ROLLING: bool>(
+        &mut self,
+        runs: &[(usize, usize)],
+    ) {
+        let tasks = split_runs(runs, PAIR_CHUNK);
         let discs = &self.discs;
         let nl = &mut self.nl;
         let (pi, pj) = (&nl.pi, &nl.pj);
         let consts = &self.pair_const;
-        let law = LawFactors::new(&self.params.contact);
+        let law = LawFactors::in_slice(&self.params.contact, self.params.thickness_m);
         let dt = self.params.time_step_s;
-        let vector = !self.scalar_kernel && vector_available();
+        // the vector kernel has no bond: a bonded bed runs the scalar one
+        let vector = !self.scalar_kernel && vector_available() && law.bond_n_per_m == 0.0;
         // disjoint slices of the forces and histories, one per task
         let mut pieces = Vec::with_capacity(tasks.len());
         let (mut forces, mut hists) = (&mut self.pair_force[..], &mut nl.hist[..]);
