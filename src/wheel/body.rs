@@ -242,6 +242,18 @@ impl Boundary for WheelBody<'_> {
         let reach = self.outer_m + d.r + margin_m;
         dot(rc, rc) < reach * reach
     }
+
+    /// The box's point nearest the centre within the lug tips' circle grown by `margin_m`.
+    #[inline(always)]
+    fn may_reach_box(&self, lo: [f64; 2], hi: [f64; 2], margin_m: f64) -> bool {
+        let [cx, cy] = self.centre_m;
+        let near = sub(
+            [cx.clamp(lo[0], hi[0]), cy.clamp(lo[1], hi[1])],
+            self.centre_m,
+        );
+        let reach = self.outer_m + margin_m;
+        dot(near, near) < reach * reach
+    }
 }
 
 impl WheelBody<'_> {

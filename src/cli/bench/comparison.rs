@@ -105,6 +105,7 @@ pub fn comparison(
     replicates: usize,
     sequential: Option<usize>,
     sleep: SleepMode,
+    rule: SleepRule,
     cache: &Path,
 ) -> Result<Vec<serde_json::Value>> {
     let lugs: Vec<LugSpec> = ["type-1", "type-2", "type-3", "type-4"]
@@ -129,7 +130,14 @@ pub fn comparison(
         let modes = sleep.asleep();
         let mut outputs: Vec<Vec<RunOutput>> = Vec::new();
         for (m, &asleep) in modes.iter().enumerate() {
-            let (mut line, outs) = one_mode(name, &points, &beds, asleep, settle_wall_s, &lugs)?;
+            let (mut line, outs) = one_mode(
+                name,
+                &points,
+                &beds,
+                asleep.then_some(rule),
+                settle_wall_s,
+                &lugs,
+            )?;
             if let (0, Some(max_beds)) = (m, sequential) {
                 line.sequential = Some(sequential_beside(&study, max_beds, &line, cache)?);
             }
@@ -196,13 +204,13 @@ fn one_mode(
     name: &str,
     points: &[Point],
     beds: &BTreeMap<u64, World>,
-    asleep: bool,
+    rule: Option<SleepRule>,
     settle_wall_s: f64,
     lugs: &[LugSpec],
 ) -> Result<(Line, Vec<RunOutput>)> {
     let mut beds = beds.clone();
     for bed in beds.values_mut() {
-        bed.set_sleep(asleep.then(SleepRule::default))?;
+        bed.set_sleep(rule)?;
     }
     let pb = Mutex::new(progress::bar(points.len() as u64, "runs"));
     let cores = CoreUse::start();
@@ -234,7 +242,7 @@ fn one_mode(
     let line = Line {
         scenario: "comparison",
         preset: name.to_string(),
-        sleep: asleep,
+        sleep: rule.is_some(),
         particles: outs
             .first()
             .map(|o| o.result.performance.particles)

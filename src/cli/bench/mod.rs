@@ -86,6 +86,17 @@ impl SleepMode {
     }
 }
 
+impl Args {
+    /// The sleep rule `--sleep on` runs: the default, with `--sleep-far-m`'s far field.
+    fn sleep_rule(&self) -> crate::dem::SleepRule {
+        crate::dem::SleepRule {
+            far_m: self.sleep_far_m,
+            near_sleeps: !self.sleep_far_only,
+            ..crate::dem::SleepRule::default()
+        }
+    }
+}
+
 /// Arguments of `lugdem bench`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -142,6 +153,15 @@ pub struct Args {
     /// For `--scenario seed` and `comparison`: whether discs at rest far from the wheel sleep.
     #[arg(long, value_enum, default_value = "off")]
     sleep: SleepMode,
+    /// With `--sleep`: the far field's distance W from the wheel's reach (m); discs beyond it
+    /// sleep once slower than 5e-3 m/s (the moving window of [`crate::dem::sleep`]). Unset: no
+    /// far field.
+    #[arg(long)]
+    sleep_far_m: Option<f64>,
+    /// With `--sleep-far-m`: only the far field sleeps (the soil within W of the wheel stays
+    /// awake).
+    #[arg(long)]
+    sleep_far_only: bool,
     /// For `--scenario design-range`: the search's budget in simulations (default 96).
     #[arg(long)]
     budget: Option<usize>,
@@ -281,6 +301,7 @@ pub fn run(args: Args) -> Result<()> {
             args.replicates,
             args.sequential,
             args.sleep,
+            args.sleep_rule(),
             &args.cache,
         )? {
             outln!("{}", serde_json::to_string(&line)?)?;
@@ -294,7 +315,7 @@ pub fn run(args: Args) -> Result<()> {
         let modes = args.sleep.asleep();
         for &asleep in modes {
             let mut bed = settled.clone();
-            bed.set_sleep(asleep.then(crate::dem::SleepRule::default))?;
+            bed.set_sleep(asleep.then_some(args.sleep_rule()))?;
             let line = kernel::scenario("seed-preliminary", &scenario, &bed)?;
             outln!("{}", serde_json::to_string(&line)?)?;
         }

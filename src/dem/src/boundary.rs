@@ -73,6 +73,15 @@ pub trait Boundary: Sync {
     fn may_touch(&self, _disc: &Disc, _margin_m: f64) -> bool {
         true
     }
+
+    /// Whether the body may come within `margin_m` of any point of the box [lo, hi]: when it
+    /// cannot, no disc inside the box passes [`Boundary::may_touch`] with a margin of
+    /// `margin_m` less its radius (the sleeping step skips such blocks of discs). The default,
+    /// true, reads every disc.
+    #[inline(always)]
+    fn may_reach_box(&self, _lo: [f64; 2], _hi: [f64; 2], _margin_m: f64) -> bool {
+        true
+    }
 }
 
 /// No boundary: the plain soil bin.
@@ -95,6 +104,11 @@ impl Boundary for NoBoundary {
 
     #[inline(always)]
     fn may_touch(&self, _disc: &Disc, _margin_m: f64) -> bool {
+        false
+    }
+
+    #[inline(always)]
+    fn may_reach_box(&self, _lo: [f64; 2], _hi: [f64; 2], _margin_m: f64) -> bool {
         false
     }
 }

@@ -28,6 +28,23 @@
 //! v_w > v_s and f_w > f_s give hysteresis, so that the discs at the edge of the moving soil do
 //! not flicker.
 //!
+//! # The far field: a moving window (optional)
+//! A settled bed is never quite still: its discs creep at up to a few 1e-3 m/s, above v_s, so
+//! under the rule above most of a bin stays awake however far it lies from the wheel. With
+//! `far_m` = W set, a disc more than W from where the boundary may touch is quiet in a step when
+//!
+//! |v| < v_f,   |ω|·r < v_f
+//!
+//! (no force test: the creep is what is frozen), and after `quiet_steps` such steps it sleeps as
+//! a *far-field sleeper*. Such a sleeper wakes when the boundary comes within
+//! [`FAR_WAKE_SHARE`]·W (so the window's edge has hysteresis in distance), or when an awake
+//! listed neighbour moves faster than [`FAR_WAKE_SPEED_RATIO`]·v_f (a disc thrown into it, a
+//! slide reaching out of the window). Near the boundary the rule above applies as before, or,
+//! with `near_sleeps` false, no disc sleeps there (a pure moving window). The
+//! window is not exact physics: a far-field sleeper stops creeping, and its neighbours at the
+//! window's edge press on a disc that does not give. So it is proven on paired beds, like the
+//! rule above.
+//!
 //! # Why waking is seamless
 //! A pair of two sleeping discs has both at rest: its force is the one stored at the last step
 //! either disc moved, and its spring increments (v_t·dt, the relative turn) are zero, so the pair
@@ -36,7 +53,7 @@
 //! neighbour list's partial updates search again only discs that moved (never a sleeper); after
 //! any update the pair order changes, so that step evaluates every pair once (of two sleepers:
 //! the same force again), and the next steps only the runs of pairs with an awake disc
-//! ([`active_runs`]).
+//! ([`runs_and_frontier`]).
 //!
 //! A sleeping disc at a wall still adds its wall force to the wall reactions.
 //!
@@ -71,7 +88,22 @@ pub struct SleepRule {
     /// No disc sleeps, and a sleeper wakes, within this many largest disc radii of where the
     /// boundary may touch; default 4.
     pub body_margin_radii: f64,
+    /// W: the far field begins this far from where the boundary may touch (m); `None` (the
+    /// default) for no far field.
+    pub far_m: Option<f64>,
+    /// v_f: in the far field a disc is quiet while its speed and rim speed stay below this
+    /// (m/s); default 5e-3.
+    pub far_speed_m_s: f64,
+    /// Whether discs within W of the boundary may sleep under the rule above (default true);
+    /// false with a far field: a pure moving window, the soil near the wheel always awake.
+    pub near_sleeps: bool,
 }
+
+/// A far-field sleeper wakes when the boundary comes within this share of W.
+pub const FAR_WAKE_SHARE: f64 = 0.5;
+
+/// … or when an awake listed neighbour moves faster than this many times v_f.
+pub const FAR_WAKE_SPEED_RATIO: f64 = 2.0;
 
 impl Default for SleepRule {
     fn default() -> SleepRule {
@@ -82,6 +114,9 @@ impl Default for SleepRule {
             wake_speed_m_s: 2e-3,
             wake_force_ratio: 0.2,
             body_margin_radii: 4.0,
+            far_m: None,
+            far_speed_m_s: 5e-3,
+            near_sleeps: true,
         }
     }
 }
@@ -95,6 +130,17 @@ impl SleepRule {
         positive("sleep.wake_speed_m_s", self.wake_speed_m_s)?;
         positive("sleep.wake_force_ratio", self.wake_force_ratio)?;
         positive("sleep.body_margin_radii", self.body_margin_radii)?;
+        positive("sleep.far_speed_m_s", self.far_speed_m_s)?;
+        match self.far_m {
+            Some(w) => positive("sleep.far_m", w)?,
+            None if !self.near_sleeps => {
+                return Err(DemError::param(
+                    "sleep.near_sleeps",
+                    "false needs a far field (far_m), or no disc would ever sleep",
+                ))
+            }
+            None => {}
+        }
         if self.quiet_steps == 0 {
             return Err(DemError::param("sleep.quiet_steps", "must be at least 1"));
         }
@@ -139,20 +185,38 @@ impl DiscSteps {
 /// many short ones.
 const RUN_GAP: usize = 32;
 
-/// The runs [start, end) of pair indices holding every pair with at least one awake disc
-/// (`asleep[pi[k]] && asleep[pj[k]]` is false), with gaps of fewer than [`RUN_GAP`] pairs merged.
-pub fn active_runs(asleep: &[bool], pi: &[u32], pj: &[u32]) -> Vec<(usize, usize)> {
+/// The pairs a sleeping step must evaluate, and the sleepers a neighbour can wake, found in
+/// one walk over the list:
+/// * the runs [start, end) of pair indices holding every pair with at least one awake disc
+///   (`asleep[pi[k]] && asleep[pj[k]]` is false), with gaps of fewer than [`RUN_GAP`] pairs
+///   merged;
+/// * the frontier: the sleepers with at least one awake listed neighbour, in slot order, the only
+///   sleepers a neighbour's motion or force can wake (the wake pass reads the neighbours of these
+///   alone).
+pub fn runs_and_frontier(
+    asleep: &[bool],
+    pi: &[u32],
+    pj: &[u32],
+) -> (Vec<(usize, usize)>, Vec<u32>) {
     let mut runs: Vec<(usize, usize)> = Vec::new();
+    let mut on = vec![false; asleep.len()];
     for (k, (&i, &j)) in pi.iter().zip(pj).enumerate() {
-        if asleep[i as usize] && asleep[j as usize] {
+        let (a, b) = (asleep[i as usize], asleep[j as usize]);
+        if a && b {
             continue;
+        }
+        if a != b {
+            on[if a { i } else { j } as usize] = true;
         }
         match runs.last_mut() {
             Some(last) if k - last.1 < RUN_GAP => last.1 = k + 1,
             _ => runs.push((k, k + 1)),
         }
     }
-    runs
+    let frontier = (0..asleep.len() as u32)
+        .filter(|&i| on[i as usize])
+        .collect();
+    (runs, frontier)
 }
 
 /// `runs` cut into pieces of at most `max_len` pairs, in order.
@@ -179,20 +243,40 @@ mod tests {
         let asleep: Vec<bool> = (0..200).map(|i| i >= 4).collect();
         let pi: Vec<u32> = (0..199).collect();
         let pj: Vec<u32> = (1..200).collect();
-        let runs = active_runs(&asleep, &pi, &pj);
+        let runs = runs_and_frontier(&asleep, &pi, &pj).0;
         assert_eq!(runs, vec![(0, 4)], "pairs 0–3 have an awake disc");
         let mut asleep = asleep;
         asleep[150] = false;
-        let runs = active_runs(&asleep, &pi, &pj);
+        let runs = runs_and_frontier(&asleep, &pi, &pj).0;
         assert_eq!(runs, vec![(0, 4), (149, 151)]);
         asleep[160] = false;
-        let runs = active_runs(&asleep, &pi, &pj);
+        let runs = runs_and_frontier(&asleep, &pi, &pj).0;
         assert_eq!(runs, vec![(0, 4), (149, 161)], "a gap of 8 is merged");
         for (k, (&i, &j)) in pi.iter().zip(&pj).enumerate() {
             let needed = !(asleep[i as usize] && asleep[j as usize]);
             let listed = runs.iter().any(|&(a, b)| a <= k && k < b);
             assert!(!needed || listed, "pair {k}");
         }
+    }
+
+    #[test]
+    fn the_frontier_is_every_sleeper_next_to_an_awake_disc_and_no_other() {
+        // a chain 0-1-2-3-4-5, discs 2..6 asleep: only 2 touches an awake disc (1)
+        let asleep = [false, false, true, true, true, true];
+        let pi = [0, 1, 2, 3, 4];
+        let pj = [1, 2, 3, 4, 5];
+        assert_eq!(runs_and_frontier(&asleep, &pi, &pj).1, vec![2]);
+        // pairs listed either way round; 5 woken makes 4 a frontier sleeper too
+        let asleep = [false, false, true, true, true, false];
+        let pi = [1, 2, 3, 5, 0];
+        let pj = [2, 3, 4, 4, 1];
+        assert_eq!(runs_and_frontier(&asleep, &pi, &pj).1, vec![2, 4]);
+        assert!(
+            runs_and_frontier(&[false; 3], &[0, 1], &[1, 2])
+                .1
+                .is_empty(),
+            "nobody sleeps"
+        );
     }
 
     #[test]
@@ -225,5 +309,19 @@ mod tests {
         .validate()
         .unwrap_err();
         assert!(e.to_string().contains("sleep_force_ratio"), "{e}");
+        let e = SleepRule {
+            far_m: Some(-0.1),
+            ..SleepRule::default()
+        }
+        .validate()
+        .unwrap_err();
+        assert!(e.to_string().contains("far_m"), "{e}");
+        let e = SleepRule {
+            near_sleeps: false,
+            ..SleepRule::default()
+        }
+        .validate()
+        .unwrap_err();
+        assert!(e.to_string().contains("near_sleeps"), "{e}");
     }
 }

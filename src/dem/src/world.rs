@@ -170,9 +170,20 @@ pub struct World {
     /// Quiet steps in a row of the disc in each slot.
     #[serde(skip)]
     quiet: Vec<u32>,
-    /// The runs of pairs the next sleeping step evaluates ([`crate::sleep::active_runs`]).
+    /// Whether the sleeper in each slot fell asleep in the far field ([`crate::sleep`]).
+    #[serde(skip)]
+    far: Vec<bool>,
+    /// The runs of pairs the next sleeping step evaluates ([`crate::sleep::runs_and_frontier`]).
     #[serde(skip)]
     pair_runs: Vec<(usize, usize)>,
+    /// The sleepers with an awake listed neighbour, in slot order: the only ones a neighbour can
+    /// wake. Found with `pair_runs` ([`crate::sleep::runs_and_frontier`]).
+    #[serde(skip)]
+    frontier: Vec<u32>,
+    /// For each block of [`sleeping::BLOCK`] slots, a box holding its discs until the next
+    /// neighbour update (their reference positions grown by the skin and the largest radius).
+    #[serde(skip)]
+    block_boxes: Vec<([f64; 2], [f64; 2])>,
     /// Whether `pair_runs` must be found again (a disc slept or woke).
     #[serde(skip)]
     runs_stale: bool,
@@ -257,7 +268,10 @@ impl World {
             sleep_margin_m: 0.0,
             asleep: Vec::new(),
             quiet: Vec::new(),
+            far: Vec::new(),
             pair_runs: Vec::new(),
+            frontier: Vec::new(),
+            block_boxes: Vec::new(),
             runs_stale: true,
             disc_steps: DiscSteps::default(),
         };
@@ -649,6 +663,7 @@ impl World {
         if self.asleep.len() == old_of_new.len() {
             self.asleep = permute(&self.asleep, &old_of_new);
             self.quiet = permute(&self.quiet, &old_of_new);
+            self.far = permute(&self.far, &old_of_new);
         }
         if !self.nl.is_empty() {
             self.nl = self.nl.remapped(&new_of_old);

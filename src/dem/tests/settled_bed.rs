@@ -183,13 +183,20 @@ fn corrupt_or_foreign_bed_files_are_refused_not_misread() {
     assert!(lugdem_dem::snapshot::load(truncated).is_err());
 }
 
-#[test]
-fn a_version_2_bed_file_still_loads_with_the_new_contact_fields_at_their_defaults() {
+/// A quick-preliminary bed 200 steps into its settling, and its bytes, which are of format
+/// version 3 (bytes 8–12 after the magic): what a bed without a bond is saved as.
+fn young_bed_saved() -> (BedSpec, World, Vec<u8>) {
     let spec = quick("quick-preliminary");
     let mut w = World::new(spec.world, &spec.loose_fill().unwrap()).unwrap();
     w.run(200).unwrap();
-    let v3 = lugdem_dem::snapshot::save(&w);
-    assert_eq!(u32::from_le_bytes(v3[8..12].try_into().unwrap()), 3);
+    let bytes = lugdem_dem::snapshot::save(&w);
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 3);
+    (spec, w, bytes)
+}
+
+#[test]
+fn a_version_2_bed_file_still_loads_with_the_new_contact_fields_at_their_defaults() {
+    let (spec, mut w, v3) = young_bed_saved();
     // Version 2 had no `damping_ratio_wall`: the parameters are magic (8) + version (4), bin (16),
     // thickness, gravity, step (24), law (1 byte), five ratios (40), rolling `off` (1 byte), and
     // then version 3's option tag of `damping_ratio_wall` (None: one 0 byte), which v2 lacks.
@@ -255,11 +262,7 @@ fn a_settle_without_a_deposit_friction_serialises_as_before() {
 /// loading; the same bed without a bond keeps the version-3 bytes every older bed has.
 #[test]
 fn a_bonded_bed_is_saved_as_version_4_and_a_bed_without_a_bond_as_version_3() {
-    let spec = quick("quick-preliminary");
-    let mut w = World::new(spec.world, &spec.loose_fill().unwrap()).unwrap();
-    w.run(200).unwrap();
-    let plain = lugdem_dem::snapshot::save(&w);
-    assert_eq!(u32::from_le_bytes(plain[8..12].try_into().unwrap()), 3);
+    let (spec, mut w, _) = young_bed_saved();
     let mut bonded = spec.world.contact;
     bonded.bond_pa = 2000.0;
     w.set_contact(bonded).unwrap();

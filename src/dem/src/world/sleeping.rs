@@ -18,10 +18,40 @@ use rayon::prelude::*;
 use super::{gather, near_wall, step_disc, ChunkAcc, DiscStepCtx, World, DISC_CHUNK, PAIR_CHUNK};
 use crate::boundary::Boundary;
 use crate::contact::LawFactors;
+use crate::disc::Disc;
 use crate::error::DemError;
+use crate::pair_kernel::PairForce;
 use crate::pair_kernel::{pair_chunk, vector_available, PairChunk};
-use crate::sleep::{active_runs, split_runs, DiscSteps, SleepRule};
+use crate::sleep::{
+    runs_and_frontier, split_runs, DiscSteps, SleepRule, FAR_WAKE_SHARE, FAR_WAKE_SPEED_RATIO,
+};
 use crate::walls::wall_forces;
+
+/// Slots per block of the wake pass's boundary test ([`block_boxes`]).
+pub(super) const BLOCK: usize = 64;
+
+/// For each block of [`BLOCK`] slots, the box of its discs' reference positions grown by `skin`
+/// and the largest radius: every disc of the block stays inside it until the next neighbour
+/// update (none moves more than skin/2 from its reference before one is due, and a sleeper does
+/// not move), so a boundary that cannot reach the box within a margin cannot reach one of its
+/// discs within that margin less its radius.
+fn block_boxes(x_ref: &[[f64; 2]], discs: &[Disc], skin: f64) -> Vec<([f64; 2], [f64; 2])> {
+    let r_max = discs.iter().map(|d| d.r).fold(0.0, f64::max);
+    let pad = skin + r_max;
+    x_ref
+        .chunks(BLOCK)
+        .map(|c| {
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for p in c {
+                for a in 0..2 {
+                    lo[a] = lo[a].min(p[a] - pad);
+                    hi[a] = hi[a].max(p[a] + pad);
+                }
+            }
+            (lo, hi)
+        })
+        .collect()
+}
 
 /// What a sleeping step's disc pass found: the first slot that blew up, whether a disc moved
 /// more than skin/2, the discs stopped at a wall, those that fell asleep and those integrated.
@@ -45,6 +75,8 @@ impl World {
         self.sleep = rule;
         self.asleep.clear();
         self.quiet.clear();
+        self.far.clear();
+        self.block_boxes.clear();
         self.runs_stale = true;
         Ok(())
     }
@@ -80,15 +112,19 @@ impl World {
         if self.asleep.len() != n {
             self.asleep = vec![false; n];
             self.quiet = vec![0; n];
+            self.far = vec![false; n];
             self.runs_stale = true;
+            self.block_boxes.clear();
+        }
+        if self.block_boxes.is_empty() && !self.needs_rebuild {
+            self.block_boxes = block_boxes(&self.nl.x_ref, &self.discs, self.skin_m);
         }
         let rebuilt = self.needs_rebuild;
         if rebuilt {
-            self.rebuild();
-            self.pair_runs = vec![(0, self.nl.len())];
-            self.runs_stale = true;
+            self.rebuild_sleeping();
         } else if self.runs_stale {
-            self.pair_runs = active_runs(&self.asleep, &self.nl.pi, &self.nl.pj);
+            (self.pair_runs, self.frontier) =
+                runs_and_frontier(&self.asleep, &self.nl.pi, &self.nl.pj);
             self.runs_stale = false;
         }
         out.clear();
@@ -105,6 +141,7 @@ impl World {
         for &slot in &woken {
             self.asleep[slot as usize] = false;
             self.quiet[slot as usize] = 0;
+            self.far[slot as usize] = false;
         }
         let passed = if rolling {
             self.disc_pass_sleeping::<B, true>(rule, body, out)
@@ -126,6 +163,60 @@ impl World {
             self.needs_rebuild = true;
         }
         Ok(())
+    }
+
+    /// The neighbour update of the plain step, then the runs, the frontier and the blocks' boxes
+    /// for the new list. After a partial update the discs keep their slots and every pair of two
+    /// sleepers its place in its row, so their stored forces are carried over (both discs at
+    /// rest, the kernel would give them again) and only the runs with an awake disc are
+    /// evaluated; after a full rebuild, which may re-sort the discs, every pair is.
+    fn rebuild_sleeping(&mut self) {
+        let any_asleep = self.asleep.iter().any(|&a| a);
+        let old = any_asleep.then(|| {
+            (
+                self.nl.start.clone(),
+                self.nl.pj.clone(),
+                std::mem::take(&mut self.pair_force),
+            )
+        });
+        let partial_before = self.partial_since_full;
+        self.rebuild();
+        let partial = self.partial_since_full == partial_before + 1;
+        let carried = match old {
+            Some((start, pj, forces)) if partial => {
+                self.carry_sleeping_forces(&start, &pj, &forces)
+            }
+            _ => false,
+        };
+        let (runs, frontier) = runs_and_frontier(&self.asleep, &self.nl.pi, &self.nl.pj);
+        self.pair_runs = if carried {
+            runs
+        } else {
+            vec![(0, self.nl.len())]
+        };
+        self.frontier = frontier;
+        self.block_boxes = block_boxes(&self.nl.x_ref, &self.discs, self.skin_m);
+        // the runs found here are this step's; they must be found again only if the full pass
+        // stands in for them
+        self.runs_stale = !carried;
+    }
+
+    /// Copies the stored force of every pair of two sleepers from the list before a partial
+    /// update (rows `start`, partners `pj`, forces `forces`); false if one is missing there.
+    fn carry_sleeping_forces(&mut self, start: &[u32], pj: &[u32], forces: &[PairForce]) -> bool {
+        let asleep = &self.asleep;
+        let nl = &self.nl;
+        for (k, (&i, &j)) in nl.pi.iter().zip(&nl.pj).enumerate() {
+            if !(asleep[i as usize] && asleep[j as usize]) {
+                continue;
+            }
+            let (k0, k1) = (start[i as usize] as usize, start[i as usize + 1] as usize);
+            match pj[k0..k1].binary_search(&j) {
+                Ok(p) => self.pair_force[k] = forces[k0 + p],
+                Err(_) => return false,
+            }
+        }
+        true
     }
 
     /// The pair pass over the pairs of `runs`, cut into tasks of at most `PAIR_CHUNK` pairs (one
@@ -174,15 +265,18 @@ impl World {
     }
 
     /// The slots of the sleepers that wake this step, in slot order ([`crate::sleep`]: the
-    /// boundary within the margin, a moving awake neighbour, or, with an awake neighbour, a net
-    /// acceleration above f_w·g).
+    /// boundary within the margin (within the far share of W for a far-field sleeper), a moving
+    /// awake neighbour, or, with an awake neighbour, a net acceleration above f_w·g).
     fn wake_pass<B: Boundary, const ROLLING: bool>(&self, rule: &SleepRule, body: &B) -> Vec<u32> {
-        let (discs, asleep, nl) = (&self.discs, &self.asleep, &self.nl);
+        let (discs, asleep, far, nl) = (&self.discs, &self.asleep, &self.far, &self.nl);
         let params = &self.params;
         let (dt, g, width) = (params.time_step_s, params.gravity_m_s2, params.bin.width_m);
         let margin = self.sleep_margin_m;
         let v_w2 = rule.wake_speed_m_s * rule.wake_speed_m_s;
         let a_w = rule.wake_force_ratio * g;
+        let far_wake_m = rule.far_m.unwrap_or(0.0) * FAR_WAKE_SHARE;
+        let v_fw = rule.far_speed_m_s * FAR_WAKE_SPEED_RATIO;
+        let v_fw2 = v_fw * v_fw;
         let motion2 = |j: usize| {
             let e = &discs[j];
             let rim = e.w * e.r;
@@ -190,11 +284,17 @@ impl World {
         };
         let wakes = |i: usize| {
             let d = &discs[i];
-            if body.may_touch(d, margin) {
-                return true;
-            }
             let row = &nl.start[i..=i + 1];
             let rev = &nl.rev_start[i..=i + 1];
+            if far[i] {
+                // a far-field sleeper: a neighbour that moves fast
+                let mut partners = nl.pj[row[0] as usize..row[1] as usize].iter().chain(
+                    nl.rev_pair[rev[0] as usize..rev[1] as usize]
+                        .iter()
+                        .map(|&k| &nl.pi[k as usize]),
+                );
+                return partners.any(|&j| !asleep[j as usize] && motion2(j as usize) > v_fw2);
+            }
             let mut awake_neighbour = false;
             let partners = nl.pj[row[0] as usize..row[1] as usize].iter().chain(
                 nl.rev_pair[rev[0] as usize..rev[1] as usize]
@@ -223,12 +323,37 @@ impl World {
             let (ax, ay) = (fx * d.inv_m, fy * d.inv_m - g);
             ax * ax + ay * ay > a_w * a_w
         };
-        (0..discs.len())
-            .into_par_iter()
-            .with_min_len(DISC_CHUNK)
-            .filter(|&i| asleep[i] && wakes(i))
-            .map(|i| i as u32)
-            .collect()
+        // the boundary's test for every sleeper (a distance), the neighbours' only for the
+        // frontier: a sleeper whose listed neighbours all sleep cannot be woken by them
+        let near_body = |i: usize| {
+            let d = &discs[i];
+            body.may_touch(d, margin) || (far[i] && body.may_touch(d, far_wake_m))
+        };
+        let reach_m = margin.max(far_wake_m);
+        let mut woken: Vec<u32> = self
+            .block_boxes
+            .par_iter()
+            .enumerate()
+            .filter(|(_, (lo, hi))| body.may_reach_box(*lo, *hi, reach_m))
+            .flat_map_iter(|(b, _)| {
+                let slots = b * BLOCK..((b + 1) * BLOCK).min(discs.len());
+                slots
+                    .filter(|&i| asleep[i] && near_body(i))
+                    .map(|i| i as u32)
+            })
+            .collect();
+        let by_neighbour: Vec<u32> = self
+            .frontier
+            .par_iter()
+            .with_min_len(DISC_CHUNK / 4)
+            .copied()
+            .filter(|&i| !near_body(i as usize) && wakes(i as usize))
+            .collect();
+        if !by_neighbour.is_empty() {
+            woken.extend(by_neighbour);
+            woken.sort_unstable();
+        }
+        woken
     }
 
     /// The disc pass of the plain step for the awake discs, each then tested for quiet
@@ -246,6 +371,7 @@ impl World {
         let margin = self.sleep_margin_m;
         let v_s2 = rule.sleep_speed_m_s * rule.sleep_speed_m_s;
         let a_s = rule.sleep_force_ratio * cx.g;
+        let v_f2 = rule.far_speed_m_s * rule.far_speed_m_s;
         let n_chunks = self.discs.len().div_ceil(DISC_CHUNK);
         self.wall_force.resize(n_chunks, [0.0; 4]);
         let chunks: Vec<_> = self
@@ -256,9 +382,10 @@ impl World {
             .zip(self.body_hist.par_chunks_mut(DISC_CHUNK))
             .zip(self.asleep.par_chunks_mut(DISC_CHUNK))
             .zip(self.quiet.par_chunks_mut(DISC_CHUNK))
+            .zip(self.far.par_chunks_mut(DISC_CHUNK))
             .enumerate()
             .map(
-                |(c, (((((discs, walls), wall_sum), bodies), asleep), quiet))| {
+                |(c, ((((((discs, walls), wall_sum), bodies), asleep), quiet), far))| {
                     let mut acc = ChunkAcc::default();
                     let base = c * DISC_CHUNK;
                     let (mut moved_far, mut slept, mut integrated) = (false, 0usize, 0u64);
@@ -272,10 +399,13 @@ impl World {
                         .zip(&kn[base..base + n])
                         .zip(&nl.x_ref[base..base + n])
                         .zip(rows.zip(rev_rows))
-                        .zip(asleep.iter_mut().zip(quiet.iter_mut()));
+                        .zip(asleep.iter_mut().zip(quiet.iter_mut()).zip(far.iter_mut()));
                     for (
                         k,
-                        ((((((d, wall), body_h), &kn_i), &[x0, y0]), (row, rev)), (sleeps, q)),
+                        (
+                            (((((d, wall), body_h), &kn_i), &[x0, y0]), (row, rev)),
+                            ((sleeps, q), far_i),
+                        ),
                     ) in per_disc.enumerate()
                     {
                         if *sleeps {
@@ -304,12 +434,19 @@ impl World {
                             (d.x - x0) * (d.x - x0) + (d.y - y0) * (d.y - y0) > rebuild_disp2;
                         let rim = d.w * d.r;
                         let (ax, ay) = (fx * d.inv_m, fy * d.inv_m - cx.g);
-                        let still = d.vx * d.vx + d.vy * d.vy < v_s2
-                            && rim * rim < v_s2
-                            && ax * ax + ay * ay < a_s * a_s;
+                        let v2 = d.vx * d.vx + d.vy * d.vy;
+                        let in_far = rule.far_m.is_some_and(|w| !body.may_touch(d, w));
+                        let still = if in_far {
+                            v2 < v_f2 && rim * rim < v_f2
+                        } else if !rule.near_sleeps {
+                            false
+                        } else {
+                            v2 < v_s2 && rim * rim < v_s2 && ax * ax + ay * ay < a_s * a_s
+                        };
                         *q = if still { q.saturating_add(1) } else { 0 };
                         if *q >= rule.quiet_steps && !body.may_touch(d, margin) {
                             *sleeps = true;
+                            *far_i = in_far;
                             *q = 0;
                             (d.vx, d.vy, d.w) = (0.0, 0.0, 0.0);
                             slept += 1;
