@@ -162,12 +162,11 @@ pub fn study_points(study: &Study) -> Result<Vec<Point>> {
     Ok(out)
 }
 
-/// Settles (or loads from `cache`) the bed of every seed the points use, then runs every point on
-/// its bed in parallel, with progress bars.
-pub fn run_study(points: Vec<Point>, cache: &Path) -> Result<StudyRuns> {
-    let started = std::time::Instant::now();
+/// The settled bed of every seed the points use, from `cache` or settled now (with a progress
+/// bar).
+pub fn beds_of(points: &[Point], cache: &Path) -> Result<BTreeMap<u64, World>> {
     let mut beds: BTreeMap<u64, World> = BTreeMap::new();
-    for p in &points {
+    for p in points {
         let seed = p.scenario.run.seed;
         if let std::collections::btree_map::Entry::Vacant(e) = beds.entry(seed) {
             let bed =
@@ -176,6 +175,14 @@ pub fn run_study(points: Vec<Point>, cache: &Path) -> Result<StudyRuns> {
             e.insert(bed);
         }
     }
+    Ok(beds)
+}
+
+/// Settles (or loads from `cache`) the bed of every seed the points use, then runs every point on
+/// its bed in parallel, with progress bars.
+pub fn run_study(points: Vec<Point>, cache: &Path) -> Result<StudyRuns> {
+    let started = std::time::Instant::now();
+    let beds = beds_of(&points, cache)?;
     let settle_wall_s = started.elapsed().as_secs_f64();
     let started = std::time::Instant::now();
     let pb = Mutex::new(progress::bar(points.len() as u64, "runs"));

@@ -16,16 +16,15 @@ use std::path::Path;
 use std::sync::Mutex;
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use serde::Serialize;
 
 use super::cores::{CoreUse, Used};
 use super::sleep_proof::{check, Checks};
 use super::SleepMode;
 use crate::artefacts::sweep::Row;
-use crate::bedfile;
 use crate::cli::progress;
-use crate::cli::sweep_cmd::{comparison_of, study_points, Study};
+use crate::cli::sweep_cmd::{beds_of, comparison_of, study_points, Study};
 use crate::cli::sweep_sequential::run_sequential;
 use crate::compare::power::POWER;
 use crate::compare::sequential::{verdict, Plan};
@@ -182,21 +181,6 @@ fn sequential_beside(
         same_groups: a == b,
         verdict: verdict(cond, plan),
     })
-}
-
-/// The settled bed of every seed the points use, from the cache or settled now.
-fn beds_of(points: &[Point], cache: &Path) -> Result<BTreeMap<u64, World>> {
-    let mut beds = BTreeMap::new();
-    for p in points {
-        let seed = p.scenario.run.seed;
-        if let std::collections::btree_map::Entry::Vacant(e) = beds.entry(seed) {
-            let bed =
-                progress::settling(|pr| bedfile::cached_with(&p.scenario.bed_spec(), cache, pr))
-                    .with_context(|| format!("settling the bed of seed {seed}"))?;
-            e.insert(bed);
-        }
-    }
-    Ok(beds)
 }
 
 /// The comparison on `beds` awake or with the default sleep rule: its line and its outputs.

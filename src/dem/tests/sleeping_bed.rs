@@ -258,18 +258,5 @@ fn with_sleeping_discs_one_and_two_threads_give_bitwise_equal_states() {
         w.set_sleep(Some(SleepRule::default())).unwrap();
         indent(w, 300).1
     };
-    let (one, two) = (on_threads(1, make), on_threads(2, make));
-    assert_eq!(one.ids(), two.ids());
-    assert_eq!(one.asleep_count(), two.asleep_count());
-    for (s, (a, b)) in one.discs().iter().zip(two.discs()).enumerate() {
-        for (u, v) in [
-            (a.x, b.x),
-            (a.y, b.y),
-            (a.vx, b.vx),
-            (a.vy, b.vy),
-            (a.w, b.w),
-        ] {
-            assert_eq!(u.to_bits(), v.to_bits(), "slot {s}");
-        }
-    }
+    assert_same_bits(&on_threads(1, make), &on_threads(2, make));
 }
