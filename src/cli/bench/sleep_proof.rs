@@ -19,7 +19,7 @@ use serde::Serialize;
 
 use crate::artefacts::sweep::Row;
 use crate::cli::sweep_cmd::comparison_of;
-use crate::compare::interval::t_quantile;
+use crate::compare::interval::Sample;
 use crate::figures::{Figure, FIGURES};
 use crate::wheel::run::RunOutput;
 
@@ -57,16 +57,10 @@ pub fn paired(awake: &[f64], asleep: &[f64]) -> Option<Paired> {
     if n < 2 {
         return None;
     }
-    let nf = n as f64;
-    let mean = |xs: &mut dyn Iterator<Item = f64>| xs.sum::<f64>() / nf;
-    let sd =
-        |xs: &[f64], m: f64| (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (nf - 1.0)).sqrt();
-    let a: Vec<f64> = pairs.iter().map(|p| p.0).collect();
-    let d: Vec<f64> = pairs.iter().map(|p| p.1 - p.0).collect();
-    let (a_mean, d_mean) = (mean(&mut a.iter().copied()), mean(&mut d.iter().copied()));
-    let t = t_quantile(0.975, nf - 1.0);
-    let d_half = t * sd(&d, d_mean) / nf.sqrt();
-    let a_half = t * sd(&a, a_mean) / nf.sqrt();
+    let a = Sample::of(&pairs.iter().map(|p| p.0).collect::<Vec<_>>());
+    let d = Sample::of(&pairs.iter().map(|p| p.1 - p.0).collect::<Vec<_>>());
+    let (a_mean, d_mean) = (a.mean, d.mean);
+    let (a_half, d_half) = (a.ci95()?, d.ci95()?);
     let ci = [d_mean - d_half, d_mean + d_half];
     Some(Paired {
         beds: n,

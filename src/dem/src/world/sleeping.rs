@@ -3,10 +3,13 @@
 //!
 //! 1. the neighbour update of the plain step, if one is due (it searches again only discs that
 //!    moved, never a sleeper);
-//! 2. the pair pass over the runs of pairs with an awake disc (every pair after an update, whose
-//!    new pair order leaves the stored forces of sleeping pairs in the wrong places);
-//! 3. the wake pass: each sleeper reads its neighbours, the step's pair forces and the boundary,
-//!    read-only and in parallel, and the woken slots are applied in slot order;
+//! 2. the pair pass over the runs of pairs with an awake disc (after a partial update the stored
+//!    forces of sleeping pairs are carried into the new order; after a full rebuild, which may
+//!    re-sort the discs, every pair is evaluated);
+//! 3. the wake pass, read-only and in parallel: every sleeper within reach of the boundary (whole
+//!    blocks of slots out of its reach skipped), and the frontier's sleepers (those with an awake
+//!    neighbour) by their neighbours' motion and the step's pair forces; the woken slots are
+//!    applied in slot order;
 //! 4. the disc pass of the plain step for the awake discs (the same arithmetic, in the same
 //!    order), each then tested for quiet; a sleeper only adds its wall force to the reactions.
 //!
@@ -119,8 +122,7 @@ impl World {
         if self.block_boxes.is_empty() && !self.needs_rebuild {
             self.block_boxes = block_boxes(&self.nl.x_ref, &self.discs, self.skin_m);
         }
-        let rebuilt = self.needs_rebuild;
-        if rebuilt {
+        if self.needs_rebuild {
             self.rebuild_sleeping();
         } else if self.runs_stale {
             (self.pair_runs, self.frontier) =
@@ -282,34 +284,22 @@ impl World {
             let rim = e.w * e.r;
             (e.vx * e.vx + e.vy * e.vy).max(rim * rim)
         };
+        // a frontier sleeper (the only kind this is asked about) has an awake listed neighbour
         let wakes = |i: usize| {
             let d = &discs[i];
             let row = &nl.start[i..=i + 1];
             let rev = &nl.rev_start[i..=i + 1];
-            if far[i] {
-                // a far-field sleeper: a neighbour that moves fast
-                let mut partners = nl.pj[row[0] as usize..row[1] as usize].iter().chain(
-                    nl.rev_pair[rev[0] as usize..rev[1] as usize]
-                        .iter()
-                        .map(|&k| &nl.pi[k as usize]),
-                );
-                return partners.any(|&j| !asleep[j as usize] && motion2(j as usize) > v_fw2);
-            }
-            let mut awake_neighbour = false;
-            let partners = nl.pj[row[0] as usize..row[1] as usize].iter().chain(
+            let mut partners = nl.pj[row[0] as usize..row[1] as usize].iter().chain(
                 nl.rev_pair[rev[0] as usize..rev[1] as usize]
                     .iter()
                     .map(|&k| &nl.pi[k as usize]),
             );
-            for &j in partners {
-                if !asleep[j as usize] {
-                    if motion2(j as usize) > v_w2 {
-                        return true;
-                    }
-                    awake_neighbour = true;
-                }
+            let v2 = if far[i] { v_fw2 } else { v_w2 };
+            if partners.any(|&j| !asleep[j as usize] && motion2(j as usize) > v2) {
+                return true;
             }
-            if !awake_neighbour {
+            if far[i] {
+                // a far-field sleeper wakes by a neighbour's motion alone
                 return false;
             }
             let (mut fx, mut fy, _) =
